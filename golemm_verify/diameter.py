@@ -1,0 +1,207 @@
+"""The quantity D of Definition 1, read every defensible way, and the penalty bound.
+
+Definition 1 prints ``D = max_{s != s'} max_{pi in Pi_p} E[T(s' | pi, s)]``: the
+largest expected number of steps a *proper* joint policy takes to reach ``s'``
+from ``s``.  Read literally it is infinite (a proper policy need not visit
+``s'`` at all, and then ``T`` is infinite).  The proofs use it as "the maximum
+length of a trajectory" (proof of Theorem 2 (i), proofs of Lemmas 6-7): a bound
+on the number of steps ``T^i + 1`` until agent ``i`` terminates.  Readings, each
+with its function:
+
+``"state-count"`` -- :func:`d_state_count`
+    Number of joint states that are not all-terminated.  A deterministic
+    stationary proper policy never revisits a joint state, so every finite
+    hitting time and every termination time is at most this.  A sound upper
+    bound on all readings below; cheap.  Default.
+``"longest-proper-path"`` -- :func:`d_longest_proper_path`
+    Definition 1 restricted to pairs that the policy actually connects: the
+    longest simple path ``s -> s'`` that some deterministic stationary proper
+    policy follows.  Exact but exponential: tiny worlds only.
+``"longest-simple-path"`` -- :func:`d_longest_simple_path`
+    Longest simple path between distinct joint states, ignoring properness.
+``"diameter"`` -- :func:`d_diameter`
+    The usual MDP diameter: the largest *shortest* distance between distinct
+    joint states where one is reachable from the other (a min over policies,
+    not the printed max).
+``"optimal-episode"`` -- :func:`d_optimal_episode`
+    The longest episode (steps until every agent has terminated) under an
+    optimal world joint policy, over all starts, goals and tie-breaks: the
+    proof of Theorem 2 (i) says "D corresponds to the maximum length of a
+    trajectory under an optimal joint policy".  It depends on the penalty it was
+    solved with, so it can only be computed after a solve.
+
+Deterministic worlds make every expectation a single trajectory.
+"""
+
+from __future__ import annotations
+
+from fractions import Fraction
+
+import numpy as np
+
+from .errors import GolemmError, WorldTooLargeError
+from .rewards import default_bounds, penalty_bound
+from .world import RewardBounds, Task, World
+
+STATE_COUNT = "state-count"
+LONGEST_PROPER_PATH = "longest-proper-path"
+LONGEST_SIMPLE_PATH = "longest-simple-path"
+DIAMETER = "diameter"
+OPTIMAL_EPISODE = "optimal-episode"
+#: Readings computable from the world alone.
+D_READINGS = (STATE_COUNT, LONGEST_PROPER_PATH, LONGEST_SIMPLE_PATH, DIAMETER)
+
+#: Path expansions allowed to the exponential readings before they give up.
+PATH_BUDGET = 2_000_000
+
+
+def d_state_count(world: World) -> int:
+    """Number of joint states not all-terminated (a sound bound on every finite hitting time)."""
+    return max(1, int((~world.all_terminated).sum()))
+
+
+def _successors(world: World) -> list[list[int]]:
+    live = ~world.all_terminated
+    out = []
+    for s in range(world.n_states):
+        if not live[s]:
+            out.append([])
+            continue
+        out.append(sorted({int(x) for x in world.next_state[s] if int(x) != s}))
+    return out
+
+
+def _terminates_avoiding(world: World, succ: list[list[int]], start: int, blocked: set[int]) -> bool:
+    """Some path from ``start`` reaches an all-terminated state without entering ``blocked``."""
+    if world.all_terminated[start]:
+        return True
+    seen = {start}
+    stack = [start]
+    while stack:
+        u = stack.pop()
+        for v in succ[u]:
+            if v in blocked or v in seen:
+                continue
+            if world.all_terminated[v]:
+                return True
+            seen.add(v)
+            stack.append(v)
+    return False
+
+
+def _longest_paths(world: World, *, proper: bool, budget: int) -> int:
+    succ = _successors(world)
+    best = 0
+    expansions = 0
+    for source in range(world.n_states):
+        if world.all_terminated[source]:
+            continue
+        path = [source]
+        on_path = {source}
+        stack = [iter(succ[source])]
+        while stack:
+            nxt = next(stack[-1], None)
+            if nxt is None:
+                stack.pop()
+                on_path.discard(path.pop())
+                continue
+            if nxt in on_path:
+                continue
+            expansions += 1
+            if expansions > budget:
+                raise WorldTooLargeError(
+                    f"{world.name}: the longest-path reading of D needs more than {budget:,} path "
+                    f"expansions on {world.n_states:,} joint states; use the 'state-count' reading",
+                    witness=world.n_states,
+                )
+            length = len(path)
+            if length > best and (
+                not proper or _terminates_avoiding(world, succ, nxt, on_path)
+            ):
+                best = length
+            path.append(nxt)
+            on_path.add(nxt)
+            stack.append(iter(succ[nxt]))
+    return max(best, 1)
+
+
+def d_longest_proper_path(world: World, *, budget: int = PATH_BUDGET) -> int:
+    """Longest simple path ``s -> s'`` (``s != s'``) that a deterministic stationary proper policy follows.
+
+    A simple path is followed by such a policy exactly when ``s'`` can still
+    reach an all-terminated state without re-entering the path.  Exponential.
+    """
+    return _longest_paths(world, proper=True, budget=budget)
+
+
+def d_longest_simple_path(world: World, *, budget: int = PATH_BUDGET) -> int:
+    """Longest simple path between distinct joint states (properness ignored).  Exponential."""
+    return _longest_paths(world, proper=False, budget=budget)
+
+
+def d_diameter(world: World, *, max_states: int = 20_000) -> int:
+    """Largest shortest-path distance from a live joint state to a distinct reachable one."""
+    if world.n_states > max_states:
+        raise WorldTooLargeError(
+            f"{world.name}: the diameter reading needs all-pairs BFS over {world.n_states:,} joint "
+            f"states (limit {max_states:,})",
+            witness=world.n_states,
+        )
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import shortest_path
+
+    succ = _successors(world)
+    rows = [u for u, vs in enumerate(succ) for _ in vs]
+    cols = [v for vs in succ for v in vs]
+    graph = coo_matrix((np.ones(len(rows)), (rows, cols)), shape=(world.n_states,) * 2).tocsr()
+    dist = shortest_path(graph, directed=True, unweighted=True)
+    finite = np.isfinite(dist) & (dist > 0)
+    return max(1, int(dist[finite].max(initial=1)))
+
+
+def d_optimal_episode(solution) -> int:
+    """Longest episode under any optimal joint world policy of ``solution`` (a WVFSolution).
+
+    ``L(s, g) = 0`` at all-terminated states, else ``1 + max`` over optimal
+    actions of ``L(P(s, a), g)``; the greedy graph is acyclic because every
+    live cycle has negative reward.
+    """
+    world = solution.world
+    optimal = solution.q_raw == solution.v_raw[:, :, None]  # (S, G, A)
+    length = np.zeros((world.n_states, world.n_joint_goals), dtype=np.int64)
+    for _ in range(world.n_states + 1):
+        succ = length[world.next_state].transpose(0, 2, 1)  # (S, G, A)
+        new = np.where(optimal, succ + 1, -1).max(axis=2)
+        new[world.all_terminated] = 0
+        if (new == length).all():
+            return max(1, int(length.max()))
+        length = new
+    raise GolemmError("optimal joint world policy has a cycle; the world is invalid")  # pragma: no cover
+
+
+def diameter(world: World, reading: str = STATE_COUNT) -> int:
+    """``D`` of Definition 1 under ``reading`` (one of :data:`D_READINGS`)."""
+    functions = {
+        STATE_COUNT: d_state_count,
+        LONGEST_PROPER_PATH: d_longest_proper_path,
+        LONGEST_SIMPLE_PATH: d_longest_simple_path,
+        DIAMETER: d_diameter,
+    }
+    if reading not in functions:
+        raise GolemmError(f"reading of D must be one of {D_READINGS}, got {reading!r}")
+    return functions[reading](world)
+
+
+def default_penalty(
+    world: World,
+    *tasks: Task,
+    reading: str = STATE_COUNT,
+    bounds: RewardBounds | None = None,
+) -> Fraction:
+    """The penalty at the bound of Definition 1: ``n ((R_min - R_max) D + R_min)``.
+
+    ``R_min`` and ``R_max`` bound every reward of the world and of all ``tasks``
+    used together (derived when ``bounds`` is None); ``D`` is read by ``reading``.
+    """
+    b = default_bounds(world, *tasks, bounds=bounds)
+    return penalty_bound(world.n_agents, b.r_min, b.r_max, diameter(world, reading))

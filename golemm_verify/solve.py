@@ -1,0 +1,257 @@
+"""Exact optimal values and world value functions (Section 2; Definitions 1-3).
+
+Both solvers compute the optimal *undiscounted* team return, improper policies
+counting as minus infinity, by Bellman-Ford-style value iteration: values start
+at minus infinity everywhere except the all-terminated joint states (value 0)
+and the Bellman optimality operator is applied until **nothing changes**.  In a
+world that passes :func:`~golemm_verify.world.validate_world` every cycle of
+live joint states has strictly negative team reward, so the iterates are the
+best returns over action sequences of at most ``k`` steps that terminate every
+agent, and they become stationary after at most ``|S|`` sweeps at the exact
+optimum.  No tolerance is involved.
+
+Two arithmetics share one interface (``arithmetic="float"`` or ``"exact"``):
+
+* ``"float"``: float64 values (rewards rounded once to float64);
+* ``"exact"``: rewards are scaled to integers by their common denominator and the
+  iteration runs on integers (``int64`` when the largest possible magnitude fits,
+  Python ``int`` otherwise), so the result is the exact rational optimum.
+
+Arrays follow the paper's argument order: ``q[s, a]``, ``v[s]`` for a task and
+``wvf[s, g, a]``, ``swvf[s, g]`` for a world value function, with joint goals
+indexed as :attr:`World.joint_goals`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from fractions import Fraction
+
+import numpy as np
+
+from .arithmetic import as_fraction, check_arithmetic, to_fraction_array
+from .errors import GolemmError, WorldTooLargeError
+from .rewards import extended_team_reward, task_reward
+from .world import DEFAULT_MEMORY_BUDGET, Task, World
+
+#: Bytes per working chunk of the (S, A, goals) sweep.
+CHUNK_BYTES = 128 * 2**20
+
+
+@dataclass(frozen=True, eq=False)
+class TaskSolution:
+    """Optimal ``Q*_M(s, a)`` and ``V*_M(s)`` of one task (Section 2).
+
+    ``q_raw`` / ``v_raw`` hold float64 values, or integer numerators over
+    ``denominator`` in exact mode; read them through :attr:`q` and :attr:`v`.
+    """
+
+    world: World
+    task: Task
+    arithmetic: str
+    q_raw: np.ndarray
+    v_raw: np.ndarray
+    denominator: int
+    sweeps: int
+
+    @property
+    def q(self) -> np.ndarray:
+        """(S, A) ``Q*``: float64, or an object array of Fractions in exact mode."""
+        return _read(self.q_raw, self.denominator, self.arithmetic)
+
+    @property
+    def v(self) -> np.ndarray:
+        """(S,) ``V*``."""
+        return _read(self.v_raw, self.denominator, self.arithmetic)
+
+    @property
+    def q_float(self) -> np.ndarray:
+        return _read_float(self.q_raw, self.denominator)
+
+    @property
+    def v_float(self) -> np.ndarray:
+        return _read_float(self.v_raw, self.denominator)
+
+    def optimal_actions(self, s: int) -> np.ndarray:
+        """Joint actions ``a`` with ``Q*(s, a) = V*(s)`` (exact ties)."""
+        return np.flatnonzero(self.q_raw[s] == self.v_raw[s])
+
+
+@dataclass(frozen=True, eq=False)
+class WVFSolution:
+    """Optimal world value function ``Q-bar*_M(s, g, a)`` and ``V-bar*_M(s, g)`` (Definition 3).
+
+    Solved with the extended reward of Definitions 1-2 for the given ``penalty``
+    (``R~_min``).
+    """
+
+    world: World
+    task: Task
+    penalty: Fraction
+    arithmetic: str
+    q_raw: np.ndarray
+    v_raw: np.ndarray
+    denominator: int
+    sweeps: int
+
+    @property
+    def q(self) -> np.ndarray:
+        """(S, G, A) ``Q-bar*``: float64, or an object array of Fractions in exact mode."""
+        return _read(self.q_raw, self.denominator, self.arithmetic)
+
+    @property
+    def v(self) -> np.ndarray:
+        """(S, G) ``V-bar*``."""
+        return _read(self.v_raw, self.denominator, self.arithmetic)
+
+    @property
+    def q_float(self) -> np.ndarray:
+        return _read_float(self.q_raw, self.denominator)
+
+    @property
+    def v_float(self) -> np.ndarray:
+        return _read_float(self.v_raw, self.denominator)
+
+    def optimal_actions(self, s: int, g: int) -> np.ndarray:
+        """Joint actions ``a`` with ``Q-bar*(s, g, a) = V-bar*(s, g)`` (exact ties)."""
+        return np.flatnonzero(self.q_raw[s, g] == self.v_raw[s, g])
+
+
+def _read(raw: np.ndarray, denominator: int, arithmetic: str) -> np.ndarray:
+    if arithmetic == "float":
+        return raw
+    return to_fraction_array(raw, denominator)
+
+
+def _read_float(raw: np.ndarray, denominator: int) -> np.ndarray:
+    if raw.dtype == np.float64:
+        return raw
+    return np.asarray(raw, dtype=np.float64) / denominator
+
+
+def wvf_memory_estimate(world: World) -> int:
+    """Bytes a world value function solve of ``world`` needs at peak (outputs plus one working chunk)."""
+    outputs = world.n_states * world.n_joint_goals * (world.n_actions + 1) * 8
+    reward = world.n_states * world.n_joint_goals * world.n_actions * 8
+    return outputs + reward + 3 * CHUNK_BYTES
+
+
+def _check_memory(world: World, needed: int, budget: int) -> None:
+    if needed > budget:
+        raise WorldTooLargeError(
+            f"{world.name}: a world value function over |S|={world.n_states:,} joint states, "
+            f"|G|={world.n_joint_goals:,} joint goals and |A|={world.n_actions:,} joint actions "
+            f"needs about {needed / 2**30:.2f} GiB, over the budget of {budget / 2**30:.2f} GiB",
+            witness=needed,
+        )
+
+
+def solve_task(world: World, task: Task, *, arithmetic: str = "exact") -> TaskSolution:
+    """Optimal ``Q*_M`` and ``V*_M`` of task ``task`` (Section 2).
+
+    >>> from golemm_verify.worlds import ring_world
+    >>> w = ring_world(n_agents=1, ring_size=3, goals=((0,),), step_reward=-1)
+    >>> t = Task.from_rewards(w, [[5]])
+    >>> sol = solve_task(w, t)
+    >>> sol.v[w.state_index([(1, False)])]   # one step LEFT, then WAIT: -1 + 5
+    Fraction(4, 1)
+    """
+    check_arithmetic(arithmetic)
+    reward, den = task_reward(world, task)  # (S, A)
+    q, v, sweeps = _solve(world, reward[:, None, :], den, arithmetic)
+    return TaskSolution(world, task, arithmetic, q[:, 0, :], v[:, 0], _out_den(den, arithmetic), sweeps)
+
+
+def solve_wvf(
+    world: World,
+    task: Task,
+    penalty,
+    *,
+    arithmetic: str = "exact",
+    memory_budget: int = DEFAULT_MEMORY_BUDGET,
+) -> WVFSolution:
+    """Optimal world value function ``Q-bar*_M(s, g, a)`` for every joint goal (Definitions 1-3).
+
+    ``penalty`` is ``R~_min``, earned by an agent that terminates at a goal
+    other than its assigned one; see :func:`golemm_verify.diameter.default_penalty`
+    for the paper's bound.
+    """
+    check_arithmetic(arithmetic)
+    penalty = as_fraction(penalty)
+    _check_memory(world, wvf_memory_estimate(world), memory_budget)
+    reward, den = extended_team_reward(world, task, penalty)  # (S, G, A)
+    q, v, sweeps = _solve(world, reward, den, arithmetic)
+    return WVFSolution(world, task, penalty, arithmetic, q, v, _out_den(den, arithmetic), sweeps)
+
+
+def _out_den(den: int, arithmetic: str) -> int:
+    return 1 if arithmetic == "float" else den
+
+
+def _solve(world: World, reward: np.ndarray, den: int, arithmetic: str):
+    """Value iteration on ``reward[s, k, a]`` (k = goal axis); returns q (S, K, A), v (S, K), sweeps."""
+    n_states, n_goals, n_actions = reward.shape
+    if arithmetic == "float":
+        reward = np.asarray(reward, dtype=np.float64) / den
+        dtype = np.float64
+    else:
+        bound = (n_states + 1) * int(np.abs(np.asarray(reward, dtype=object)).max(initial=0))
+        dtype = np.int64 if bound < 2**62 and reward.dtype == np.int64 else object
+        reward = reward.astype(dtype)
+    per_goal = n_states * n_actions * 8 * 3
+    chunk = max(1, min(n_goals, CHUNK_BYTES // max(per_goal, 1)))
+    q = np.empty((n_states, n_goals, n_actions), dtype=dtype)
+    v = np.empty((n_states, n_goals), dtype=dtype)
+    sweeps = 0
+    for start in range(0, n_goals, chunk):
+        stop = min(n_goals, start + chunk)
+        q_c, v_c, k = _fixed_point(world, reward[:, start:stop, :], dtype)
+        q[:, start:stop, :] = q_c
+        v[:, start:stop] = v_c
+        sweeps = max(sweeps, k)
+    return q, v, sweeps
+
+
+def _fixed_point(world: World, reward: np.ndarray, dtype):
+    """Bellman-Ford iteration from minus infinity to the exact fixed point."""
+    n_states = world.n_states
+    done = world.all_terminated
+    next_state = world.next_state
+    # V is held as (value, known); unknown = minus infinity.
+    v = np.zeros((n_states, reward.shape[1]), dtype=dtype)
+    known = np.repeat(done[:, None], reward.shape[1], axis=1)
+    sentinel = -np.inf if dtype is np.float64 else (np.iinfo(np.int64).min if dtype is np.int64 else None)
+    for sweep in range(1, n_states + 2):
+        succ_v = v[next_state].transpose(0, 2, 1)  # (S, K, A)
+        succ_known = known[next_state].transpose(0, 2, 1)
+        q = reward + succ_v
+        floor = _object_floor(q) if sentinel is None else sentinel
+        new_known = succ_known.any(axis=2)
+        new_v = np.where(succ_known, q, floor).max(axis=2)
+        new_known[done] = True
+        new_v = np.where(done[:, None], 0, np.where(new_known, new_v, 0)).astype(dtype)
+        if (new_known == known).all() and (new_v == v).all():
+            q_out = np.where(done[:, None, None], 0, q).astype(dtype)
+            if not known.all():
+                s = int(np.argmin(known.all(axis=1)))
+                raise GolemmError(
+                    f"joint state {world.state_label(s)} has no proper continuation; "
+                    "the world should have been rejected by validate_world"
+                )
+            return q_out, v, sweep
+        v, known = new_v, new_known
+    raise GolemmError(  # pragma: no cover - excluded by validate_world
+        f"value iteration did not reach a fixed point in {n_states + 1} sweeps; "
+        "the world has a non-negative cycle"
+    )
+
+
+def _object_floor(q: np.ndarray):
+    """A Python int below every entry of an object array of ints."""
+    finite = [abs(int(x)) for x in q.ravel()]
+    return -(max(finite, default=0) + 1) * 4
+
+
+def greedy_goal_values(solution: WVFSolution) -> np.ndarray:
+    """``max_g Q-bar*(s, g, a)``, shape (S, A) raw (Theorem 1 (ii) retrieval)."""
+    return solution.q_raw.max(axis=1)
