@@ -255,3 +255,44 @@ def _object_floor(q: np.ndarray):
 def greedy_goal_values(solution: WVFSolution) -> np.ndarray:
     """``max_g Q-bar*(s, g, a)``, shape (S, A) raw (Theorem 1 (ii) retrieval)."""
     return solution.q_raw.max(axis=1)
+
+
+def evaluate_wvf_policy(world: World, task: Task, penalty, policy: np.ndarray) -> np.ndarray:
+    """``Q-bar^pi(s, g, a)`` of a deterministic joint world policy ``policy[s, g]`` (Definition 3), exactly.
+
+    Returns an (S, G, A) object array of Fractions, with ``float('-inf')``
+    where following ``pi`` after ``(s, a)`` never terminates every agent
+    (improper policies are unbounded from below, Section 2).
+    """
+    policy = np.asarray(policy, dtype=np.int64)
+    if policy.shape != (world.n_states, world.n_joint_goals):
+        raise GolemmError(
+            f"a joint world policy must have shape (S, G) = ({world.n_states}, {world.n_joint_goals}), "
+            f"got {policy.shape}"
+        )
+    if policy.min(initial=0) < 0 or policy.max(initial=0) >= world.n_actions:
+        raise GolemmError(f"policy actions must lie in 0..{world.n_actions - 1}")
+    reward, den = extended_team_reward(world, task, as_fraction(penalty))  # (S, G, A)
+    reward = np.asarray(reward, dtype=object)
+    goals = np.arange(world.n_joint_goals)[None, :]
+    states = np.arange(world.n_states)[:, None]
+    step_reward = reward[states, goals, policy]  # (S, G)
+    step_next = world.next_state[states, policy]  # (S, G)
+    value = np.zeros((world.n_states, world.n_joint_goals), dtype=object)
+    known = np.repeat(world.all_terminated[:, None], world.n_joint_goals, axis=1)
+    for _ in range(world.n_states + 1):
+        new_known = known | known[step_next, goals]
+        new_value = np.where(world.all_terminated[:, None], 0, step_reward + value[step_next, goals])
+        new_value = np.where(new_known, new_value, 0)
+        if (new_known == known).all() and (new_value == value).all():
+            break
+        value, known = new_value, new_known
+    succ_value = value[world.next_state].transpose(0, 2, 1)  # (S, G, A)
+    succ_known = known[world.next_state].transpose(0, 2, 1)
+    q = reward + succ_value
+    q = np.where(world.all_terminated[:, None, None], 0, q)
+    out = np.empty(q.shape, dtype=object)
+    flat_q, flat_known, flat_out = q.ravel(), (succ_known | world.all_terminated[:, None, None]).ravel(), out.ravel()
+    for k in range(flat_q.size):
+        flat_out[k] = Fraction(int(flat_q[k]), den) if flat_known[k] else float("-inf")
+    return out

@@ -101,21 +101,17 @@ class World:
         local_states_t = tuple(tuple(ls) for ls in local_states)
         actions_t = tuple(tuple(str(x) for x in acts) for acts in actions)
         try:
-            goals_t = tuple(tuple(sorted(int(g) for g in gs)) for gs in goals)
+            goals_t = tuple(tuple(int(g) for g in gs) for gs in goals)
         except (TypeError, ValueError) as exc:
             raise MalformedWorldError(f"goals must be lists of local-state indices: {exc}") from exc
         js = _int_array(joint_states, "joint_states", ndim=2)
         ns = _int_array(next_state, "next_state", ndim=2)
-        rewards = np.asarray(background_reward, dtype=object)
+        rewards = np.asarray(background_reward)
         if rewards.ndim != 3:
             raise MalformedWorldError(
                 f"background_reward must have shape (S, A, n), got an array of shape {rewards.shape}"
             )
-        fractions = [as_fraction(x) for x in rewards.ravel()]
-        den = common_denominator(fractions)
-        nums = [int(f * den) for f in fractions]
-        big = max((abs(x) for x in nums), default=0) >= 2**62
-        num_arr = np.array(nums, dtype=object if big else np.int64).reshape(rewards.shape)
+        num_arr, den = _scale_rewards(rewards)
         return cls(
             name=name,
             local_states=local_states_t,
@@ -248,6 +244,33 @@ class World:
         )
 
 
+def _scale_rewards(rewards: np.ndarray) -> tuple[np.ndarray, int]:
+    """Integer numerators over one common denominator; each distinct value is read once."""
+    if rewards.dtype.kind in "iub":
+        return rewards.astype(np.int64), 1
+    flat = rewards.ravel()
+    if rewards.dtype.kind == "f":
+        distinct, inverse = np.unique(flat, return_inverse=True)
+        fractions = [as_fraction(float(x)) for x in distinct]
+    else:
+        cache: dict = {}
+        inverse = np.empty(len(flat), dtype=np.int64)
+        fractions = []
+        for k, x in enumerate(flat):
+            key = (type(x), x)
+            if key not in cache:
+                cache[key] = len(fractions)
+                fractions.append(as_fraction(x))
+            inverse[k] = cache[key]
+    den = common_denominator(fractions)
+    nums = [int(f * den) for f in fractions]
+    if max((abs(x) for x in nums), default=0) >= 2**62:
+        table = np.array(nums, dtype=object)
+    else:
+        table = np.array(nums, dtype=np.int64)
+    return table[inverse].reshape(rewards.shape), den
+
+
 # ====================================================================== tasks
 @dataclass(frozen=True)
 class Task:
@@ -270,7 +293,10 @@ class Task:
         """
         rows = list(goal_reward)
         if rows and not isinstance(rows[0], (list, tuple, np.ndarray)):
-            if len({tuple(g) for g in world.goals}) != 1:
+            labels = {
+                tuple(world.local_states[i][k] for k in gs) for i, gs in enumerate(world.goals)
+            }
+            if len(labels) != 1:
                 raise InvalidTaskError(
                     "a flat list of goal rewards needs every agent to have the same goals"
                 )
@@ -444,15 +470,24 @@ def check_size(
     n_agents: int,
     *,
     max_joint_states: int = MAX_JOINT_STATES,
+    memory_budget: int | None = None,
     what: str = "world",
 ) -> None:
     """Refuse, before allocation, a world whose tables would not fit in memory."""
+    memory_budget = DEFAULT_MEMORY_BUDGET if memory_budget is None else memory_budget
     table_bytes = n_states * n_actions * (8 + 8 * max(n_agents, 1))
     if n_states > max_joint_states:
         raise WorldTooLargeError(
             f"{what}: {n_states:,} joint states exceed the limit of {max_joint_states:,}; "
             f"its transition and reward tables alone would need about {_gib(table_bytes)}",
             witness=n_states,
+        )
+    if table_bytes > memory_budget:
+        raise WorldTooLargeError(
+            f"{what}: {n_states:,} joint states x {n_actions:,} joint actions need about "
+            f"{_gib(table_bytes)} for the transition and reward tables, over the budget of "
+            f"{_gib(memory_budget)}",
+            witness=table_bytes,
         )
 
 

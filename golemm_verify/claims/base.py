@@ -1,0 +1,329 @@
+"""Records shared by every claim: the evidence a check reads, its verdict, the claim itself.
+
+A *claim* is one formal statement of the paper in one printed version and one
+reading.  Its check is a pure function ``Context -> Verdict`` that returns a
+violation rather than raising it.  A :class:`Context` holds one instance (a
+world and two tasks) and computes, lazily, everything a check may read: reward
+bounds, ``D``, the penalty, optimal values, world value functions and
+reachable joint goals.  A planted bug is a context with one of those pieces
+replaced (``overrides``), so that every check can be shown to reject it.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from fractions import Fraction
+from functools import cached_property
+from typing import Any
+
+import numpy as np
+
+from ..arithmetic import as_fraction
+from ..diameter import (
+    LONGEST_PROPER_PATH,
+    STATE_COUNT,
+    diameter,
+)
+from ..errors import WorldTooLargeError
+from ..reachability import JOINT, reachable_joint_goals
+from ..rewards import penalty_bound
+from ..solve import TaskSolution, WVFSolution, solve_task, solve_wvf
+from ..world import RewardBounds, Task, World
+
+HOLDS = "holds"
+VIOLATED = "violated"
+
+
+@dataclass(frozen=True)
+class Witness:
+    """Where a claim fails: the location (labels), and both sides of the statement."""
+
+    location: Mapping[str, Any]
+    left_name: str
+    left: str
+    right_name: str
+    right: str
+    detail: str = ""
+
+
+@dataclass(frozen=True)
+class Verdict:
+    """Outcome of one check on one instance.
+
+    ``checked`` counts the elementary comparisons made, ``margin`` is the
+    smallest slack over them (negative or zero-with-inequality when violated),
+    ``applicable`` is False when the instance does not meet the claim's
+    assumptions (then ``holds`` is True vacuously and ``note`` says why).
+    """
+
+    claim_id: str
+    holds: bool
+    checked: int
+    witness: Witness | None = None
+    margin: Fraction | float | None = None
+    arithmetic: str = "exact"
+    applicable: bool = True
+    note: str = ""
+
+
+@dataclass(frozen=True)
+class Claim:
+    """One checkable statement of the paper (one printed version, one reading)."""
+
+    id: str
+    title: str
+    location: str
+    wording: str
+    formal: str
+    assumptions: tuple[str, ...]
+    reading: str
+    check: Callable[[Context], Verdict]
+    plant_bug: Callable[[Context], Context]
+    expected: str = HOLDS
+    family: str = ""
+    instance_kind: str = "general"
+    finding: str = ""
+    needs_penalty: bool = True
+
+
+@dataclass(frozen=True, eq=False)
+class Context:
+    """Evidence about one instance ``(world, task M1, other task M2)``; computed on first use.
+
+    ``d_reading`` picks the reading of ``D`` used for the penalty at the bound
+    (Definition 1); ``penalty`` overrides the penalty; ``bounds_from`` says whose
+    rewards ``R_min`` / ``R_max`` must bound: ``"both"`` tasks (the paper's
+    requirement for tasks used together) or only the learnt ``"task"``.
+    """
+
+    world: World
+    task: Task
+    other_task: Task
+    d_reading: str = LONGEST_PROPER_PATH
+    penalty_override: Fraction | None = None
+    bounds_from: str = "both"
+    arithmetic: str = "exact"
+    overrides: Mapping[str, Any] = field(default_factory=dict)
+
+    def replace(self, **changes) -> Context:
+        return dataclasses.replace(self, **changes)
+
+    def with_override(self, **pieces) -> Context:
+        return dataclasses.replace(self, overrides={**self.overrides, **pieces})
+
+    def _get(self, name: str, compute: Callable[[], Any]) -> Any:
+        return self.overrides[name] if name in self.overrides else compute()
+
+    # ---------------------------------------------------------------- bounds and penalty
+    @cached_property
+    def bounds(self) -> RewardBounds:
+        tasks = (self.task, self.other_task) if self.bounds_from == "both" else (self.task,)
+        return self._get("bounds", lambda: RewardBounds.of(self.world, *tasks))
+
+    @cached_property
+    def d_and_reading(self) -> tuple[int, str]:
+        """``(D, reading actually used)``: exponential readings fall back to state-count."""
+        def compute():
+            try:
+                return diameter(self.world, self.d_reading), self.d_reading
+            except WorldTooLargeError:
+                return diameter(self.world, STATE_COUNT), STATE_COUNT
+        return self._get("d_and_reading", compute)
+
+    @property
+    def d(self) -> int:
+        return self.d_and_reading[0]
+
+    @cached_property
+    def penalty_at_bound(self) -> Fraction:
+        b = self.bounds
+        return penalty_bound(self.world.n_agents, b.r_min, b.r_max, self.d)
+
+    @cached_property
+    def penalty(self) -> Fraction:
+        if self.penalty_override is not None:
+            return as_fraction(self.penalty_override)
+        return self.penalty_at_bound
+
+    # ---------------------------------------------------------------- solutions
+    @cached_property
+    def background(self) -> Task:
+        return Task.background(self.world)
+
+    @cached_property
+    def task_solution(self) -> TaskSolution:
+        return self._get("task_solution", lambda: solve_task(self.world, self.task, arithmetic=self.arithmetic))
+
+    @cached_property
+    def other_task_solution(self) -> TaskSolution:
+        return self._get(
+            "other_task_solution",
+            lambda: solve_task(self.world, self.other_task, arithmetic=self.arithmetic),
+        )
+
+    @cached_property
+    def wvf(self) -> WVFSolution:
+        return self._get(
+            "wvf", lambda: solve_wvf(self.world, self.task, self.penalty, arithmetic=self.arithmetic)
+        )
+
+    @cached_property
+    def other_wvf(self) -> WVFSolution:
+        return self._get(
+            "other_wvf",
+            lambda: solve_wvf(self.world, self.other_task, self.penalty, arithmetic=self.arithmetic),
+        )
+
+    @cached_property
+    def background_wvf(self) -> WVFSolution:
+        return self._get(
+            "background_wvf",
+            lambda: solve_wvf(self.world, self.background, self.penalty, arithmetic=self.arithmetic),
+        )
+
+    @cached_property
+    def _reach_cache(self) -> dict[str, np.ndarray]:
+        return {}
+
+    def reachable(self, reading: str = JOINT) -> np.ndarray:
+        """(S, A, G) ``G_R(s, a)`` under ``reading``."""
+        key = f"reachable:{reading}"
+        if key in self.overrides:
+            return self.overrides[key]
+        if reading not in self._reach_cache:
+            self._reach_cache[reading] = reachable_joint_goals(self.world, reading)
+        return self._reach_cache[reading]
+
+    def run_parameters(self) -> dict[str, str]:
+        d, used = self.d_and_reading
+        return {
+            "arithmetic": self.arithmetic,
+            "D reading": used if used == self.d_reading else f"{used} (fallback from {self.d_reading})",
+            "D": str(d),
+            "r_min": str(self.bounds.r_min),
+            "r_max": str(self.bounds.r_max),
+            "bounds from": self.bounds_from,
+            "penalty": str(self.penalty),
+            "penalty at bound": str(self.penalty_at_bound),
+        }
+
+
+# ---------------------------------------------------------------------- helpers for checks
+def fmt(x) -> str:
+    """Exact, readable rendering of a value."""
+    if isinstance(x, Fraction):
+        return str(x.numerator) if x.denominator == 1 else f"{x.numerator}/{x.denominator}"
+    if isinstance(x, (float, np.floating)):
+        return repr(float(x))
+    return str(x)
+
+
+def location(world: World, s: int | None = None, g: int | None = None, a: int | None = None, **extra):
+    loc: dict[str, Any] = {}
+    if s is not None:
+        loc["s"] = f"{world.state_label(s)} (index {s})"
+    if g is not None:
+        loc["g"] = f"{world.joint_goal_label(g)} (index {g})"
+    if a is not None:
+        loc["a"] = f"{world.action_label(a)} (index {a})"
+    loc.update({k: str(v) for k, v in extra.items()})
+    return loc
+
+
+def compare_arrays(
+    claim_id: str,
+    ctx: Context,
+    left: np.ndarray,
+    right: np.ndarray,
+    *,
+    left_name: str,
+    right_name: str,
+    axes: tuple[str, ...],
+    mask: np.ndarray | None = None,
+    relation: str = "==",
+    detail: str = "",
+) -> Verdict:
+    """Verdict of ``left (relation) right`` element-wise over ``mask``; witness = first violation.
+
+    ``axes`` names the array axes among "s", "g", "a" so that the witness can be
+    labelled.  Relations: "==", "<=", "<", ">=" (exact for Fractions; floats use
+    the tolerance of :mod:`golemm_verify.arithmetic`).
+    """
+    from ..arithmetic import FLOAT_ATOL, FLOAT_RTOL, is_exact
+
+    left = np.asarray(left)
+    right = np.asarray(right)
+    left, right = np.broadcast_arrays(left, right)
+    if mask is None:
+        mask = np.ones(left.shape, dtype=bool)
+    mask = np.broadcast_to(mask, left.shape)
+    idx = np.argwhere(mask)
+    if len(idx) == 0:
+        return Verdict(claim_id, True, 0, arithmetic=ctx.arithmetic, note="nothing to compare")
+    lv = left[mask]
+    rv = right[mask]
+    exact = is_exact(lv) and is_exact(rv) if lv.dtype == object or rv.dtype == object else False
+    if exact:
+        diff = np.array([x - y for x, y in zip(lv, rv, strict=True)], dtype=object)
+        ok = _relation_exact(diff, relation)
+    else:
+        lf, rf = lv.astype(np.float64), rv.astype(np.float64)
+        diff = lf - rf
+        tol = FLOAT_ATOL + FLOAT_RTOL * np.maximum(np.abs(lf), np.abs(rf))
+        ok = _relation_float(diff, tol, relation)
+    slack = _slack(diff, relation)
+    margin = min(slack) if len(slack) else None
+    if ok.all():
+        return Verdict(claim_id, True, int(len(idx)), margin=margin, arithmetic=ctx.arithmetic)
+    first = int(np.argmax(~ok))
+    where = dict(zip(axes, (int(x) for x in idx[first]), strict=True))
+    witness = Witness(
+        location=location(ctx.world, where.get("s"), where.get("g"), where.get("a")),
+        left_name=left_name,
+        left=fmt(lv[first]),
+        right_name=right_name,
+        right=fmt(rv[first]),
+        detail=detail or f"expected {left_name} {relation} {right_name}",
+    )
+    return Verdict(
+        claim_id, False, int(len(idx)), witness=witness, margin=margin, arithmetic=ctx.arithmetic
+    )
+
+
+def _relation_exact(diff: np.ndarray, relation: str) -> np.ndarray:
+    ops = {
+        "==": lambda d: d == 0,
+        "<=": lambda d: d <= 0,
+        "<": lambda d: d < 0,
+        ">=": lambda d: d >= 0,
+        ">": lambda d: d > 0,
+    }
+    return np.array([ops[relation](d) for d in diff], dtype=bool)
+
+
+def _relation_float(diff: np.ndarray, tol: np.ndarray, relation: str) -> np.ndarray:
+    if relation == "==":
+        return np.abs(diff) <= tol
+    if relation == "<=":
+        return diff <= tol
+    if relation == "<":
+        return diff < 0
+    if relation == ">=":
+        return diff >= -tol
+    if relation == ">":
+        return diff > 0
+    raise ValueError(relation)
+
+
+def _slack(diff: np.ndarray, relation: str) -> list:
+    if relation == "==":
+        return [-abs(d) for d in diff]
+    if relation in ("<=", "<"):
+        return [-d for d in diff]
+    return list(diff)
+
+
+def not_applicable(claim_id: str, ctx: Context, why: str) -> Verdict:
+    return Verdict(claim_id, True, 0, arithmetic=ctx.arithmetic, applicable=False, note=why)

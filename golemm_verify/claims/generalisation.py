@@ -1,0 +1,201 @@
+"""Checks of Section 3.2: Lemma 1 / Lemma 7, Theorems 3, 4 and 5 in every printed version.
+
+Notation: ``I~ = {i : s^i not in G^i}``; the indicator ``1[s^i not in G^i]`` is
+evaluated at ``s`` as printed, or at ``s' = P(s, a)`` in the ``-at-next``
+readings.  ``G_R(s, a)`` is computed by :func:`golemm_verify.reachability.reachable_joint_goals`
+under the reading named in the claim id.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+
+from ..reachability import JOINT
+from ..world import Task
+from .base import Context, Verdict, compare_arrays, fmt
+
+NEG_INF = float("-inf")
+
+
+def goal_reward_table(ctx: Context, task: Task) -> np.ndarray:
+    """(G, n) Fractions ``R_hat^i(g^i)`` for every joint goal."""
+    world = ctx.world
+    out = np.empty((world.n_joint_goals, world.n_agents), dtype=object)
+    for i in range(world.n_agents):
+        out[:, i] = [task.goal_reward[i][int(k)] for k in world.joint_goals[:, i]]
+    return out
+
+
+def indicator(ctx: Context, *, at: str, live: bool) -> np.ndarray:
+    """(S, A, n) ``1[s^i not in G^i]`` (``live=True``) or ``1[s^i in G^i]``, at ``s`` or at ``s'``."""
+    world = ctx.world
+    if at == "s":
+        mask = ~world.terminated if live else world.terminated
+        return np.broadcast_to(mask[:, None, :], (world.n_states, world.n_actions, world.n_agents))
+    term_next = world.terminated[world.next_state]  # (S, A, n)
+    return ~term_next if live else term_next
+
+
+def reward_shift(ctx: Context, coeff: np.ndarray, ind: np.ndarray) -> np.ndarray:
+    """(S, G, A) ``sum_i coeff[g, i] * ind[s, a, i]`` as Fractions."""
+    ind_obj = ind.astype(np.int64).astype(object)  # (S, A, n)
+    coeff = np.asarray(coeff, dtype=object)  # (G, n)
+    return np.einsum("san,gn->sga", ind_obj, coeff)
+
+
+def masked_max(values: np.ndarray, mask: np.ndarray) -> np.ndarray:
+    """``max_g values[s, g, a]`` over ``mask[s, a, g]``; minus infinity where the mask is empty."""
+    masked = np.where(mask.transpose(0, 2, 1), values, NEG_INF)
+    return masked.max(axis=1)
+
+
+# ---------------------------------------------------------------------- Lemma 1 / Lemma 7
+def make_lemma1(claim_id: str, reading: str):
+    def check(ctx: Context) -> Verdict:
+        """``Q*_M(s, a) = max_{g in G_R(s, a)} Q-bar*_M(s, g, a)``."""
+        right = masked_max(ctx.wvf.q, ctx.reachable(reading))
+        return compare_arrays(
+            claim_id, ctx, ctx.task_solution.q, right,
+            left_name="Q*_M(s, a)", right_name=f"max over G_R({reading}) of Q-bar*_M(s, g, a)",
+            axes=("s", "a"),
+        )
+
+    check.__doc__ = f"Lemma 1/7 with reachability read as {reading!r}."
+    return check
+
+
+def make_separation(claim_id: str, reading: str, *, shifted: bool):
+    """Proof of Lemma 7 (``shifted=False``) / Theorem 5 (``shifted=True``): reachable goals beat unreachable ones.
+
+    For every live ``s``, ``a``, every ``g_r in G_R(s, a)`` and ``g_u not in G_R(s, a)``:
+    ``Q(s, g_u, a) < Q(s, g_r, a)`` where ``Q`` is ``Q-bar*_M1`` (Lemma 7) or the
+    inferred ``Q~_M2 = Q-bar*_M1 + sum_i (R_hat_M2 - R_hat_M1)(g^i) 1[s^i not in G^i]`` (Theorem 5).
+    """
+
+    def check(ctx: Context) -> Verdict:
+        q = inferred_wvf(ctx, sign=+1, at="s", live=True) if shifted else ctx.wvf.q
+        reach = ctx.reachable(reading).transpose(0, 2, 1)  # (S, G, A)
+        live = ~ctx.world.all_terminated
+        worst_reachable = np.where(reach, q, float("inf")).min(axis=1)  # (S, A)
+        best_unreachable = np.where(~reach, q, NEG_INF).max(axis=1)
+        both = reach.any(axis=1) & (~reach).any(axis=1) & live[:, None]
+        verdict = compare_arrays(
+            claim_id, ctx, best_unreachable, worst_reachable,
+            left_name="max_{g_u not in G_R} Q(s, g_u, a)",
+            right_name="min_{g_r in G_R} Q(s, g_r, a)",
+            axes=("s", "a"), mask=both, relation="<",
+        )
+        if verdict.witness is None:
+            return verdict
+        s, a = _sa_of(verdict, ctx)
+        g_r = int(np.argmin(np.where(reach[s, :, a], q[s, :, a], float("inf"))))
+        g_u = int(np.argmax(np.where(~reach[s, :, a], q[s, :, a], NEG_INF)))
+        detail = (
+            f"g_r = {ctx.world.joint_goal_label(g_r)} (reachable), "
+            f"g_u = {ctx.world.joint_goal_label(g_u)} (unreachable)"
+        )
+        return dataclasses.replace(verdict, witness=dataclasses.replace(verdict.witness, detail=detail))
+
+    return check
+
+
+def _sa_of(verdict: Verdict, ctx: Context) -> tuple[int, int]:
+    loc = verdict.witness.location
+    s = int(loc["s"].rsplit("index ", 1)[1].rstrip(")"))
+    a = int(loc["a"].rsplit("index ", 1)[1].rstrip(")"))
+    return s, a
+
+
+# ---------------------------------------------------------------------- Theorems 3 and 4
+def make_decomposition(claim_id: str, reading: str | None, *, at: str, relative_to: str):
+    """Theorem 3 (``relative_to="background"``) or Theorem 4 (``"task"``) on ``G_R`` (``reading``) or all of ``G``.
+
+    Theorem 3: ``Q-bar*_M = Q-bar*_MB + sum_i R_hat_M^i(g^i) 1[s^i not in G^i]``.
+    Theorem 4: ``Q-bar*_M2 = Q-bar*_M1 + sum_i (R_hat_M2^i - R_hat_M1^i)(g^i) 1[s^i not in G^i]``.
+    """
+
+    def check(ctx: Context) -> Verdict:
+        ind = indicator(ctx, at=at, live=True)
+        if relative_to == "background":
+            target, base = ctx.wvf.q, ctx.background_wvf.q
+            coeff = goal_reward_table(ctx, ctx.task)
+            left_name, right_name = "Q-bar*_M(s, g, a)", "Q-bar*_MB(s, g, a) + sum_i R_hat_M^i(g^i) 1[...]"
+        else:
+            target, base = ctx.other_wvf.q, ctx.wvf.q
+            coeff = goal_reward_table(ctx, ctx.other_task) - goal_reward_table(ctx, ctx.task)
+            left_name = "Q-bar*_M2(s, g, a)"
+            right_name = "Q-bar*_M1(s, g, a) + sum_i (R_hat_M2^i - R_hat_M1^i)(g^i) 1[...]"
+        right = base + reward_shift(ctx, coeff, ind)
+        mask = None if reading is None else ctx.reachable(reading).transpose(0, 2, 1)
+        return compare_arrays(
+            claim_id, ctx, target, right, left_name=left_name, right_name=right_name,
+            axes=("s", "g", "a"), mask=mask,
+        )
+
+    return check
+
+
+# ---------------------------------------------------------------------- Theorem 5
+def inferred_wvf(ctx: Context, *, sign: int, at: str, live: bool) -> np.ndarray:
+    """``Q-bar*_M1(s, g, a) + sum_i sign (R_hat_M2^i - R_hat_M1^i)(g^i) 1[...]`` as Fractions (S, G, A)."""
+    coeff = goal_reward_table(ctx, ctx.other_task) - goal_reward_table(ctx, ctx.task)
+    if sign < 0:
+        coeff = -coeff
+    return ctx.wvf.q + reward_shift(ctx, coeff, indicator(ctx, at=at, live=live))
+
+
+def make_zero_shot(claim_id: str, *, sign: int, live: bool, reading: str | None, printed: str):
+    """``Q*_M2(s, a) = max_{g in G or G_R} {Q-bar*_M1(s, g, a) + sum_i c_i(g^i) 1[...]}``.
+
+    ``sign=+1``: ``c = R_hat_M2 - R_hat_M1``; ``sign=-1``: ``c = R_hat_M1 - R_hat_M2``.
+    ``live=True``: indicator ``1[s^i not in G^i]``; ``live=False``: ``1[s^i in G^i]``.
+    """
+
+    def check(ctx: Context) -> Verdict:
+        inferred = inferred_wvf(ctx, sign=sign, at="s", live=live)
+        if reading is None:
+            right = inferred.max(axis=1)
+        else:
+            right = masked_max(inferred, ctx.reachable(reading))
+        return compare_arrays(
+            claim_id, ctx, ctx.other_task_solution.q, right,
+            left_name="Q*_M2(s, a)", right_name=printed, axes=("s", "a"),
+        )
+
+    return check
+
+
+# ---------------------------------------------------------------------- planted bugs
+def flip_goal_rewards(ctx: Context) -> Context:
+    """Planted bug: the *task's* WVF replaced by the WVF of the other task (wrong goal rewards)."""
+    flipped = Task(tuple(tuple(-r for r in row) for row in ctx.task.goal_reward), name="flipped")
+    from ..solve import solve_wvf
+
+    wrong = solve_wvf(ctx.world, flipped, ctx.penalty, arithmetic=ctx.arithmetic)
+    return ctx.with_override(wvf=dataclasses.replace(wrong, task=ctx.task))
+
+
+def perturb_reachable_entry(ctx: Context) -> Context:
+    """Planted bug: lower ``Q-bar*_M1`` by 1 on every reachable goal of the first live state."""
+    wvf = ctx.wvf
+    q_raw = wvf.q_raw.copy()
+    live = np.flatnonzero(~ctx.world.all_terminated)
+    s = int(live[0])
+    reach = ctx.reachable(JOINT)[s].T  # (G, A)
+    q_raw[s][reach] -= wvf.denominator
+    return ctx.with_override(wvf=dataclasses.replace(wvf, q_raw=q_raw))
+
+
+def describe_shift(ctx: Context, s: int, g: int) -> str:
+    """Readable ``R_hat`` terms at ``(s, g)`` for reports."""
+    rows = []
+    for i in range(ctx.world.n_agents):
+        k = int(ctx.world.joint_goals[g, i])
+        rows.append(
+            f"agent {i}: terminated={bool(ctx.world.terminated[s, i])}, "
+            f"R_hat_M1={fmt(ctx.task.goal_reward[i][k])}, R_hat_M2={fmt(ctx.other_task.goal_reward[i][k])}"
+        )
+    return "; ".join(rows)
+

@@ -1,0 +1,228 @@
+"""Checks of the appendix's supporting lemmas (A.1.2): Lemmas 2-6, and the role of D and the penalty.
+
+Per-agent quantities are taken along optimal joint world policies.  Where
+several optimal policies exist, the bounds of Lemmas 5-6 are checked for every
+one of them (minimum and maximum over tie-breaks, by dynamic programming over
+the acyclic graph of optimal actions).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from fractions import Fraction
+
+import numpy as np
+
+from ..diameter import d_optimal_episode
+from ..policies import rollout_wvf
+from ..rewards import agent_reward_contributions, scale_for
+from .base import Context, Verdict, Witness, compare_arrays, fmt, location
+
+
+def _agent_rewards(ctx: Context) -> tuple[list[np.ndarray], int]:
+    """Per-agent scaled ``R-bar^i`` as (S, G, A) arrays and their denominator."""
+    if "agent_rewards" in ctx.overrides:
+        return ctx.overrides["agent_rewards"]
+    world = ctx.world
+    den = scale_for(world, ctx.penalty, *ctx.task.all_rewards())
+    parts = agent_reward_contributions(world, ctx.task, ctx.penalty, den)
+    out = []
+    for i, part in enumerate(parts):
+        out.append(part[:, :, world.joint_goals[:, i]].transpose(0, 2, 1))  # (S, G, A)
+    return out, den
+
+
+# ---------------------------------------------------------------------- Lemmas 2-4 along rollouts
+def check_lemmas_2_to_4(ctx: Context, claim_id: str, part: str) -> Verdict:
+    """Lemma 2 (i), Lemma 3 (i) or Lemma 4 (i) along the greedy optimal rollout from every (s, g).
+
+    Lemma 2 (i): ``V-bar(s, g) = sum_i V-bar^i(s, g)``.  Lemma 3 (i): agents
+    terminated in ``s`` contribute 0.  Lemma 4 (i): a live agent's return is its
+    pre-termination sum plus ``R_hat(g^i)`` if it ends at ``g^i`` and ``R~_min`` otherwise.
+    """
+    world, wvf = ctx.world, ctx.wvf
+    parts, den = _agent_rewards(ctx)
+    v = wvf.v
+    checked = 0
+    for s in range(world.n_states):
+        for g in range(world.n_joint_goals):
+            traj = rollout_wvf(wvf, s, g)
+            returns = [
+                sum((Fraction(int(parts[i][st, g, a]), den) for st, a in zip(traj.states, traj.actions,
+                                                                               strict=False)), Fraction(0))
+                for i in range(world.n_agents)
+            ]
+            checked += 1
+            if part == "2":
+                left, right = sum(returns, Fraction(0)), v[s, g]
+                if left != right:
+                    return _fail(claim_id, ctx, s, g, "sum_i V-bar^i(s, g)", left, "V-bar*(s, g)", right)
+            elif part == "3":
+                for i in np.flatnonzero(world.terminated[s]):
+                    if returns[i] != 0:
+                        return _fail(claim_id, ctx, s, g, f"V-bar^{i}(s, g) of terminated agent {i}",
+                                     returns[i], "0", 0)
+            else:
+                for i in np.flatnonzero(~world.terminated[s]):
+                    t_i = traj.termination_step[i]
+                    pre = sum((Fraction(int(parts[i][traj.states[t], g, traj.actions[t]]), den)
+                               for t in range(t_i)), Fraction(0))
+                    k = int(world.joint_goals[g, i])
+                    assigned = world.local_states[i][world.goals[i][k]]
+                    terminal = ctx.task.goal_reward[i][k] if traj.final_goal[i] == assigned else ctx.penalty
+                    if returns[i] != pre + terminal:
+                        return _fail(claim_id, ctx, s, g, f"V-bar^{i}(s, g)", returns[i],
+                                     "pre-termination sum + P R_hat(g^i) + (1 - P) R~_min", pre + terminal)
+    return Verdict(claim_id, True, checked, arithmetic="exact")
+
+
+def _fail(claim_id, ctx, s, g, left_name, left, right_name, right) -> Verdict:
+    return Verdict(
+        claim_id, False, 1, arithmetic="exact",
+        witness=Witness(location(ctx.world, s=s, g=g), left_name, fmt(left), right_name, fmt(right)),
+    )
+
+
+# ---------------------------------------------------------------------- per-agent DP over optimal policies
+def pre_termination_range(ctx: Context, i: int) -> tuple[np.ndarray, np.ndarray]:
+    """(S, G, A) min and max over optimal continuations of ``sum_{t=0}^{T^i - 1} R-bar^i`` after (s, a).
+
+    The first action is ``a``; the optimal joint world policy follows.  Zero when
+    agent ``i`` has terminated in ``s`` (``T^i < 0``) or terminates on ``(s, a)`` (``T^i = 0``).
+    """
+    world, wvf = ctx.world, ctx.wvf
+    parts, den = _agent_rewards(ctx)
+    r = parts[i]  # (S, G, A) scaled
+    optimal = wvf.q_raw == wvf.v_raw[:, :, None]
+    live_i = ~world.terminated[:, i]
+    stops = (~live_i)[:, None] | (world.terminates_at[:, :, i] >= 0)  # (S, A): T^i <= 0 after a
+    r = np.asarray(r, dtype=np.int64)
+    big = np.int64(2**62)
+    lo = np.zeros((world.n_states, world.n_joint_goals), dtype=np.int64)
+    hi = np.zeros_like(lo)
+    stop = np.broadcast_to(stops[:, None, :], r.shape)
+
+    def after(first_lo, first_hi):
+        succ_lo = first_lo[world.next_state].transpose(0, 2, 1)  # (S, G, A)
+        succ_hi = first_hi[world.next_state].transpose(0, 2, 1)
+        return np.where(stop, 0, r + succ_lo), np.where(stop, 0, r + succ_hi)
+
+    for _ in range(world.n_states + 1):
+        q_lo, q_hi = after(lo, hi)
+        new_lo = np.where(optimal, q_lo, big).min(axis=2)
+        new_hi = np.where(optimal, q_hi, -big).max(axis=2)
+        new_lo[world.all_terminated] = 0
+        new_hi[world.all_terminated] = 0
+        if (new_lo == lo).all() and (new_hi == hi).all():
+            break
+        lo, hi = new_lo, new_hi
+    q_lo, q_hi = after(lo, hi)
+    as_frac = np.vectorize(lambda x: Fraction(int(x), den), otypes=[object])
+    return as_frac(q_lo), as_frac(q_hi)
+
+
+def check_lemma6(ctx: Context) -> Verdict:
+    """Lemma 6: ``R_min (D - 1) <= E[sum_{t=0}^{T^i-1} R-bar^i] <= R_max (D - 1)`` with ``s_0 = s, a_0 = a``."""
+    d = ctx.d
+    lower = ctx.bounds.r_min * (d - 1)
+    upper = ctx.bounds.r_max * (d - 1)
+    checked = 0
+    for i in range(ctx.world.n_agents):
+        lo, hi = pre_termination_range(ctx, i)
+        for side, values, bound, rel in (("lower", lo, lower, ">="), ("upper", hi, upper, "<=")):
+            verdict = compare_arrays(
+                "lem-6", ctx, values, np.full(values.shape, bound, dtype=object),
+                left_name=f"sum_(t<T^{i}) R-bar^{i} ({'min' if side == 'lower' else 'max'} over optimal policies)",
+                right_name=f"R_{'min' if side == 'lower' else 'max'} (D - 1) with D = {d}",
+                axes=("s", "g", "a"), relation=rel,
+            )
+            checked += verdict.checked
+            if not verdict.holds:
+                return dataclasses.replace(verdict, checked=checked)
+    return Verdict("lem-6", True, checked, arithmetic="exact")
+
+
+def check_lemma5(ctx: Context) -> Verdict:
+    """Lemma 5: ``m R_min D <= Q-bar*(s, g, a) <= m R_max D`` for ``g in G_R(s, a)``, ``m = |I~(s)|``."""
+    world = ctx.world
+    m = (~world.terminated).sum(axis=1)  # (S,)
+    d = ctx.d
+    q = ctx.wvf.q
+    mask = ctx.reachable().transpose(0, 2, 1)
+    lower = np.array([Fraction(int(x)) * ctx.bounds.r_min * d for x in m], dtype=object)[:, None, None]
+    upper = np.array([Fraction(int(x)) * ctx.bounds.r_max * d for x in m], dtype=object)[:, None, None]
+    low = compare_arrays("lem-5", ctx, q, lower, left_name="Q-bar*(s, g, a)", right_name=f"m R_min D (D = {d})",
+                         axes=("s", "g", "a"), mask=mask, relation=">=")
+    if not low.holds:
+        return low
+    high = compare_arrays("lem-5", ctx, q, upper, left_name="Q-bar*(s, g, a)", right_name=f"m R_max D (D = {d})",
+                          axes=("s", "g", "a"), mask=mask, relation="<=")
+    return dataclasses.replace(high, checked=low.checked + high.checked)
+
+
+# ---------------------------------------------------------------------- D readings and the penalty bound
+def make_bound_suffices(claim_id: str, d_reading: str, checks):
+    """With the penalty at the bound computed with ``D`` read as ``d_reading``, the claims that need it hold.
+
+    ``checks`` are the check functions of the penalty-dependent claims (mastery,
+    Lemma 1/7's separation, Theorem 5).  ``"optimal-episode"`` first solves at
+    the state-count bound, reads the longest optimal episode, then re-solves.
+    """
+
+    def check(ctx: Context) -> Verdict:
+        if d_reading == "optimal-episode":
+            first = ctx.replace(d_reading="state-count", penalty_override=None)
+            d_opt = d_optimal_episode(first.wvf)
+            trial = ctx.replace(d_reading="state-count", penalty_override=None).with_override(
+                d_and_reading=(d_opt, "optimal-episode"))
+        else:
+            trial = ctx.replace(d_reading=d_reading)
+        checked = 0
+        for sub in checks:
+            verdict = sub(trial)
+            checked += verdict.checked
+            if not verdict.holds:
+                note = f"fails through {verdict.claim_id} at D = {trial.d} ({trial.d_and_reading[1]}), " \
+                       f"penalty {trial.penalty}"
+                return dataclasses.replace(verdict, claim_id=claim_id, checked=checked, note=note)
+        return Verdict(claim_id, True, checked, arithmetic=ctx.arithmetic,
+                       note=f"D = {trial.d} ({trial.d_and_reading[1]}), penalty {trial.penalty}")
+
+    return check
+
+
+def weakest_penalty(check, ctx: Context, *, iterations: int = 16) -> dict[str, Fraction | None]:
+    """Bracket the weakest penalty at which ``check`` still holds on ``ctx``.
+
+    Bisects between the bound (which must hold) and 0 (no penalty) in exact
+    rationals, assuming the set of penalties where the claim holds is an
+    interval ending at minus infinity; both endpoints of the bracket are checked.
+    Returns ``{"bound", "holds_at", "fails_at"}`` (``fails_at`` None when even
+    penalty 0 works; ``holds_at`` None when the bound itself fails).
+    """
+    bound = ctx.penalty_at_bound
+    if not check(ctx.replace(penalty_override=bound)).holds:
+        return {"bound": bound, "holds_at": None, "fails_at": bound}
+    if check(ctx.replace(penalty_override=Fraction(0))).holds:
+        return {"bound": bound, "holds_at": Fraction(0), "fails_at": None}
+    good, bad = bound, Fraction(0)
+    for _ in range(iterations):
+        mid = (good + bad) / 2
+        if check(ctx.replace(penalty_override=mid)).holds:
+            good = mid
+        else:
+            bad = mid
+    return {"bound": bound, "holds_at": good, "fails_at": bad}
+
+
+def break_agent_rewards(ctx: Context) -> Context:
+    """Planted bug: per-agent rewards that no longer sum to the team reward (one agent's step doubled)."""
+    parts, den = _agent_rewards(ctx)
+    broken = [p.copy() for p in parts]
+    broken[0] = broken[0] * 2 - den
+    return ctx.with_override(agent_rewards=(broken, den))
+
+
+def shrink_d(ctx: Context) -> Context:
+    """Planted bug: D = 1 and penalty 0 — too small to bound anything."""
+    return ctx.replace(penalty_override=Fraction(0)).with_override(d_and_reading=(1, "planted D = 1"))

@@ -1,0 +1,365 @@
+"""The claim registry: every formal claim of the paper, one record per printed version and reading.
+
+Ids follow the paper (``thm-5``, ``lem-1``) with a suffix per printed version
+(``-main``, ``-appendix``, ``-proof``) or reading (``-individual``, ``-at-next``).
+``expected`` is the verdict recorded for the claim after investigation; a run
+that gives a different verdict makes ``golemm-verify check`` exit non-zero.
+"""
+
+from __future__ import annotations
+
+from ..diameter import DIAMETER, LONGEST_PROPER_PATH, LONGEST_SIMPLE_PATH, STATE_COUNT
+from ..reachability import INDIVIDUAL, JOINT, JOINT_AT_NEXT
+from . import wording as W
+from .base import HOLDS, VIOLATED, Claim
+from .generalisation import (
+    flip_goal_rewards,
+    make_decomposition,
+    make_lemma1,
+    make_separation,
+    make_zero_shot,
+    perturb_reachable_entry,
+)
+from .lemmas import (
+    break_agent_rewards,
+    check_lemma5,
+    check_lemma6,
+    check_lemmas_2_to_4,
+    make_bound_suffices,
+    shrink_d,
+)
+from .symmetry import (
+    change_terminated_goal_value,
+    check_homogeneity_assumption,
+    check_joint_goal_count,
+    check_joint_goal_count_corrected,
+    check_thm6,
+    check_thm7_any_policy,
+    check_thm7_optimal,
+    make_base_count,
+    make_retrieval,
+    scramble_wvf_asymmetrically,
+)
+from .world_value import (
+    check_mastery_every,
+    check_mastery_exists,
+    check_thm1_policy,
+    check_thm1_q,
+    check_thm1_reward,
+    check_thm1_v,
+    drop_optimal_action,
+    penalise_assigned_goal,
+    perturb_wvf,
+    weaken_penalty,
+)
+
+BOUND = "R~_min <= n((R_min - R_max) D + R_min) with R_min < 0 <= R_max bounding every reward of both tasks"
+VALID_WORLD = "deterministic CM-MDP with agent-level termination; every state can terminate all agents; " \
+              "every live cycle has negative team reward (Section 2)"
+HOMOGENEOUS = "homogeneous agents: equal state, action and goal sets; permutation-equivariant dynamics " \
+              "and rewards; a task giving every agent the same terminal rewards (Section 3.3.2)"
+
+
+def _claims() -> list[Claim]:
+    c: list[Claim] = []
+    add = c.append
+
+    # ------------------------------------------------------------ Theorem 1 and its retrievals
+    add(Claim(
+        "thm-1-i", "Theorem 1 (i): team reward from the extended reward", "Section 3.1, Theorem 1 (i); Appendix A.1.1",
+        W.THM1, "for all (s, a) with s' = P(s, a): R_M(s, a, s') = max_{g in G} R-bar_M(s, g, a, s')",
+        (VALID_WORLD, BOUND), "s' ranges over P(s, a): rewards are defined on realised transitions only",
+        check_thm1_reward, penalise_assigned_goal, family="Theorem 1",
+    ))
+    add(Claim(
+        "thm-1-ii", "Theorem 1 (ii): optimal Q from the optimal WVF", "Section 3.1, Theorem 1 (ii); Appendix A.1.1",
+        W.THM1, "for all (s, a): Q*_M(s, a) = max_{g in G} Q-bar*_M(s, g, a)",
+        (VALID_WORLD, BOUND), "G = G^1 x ... x G^n (the full product)",
+        check_thm1_q, perturb_wvf, family="Theorem 1",
+    ))
+    add(Claim(
+        "thm-1-v", "Retrieval of V* from the optimal SWVF", "Section 3.1, after Theorem 1",
+        W.RETRIEVAL, "for all s: V*_M(s) = max_{g in G} V-bar*_M(s, g)",
+        (VALID_WORLD, BOUND), "G = the full product",
+        check_thm1_v, perturb_wvf, family="Theorem 1",
+    ))
+    add(Claim(
+        "thm-1-policy", "Retrieval of the optimal joint policy from the WVF", "Section 3.1, after Theorem 1",
+        W.RETRIEVAL, "for all s: argmax_a max_g Q-bar*_M(s, g, a) = argmax_a Q*_M(s, a) (as sets)",
+        (VALID_WORLD, BOUND), "every retrieved action is optimal and every optimal action is retrieved",
+        check_thm1_policy, drop_optimal_action, family="Theorem 1",
+    ))
+
+    # ------------------------------------------------------------ Definition 4 / Theorem 2
+    add(Claim(
+        "thm-2", "Definition 4 / Theorem 2: the optimal WVF has mastery", "Section 3.1, Definition 4 and Theorem 2",
+        W.DEF4 + "\n\n" + W.THM2,
+        "for all (s, g): some joint world policy greedy w.r.t. Q-bar*_M maximises the number of agents i "
+        "with s^i_{T^i+1} = g^i (over all joint world policies)",
+        (VALID_WORLD, BOUND), "deterministic policies: each probability is 0 or 1; 'there exists' as printed",
+        check_mastery_exists, weaken_penalty, family="Theorem 2",
+    ))
+    add(Claim(
+        "thm-2-every", "Mastery for every optimal JWP (as the proofs use it)",
+        "Appendix A.1.2, proofs of Lemma 7 and Theorem 3 ('by mastery ... P = 1 for all i')",
+        W.DEF4 + "\n\n" + W.THM2,
+        "for all (s, g): every joint world policy greedy w.r.t. Q-bar*_M maximises the number of agents "
+        "reaching their assigned goals",
+        (VALID_WORLD, BOUND), "'the' optimal policy of the proofs read as any optimal policy",
+        check_mastery_every, weaken_penalty, family="Theorem 2",
+    ))
+
+    # ------------------------------------------------------------ Lemma 1 / Lemma 7
+    for reading in (JOINT, INDIVIDUAL, JOINT_AT_NEXT):
+        suffix = "" if reading == JOINT else f"-{reading.replace('joint-', '')}"
+        for lemma, text, where in (("lem-1", W.LEM1, "Section 3.2, Lemma 1"),
+                                   ("lem-7", W.LEM7, "Appendix A.1.2, Lemma 7")):
+            add(Claim(
+                f"{lemma}{suffix}", f"{where.split(', ')[1]}: Q* from reachable joint goals ({reading})", where,
+                text, f"for all (s, a): Q*_M(s, a) = max_{{g in G_R(s, a)}} Q-bar*_M(s, g, a), G_R read as {reading!r}",
+                (VALID_WORLD, BOUND), f"reachability: {reading}",
+                make_lemma1(f"{lemma}{suffix}", reading), perturb_reachable_entry, family="Lemma 1",
+            ))
+    for reading in (JOINT, INDIVIDUAL):
+        suffix = "" if reading == JOINT else "-individual"
+        add(Claim(
+            f"lem-7-proof-separation{suffix}", f"Proof of Lemma 7: reachable goals beat unreachable ones ({reading})",
+            "Appendix A.1.2, proof of Lemma 7", W.LEM7_PROOF_SEP,
+            "for all live s, all a, all g_r in G_R(s, a), g_u not in G_R(s, a): "
+            "Q-bar*_M(s, g_r, a) > Q-bar*_M(s, g_u, a)",
+            (VALID_WORLD, BOUND), f"reachability: {reading}",
+            make_separation(f"lem-7-proof-separation{suffix}", reading, shifted=False), weaken_penalty,
+            family="Lemma 1",
+        ))
+
+    # ------------------------------------------------------------ Theorems 3 and 4
+    for reading in (JOINT, INDIVIDUAL):
+        for at in ("s", "next"):
+            suffix = ("" if reading == JOINT else "-individual") + ("" if at == "s" else "-at-next")
+            add(Claim(
+                f"thm-3{suffix}", f"Theorem 3: WVF = background WVF + goal rewards ({reading}, indicator at {at})",
+                "Section 3.2, Theorem 3; Appendix A.1.2", W.THM3,
+                "for all (s, a), g in G_R(s, a): Q-bar*_M(s, g, a) = Q-bar*_MB(s, g, a) + "
+                f"sum_i R_hat_M^i(g^i) 1[{'s' if at == 's' else 'P(s, a)'}^i not in G^i]",
+                (VALID_WORLD, BOUND), f"reachability: {reading}; indicator evaluated at {at}",
+                make_decomposition(f"thm-3{suffix}", reading, at="s" if at == "s" else "next",
+                                   relative_to="background"),
+                flip_goal_rewards, family="Theorem 3",
+            ))
+            add(Claim(
+                f"thm-4{suffix}", f"Theorem 4: WVF of task M2 from WVF of M1 ({reading}, indicator at {at})",
+                "Section 3.2, Theorem 4; Appendix A.1.2", W.THM4,
+                "for all (s, a), g in G_R(s, a): Q-bar*_M2(s, g, a) = Q-bar*_M1(s, g, a) + "
+                f"sum_i (R_hat_M2^i - R_hat_M1^i)(g^i) 1[{'s' if at == 's' else 'P(s, a)'}^i not in G^i]",
+                (VALID_WORLD, BOUND), f"reachability: {reading}; indicator evaluated at {at}",
+                make_decomposition(f"thm-4{suffix}", reading, at="s" if at == "s" else "next", relative_to="task"),
+                flip_goal_rewards, family="Theorem 4",
+            ))
+    add(Claim(
+        "thm-4-all-goals", "Theorem 4 without the reachability restriction", "Section 3.2, after Theorem 4",
+        W.COMBINED, "for all (s, g, a) in S x G x A (not only g in G_R): the Theorem 4 identity",
+        (VALID_WORLD, BOUND), "the paper says Theorem 4 does not hold on G minus G_R; this checks that it indeed fails",
+        make_decomposition("thm-4-all-goals", None, at="s", relative_to="task"), flip_goal_rewards,
+        family="Theorem 4", expected=VIOLATED,
+        finding="Fails, as the paper itself says ('Theorem 4 does not hold for G minus G_R'): recorded to show "
+                "that the reachability restriction is needed.",
+    ))
+
+    # ------------------------------------------------------------ Theorem 5, every printed version
+    add(Claim(
+        "sec-3.2-combined", "Theorem 4 + Lemma 1 combined, as printed", "Section 3.2, paragraph after Theorem 4",
+        W.COMBINED,
+        "Q*_M2(s, a) = max_{g in G_R(s, a)} {Q-bar*_M1(s, g, a) + sum_i (R_hat_M1^i - R_hat_M2^i)(g^i) 1[s^i in G^i]}",
+        (VALID_WORLD, BOUND), "as printed: coefficient R_hat_M1 - R_hat_M2, indicator s^i in G^i; reachability joint",
+        make_zero_shot("sec-3.2-combined", sign=-1, live=False, reading=JOINT,
+                       printed="max_{G_R} {Q-bar*_M1 + sum_i (R_hat_M1 - R_hat_M2) 1[s^i in G^i]}"),
+        perturb_wvf, family="Theorem 5", expected=VIOLATED,
+    ))
+    add(Claim(
+        "sec-3.2-combined-corrected", "Theorem 4 + Lemma 1 combined, corrected", "Section 3.2, paragraph after Theorem 4",
+        W.COMBINED,
+        "Q*_M2(s, a) = max_{g in G_R(s, a)} {Q-bar*_M1(s, g, a) + sum_i (R_hat_M2^i - R_hat_M1^i)(g^i) 1[s^i not in G^i]}",
+        (VALID_WORLD, BOUND), "the signs and indicator of Theorem 4; reachability joint",
+        make_zero_shot("sec-3.2-combined-corrected", sign=+1, live=True, reading=JOINT,
+                       printed="max_{G_R} {Q-bar*_M1 + sum_i (R_hat_M2 - R_hat_M1) 1[s^i not in G^i]}"),
+        perturb_wvf, family="Theorem 5",
+    ))
+    add(Claim(
+        "thm-5-main", "Theorem 5 as printed in the main text", "Section 3.2, Theorem 5", W.THM5_MAIN,
+        "Q*_M2(s, a) = max_{g in G} {Q-bar*_M1(s, g, a) + sum_i (R_hat_M1^i - R_hat_M2^i)(g^i) 1[s^i in G^i]}",
+        (VALID_WORLD, BOUND), "as printed", make_zero_shot(
+            "thm-5-main", sign=-1, live=False, reading=None,
+            printed="max_G {Q-bar*_M1 + sum_i (R_hat_M1 - R_hat_M2) 1[s^i in G^i]}"),
+        perturb_wvf, family="Theorem 5", expected=VIOLATED,
+    ))
+    add(Claim(
+        "thm-5-appendix", "Theorem 5 as printed in the appendix", "Appendix A.1.2, Theorem 5", W.THM5_APPENDIX,
+        "Q*_M2(s, a) = max_{g in G} {Q-bar*_M1(s, g, a) + sum_i (R_hat_M2^i - R_hat_M1^i)(g^i) 1[s^i in G^i]}",
+        (VALID_WORLD, BOUND), "as printed", make_zero_shot(
+            "thm-5-appendix", sign=+1, live=False, reading=None,
+            printed="max_G {Q-bar*_M1 + sum_i (R_hat_M2 - R_hat_M1) 1[s^i in G^i]}"),
+        perturb_wvf, family="Theorem 5", expected=VIOLATED,
+    ))
+    add(Claim(
+        "thm-5-proof", "Theorem 5 in the form its proof uses", "Appendix A.1.2, proof of Theorem 5 (definition of Q~)",
+        W.THM5_PROOF,
+        "Q*_M2(s, a) = max_{g in G} {Q-bar*_M1(s, g, a) + sum_i (R_hat_M2^i - R_hat_M1^i)(g^i) 1[s^i not in G^i]}",
+        (VALID_WORLD, BOUND), "the proof's Q~ maximised over all joint goals", make_zero_shot(
+            "thm-5-proof", sign=+1, live=True, reading=None,
+            printed="max_G {Q-bar*_M1 + sum_i (R_hat_M2 - R_hat_M1) 1[s^i not in G^i]}"),
+        perturb_wvf, family="Theorem 5",
+    ))
+    add(Claim(
+        "thm-5-proof-penalty-from-m1", "Theorem 5 (proof form) with the penalty set from M1's rewards only",
+        "Appendix A.1.2, Theorem 5; Section 2 (R_min, R_max bound every reward)", W.THM5_PROOF,
+        "as thm-5-proof, but R_min, R_max and so the penalty computed from the world and task M1 alone "
+        "(what a learner that has only seen M1 can compute)",
+        (VALID_WORLD, "R~_min at the bound computed from M1's reward range only"),
+        "bounds_from = task M1; checked on task pairs whose second task leaves M1's reward range",
+        make_zero_shot("thm-5-proof-penalty-from-m1", sign=+1, live=True, reading=None,
+                       printed="max_G {Q-bar*_M1 + sum_i (R_hat_M2 - R_hat_M1) 1[s^i not in G^i]}"),
+        perturb_wvf, family="Theorem 5", instance_kind="different-ranges", expected=VIOLATED,
+    ))
+    for reading in (JOINT, INDIVIDUAL):
+        suffix = "" if reading == JOINT else "-individual"
+        add(Claim(
+            f"thm-5-proof-separation{suffix}", f"Proof of Theorem 5: inferred values separate reachable goals ({reading})",
+            "Appendix A.1.2, proof of Theorem 5", W.THM5_PROOF_SEP,
+            "for all live s, all a, g_r in G_R(s, a), g_u not in G_R(s, a): Q~_M2(s, g_u, a) < Q~_M2(s, g_r, a)",
+            (VALID_WORLD, BOUND), f"reachability: {reading}",
+            make_separation(f"thm-5-proof-separation{suffix}", reading, shifted=True), weaken_penalty,
+            family="Theorem 5",
+        ))
+
+    # ------------------------------------------------------------ supporting lemmas
+    for part, text in (("2", W.LEM2), ("3", W.LEM3), ("4", W.LEM4)):
+        add(Claim(
+            f"lem-{part}", f"Lemma {part} (i) along optimal rollouts", f"Appendix A.1.2, Lemma {part} (i)", text,
+            {"2": "V-bar*(s, g) = sum_i V-bar^i(s, g) along the greedy optimal rollout",
+             "3": "agents terminated in s contribute V-bar^i(s, g) = 0",
+             "4": "a live agent's return = pre-termination sum + R_hat(g^i) if it ends at g^i, else R~_min"}[part],
+            (VALID_WORLD, BOUND), "per-agent returns along the greedy optimal policy (lowest-index tie-break)",
+            (lambda p: (lambda ctx: check_lemmas_2_to_4(ctx, f"lem-{p}", p)))(part), break_agent_rewards,
+            family="Supporting lemmas",
+        ))
+    add(Claim(
+        "lem-5", "Lemma 5: bounds on Q-bar* at reachable joint goals", "Appendix A.1.2, Lemma 5", W.LEM5,
+        "for all (s, a), g in G_R(s, a): m R_min D <= Q-bar*_M(s, g, a) <= m R_max D, m = |I~(s)|",
+        (VALID_WORLD, BOUND), "D read as in the run parameters; reachability joint",
+        check_lemma5, shrink_d, family="Supporting lemmas",
+    ))
+    add(Claim(
+        "lem-6", "Lemma 6: bounds on the pre-termination return", "Appendix A.1.2, Lemma 6", W.LEM6,
+        "for all i, (s, g, a): R_min (D - 1) <= sum_{t=0}^{T^i - 1} R-bar^i(s_t, g^i, a_t, s_{t+1}) <= R_max (D - 1), "
+        "s_0 = s, a_0 = a, then every optimal joint world policy",
+        (VALID_WORLD, BOUND), "D read as in the run parameters; min and max over optimal tie-breaks",
+        check_lemma6, shrink_d, family="Supporting lemmas",
+    ))
+
+    # ------------------------------------------------------------ the role of D and the penalty bound
+    penalty_checks = (check_mastery_every, make_separation("lem-7-proof-separation", JOINT, shifted=False),
+                      make_zero_shot("thm-5-proof", sign=+1, live=True, reading=None, printed="thm-5-proof"))
+    for reading in (STATE_COUNT, LONGEST_PROPER_PATH, LONGEST_SIMPLE_PATH, DIAMETER, "optimal-episode"):
+        add(Claim(
+            f"def-1-bound-{reading}", f"Definition 1: the penalty bound suffices with D read as {reading}",
+            "Section 3.1, Definition 1; used in the proofs of Theorem 2, Lemma 7, Theorem 5", W.DEF1,
+            "with R~_min = n((R_min - R_max) D + R_min) and D read as " + reading + ": mastery for every optimal "
+            "JWP (thm-2-every), Lemma 7's separation and Theorem 5 (proof form) all hold",
+            (VALID_WORLD,), f"D: {reading} (see golemm_verify.diameter)",
+            make_bound_suffices(f"def-1-bound-{reading}", reading, penalty_checks), weaken_penalty,
+            family="Definition 1 penalty",
+        ))
+
+    # ------------------------------------------------------------ Section 3.3: symmetry
+    add(Claim(
+        "thm-6", "Theorem 6: terminated agents' goals are interchangeable",
+        "Section 3.3.1, Theorem 6; Appendix A.1.3", W.THM6_MAIN + "\n\n" + W.THM6_APPENDIX,
+        "for all i, all s with s^i in G^i, all g, all g^{i,T} in G^i, all a: "
+        "Q-bar*(s, <g^-i, g^{i,T}>, a) = Q-bar*(s, <g^-i, g^i>, a)",
+        (VALID_WORLD, BOUND), "s ranges over valid joint states (S may be a strict subset of the product)",
+        check_thm6, change_terminated_goal_value, family="Symmetry",
+    ))
+    add(Claim(
+        "thm-7", "Theorem 7 (appendix): the optimal WVF is permutation invariant", "Appendix A.1.3, Theorem 7",
+        W.THM7_APPENDIX, "for all permutations sigma, all (s, g, a): Q-bar*(s, g, a) = Q-bar*(sigma s, sigma g, sigma a)",
+        (VALID_WORLD, BOUND, HOMOGENEOUS), "homogeneity read as permutation equivariance",
+        check_thm7_optimal, scramble_wvf_asymmetrically, family="Symmetry", instance_kind="homogeneous",
+    ))
+    add(Claim(
+        "thm-7-any-policy", "Theorem 7 (main text): every JWP's WVF is permutation invariant", "Section 3.3.2, Theorem 7",
+        W.THM7_MAIN,
+        "for every joint world policy pi, all sigma, all (s, g, a): Q-bar^pi(s, g, a) = Q-bar^pi(sigma s, sigma g, sigma a)",
+        (VALID_WORLD, HOMOGENEOUS), "pi drawn by the strategy (or a lowest-index greedy policy)",
+        check_thm7_any_policy, scramble_wvf_asymmetrically, family="Symmetry", instance_kind="homogeneous-policy",
+        expected=VIOLATED,
+    ))
+    add(Claim(
+        "sec-3.3.2-homogeneity", "Section 3.3.2's homogeneity assumption on a homogeneous world",
+        "Section 3.3.2, first paragraph", W.HOMOG,
+        "for all i, j, sigma, (s, a): R^i(sigma s, sigma a, sigma s') = R^i(s, a, s') and R^i(s, a, s') = R^j(s, a, s')",
+        (VALID_WORLD, HOMOGENEOUS), "R^i are the task rewards of Section 2 (terminal rewards included)",
+        check_homogeneity_assumption, scramble_wvf_asymmetrically, family="Symmetry",
+        instance_kind="homogeneous", expected=VIOLATED, needs_penalty=False,
+    ))
+    add(Claim(
+        "sec-3.3.2-goal-count", "Joint-goal count as printed", "Section 3.3.2", W.SEC332,
+        "|G| = prod_i |G^i| = |G^j|", (HOMOGENEOUS,), "as printed (both equalities)",
+        check_joint_goal_count, scramble_wvf_asymmetrically, family="Counts", instance_kind="homogeneous",
+        expected=VIOLATED, needs_penalty=False,
+    ))
+    add(Claim(
+        "sec-3.3.2-goal-count-corrected", "Joint-goal count corrected", "Section 3.3.2", W.SEC332,
+        "|G| = |G^j|^n", (HOMOGENEOUS,), "exponent restored",
+        check_joint_goal_count_corrected, scramble_wvf_asymmetrically, family="Counts", instance_kind="homogeneous",
+        needs_penalty=False,
+    ))
+    for rel, tag, expected in (("==", "", VIOLATED), ("<=", "-upper-bound", VIOLATED)):
+        add(Claim(
+            f"sec-3.3.2-base-count{tag}", f"Base joint-goal count as printed ({'equality' if rel == '==' else 'upper bound'})",
+            "Section 3.3.2", W.SEC332, f"|G_b| {rel} |G^j| P n = |G^j|! / (|G^j| - n)!", (HOMOGENEOUS,),
+            "G_b = one joint goal per permutation class of G; P = permutations (falling factorial)",
+            make_base_count(f"sec-3.3.2-base-count{tag}", formula="printed", relation=rel),
+            scramble_wvf_asymmetrically, family="Counts", instance_kind="homogeneous", expected=expected,
+            needs_penalty=False,
+        ))
+    add(Claim(
+        "sec-3.3.2-base-count-corrected", "Base joint-goal count corrected", "Section 3.3.2", W.SEC332,
+        "|G_b| = C(|G^j| + n - 1, n) (multisets of size n)", (HOMOGENEOUS,), "permutation classes of the product",
+        make_base_count("sec-3.3.2-base-count-corrected", formula="corrected", relation="=="),
+        scramble_wvf_asymmetrically, family="Counts", instance_kind="homogeneous", needs_penalty=False,
+    ))
+    add(Claim(
+        "sec-3.3.2-retrieval", "Retrieval from base joint goals as printed", "Section 3.3.2", W.SEC332,
+        "Q-bar(Perm(s), Perm(g), Perm(a)) = Q-bar(s, g_b, a) with Perm the permutation converting g_b to g",
+        (VALID_WORLD, BOUND, HOMOGENEOUS), "as printed: Perm applied to g", make_retrieval("sec-3.3.2-retrieval", printed=True),
+        scramble_wvf_asymmetrically, family="Symmetry", instance_kind="homogeneous", expected=VIOLATED,
+    ))
+    add(Claim(
+        "sec-3.3.2-retrieval-corrected", "Retrieval from base joint goals corrected", "Section 3.3.2", W.SEC332,
+        "Q-bar(Perm(s), g, Perm(a)) = Q-bar(s, g_b, a) with Perm(g_b) = g",
+        (VALID_WORLD, BOUND, HOMOGENEOUS), "Perm applied to g_b", make_retrieval("sec-3.3.2-retrieval-corrected", printed=False),
+        scramble_wvf_asymmetrically, family="Symmetry", instance_kind="homogeneous",
+    ))
+    return c
+
+
+REGISTRY: tuple[Claim, ...] = tuple(_claims())
+_BY_ID = {claim.id: claim for claim in REGISTRY}
+if len(_BY_ID) != len(REGISTRY):  # pragma: no cover - guards the registry's own construction
+    raise RuntimeError("duplicate claim id in the registry")
+
+
+def get_claim(claim_id: str) -> Claim:
+    """The claim with id ``claim_id``; unknown ids raise with the list of known ones."""
+    from ..errors import GolemmError
+
+    if claim_id not in _BY_ID:
+        raise GolemmError(f"unknown claim {claim_id!r}; known claims: {', '.join(_BY_ID)}")
+    return _BY_ID[claim_id]
+
+
+def claim_ids() -> tuple[str, ...]:
+    return tuple(_BY_ID)
+
+
+__all__ = ["REGISTRY", "get_claim", "claim_ids", "HOLDS", "VIOLATED"]
