@@ -60,6 +60,24 @@ HOMOGENEOUS = "homogeneous agents: equal state, action and goal sets; permutatio
               "and rewards; a task giving every agent the same terminal rewards (Section 3.3.2)"
 
 
+def _reading_verdict(reading: str, at: str) -> dict:
+    """Recorded verdicts of the Theorem 3/4 readings (see the claims' findings)."""
+    if reading == JOINT and at == "s":
+        return {}
+    problems = []
+    if reading == INDIVIDUAL:
+        problems.append(
+            "with 'individually reachable' goals, a joint goal that no single action sequence reaches "
+            "(e.g. two agents assigned the same cell) is in G_R, and there one agent must take the penalty, "
+            "so the reward shift no longer matches")
+    if at == "next":
+        problems.append(
+            "with the indicator at s' = P(s, a), an agent that terminates at its assigned goal on the step "
+            "(s, a) itself is dropped from the sum, although it does collect R_hat(g^i) on that step")
+    return {"expected": VIOLATED,
+            "finding": "This reading is refuted, not the paper's statement: " + "; ".join(problems) + "."}
+
+
 def _claims() -> list[Claim]:
     c: list[Claim] = []
     add = c.append
@@ -144,7 +162,7 @@ def _claims() -> list[Claim]:
                 (VALID_WORLD, BOUND), f"reachability: {reading}; indicator evaluated at {at}",
                 make_decomposition(f"thm-3{suffix}", reading, at="s" if at == "s" else "next",
                                    relative_to="background"),
-                flip_goal_rewards, family="Theorem 3",
+                flip_goal_rewards, family="Theorem 3", **_reading_verdict(reading, at),
             ))
             add(Claim(
                 f"thm-4{suffix}", f"Theorem 4: WVF of task M2 from WVF of M1 ({reading}, indicator at {at})",
@@ -153,7 +171,7 @@ def _claims() -> list[Claim]:
                 f"sum_i (R_hat_M2^i - R_hat_M1^i)(g^i) 1[{'s' if at == 's' else 'P(s, a)'}^i not in G^i]",
                 (VALID_WORLD, BOUND), f"reachability: {reading}; indicator evaluated at {at}",
                 make_decomposition(f"thm-4{suffix}", reading, at="s" if at == "s" else "next", relative_to="task"),
-                flip_goal_rewards, family="Theorem 4",
+                flip_goal_rewards, family="Theorem 4", **_reading_verdict(reading, at),
             ))
     add(Claim(
         "thm-4-all-goals", "Theorem 4 without the reachability restriction", "Section 3.2, after Theorem 4",

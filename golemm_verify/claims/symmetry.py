@@ -133,25 +133,42 @@ def check_thm7_any_policy(ctx: Context) -> Verdict:
 
     The policy is ``ctx.overrides["policy"]`` (an (S, G) table of joint
     actions, drawn by the strategy) or, when none is given, the greedy policy
-    of the optimal WVF with ties broken towards the *last* action.
+    of the same world with agent 0's rewards tripled (:func:`asymmetric_policy`).
     """
     problem = _homogeneity_problem(ctx)
     if problem:
         return not_applicable("thm-7-any-policy", ctx, problem)
     policy = ctx.overrides.get("policy")
     if policy is None:
-        policy = lexicographic_policy(ctx)
+        policy = asymmetric_policy(ctx)
     q = evaluate_wvf_policy(ctx.world, ctx.task, ctx.penalty, policy)
     verdict = _check_invariance("thm-7-any-policy", ctx, q, "Q-bar^pi")
     if verdict.witness is not None:
-        detail = f"pi = {policy.tolist()} (rows: joint states, columns: joint goals; entries: joint actions)"
+        shown = policy.tolist() if policy.size <= 64 else "(too large to show; see the saved world)"
+        detail = f"pi = {shown} (rows: joint states, columns: joint goals; entries: joint actions)"
         verdict = dataclasses.replace(verdict, witness=dataclasses.replace(verdict.witness, detail=detail))
     return verdict
 
 
-def lexicographic_policy(ctx: Context) -> np.ndarray:
-    """A proper but agent-asymmetric policy: agent 0 acts optimally-for-all first; ties to the lowest index."""
-    wvf = ctx.wvf
+def asymmetric_policy(ctx: Context) -> np.ndarray:
+    """A proper joint world policy that treats agent 0 differently from the others.
+
+    It is the greedy optimal policy (lowest-index tie-break) of the same world
+    with agent 0's background rewards tripled: a policy a learner could end up
+    with, proper because every live cycle stays negative.
+    """
+    from ..solve import solve_wvf
+    from ..world import World
+
+    world = ctx.world
+    rewards = np.asarray(world.reward_numerator).copy()
+    rewards[:, :, 0] *= 3
+    skewed = World(
+        name=f"{world.name} (agent 0 rewards x3)", local_states=world.local_states, actions=world.actions,
+        goals=world.goals, joint_states=world.joint_states, next_state=world.next_state,
+        reward_numerator=rewards, reward_denominator=world.reward_denominator,
+    )
+    wvf = solve_wvf(skewed, ctx.task, ctx.penalty, arithmetic="exact")
     optimal = wvf.q_raw == wvf.v_raw[:, :, None]
     return np.argmax(optimal, axis=2)
 

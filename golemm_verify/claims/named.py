@@ -1,0 +1,103 @@
+"""Named instances every claim is checked on before any generated one.
+
+Each named instance is a world of the paper's families (ring, grid, random) or
+a hand-built world pinning a counterexample, with two tasks.  ``kinds`` says
+which claim instance kinds it serves (see :attr:`Claim.instance_kind`).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from functools import lru_cache
+
+from ..world import Task, World, build_world
+from ..worlds import grid_task, grid_world, random_world, ring_world
+from .base import Context
+
+
+@dataclass(frozen=True)
+class NamedInstance:
+    name: str
+    description: str
+    build: Callable[[], tuple[World, Task, Task]]
+    kinds: tuple[str, ...] = ("general",)
+    quick: bool = True
+
+    def context(self, kind: str = "general") -> Context:
+        world, task, other = _built(self.name)
+        if kind == "different-ranges":
+            return Context(world, task, other, bounds_from="task")
+        return Context(world, task, other)
+
+
+def _ring_two() -> tuple[World, Task, Task]:
+    world = ring_world(n_agents=2, ring_size=3, goals=((0, 2), (1,)))
+    return (world, Task.from_rewards(world, [[1, 3], [2]], name="M1"),
+            Task.from_rewards(world, [[3, -1], [-2]], name="M2"))
+
+
+def _ring_shared() -> tuple[World, Task, Task]:
+    world = ring_world(n_agents=2, ring_size=4, goals=((0, 2), (0, 2)), shared_ring=True)
+    return (world, Task.from_rewards(world, [[5, -5], [5, -5]], name="M1"),
+            Task.from_rewards(world, [[-5, 5], [-5, 5]], name="M2"))
+
+
+def _grid_small() -> tuple[World, Task, Task]:
+    world = grid_world(width=3, height=2, goals=[(0, 0), (2, 1)], n_agents=2)
+    return world, grid_task(world, [True, False], name="M1"), grid_task(world, [False, True], name="M2")
+
+
+def _grid_wide_range() -> tuple[World, Task, Task]:
+    world = grid_world(width=3, height=2, goals=[(0, 0), (2, 1)], n_agents=2)
+    return world, grid_task(world, [True, False], name="M1"), grid_task(world, [False, True], reward=100_000, name="M2")
+
+
+def _random(seed: int) -> Callable[[], tuple[World, Task, Task]]:
+    def build():
+        world = random_world(n_agents=2, n_local_states=3, n_actions=2, goals_per_agent=2, seed=seed)
+        return (world, Task.from_rewards(world, [[1, -1], [2, 0]], name="M1"),
+                Task.from_rewards(world, [[-3, 2], [1, 1]], name="M2"))
+    return build
+
+
+def _line_two_goals() -> tuple[World, Task, Task]:
+    """One agent on cells 0..3, goals at both ends entered by moving onto them (a mastery demo)."""
+    cells = (0, 1, 2, 3)
+
+    def step(state, action):
+        (cell,), (move,) = state, action
+        if cell in (0, 3):
+            return (cell,), (0,)
+        nxt = cell - 1 if move == "LEFT" else cell + 1
+        return (nxt,), (-1,)
+
+    world = build_world(name="line(4, goals at both ends)", local_states=[cells], actions=[("LEFT", "RIGHT")],
+                        goals=[(0, 3)], step=step)
+    return world, Task.from_rewards(world, [[0, 0]], name="M1"), Task.from_rewards(world, [[4, -4]], name="M2")
+
+
+NAMED: tuple[NamedInstance, ...] = (
+    NamedInstance("ring-2x3", "Figure 1's ring world: 2 agents on separate 3-cell rings", _ring_two),
+    NamedInstance("ring-shared-2x4", "2 agents sharing one 4-cell ring, both with goals {0, 2}", _ring_shared,
+                  kinds=("general", "homogeneous", "homogeneous-policy")),
+    NamedInstance("grid-3x2", "Section 4's grid world, 3x2, 2 agents, goals (0,0), (2,1)", _grid_small,
+                  kinds=("general", "homogeneous", "homogeneous-policy")),
+    NamedInstance("grid-3x2-wide-range", "grid-3x2 with M2's goal rewards 10,000 times larger", _grid_wide_range,
+                  kinds=("different-ranges",)),
+    NamedInstance("random-2x3-seed0", "random coupled world, 2 agents x 3 local states, seed 0", _random(0)),
+    NamedInstance("random-2x3-seed1", "random coupled world, 2 agents x 3 local states, seed 1", _random(1)),
+    NamedInstance("line-two-goals", "1 agent on a 4-cell line with goals at both ends", _line_two_goals),
+)
+
+
+@lru_cache(maxsize=None)
+def _built(name: str) -> tuple[World, Task, Task]:
+    for inst in NAMED:
+        if inst.name == name:
+            return inst.build()
+    raise KeyError(name)
+
+
+def named_for(kind: str) -> tuple[NamedInstance, ...]:
+    return tuple(inst for inst in NAMED if kind in inst.kinds)

@@ -1,0 +1,178 @@
+"""Running a claim: named instances first, then a Hypothesis search that shrinks a counterexample.
+
+The search uses :func:`hypothesis.find` with a seeded ``random.Random`` and no
+example database, so a fixed seed and fixed versions give the same examples,
+the same minimal counterexample and the same report.
+"""
+
+from __future__ import annotations
+
+import random
+from dataclasses import dataclass, field
+
+from .base import HOLDS, VIOLATED, Claim, Context, Verdict
+from .lemmas import weakest_penalty
+from .named import named_for
+
+QUICK_EXAMPLES = 30
+THOROUGH_EXAMPLES = 400
+#: Named instances larger than this are skipped by the penalty study in quick mode.
+QUICK_STUDY_STATES = 30
+
+
+@dataclass(frozen=True)
+class RunSettings:
+    """Parameters of one run; recorded in every report."""
+
+    seed: int = 0
+    max_examples: int = QUICK_EXAMPLES
+    thorough: bool = False
+    arithmetic: str = "exact"
+    penalty_study: bool = True
+
+
+@dataclass(frozen=True)
+class NamedResult:
+    name: str
+    description: str
+    verdict: Verdict
+    parameters: dict[str, str]
+
+
+@dataclass(frozen=True)
+class ClaimResult:
+    """Everything a report says about one claim."""
+
+    claim: Claim
+    settings: RunSettings
+    named: tuple[NamedResult, ...] = ()
+    generated: int = 0
+    first_failure_at: int | None = None
+    counterexample: Context | None = None
+    counterexample_verdict: Verdict | None = None
+    counterexample_source: str = ""
+    error: str | None = None
+    penalty_study: tuple[tuple[str, dict], ...] = field(default_factory=tuple)
+
+    @property
+    def verdict(self) -> str:
+        if self.error:
+            return "error"
+        return VIOLATED if self.counterexample_verdict is not None else HOLDS
+
+    @property
+    def matches_expected(self) -> bool:
+        return self.verdict == self.claim.expected
+
+    @property
+    def examples(self) -> int:
+        return len(self.named) + self.generated
+
+
+def context_strategy(kind: str, arithmetic: str = "exact"):
+    """Hypothesis strategy of :class:`Context` for a claim's instance kind."""
+    from hypothesis import strategies as st
+
+    from .. import strategies as gs
+
+    def to_context(instance, **kw) -> Context:
+        return Context(instance.world, instance.task, instance.other_task, arithmetic=arithmetic, **kw)
+
+    if kind == "general":
+        return gs.instances().map(to_context)
+    if kind == "homogeneous":
+        return gs.instances(homogeneous=True, symmetric_tasks=True).map(to_context)
+    if kind == "different-ranges":
+        return gs.instances(different_ranges=True).map(lambda inst: to_context(inst, bounds_from="task"))
+    if kind == "homogeneous-policy":
+        @st.composite
+        def with_policy(draw):
+            ctx = to_context(draw(gs.instances(homogeneous=True, symmetric_tasks=True)))
+            world = ctx.world
+            n = world.n_states * world.n_joint_goals
+            table = draw(st.lists(st.integers(0, world.n_actions - 1), min_size=n, max_size=n))
+            import numpy as np
+
+            policy = np.array(table, dtype=np.int64).reshape(world.n_states, world.n_joint_goals)
+            return ctx.with_override(policy=policy)
+
+        return with_policy()
+    raise ValueError(f"unknown instance kind {kind!r}")
+
+
+def run_claim(claim: Claim, settings: RunSettings) -> ClaimResult:
+    """Check ``claim`` on its named instances, then search for a minimal counterexample."""
+    named = []
+    try:
+        for inst in named_for(claim.instance_kind):
+            if settings.thorough is False and not inst.quick:
+                continue
+            ctx = inst.context(claim.instance_kind).replace(arithmetic=settings.arithmetic)
+            verdict = claim.check(ctx)
+            params = ctx.run_parameters() if claim.needs_penalty else {"arithmetic": "exact (integers)"}
+            named.append(NamedResult(inst.name, inst.description, verdict, params))
+    except Exception as exc:  # a crash is reported, never hidden
+        return ClaimResult(claim, settings, tuple(named), error=f"{type(exc).__name__}: {exc}")
+    generated, first, found, found_verdict, error = _search(claim, settings)
+    source = "Hypothesis search, shrunk to a minimal example" if found is not None else ""
+    if found is None and error is None:
+        failing = [r for r in named if not r.verdict.holds]
+        if failing:
+            inst = next(i for i in named_for(claim.instance_kind) if i.name == failing[0].name)
+            found = inst.context(claim.instance_kind).replace(arithmetic=settings.arithmetic)
+            found_verdict = failing[0].verdict
+            source = f"named instance {failing[0].name} (the Hypothesis search found none)"
+    study = _penalty_study(claim, settings, named) if settings.penalty_study else ()
+    return ClaimResult(
+        claim, settings, tuple(named), generated, first, found, found_verdict, source, error, study
+    )
+
+
+def _search(claim: Claim, settings: RunSettings):
+    from hypothesis import HealthCheck, find
+    from hypothesis import settings as hyp_settings
+    from hypothesis.errors import NoSuchExample
+
+    calls = [0]
+    first: list[int] = []
+
+    def fails(ctx: Context) -> bool:
+        calls[0] += 1
+        bad = not claim.check(ctx).holds
+        if bad and not first:
+            first.append(calls[0])
+        return bad
+
+    config = hyp_settings(
+        max_examples=settings.max_examples,
+        database=None,
+        deadline=None,
+        suppress_health_check=list(HealthCheck),
+    )
+    try:
+        found = find(
+            context_strategy(claim.instance_kind, settings.arithmetic),
+            fails,
+            settings=config,
+            random=random.Random(settings.seed),
+        )
+    except NoSuchExample:
+        return calls[0], None, None, None, None
+    except Exception as exc:
+        return calls[0], None, None, None, f"{type(exc).__name__}: {exc}"
+    return calls[0], first[0] if first else None, found, claim.check(found), None
+
+
+def _penalty_study(claim: Claim, settings: RunSettings, named: list[NamedResult]) -> tuple:
+    """Weakest penalty at which the claim still holds, per named instance (claims that need a penalty)."""
+    if not claim.needs_penalty or claim.expected != HOLDS or claim.family in ("Symmetry", "Counts"):
+        return ()
+    out = []
+    for inst in named_for(claim.instance_kind):
+        ctx = inst.context(claim.instance_kind)
+        if not settings.thorough and ctx.world.n_states > QUICK_STUDY_STATES:
+            continue
+        if not any(r.name == inst.name and r.verdict.holds for r in named):
+            continue
+        out.append((inst.name, weakest_penalty(claim.check, ctx, iterations=12 if settings.thorough else 8)))
+    return tuple(out)
