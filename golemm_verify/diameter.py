@@ -52,7 +52,7 @@ OPTIMAL_EPISODE = "optimal-episode"
 D_READINGS = (STATE_COUNT, LONGEST_PROPER_PATH, LONGEST_SIMPLE_PATH, DIAMETER)
 
 #: Path expansions allowed to the exponential readings before they give up.
-PATH_BUDGET = 2_000_000
+PATH_BUDGET = 200_000
 
 
 def d_state_count(world: World) -> int:

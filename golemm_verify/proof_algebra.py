@@ -90,6 +90,7 @@ __all__ = [
     "check_step",
     "relation_gaps",
     "render_markdown",
+    "search_counterexample",
     "step_by_id",
 ]
 
@@ -806,7 +807,14 @@ def _linear_parts(gap: sp.Expr, v: sp.Symbol):
     return c1, c0
 
 
-def _refute(step: ProofStep) -> tuple:
+def search_counterexample(step: ProofStep, grid: Sequence = None) -> tuple | None:
+    """The first grid assignment (``grid`` defaults to :data:`GRID`) satisfying the domain
+    and premises of ``step`` but violating its conclusion, as ``((symbol, Rational), ...)``,
+    or ``None``."""
+    return _refute(step, GRID if grid is None else grid)[0]
+
+
+def _refute(step: ProofStep, grid_spec: Sequence = GRID) -> tuple:
     """``(counterexample or None, number of points tried, truncated?)``."""
     rel_gaps = []  # (syms, fn, kind)
     linear: dict = {}
@@ -816,7 +824,7 @@ def _refute(step: ProofStep) -> tuple:
             rel_gaps.append((frozenset(syms), syms, fn, kind))
     concl_gaps = [(*_compile(g), kind) for g, kind in relation_gaps(step.conclusion)]
     all_syms = set(step.symbols)
-    grid = [(s, vals) for s, vals in GRID if s in all_syms]
+    grid = [(s, vals) for s, vals in grid_spec if s in all_syms]
     grid_syms = [s for s, _ in grid]
     aux = sorted(all_syms - set(grid_syms), key=str)
     # static order of the auxiliary variables: each one as soon as a relation linear
@@ -1339,6 +1347,20 @@ _add(
     sp.Lt(SumdG + SumRdP, Pd * Rt),
     "(i) upper bound, the 'Next we show' inequality, (ii) lower bound; this is the "
     "inequality 'We first show'",
+    DOM_T2 + (RT_BOUND, PD_BOUND),
+)
+_add(
+    "thm2-combine-if-T-le-D", "thm-2", _T2_END,
+    r"(what-if, not printed) the combination with the per-agent bound "
+    r"$G^{\star,i} - G^{g,i} \le (R_{max} - R_{min})D$ that $T^i \leq D$ actually gives",
+    [
+        sp.Le(SumdG, m * (Rmax - Rmin) * D),
+        sp.Le(SumRdP, m * (Rmax - Rmin)),
+        sp.Le(n * ((Rmax - Rmin) * D - Rmin), Rt * Pd),
+    ],
+    sp.Lt(SumdG + SumRdP, Pd * Rt),
+    "tests whether the off-by-one of part (i) is harmless: with only T^i <= D the upper "
+    "bound is m(Rmax-Rmin)(D+1), and Definition 1's penalty may be too weak",
     DOM_T2 + (RT_BOUND, PD_BOUND),
 )
 _add(

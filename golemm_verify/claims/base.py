@@ -138,8 +138,10 @@ class Context:
 
     @cached_property
     def penalty_at_bound(self) -> Fraction:
+        """Definition 1's bound; a planted bug may replace the formula (override ``penalty_rule``)."""
         b = self.bounds
-        return penalty_bound(self.world.n_agents, b.r_min, b.r_max, self.d)
+        rule = self.overrides.get("penalty_rule", penalty_bound)
+        return rule(self.world.n_agents, b.r_min, b.r_max, self.d)
 
     @cached_property
     def penalty(self) -> Fraction:

@@ -223,6 +223,11 @@ def break_agent_rewards(ctx: Context) -> Context:
     return ctx.with_override(agent_rewards=(broken, den))
 
 
+def naive_penalty_rule(ctx: Context) -> Context:
+    """Planted bug: a penalty formula without D and n (penalty = R_min, the smallest ordinary reward)."""
+    return ctx.with_override(penalty_rule=lambda n, r_min, r_max, d: r_min)
+
+
 def shrink_d(ctx: Context) -> Context:
     """Planted bug: D = 1 and penalty 0 — too small to bound anything."""
     return ctx.replace(penalty_override=Fraction(0)).with_override(d_and_reading=(1, "planted D = 1"))

@@ -26,6 +26,7 @@ from .lemmas import (
     check_lemma6,
     check_lemmas_2_to_4,
     make_bound_suffices,
+    naive_penalty_rule,
     shrink_d,
 )
 from .symmetry import (
@@ -39,6 +40,7 @@ from .symmetry import (
     make_base_count,
     make_retrieval,
     scramble_wvf_asymmetrically,
+    use_printed_count,
 )
 from .world_value import (
     check_mastery_every,
@@ -49,6 +51,7 @@ from .world_value import (
     check_thm1_v,
     drop_optimal_action,
     penalise_assigned_goal,
+    perturb_swvf,
     perturb_wvf,
     weaken_penalty,
 )
@@ -99,7 +102,7 @@ def _claims() -> list[Claim]:
         "thm-1-v", "Retrieval of V* from the optimal SWVF", "Section 3.1, after Theorem 1",
         W.RETRIEVAL, "for all s: V*_M(s) = max_{g in G} V-bar*_M(s, g)",
         (VALID_WORLD, BOUND), "G = the full product",
-        check_thm1_v, perturb_wvf, family="Theorem 1",
+        check_thm1_v, perturb_swvf, family="Theorem 1",
     ))
     add(Claim(
         "thm-1-policy", "Retrieval of the optimal joint policy from the WVF", "Section 3.1, after Theorem 1",
@@ -284,7 +287,7 @@ def _claims() -> list[Claim]:
             "with R~_min = n((R_min - R_max) D + R_min) and D read as " + reading + ": mastery for every optimal "
             "JWP (thm-2-every), Lemma 7's separation and Theorem 5 (proof form) all hold",
             (VALID_WORLD,), f"D: {reading} (see golemm_verify.diameter)",
-            make_bound_suffices(f"def-1-bound-{reading}", reading, penalty_checks), weaken_penalty,
+            make_bound_suffices(f"def-1-bound-{reading}", reading, penalty_checks), naive_penalty_rule,
             family="Definition 1 penalty",
         ))
 
@@ -328,7 +331,7 @@ def _claims() -> list[Claim]:
     add(Claim(
         "sec-3.3.2-goal-count-corrected", "Joint-goal count corrected", "Section 3.3.2", W.SEC332,
         "|G| = |G^j|^n", (HOMOGENEOUS,), "exponent restored",
-        check_joint_goal_count_corrected, scramble_wvf_asymmetrically, family="Counts", instance_kind="homogeneous",
+        check_joint_goal_count_corrected, use_printed_count, family="Counts", instance_kind="homogeneous",
         needs_penalty=False,
     ))
     for rel, tag, expected in (("==", "", VIOLATED), ("<=", "-upper-bound", VIOLATED)):
@@ -344,7 +347,7 @@ def _claims() -> list[Claim]:
         "sec-3.3.2-base-count-corrected", "Base joint-goal count corrected", "Section 3.3.2", W.SEC332,
         "|G_b| = C(|G^j| + n - 1, n) (multisets of size n)", (HOMOGENEOUS,), "permutation classes of the product",
         make_base_count("sec-3.3.2-base-count-corrected", formula="corrected", relation="=="),
-        scramble_wvf_asymmetrically, family="Counts", instance_kind="homogeneous", needs_penalty=False,
+        use_printed_count, family="Counts", instance_kind="homogeneous", needs_penalty=False,
     ))
     add(Claim(
         "sec-3.3.2-retrieval", "Retrieval from base joint goals as printed", "Section 3.3.2", W.SEC332,

@@ -232,8 +232,14 @@ def scramble_wvf_asymmetrically(ctx: Context) -> Context:
     wvf = ctx.wvf
     q_raw = wvf.q_raw.copy()
     live = np.flatnonzero(~ctx.world.all_terminated)
-    q_raw[int(live[0]), 0, 0] -= wvf.denominator
+    unsorted = [g for g, row in enumerate(ctx.world.joint_goals) if list(row) != sorted(row)]
+    q_raw[int(live[0]), unsorted[0] if unsorted else 0, 0] -= wvf.denominator
     return ctx.with_override(wvf=dataclasses.replace(wvf, q_raw=q_raw))
+
+
+def use_printed_count(ctx: Context) -> Context:
+    """Planted bug: the corrected count checks fed the printed formulas (|G^j| for |G|, |G^j| P n for |G_b|)."""
+    return ctx.with_override(count_formula={"joint": lambda k, n: k, "base": falling_factorial})
 
 
 # ---------------------------------------------------------------------- Section 3.3.2 counts
@@ -283,7 +289,8 @@ def check_joint_goal_count_corrected(ctx: Context) -> Verdict:
     if problem:
         return not_applicable("sec-3.3.2-goal-count-corrected", ctx, problem)
     k, n = len(ctx.world.goals[0]), ctx.world.n_agents
-    return _count_verdict("sec-3.3.2-goal-count-corrected", ctx, len(ctx.world.joint_goals), k**n,
+    formula = ctx.overrides.get("count_formula", {}).get("joint", lambda k, n: k**n)
+    return _count_verdict("sec-3.3.2-goal-count-corrected", ctx, len(ctx.world.joint_goals), formula(k, n),
                           "|G|", "|G^j|^n")
 
 
@@ -299,8 +306,8 @@ def make_base_count(claim_id: str, *, formula: str, relation: str):
         if formula == "printed":
             return _count_verdict(claim_id, ctx, actual, falling_factorial(k, n), "|G_b|", "|G^j| P n",
                                   relation)
-        return _count_verdict(claim_id, ctx, actual, math.comb(k + n - 1, n), "|G_b|",
-                              "C(|G^j| + n - 1, n)", relation)
+        count = ctx.overrides.get("count_formula", {}).get("base", lambda k, n: math.comb(k + n - 1, n))
+        return _count_verdict(claim_id, ctx, actual, count(k, n), "|G_b|", "C(|G^j| + n - 1, n)", relation)
 
     return check
 

@@ -153,6 +153,16 @@ def perturb_wvf(ctx: Context, amount: int = 1) -> Context:
     return ctx.with_override(wvf=dataclasses.replace(wvf, q_raw=q_raw))
 
 
+def perturb_swvf(ctx: Context, amount: int = 1) -> Context:
+    """Planted bug: raise ``V-bar*`` by ``amount`` at the maximising goal of the first live state."""
+    wvf = ctx.wvf
+    live = np.flatnonzero(~ctx.world.all_terminated)
+    s = int(live[0]) if len(live) else 0
+    v_raw = wvf.v_raw.copy()
+    v_raw[s, int(np.argmax(v_raw[s]))] += amount * wvf.denominator
+    return ctx.with_override(wvf=dataclasses.replace(wvf, v_raw=v_raw))
+
+
 def weaken_penalty(ctx: Context) -> Context:
     """Planted bug: solve the WVF with penalty 0 instead of the bound (no penalty for a wrong goal)."""
     return ctx.replace(penalty_override=0)
