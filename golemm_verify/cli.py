@@ -9,9 +9,8 @@ Subcommands
     sweeps and times, and at a few joint states ``V*(s)``, the greedy action,
     ``max_g V-bar*(s, g)`` (equal to ``V*(s)`` by Theorem 1 (ii)) and the
     greedy rollout.
-``check``
-    Added by :mod:`golemm_verify.claims.cli` when present; see
-    :func:`_register_extra_commands`.
+``check``, ``reproduce``, ``claims``, ``theorems``
+    Claim checking and reports, from :mod:`golemm_verify.claims.cli`.
 
 Joint-state syntax of ``--state``
 ---------------------------------
@@ -29,8 +28,6 @@ Every :class:`~golemm_verify.errors.GolemmError` ends the command with
 from __future__ import annotations
 
 import argparse
-import importlib
-import importlib.util
 import inspect
 import math
 import re
@@ -215,12 +212,20 @@ def _add_solve_parser(subparsers) -> None:
         help="ring: Figure 1's ring world (Section 3.1); grid: Section 4's grid world; "
         "file: a world file (--world-file).  Default: file if --world-file is given, else grid",
     )
-    w.add_argument("--agents", type=int, default=None, metavar="N",
-                   help="number of agents n (paper: n > 1; Section 4 uses 2)")
-    w.add_argument("--ring-size", type=int, default=None, metavar="K",
-                   help="ring: number of cells")
-    w.add_argument("--shared-ring", action="store_true", default=None,
-                   help="ring: all agents share one ring and block each other")
+    w.add_argument(
+        "--agents",
+        type=int,
+        default=None,
+        metavar="N",
+        help="number of agents n (paper: n > 1; Section 4 uses 2)",
+    )
+    w.add_argument("--ring-size", type=int, default=None, metavar="K", help="ring: number of cells")
+    w.add_argument(
+        "--shared-ring",
+        action="store_true",
+        default=None,
+        help="ring: all agents share one ring and block each other",
+    )
     w.add_argument("--width", type=int, default=None, help="grid: width (Section 4)")
     w.add_argument("--height", type=int, default=None, help="grid: height (Section 4)")
     w.add_argument(
@@ -232,17 +237,37 @@ def _add_solve_parser(subparsers) -> None:
         "locations') or cells 'x,y;x,y'; ring: per-agent goal cells 'c;c' (agent 0; agent 1), "
         "several cells of one agent as 'c,c'",
     )
-    w.add_argument("--walls", type=cells_arg, default=None, metavar="CELLS",
-                   help="grid: blocked cells 'x,y;x,y'")
+    w.add_argument(
+        "--walls",
+        type=cells_arg,
+        default=None,
+        metavar="CELLS",
+        help="grid: blocked cells 'x,y;x,y'",
+    )
     w.add_argument("--seed", type=int, default=None, help="grid: seed of the random goal cells")
-    w.add_argument("--step-reward", type=rational_arg, default=None, metavar="R",
-                   help="background reward R_B^i per step of a non-terminated agent, exact "
-                   "(grid default -0.01 as in Section 4, ring default -1); must be < 0")
-    w.add_argument("--world-file", type=Path, default=None, metavar="PATH",
-                   help="a golemm-verify/world JSON file (docs/file-format.md)")
-    w.add_argument("--max-joint-states", type=int, default=MAX_JOINT_STATES, metavar="N",
-                   help="refuse, before enumerating, worlds with more joint states "
-                   f"(default {MAX_JOINT_STATES:,})")
+    w.add_argument(
+        "--step-reward",
+        type=rational_arg,
+        default=None,
+        metavar="R",
+        help="background reward R_B^i per step of a non-terminated agent, exact "
+        "(grid default -0.01 as in Section 4, ring default -1); must be < 0",
+    )
+    w.add_argument(
+        "--world-file",
+        type=Path,
+        default=None,
+        metavar="PATH",
+        help="a golemm-verify/world JSON file (docs/file-format.md)",
+    )
+    w.add_argument(
+        "--max-joint-states",
+        type=int,
+        default=MAX_JOINT_STATES,
+        metavar="N",
+        help="refuse, before enumerating, worlds with more joint states "
+        f"(default {MAX_JOINT_STATES:,})",
+    )
 
     t = p.add_argument_group("task (Section 2: terminal rewards R_hat^i_M)")
     t.add_argument(
@@ -253,70 +278,93 @@ def _add_solve_parser(subparsers) -> None:
         help="terminal reward of each goal, e.g. '10,-10,10,-10' for all agents of a "
         "homogeneous world (Section 4's +-10), or one row per agent '1;1,2'",
     )
-    t.add_argument("--desirable", type=bitmask_arg, default=None, metavar="BITMASK",
-                   help="grid: bit k set = goal k is desirable (+10), else -10 (Section 4)")
-    t.add_argument("--task-name", default=None, metavar="NAME",
-                   help="file: a task stored in the world file (default: its first task)")
+    t.add_argument(
+        "--desirable",
+        type=bitmask_arg,
+        default=None,
+        metavar="BITMASK",
+        help="grid: bit k set = goal k is desirable (+10), else -10 (Section 4)",
+    )
+    t.add_argument(
+        "--task-name",
+        default=None,
+        metavar="NAME",
+        help="file: a task stored in the world file (default: its first task)",
+    )
 
     s = p.add_argument_group("solver (Definitions 1-3)")
-    s.add_argument("--arithmetic", choices=ARITHMETICS, default="exact",
-                   help="exact: rational arithmetic on scaled integers; float: float64 "
-                   "(default exact)")
-    s.add_argument("--d-reading", choices=D_READINGS, default=STATE_COUNT,
-                   help="which reading of D in Definition 1 sets the penalty "
-                   f"(golemm_verify.diameter; default {STATE_COUNT})")
-    s.add_argument("--penalty", type=rational_arg, default=None, metavar="R",
-                   help="R~_min of Definition 1 (default: the bound n((R_min - R_max) D + R_min))")
-    s.add_argument("--kind", choices=("wvf", "task"), default="wvf",
-                   help="wvf: solve Q* and the WVF Q-bar* (Definition 3); task: Q* only")
-    s.add_argument("--memory-budget", type=positive_float,
-                   default=DEFAULT_MEMORY_BUDGET / 2**30, metavar="GIB",
-                   help="refuse, before allocating, a WVF solve needing more memory (GiB; "
-                   f"default {DEFAULT_MEMORY_BUDGET / 2**30:g})")
+    s.add_argument(
+        "--arithmetic",
+        choices=ARITHMETICS,
+        default="exact",
+        help="exact: rational arithmetic on scaled integers; float: float64 (default exact)",
+    )
+    s.add_argument(
+        "--d-reading",
+        choices=D_READINGS,
+        default=STATE_COUNT,
+        help="which reading of D in Definition 1 sets the penalty "
+        f"(golemm_verify.diameter; default {STATE_COUNT})",
+    )
+    s.add_argument(
+        "--penalty",
+        type=rational_arg,
+        default=None,
+        metavar="R",
+        help="R~_min of Definition 1 (default: the bound n((R_min - R_max) D + R_min))",
+    )
+    s.add_argument(
+        "--kind",
+        choices=("wvf", "task"),
+        default="wvf",
+        help="wvf: solve Q* and the WVF Q-bar* (Definition 3); task: Q* only",
+    )
+    s.add_argument(
+        "--memory-budget",
+        type=positive_float,
+        default=DEFAULT_MEMORY_BUDGET / 2**30,
+        metavar="GIB",
+        help="refuse, before allocating, a WVF solve needing more memory (GiB; "
+        f"default {DEFAULT_MEMORY_BUDGET / 2**30:g})",
+    )
 
     o = p.add_argument_group("output")
-    o.add_argument("--state", action="append", type=parse_joint_state, default=None,
-                   metavar="LABELS",
-                   help="joint state to report (repeatable), e.g. '1,1,0;2,2,0'; "
-                   f"default: {DEFAULT_SAMPLES} sample states")
-    o.add_argument("--out", type=Path, default=None, metavar="PATH",
-                   help="write the solution (.npz, docs/file-format.md); the WVF for --kind wvf")
-    o.add_argument("--save-world", type=Path, default=None, metavar="PATH",
-                   help="also write the world and task as a world file")
-    o.add_argument("--overwrite", action="store_true",
-                   help="allow --out / --save-world to replace existing files")
+    o.add_argument(
+        "--state",
+        action="append",
+        type=parse_joint_state,
+        default=None,
+        metavar="LABELS",
+        help="joint state to report (repeatable), e.g. '1,1,0;2,2,0'; "
+        f"default: {DEFAULT_SAMPLES} sample states",
+    )
+    o.add_argument(
+        "--out",
+        type=Path,
+        default=None,
+        metavar="PATH",
+        help="write the solution (.npz, docs/file-format.md); the WVF for --kind wvf",
+    )
+    o.add_argument(
+        "--save-world",
+        type=Path,
+        default=None,
+        metavar="PATH",
+        help="also write the world and task as a world file",
+    )
+    o.add_argument(
+        "--overwrite",
+        action="store_true",
+        help="allow --out / --save-world to replace existing files",
+    )
     p.set_defaults(func=run_solve)
 
 
 def _register_extra_commands(subparsers) -> None:
-    """Hook for subcommands defined elsewhere -- the ``check`` subcommand goes here.
+    """The claim-checking subcommands (``check``, ``reproduce``, ``claims``, ``theorems``)."""
+    from .claims import cli as claims_cli
 
-    If the module ``golemm_verify.claims.cli`` exists, its
-    ``add_parser(subparsers)`` is called; it must add its subparser(s) and set
-    ``func`` (``func(args) -> int``) with ``set_defaults``.  A module that
-    fails to import yields a ``check`` command that reports the failure, so
-    ``solve`` keeps working.
-    """
-    try:
-        found = importlib.util.find_spec("golemm_verify.claims.cli") is not None
-    except ImportError:
-        found = False
-    if not found:
-        return
-    try:
-        module = importlib.import_module("golemm_verify.claims.cli")
-    except Exception as exc:  # noqa: BLE001 - reported when `check` is run
-        message = f"golemm_verify.claims.cli failed to import: {type(exc).__name__}: {exc}"
-
-        def broken(_args) -> int:
-            raise CommandLineError(message)
-
-        sub = subparsers.add_parser("check", help="(unavailable) " + message)
-        sub.set_defaults(func=broken)
-        return
-    add_parser = getattr(module, "add_parser", None)
-    if add_parser is not None:
-        add_parser(subparsers)
+    claims_cli.add_parser(subparsers)
 
 
 # ====================================================================== main
@@ -344,8 +392,17 @@ _WORLD_OPTIONS = {
     "file": ("world_file", "task_name"),
 }
 _ALL_WORLD_OPTIONS = (
-    "agents", "ring_size", "shared_ring", "width", "height", "goals", "walls", "seed",
-    "step_reward", "world_file", "task_name",
+    "agents",
+    "ring_size",
+    "shared_ring",
+    "width",
+    "height",
+    "goals",
+    "walls",
+    "seed",
+    "step_reward",
+    "world_file",
+    "task_name",
 )
 
 
@@ -401,7 +458,8 @@ def precheck_grid(kwargs: dict, args) -> None:
     from .worlds import GRID_ACTIONS, grid_joint_state_count, grid_world
 
     defaults = {
-        k: v.default for k, v in inspect.signature(grid_world).parameters.items()
+        k: v.default
+        for k, v in inspect.signature(grid_world).parameters.items()
         if v.default is not inspect.Parameter.empty
     }
     full = {**defaults, **kwargs}  # the builder's own defaults for options not given
@@ -531,8 +589,9 @@ def chosen_states(args, world: World) -> list[int]:
 
 def _refuse_existing(path: Path | None, overwrite: bool, what: str) -> None:
     if path is not None and path.exists() and not overwrite:
-        raise CommandLineError(f"{path} already exists; refusing to overwrite the {what} "
-                               "(pass --overwrite)")
+        raise CommandLineError(
+            f"{path} already exists; refusing to overwrite the {what} (pass --overwrite)"
+        )
 
 
 def run_solve(args) -> int:
@@ -564,8 +623,11 @@ def run_solve(args) -> int:
     print(f"  Q*       sweeps {task_sol.sweeps}   time {task_time:.3f} s", file=out)
     if wvf_sol is not None:
         n_values = world.n_states * world.n_joint_goals * world.n_actions
-        print(f"  Q-bar*   sweeps {wvf_sol.sweeps}   time {wvf_time:.3f} s   "
-              f"({n_values:,} values Q-bar*(s, g, a))", file=out)
+        print(
+            f"  Q-bar*   sweeps {wvf_sol.sweeps}   time {wvf_time:.3f} s   "
+            f"({n_values:,} values Q-bar*(s, g, a))",
+            file=out,
+        )
     for s in states:
         print_state(out, world, task_sol, wvf_sol, s)
 
@@ -585,23 +647,34 @@ def run_solve(args) -> int:
 def print_header(out, world, task, bounds, stored, d, args, penalty, bound) -> None:
     goals = ", ".join(str(len(g)) for g in world.goals)
     print(f"world    {world.name}", file=out)
-    print(f"  n = {world.n_agents} agents   |S| = {world.n_states}   |A| = {world.n_actions}   "
-          f"|G^i| = ({goals})   |G| = {world.n_joint_goals}", file=out)
+    print(
+        f"  n = {world.n_agents} agents   |S| = {world.n_states}   |A| = {world.n_actions}   "
+        f"|G^i| = ({goals})   |G| = {world.n_joint_goals}",
+        file=out,
+    )
     rewards = "; ".join(
         f"agent {i} [{', '.join(str(r) for r in row)}]" for i, row in enumerate(task.goal_reward)
     )
     print(f"task     {task.name or '(unnamed)'}   terminal rewards R_hat^i: {rewards}", file=out)
     source = "stored in the world file" if stored else "derived from the world and the task"
-    print(f"rewards  r_min = {bounds.r_min}   r_max = {bounds.r_max}   ({source}; Section 2)",
-          file=out)
+    print(
+        f"rewards  r_min = {bounds.r_min}   r_max = {bounds.r_max}   ({source}; Section 2)",
+        file=out,
+    )
     print(f"D        = {d}   (reading: {args.d_reading}; Definition 1)", file=out)
     if args.penalty is None:
-        print(f"R~min    = {_fmt(penalty)}   (penalty at the bound n((r_min - r_max) D + r_min) "
-              "of Definition 1)", file=out)
+        print(
+            f"R~min    = {_fmt(penalty)}   (penalty at the bound n((r_min - r_max) D + r_min) "
+            "of Definition 1)",
+            file=out,
+        )
     else:
         ok = "satisfies" if penalty <= bound else "VIOLATES"
-        print(f"R~min    = {_fmt(penalty)}   (--penalty; {ok} R~min <= {_fmt(bound)} of "
-              "Definition 1)", file=out)
+        print(
+            f"R~min    = {_fmt(penalty)}   (--penalty; {ok} R~min <= {_fmt(bound)} of "
+            "Definition 1)",
+            file=out,
+        )
 
 
 def print_state(out, world: World, task_sol, wvf_sol, s: int) -> None:
@@ -613,19 +686,28 @@ def print_state(out, world: World, task_sol, wvf_sol, s: int) -> None:
     if world.all_terminated[s]:
         print("  every agent has terminated: V*(s) = 0, no action matters", file=out)
         return
-    print(f"  greedy action = {_action(world, int(optimal[0]))}   "
-          f"({len(optimal)} of {world.n_actions} joint actions optimal)", file=out)
+    print(
+        f"  greedy action = {_action(world, int(optimal[0]))}   "
+        f"({len(optimal)} of {world.n_actions} joint actions optimal)",
+        file=out,
+    )
     if wvf_sol is not None:
         g = int(np.argmax(wvf_sol.v_raw[s]))
         best = _value(wvf_sol.v_raw[s, g], wvf_sol.denominator, arith)
         verdict = "equals V*(s)" if _same(best, v_star) else "DIFFERS from V*(s)"
-        print(f"  max_g V-bar*(s, g) = {_fmt(best)}   at g = {world.joint_goal_label(g)}   "
-              f"({verdict}; Theorem 1 (ii))", file=out)
+        print(
+            f"  max_g V-bar*(s, g) = {_fmt(best)}   at g = {world.joint_goal_label(g)}   "
+            f"({verdict}; Theorem 1 (ii))",
+            file=out,
+        )
         q_task = wvf_sol.q_raw[s].max(axis=0)  # max_g Q-bar*(s, g, a), shape (A,)
         a_wvf = int(np.flatnonzero(q_task == q_task.max())[0])
         ok = "optimal" if a_wvf in set(optimal.tolist()) else "NOT optimal"
-        print(f"  WVF greedy action = {_action(world, a_wvf)}   ({ok} for the task; "
-              "argmax_a max_g Q-bar*(s, g, a))", file=out)
+        print(
+            f"  WVF greedy action = {_action(world, a_wvf)}   ({ok} for the task; "
+            "argmax_a max_g Q-bar*(s, g, a))",
+            file=out,
+        )
     from .policies import rollout_task
 
     traj = rollout_task(task_sol, s)
@@ -633,8 +715,9 @@ def print_state(out, world: World, task_sol, wvf_sol, s: int) -> None:
     check = "= V*(s)" if _same(ret if arith == "exact" else float(ret), v_star) else "!= V*(s)"
     finals = ", ".join(f"agent {i} at {g}" for i, g in enumerate(traj.final_goal))
     steps = f"{len(traj)} step" + ("" if len(traj) == 1 else "s")
-    print(f"  greedy rollout: {steps}, return {_fmt(ret)} ({check}), "
-          f"final goals: {finals}", file=out)
+    print(
+        f"  greedy rollout: {steps}, return {_fmt(ret)} ({check}), final goals: {finals}", file=out
+    )
 
 
 def _action(world: World, a: int) -> str:

@@ -103,7 +103,7 @@ CLAIM_IDS = ("thm-2", "lem-1", "thm-5")
 Rmin, Rmax = sp.symbols("Rmin Rmax", real=True)
 #: The penalty \tilde R_min of Definition 1.
 Rt = sp.Symbol("Rt", real=True)
-D, n, m, l = sp.symbols("D n m l", integer=True)
+D, n, m, l = sp.symbols("D n m l", integer=True)  # noqa: E741 - the paper's l = |J|
 #: T^i, a count of non-terminal reward steps.
 T = sp.Symbol("T", integer=True)
 #: |I~^+| or |I~^-|: a number of agents.
@@ -265,13 +265,15 @@ class Certificate:
         out = []
         for case in self.cases:
             sub = ", ".join(
-                f"{s}={sp.sstr(e)}" for s, e in case.substitution if s.name in _STANDARD_SLACK
+                f"{ab.slack} = {sp.sstr(relation_gaps(ab.relation)[0][0] - ab.offset)}"
+                for ab in case.absorbed
+                if ab.slack is not None and ab.symbol.name in _STANDARD_SLACK
             )
             pre = ""
             if case.case_premises:
                 pre = "case " + ", ".join(sp.sstr(r) for r in case.case_premises) + ": "
             body = "; ".join(g.summary() for g in case.gaps) or "trivial"
-            out.append(f"{pre}{body}" + (f" [with {sub}]" if sub else ""))
+            out.append(f"{pre}{body}" + (f" [slacks: {sub}]" if sub else ""))
         return " || ".join(out)
 
 
@@ -316,7 +318,7 @@ def relation_gaps(rel: sp.Basic) -> list:
     """``[(gap, kind)]`` with ``rel`` equivalent to ``gap >= 0`` / ``> 0`` / ``== 0``.
 
     >>> relation_gaps(sp.Le(Rmin, Rmax))
-    [(-Rmin + Rmax, 'ge')]
+    [(Rmax - Rmin, 'ge')]
     """
     out = []
     for r in _flatten(rel):
@@ -807,7 +809,7 @@ def _linear_parts(gap: sp.Expr, v: sp.Symbol):
     return c1, c0
 
 
-def search_counterexample(step: ProofStep, grid: Sequence = None) -> tuple | None:
+def search_counterexample(step: ProofStep, grid: Sequence | None = None) -> tuple | None:
     """The first grid assignment (``grid`` defaults to :data:`GRID`) satisfying the domain
     and premises of ``step`` but violating its conclusion, as ``((symbol, Rational), ...)``,
     or ``None``."""
@@ -1017,999 +1019,1014 @@ _INTENDED_T = (
     "most D steps has T^i + 1 <= D (this is the convention of Lemma 6)"
 )
 
-_ST = []
+def _build_steps() -> tuple:
+    """All encoded steps, in proof order (built once, at import, into a tuple)."""
+    steps: list = []
+
+    def _add(step_id, claim, loc, printed, premises, conclusion, justification, domain):
+        steps.append(
+            ProofStep(step_id, claim, loc, printed, tuple(premises), conclusion,
+                      justification, tuple(domain))
+        )
 
 
-def _add(step_id, claim, loc, printed, premises, conclusion, justification, domain):
-    _ST.append(
-        ProofStep(step_id, claim, loc, printed, tuple(premises), conclusion, justification,
-                  tuple(domain))
+    # ---- Theorem 2, part (i) ------------------------------------------------------------
+
+    _add(
+        "thm2-i-Gstar-upper", "thm-2", _T2_I,
+        r"D corresponds to the maximum length of a trajectory under an optimal joint policy, "
+        r"thus $T^i \leq D$. Since $R_{min} \leq \bar{R}^i(\mathbf{s},\mathbf{g},\mathbf{a},"
+        r"\mathbf{s}') \leq R_{max}$, we have $G^{\star,i}_{T^i-1} \leq R_{max}(D-1)$",
+        [sp.Le(T, D), sp.Ge(T, 0), sp.Le(Gstar, Rmax * T)],
+        sp.Le(Gstar, Rmax * (D - 1)),
+        "T^i <= D; " + _TRAJ_SUM + ", so G^{*,i} <= Rmax*T^i",
+        DOM_T2,
+    )
+    _add(
+        "thm2-i-Gstar-upper-intended", "thm-2", _T2_I,
+        r"(intended) $T^i + 1 \leq D \Rightarrow G^{\star,i}_{T^i-1} \leq R_{max}(D-1)$",
+        [sp.Le(T + 1, D), sp.Ge(T, 0), sp.Le(Gstar, Rmax * T)],
+        sp.Le(Gstar, Rmax * (D - 1)),
+        _INTENDED_T,
+        DOM_T2,
+    )
+    _add(
+        "thm2-i-Gg-lower", "thm-2", _T2_I,
+        r"thus $T^i \leq D$ ... and $-G^{g,i}_{T^i-1} \leq -R_{min}(D-1)$",
+        [sp.Le(T, D), sp.Ge(T, 0), sp.Ge(Gg, Rmin * T)],
+        sp.Le(-Gg, -Rmin * (D - 1)),
+        "T^i <= D; " + _TRAJ_SUM + ", so G^{g,i} >= Rmin*T^i",
+        DOM_T2,
+    )
+    _add(
+        "thm2-i-Gg-lower-intended", "thm-2", _T2_I,
+        r"(intended) $T^i + 1 \leq D \Rightarrow -G^{g,i}_{T^i-1} \leq -R_{min}(D-1)$",
+        [sp.Le(T + 1, D), sp.Ge(T, 0), sp.Ge(Gg, Rmin * T)],
+        sp.Le(-Gg, -Rmin * (D - 1)),
+        _INTENDED_T,
+        DOM_T2,
+    )
+    _add(
+        "thm2-i-Gdiff", "thm-2", _T2_I,
+        r"$$G_{T^{i}-1}^{\star,i} - G_{T^{i}-1}^{g,i} \le (R_{max} - R_{min})(D-1)$$",
+        [sp.Le(Gstar, Rmax * (D - 1)), sp.Le(-Gg, -Rmin * (D - 1))],
+        sp.Le(Gstar - Gg, (Rmax - Rmin) * (D - 1)),
+        "'Therefore': sum of the two previous bounds",
+        DOM_T2,
+    )
+    _add(
+        "thm2-i-Gsum", "thm-2", _T2_I,
+        r"$$\Longrightarrow \sum_{i \in \tilde{I}} (G_{T^{i}-1}^{\star,i} - G_{T^{i}-1}^{g,i}) "
+        r"\le \sum_{i \in \tilde{I}} (R_{max} - R_{min})(D-1)$$",
+        [
+            sp.Le(dG_max, (Rmax - Rmin) * (D - 1)),
+            sp.Le(SumdG, m * dG_max),
+            sp.Eq(SumConst, m * (Rmax - Rmin) * (D - 1)),
+        ],
+        sp.Le(SumdG, SumConst),
+        "previous line for the agent with the largest difference dG_max; a sum of m = |I~| "
+        "terms is at most m*dG_max; SumConst = sum over I~ of the constant (Rmax-Rmin)(D-1)",
+        DOM_T2,
+    )
+    _add(
+        "thm2-i-Gsum-m", "thm-2", _T2_I,
+        r"$$\Longrightarrow \sum_{i \in \tilde{I}} (G_{T^{i}-1}^{\star,i} - G_{T^{i}-1}^{g,i}) "
+        r"\le \sum_{i \in \tilde{I}} (R_{max} - R_{min})(D-1) \le m(R_{max} - R_{min})(D-1)$$",
+        [sp.Le(SumdG, SumConst), sp.Eq(SumConst, m * (Rmax - Rmin) * (D - 1))],
+        sp.And(sp.Le(SumdG, SumConst), sp.Le(SumConst, m * (Rmax - Rmin) * (D - 1))),
+        "previous line; the sum of a constant over m = |I~| agents is m times it",
+        DOM_T2,
+    )
+    _add(
+        "thm2-i-Rhat-plus", "thm-2", _T2_I,
+        r"$$\hat{R}_{M}^{i}(g^{i})(P^{i,*} - P^{i,\mathbf{g}}) \leq R_{max}(P^{i,*} - "
+        r"P^{i,\mathbf{g}}) \forall i \in \tilde{I}^{+}$$",
+        [sp.Ge(dP, 0), sp.Le(Rhat, Rmax), sp.Ge(Rhat, Rmin)],
+        sp.Le(Rhat * dP, Rmax * dP),
+        "i in I~^+ means P^{i,*} - P^{i,g} >= 0; the terminal reward lies in [Rmin, Rmax]",
+        DOM_T2,
+    )
+    _add(
+        "thm2-i-Rhat-plus-sum", "thm-2", _T2_I,
+        r"$$\Longrightarrow \sum_{i \in \tilde{I}^{+}} \hat{R}_{M}^{i}(g^{i})(P^{i,*} - "
+        r"P^{i,\mathbf{g}}) \leq R_{max} \sum_{i \in \tilde{I}^{+}} (P^{i,*} - P^{i,\mathbf{g}})$$",
+        [sp.Le(Wplus, 0), sp.Eq(SumRdP_plus, Wplus + Rmax * SumdP_plus)],
+        sp.Le(SumRdP_plus, Rmax * SumdP_plus),
+        "Wplus = sum over I~^+ of (Rhat*dP - Rmax*dP) <= 0, a sum of terms that are <= 0 by the "
+        "previous line; linearity of the sum",
+        DOM_T2,
+    )
+    _add(
+        "thm2-i-Rhat-minus", "thm-2", _T2_I,
+        r"$$\hat{R}_{M}^{i}(g^{i})(P^{i,*} - P^{i,\mathbf{g}}) \leq R_{min}(P^{i,*} - "
+        r"P^{i,\mathbf{g}}) \,\forall i \in \tilde{I}^{-}$$",
+        [sp.Lt(dP, 0), sp.Ge(Rhat, Rmin), sp.Le(Rhat, Rmax)],
+        sp.Le(Rhat * dP, Rmin * dP),
+        "i in I~^- means P^{i,*} - P^{i,g} < 0; the terminal reward lies in [Rmin, Rmax]",
+        DOM_T2,
+    )
+    _add(
+        "thm2-i-Rhat-minus-sum", "thm-2", _T2_I,
+        r"$$\Longrightarrow \sum_{i \in \tilde{I}^{-}} \hat{R}_{M}^{i}(g^{i})(P^{i,*} - "
+        r"P^{i,\mathbf{g}}) \leq R_{min} \sum_{i \in \tilde{I}^{-}} (P^{i,*} - P^{i,\mathbf{g}})$$",
+        [sp.Le(Wminus, 0), sp.Eq(SumRdP_minus, Wminus + Rmin * SumdP_minus)],
+        sp.Le(SumRdP_minus, Rmin * SumdP_minus),
+        "Wminus = sum over I~^- of (Rhat*dP - Rmin*dP) <= 0 by the previous line; linearity",
+        DOM_T2,
+    )
+    _add(
+        "thm2-i-Rhat-split", "thm-2", _T2_I,
+        r"Therefore, $\sum_{i \in \tilde{I}} \hat{R}_M^i(g^i)(P^{i,*} - P^{i,\mathbf{g}}) \leq "
+        r"R_{max} \sum_{i \in \tilde{I}^+} (P^{i,*} - P^{i,\mathbf{g}}) + R_{min} \sum_{i \in "
+        r"\tilde{I}^-} (P^{i,*} - P^{i,\mathbf{g}}).$",
+        [
+            sp.Eq(SumRdP, SumRdP_plus + SumRdP_minus),
+            sp.Le(SumRdP_plus, Rmax * SumdP_plus),
+            sp.Le(SumRdP_minus, Rmin * SumdP_minus),
+        ],
+        sp.Le(SumRdP, Rmax * SumdP_plus + Rmin * SumdP_minus),
+        "I~ is the disjoint union of I~^+ and I~^-; the two previous sums",
+        DOM_T2,
+    )
+    _add(
+        "thm2-i-Pplus-count", "thm-2", _T2_I,
+        r"$$P^{i,*} - P^{i,\mathbf{g}} \leq 1 \, \forall i \in \tilde{I}^+ \Longrightarrow "
+        r"\sum_{i \in \tilde{I}^+} (P^{i,*} - P^{i,\mathbf{g}}) \leq m$$",
+        [sp.Ge(k, 0), sp.Le(k, m), sp.Le(dP_max, 1), sp.Le(SumdP_plus, k * dP_max)],
+        sp.Le(SumdP_plus, m),
+        "k = |I~^+| <= |I~| = m; every term is at most its maximum dP_max <= 1",
+        DOM_T2,
+    )
+    _add(
+        "thm2-i-Pplus-Rmax", "thm-2", _T2_I,
+        r"$$\Longrightarrow R_{max} \sum_{i \in \tilde{I}^+} (P^{i,*} - P^{i,\mathbf{g}}) "
+        r"\leq m R_{max}$$",
+        [sp.Le(SumdP_plus, m)],
+        sp.Le(Rmax * SumdP_plus, m * Rmax),
+        "previous line times Rmax >= 0",
+        DOM_T2,
+    )
+    _add(
+        "thm2-i-Pminus-count", "thm-2", _T2_I,
+        r"$$P^{i,*} - P^{i,\mathbf{g}} \ge -1 \,\forall i \in \tilde{I}^{-} \Longrightarrow "
+        r"\sum_{i \in \tilde{I}^{-}} (P^{i,*} - P^{i,\mathbf{g}}) \ge -m$$",
+        [sp.Ge(k, 0), sp.Le(k, m), sp.Ge(dP_min, -1), sp.Ge(SumdP_minus, k * dP_min)],
+        sp.Ge(SumdP_minus, -m),
+        "k = |I~^-| <= m; every term is at least its minimum dP_min >= -1",
+        DOM_T2,
+    )
+    _add(
+        "thm2-i-Pminus-Rmin", "thm-2", _T2_I,
+        r"$$\Longrightarrow R_{min} \sum_{i \in \tilde{I}^{-}} (P^{i,*} - P^{i,\mathbf{g}}) "
+        r"\le mR_{min}$$",
+        [sp.Ge(SumdP_minus, -m), sp.Le(SumdP_minus, 0)],
+        sp.Le(Rmin * SumdP_minus, m * Rmin),
+        "previous line times Rmin (the terms over I~^- are negative, so the sum is <= 0)",
+        DOM_T2,
+    )
+    _add(
+        "thm2-i-Pminus-Rmin-intended", "thm-2", _T2_I,
+        r"(intended) $\Longrightarrow R_{min} \sum_{i \in \tilde{I}^{-}} (P^{i,*} - "
+        r"P^{i,\mathbf{g}}) \le -mR_{min}$",
+        [sp.Ge(SumdP_minus, -m), sp.Le(SumdP_minus, 0)],
+        sp.Le(Rmin * SumdP_minus, -m * Rmin),
+        "multiplying 'sum >= -m' by Rmin < 0 flips it: Rmin*sum <= -m*Rmin",
+        DOM_T2,
+    )
+    _add(
+        "thm2-i-Rhat-bound", "thm-2", _T2_I,
+        r"Thus, $\sum_{i\in \tilde{I}}\hat{R}_M^i(P^{i,*}-P^{i,\mathbf{g}})\leq "
+        r"m(R_{max}-R_{min})$",
+        [
+            sp.Le(SumRdP, Rmax * SumdP_plus + Rmin * SumdP_minus),
+            sp.Le(Rmax * SumdP_plus, m * Rmax),
+            sp.Le(Rmin * SumdP_minus, m * Rmin),
+        ],
+        sp.Le(SumRdP, m * (Rmax - Rmin)),
+        "the split bound and the two bounds as printed (including the sign-wrong one)",
+        DOM_T2,
+    )
+    _add(
+        "thm2-i-Rhat-bound-intended", "thm-2", _T2_I,
+        r"(intended) Thus, $\sum_{i\in \tilde{I}}\hat{R}_M^i(g^i)(P^{i,*}-P^{i,\mathbf{g}})\leq "
+        r"m(R_{max}-R_{min})$ from $R_{min}\sum_{\tilde I^-} \le -mR_{min}$",
+        [
+            sp.Le(SumRdP, Rmax * SumdP_plus + Rmin * SumdP_minus),
+            sp.Le(Rmax * SumdP_plus, m * Rmax),
+            sp.Le(Rmin * SumdP_minus, -m * Rmin),
+        ],
+        sp.Le(SumRdP, m * (Rmax - Rmin)),
+        "the split bound with the corrected sign of the I~^- bound",
+        DOM_T2,
+    )
+    _add(
+        "thm2-i-total", "thm-2", _T2_I,
+        r"From this and before, we get $$\sum_{i \in \tilde{I}} (G_{T^{i}-1}^{\star,i} - "
+        r"G_{T^{i}-1}^{g,i}) + \sum_{i \in \tilde{I}} \hat{R}_{M}^{i}(g^{i})(P^{i,*} - "
+        r"P^{i,\mathbf{g}}) \le m(R_{max} - R_{min})D$$",
+        [sp.Le(SumdG, m * (Rmax - Rmin) * (D - 1)), sp.Le(SumRdP, m * (Rmax - Rmin))],
+        sp.Le(SumdG + SumRdP, m * (Rmax - Rmin) * D),
+        "sum of the G-difference bound and the terminal-reward bound",
+        DOM_T2,
     )
 
+    # ---- Theorem 2, part (ii) -----------------------------------------------------------
 
-# ---- Theorem 2, part (i) ------------------------------------------------------------
-
-_add(
-    "thm2-i-Gstar-upper", "thm-2", _T2_I,
-    r"D corresponds to the maximum length of a trajectory under an optimal joint policy, "
-    r"thus $T^i \leq D$. Since $R_{min} \leq \bar{R}^i(\mathbf{s},\mathbf{g},\mathbf{a},"
-    r"\mathbf{s}') \leq R_{max}$, we have $G^{\star,i}_{T^i-1} \leq R_{max}(D-1)$",
-    [sp.Le(T, D), sp.Ge(T, 0), sp.Le(Gstar, Rmax * T)],
-    sp.Le(Gstar, Rmax * (D - 1)),
-    "T^i <= D; " + _TRAJ_SUM + ", so G^{*,i} <= Rmax*T^i",
-    DOM_T2,
-)
-_add(
-    "thm2-i-Gstar-upper-intended", "thm-2", _T2_I,
-    r"(intended) $T^i + 1 \leq D \Rightarrow G^{\star,i}_{T^i-1} \leq R_{max}(D-1)$",
-    [sp.Le(T + 1, D), sp.Ge(T, 0), sp.Le(Gstar, Rmax * T)],
-    sp.Le(Gstar, Rmax * (D - 1)),
-    _INTENDED_T,
-    DOM_T2,
-)
-_add(
-    "thm2-i-Gg-lower", "thm-2", _T2_I,
-    r"thus $T^i \leq D$ ... and $-G^{g,i}_{T^i-1} \leq -R_{min}(D-1)$",
-    [sp.Le(T, D), sp.Ge(T, 0), sp.Ge(Gg, Rmin * T)],
-    sp.Le(-Gg, -Rmin * (D - 1)),
-    "T^i <= D; " + _TRAJ_SUM + ", so G^{g,i} >= Rmin*T^i",
-    DOM_T2,
-)
-_add(
-    "thm2-i-Gg-lower-intended", "thm-2", _T2_I,
-    r"(intended) $T^i + 1 \leq D \Rightarrow -G^{g,i}_{T^i-1} \leq -R_{min}(D-1)$",
-    [sp.Le(T + 1, D), sp.Ge(T, 0), sp.Ge(Gg, Rmin * T)],
-    sp.Le(-Gg, -Rmin * (D - 1)),
-    _INTENDED_T,
-    DOM_T2,
-)
-_add(
-    "thm2-i-Gdiff", "thm-2", _T2_I,
-    r"$$G_{T^{i}-1}^{\star,i} - G_{T^{i}-1}^{g,i} \le (R_{max} - R_{min})(D-1)$$",
-    [sp.Le(Gstar, Rmax * (D - 1)), sp.Le(-Gg, -Rmin * (D - 1))],
-    sp.Le(Gstar - Gg, (Rmax - Rmin) * (D - 1)),
-    "'Therefore': sum of the two previous bounds",
-    DOM_T2,
-)
-_add(
-    "thm2-i-Gsum", "thm-2", _T2_I,
-    r"$$\Longrightarrow \sum_{i \in \tilde{I}} (G_{T^{i}-1}^{\star,i} - G_{T^{i}-1}^{g,i}) "
-    r"\le \sum_{i \in \tilde{I}} (R_{max} - R_{min})(D-1)$$",
-    [
-        sp.Le(dG_max, (Rmax - Rmin) * (D - 1)),
-        sp.Le(SumdG, m * dG_max),
-        sp.Eq(SumConst, m * (Rmax - Rmin) * (D - 1)),
-    ],
-    sp.Le(SumdG, SumConst),
-    "previous line for the agent with the largest difference dG_max; a sum of m = |I~| "
-    "terms is at most m*dG_max; SumConst = sum over I~ of the constant (Rmax-Rmin)(D-1)",
-    DOM_T2,
-)
-_add(
-    "thm2-i-Gsum-m", "thm-2", _T2_I,
-    r"$$\Longrightarrow \sum_{i \in \tilde{I}} (G_{T^{i}-1}^{\star,i} - G_{T^{i}-1}^{g,i}) "
-    r"\le \sum_{i \in \tilde{I}} (R_{max} - R_{min})(D-1) \le m(R_{max} - R_{min})(D-1)$$",
-    [sp.Le(SumdG, SumConst), sp.Eq(SumConst, m * (Rmax - Rmin) * (D - 1))],
-    sp.And(sp.Le(SumdG, SumConst), sp.Le(SumConst, m * (Rmax - Rmin) * (D - 1))),
-    "previous line; the sum of a constant over m = |I~| agents is m times it",
-    DOM_T2,
-)
-_add(
-    "thm2-i-Rhat-plus", "thm-2", _T2_I,
-    r"$$\hat{R}_{M}^{i}(g^{i})(P^{i,*} - P^{i,\mathbf{g}}) \leq R_{max}(P^{i,*} - "
-    r"P^{i,\mathbf{g}}) \forall i \in \tilde{I}^{+}$$",
-    [sp.Ge(dP, 0), sp.Le(Rhat, Rmax), sp.Ge(Rhat, Rmin)],
-    sp.Le(Rhat * dP, Rmax * dP),
-    "i in I~^+ means P^{i,*} - P^{i,g} >= 0; the terminal reward lies in [Rmin, Rmax]",
-    DOM_T2,
-)
-_add(
-    "thm2-i-Rhat-plus-sum", "thm-2", _T2_I,
-    r"$$\Longrightarrow \sum_{i \in \tilde{I}^{+}} \hat{R}_{M}^{i}(g^{i})(P^{i,*} - "
-    r"P^{i,\mathbf{g}}) \leq R_{max} \sum_{i \in \tilde{I}^{+}} (P^{i,*} - P^{i,\mathbf{g}})$$",
-    [sp.Le(Wplus, 0), sp.Eq(SumRdP_plus, Wplus + Rmax * SumdP_plus)],
-    sp.Le(SumRdP_plus, Rmax * SumdP_plus),
-    "Wplus = sum over I~^+ of (Rhat*dP - Rmax*dP) <= 0, a sum of terms that are <= 0 by the "
-    "previous line; linearity of the sum",
-    DOM_T2,
-)
-_add(
-    "thm2-i-Rhat-minus", "thm-2", _T2_I,
-    r"$$\hat{R}_{M}^{i}(g^{i})(P^{i,*} - P^{i,\mathbf{g}}) \leq R_{min}(P^{i,*} - "
-    r"P^{i,\mathbf{g}}) \,\forall i \in \tilde{I}^{-}$$",
-    [sp.Lt(dP, 0), sp.Ge(Rhat, Rmin), sp.Le(Rhat, Rmax)],
-    sp.Le(Rhat * dP, Rmin * dP),
-    "i in I~^- means P^{i,*} - P^{i,g} < 0; the terminal reward lies in [Rmin, Rmax]",
-    DOM_T2,
-)
-_add(
-    "thm2-i-Rhat-minus-sum", "thm-2", _T2_I,
-    r"$$\Longrightarrow \sum_{i \in \tilde{I}^{-}} \hat{R}_{M}^{i}(g^{i})(P^{i,*} - "
-    r"P^{i,\mathbf{g}}) \leq R_{min} \sum_{i \in \tilde{I}^{-}} (P^{i,*} - P^{i,\mathbf{g}})$$",
-    [sp.Le(Wminus, 0), sp.Eq(SumRdP_minus, Wminus + Rmin * SumdP_minus)],
-    sp.Le(SumRdP_minus, Rmin * SumdP_minus),
-    "Wminus = sum over I~^- of (Rhat*dP - Rmin*dP) <= 0 by the previous line; linearity",
-    DOM_T2,
-)
-_add(
-    "thm2-i-Rhat-split", "thm-2", _T2_I,
-    r"Therefore, $\sum_{i \in \tilde{I}} \hat{R}_M^i(g^i)(P^{i,*} - P^{i,\mathbf{g}}) \leq "
-    r"R_{max} \sum_{i \in \tilde{I}^+} (P^{i,*} - P^{i,\mathbf{g}}) + R_{min} \sum_{i \in "
-    r"\tilde{I}^-} (P^{i,*} - P^{i,\mathbf{g}}).$",
-    [
-        sp.Eq(SumRdP, SumRdP_plus + SumRdP_minus),
-        sp.Le(SumRdP_plus, Rmax * SumdP_plus),
-        sp.Le(SumRdP_minus, Rmin * SumdP_minus),
-    ],
-    sp.Le(SumRdP, Rmax * SumdP_plus + Rmin * SumdP_minus),
-    "I~ is the disjoint union of I~^+ and I~^-; the two previous sums",
-    DOM_T2,
-)
-_add(
-    "thm2-i-Pplus-count", "thm-2", _T2_I,
-    r"$$P^{i,*} - P^{i,\mathbf{g}} \leq 1 \, \forall i \in \tilde{I}^+ \Longrightarrow "
-    r"\sum_{i \in \tilde{I}^+} (P^{i,*} - P^{i,\mathbf{g}}) \leq m$$",
-    [sp.Ge(k, 0), sp.Le(k, m), sp.Le(dP_max, 1), sp.Le(SumdP_plus, k * dP_max)],
-    sp.Le(SumdP_plus, m),
-    "k = |I~^+| <= |I~| = m; every term is at most its maximum dP_max <= 1",
-    DOM_T2,
-)
-_add(
-    "thm2-i-Pplus-Rmax", "thm-2", _T2_I,
-    r"$$\Longrightarrow R_{max} \sum_{i \in \tilde{I}^+} (P^{i,*} - P^{i,\mathbf{g}}) "
-    r"\leq m R_{max}$$",
-    [sp.Le(SumdP_plus, m)],
-    sp.Le(Rmax * SumdP_plus, m * Rmax),
-    "previous line times Rmax >= 0",
-    DOM_T2,
-)
-_add(
-    "thm2-i-Pminus-count", "thm-2", _T2_I,
-    r"$$P^{i,*} - P^{i,\mathbf{g}} \ge -1 \,\forall i \in \tilde{I}^{-} \Longrightarrow "
-    r"\sum_{i \in \tilde{I}^{-}} (P^{i,*} - P^{i,\mathbf{g}}) \ge -m$$",
-    [sp.Ge(k, 0), sp.Le(k, m), sp.Ge(dP_min, -1), sp.Ge(SumdP_minus, k * dP_min)],
-    sp.Ge(SumdP_minus, -m),
-    "k = |I~^-| <= m; every term is at least its minimum dP_min >= -1",
-    DOM_T2,
-)
-_add(
-    "thm2-i-Pminus-Rmin", "thm-2", _T2_I,
-    r"$$\Longrightarrow R_{min} \sum_{i \in \tilde{I}^{-}} (P^{i,*} - P^{i,\mathbf{g}}) "
-    r"\le mR_{min}$$",
-    [sp.Ge(SumdP_minus, -m), sp.Le(SumdP_minus, 0)],
-    sp.Le(Rmin * SumdP_minus, m * Rmin),
-    "previous line times Rmin (the terms over I~^- are negative, so the sum is <= 0)",
-    DOM_T2,
-)
-_add(
-    "thm2-i-Pminus-Rmin-intended", "thm-2", _T2_I,
-    r"(intended) $\Longrightarrow R_{min} \sum_{i \in \tilde{I}^{-}} (P^{i,*} - "
-    r"P^{i,\mathbf{g}}) \le -mR_{min}$",
-    [sp.Ge(SumdP_minus, -m), sp.Le(SumdP_minus, 0)],
-    sp.Le(Rmin * SumdP_minus, -m * Rmin),
-    "multiplying 'sum >= -m' by Rmin < 0 flips it: Rmin*sum <= -m*Rmin",
-    DOM_T2,
-)
-_add(
-    "thm2-i-Rhat-bound", "thm-2", _T2_I,
-    r"Thus, $\sum_{i\in \tilde{I}}\hat{R}_M^i(P^{i,*}-P^{i,\mathbf{g}})\leq m(R_{max}-R_{min})$",
-    [
-        sp.Le(SumRdP, Rmax * SumdP_plus + Rmin * SumdP_minus),
-        sp.Le(Rmax * SumdP_plus, m * Rmax),
-        sp.Le(Rmin * SumdP_minus, m * Rmin),
-    ],
-    sp.Le(SumRdP, m * (Rmax - Rmin)),
-    "the split bound and the two bounds as printed (including the sign-wrong one)",
-    DOM_T2,
-)
-_add(
-    "thm2-i-Rhat-bound-intended", "thm-2", _T2_I,
-    r"(intended) Thus, $\sum_{i\in \tilde{I}}\hat{R}_M^i(g^i)(P^{i,*}-P^{i,\mathbf{g}})\leq "
-    r"m(R_{max}-R_{min})$ from $R_{min}\sum_{\tilde I^-} \le -mR_{min}$",
-    [
-        sp.Le(SumRdP, Rmax * SumdP_plus + Rmin * SumdP_minus),
-        sp.Le(Rmax * SumdP_plus, m * Rmax),
-        sp.Le(Rmin * SumdP_minus, -m * Rmin),
-    ],
-    sp.Le(SumRdP, m * (Rmax - Rmin)),
-    "the split bound with the corrected sign of the I~^- bound",
-    DOM_T2,
-)
-_add(
-    "thm2-i-total", "thm-2", _T2_I,
-    r"From this and before, we get $$\sum_{i \in \tilde{I}} (G_{T^{i}-1}^{\star,i} - "
-    r"G_{T^{i}-1}^{g,i}) + \sum_{i \in \tilde{I}} \hat{R}_{M}^{i}(g^{i})(P^{i,*} - "
-    r"P^{i,\mathbf{g}}) \le m(R_{max} - R_{min})D$$",
-    [sp.Le(SumdG, m * (Rmax - Rmin) * (D - 1)), sp.Le(SumRdP, m * (Rmax - Rmin))],
-    sp.Le(SumdG + SumRdP, m * (Rmax - Rmin) * D),
-    "sum of the G-difference bound and the terminal-reward bound",
-    DOM_T2,
-)
-
-# ---- Theorem 2, part (ii) -----------------------------------------------------------
-
-_add(
-    "thm2-ii-Pdiff", "thm-2", _T2_II,
-    r"Thus, $P^* \in \mathbb{N}$ and $P^{\mathbf{g}} \in \mathbb{N}$. Since by assumption "
-    r"$P^* < P^{\mathbf{g}}$ we have $P^* - P^{\mathbf{g}} \leq -1$.",
-    [sp.Ge(Pstar, 0), sp.Ge(Pg, 0), sp.Lt(Pstar, Pg)],
-    sp.Le(Pstar - Pg, -1),
-    "P^*, P^g are natural numbers (integer symbols) and P^* < P^g",
-    DOM_T2,
-)
-_add(
-    "thm2-ii-Rt-times-Pdiff", "thm-2", _T2_II,
-    r"$$\tilde{R}_{min} \le n((R_{min} - R_{max})D + R_{min}) \implies n((R_{min} - "
-    r"R_{max})D + R_{min})(P^* - P^{\mathbf{g}}) \le \tilde{R}_{min}(P^* - P^{\mathbf{g}})$$",
-    [RT_BOUND, PD_BOUND],
-    sp.Le(K_PEN * Pd, Rt * Pd),
-    "Definition 1, multiplied by P^* - P^g <= -1 < 0 (flips)",
-    DOM_T2,
-)
-_add(
-    "thm2-ii-RminRmax-neg", "thm-2", _T2_II,
-    r"$$R_{min} - R_{max} < 0$$",
-    [],
-    sp.Lt(Rmin - Rmax, 0),
-    "Rmin < 0 <= Rmax",
-    DOM_T2,
-)
-_add(
-    "thm2-ii-nRD-neg", "thm-2", _T2_II,
-    r"$$\implies n(R_{min} - R_{max})D < 0$$",
-    [sp.Lt(Rmin - Rmax, 0)],
-    sp.Lt(n * (Rmin - Rmax) * D, 0),
-    "previous line times nD > 0",
-    DOM_T2,
-)
-_add(
-    "thm2-ii-K-neg", "thm-2", _T2_II,
-    r"$$\implies n((R_{min} - R_{max})D + R_{min}) < n(R_{min} - R_{max})D < 0$$",
-    [sp.Lt(n * (Rmin - Rmax) * D, 0)],
-    sp.And(sp.Lt(K_PEN, n * (Rmin - Rmax) * D), sp.Lt(n * (Rmin - Rmax) * D, 0)),
-    "previous line; n*Rmin < 0",
-    DOM_T2,
-)
-_add(
-    "thm2-ii-negK", "thm-2", _T2_II,
-    r"Since $$n((R_{min} - R_{max})D + R_{min}) < 0$$ and $P^* - P^{\mathbf{g}} \le -1$, "
-    r"$$-n((R_{min} - R_{max})D + R_{min}) \le n((R_{min} - R_{max})D + R_{min})(P^* - "
-    r"P^{\mathbf{g}})$$",
-    [sp.Lt(K_PEN, 0), PD_BOUND],
-    sp.Le(-K_PEN, K_PEN * Pd),
-    "a negative number times something <= -1 is at least its absolute value",
-    DOM_T2,
-)
-_add(
-    "thm2-ii-negK-rewrite", "thm-2", _T2_II,
-    r"$$\implies n((R_{max} - R_{min})D - R_{min}) \le n((R_{min} - R_{max})D + "
-    r"R_{min})(P^* - P^{\mathbf{g}})$$",
-    [sp.Le(-K_PEN, K_PEN * Pd)],
-    sp.Le(n * ((Rmax - Rmin) * D - Rmin), K_PEN * Pd),
-    "rewriting -n((Rmin-Rmax)D+Rmin)",
-    DOM_T2,
-)
-_add(
-    "thm2-ii-lower", "thm-2", _T2_II,
-    r"Thus, $n((R_{max} - R_{min})D - R_{min}) \le \tilde{R}_{min}(P^* - P^{\mathbf{g}})$.",
-    [sp.Le(n * ((Rmax - Rmin) * D - Rmin), K_PEN * Pd), sp.Le(K_PEN * Pd, Rt * Pd)],
-    sp.Le(n * ((Rmax - Rmin) * D - Rmin), Rt * Pd),
-    "transitivity with the first line of part (ii)",
-    DOM_T2 + (RT_BOUND, PD_BOUND),
-)
-_add(
-    "thm2-ii-target", "thm-2", _T2_II,
-    r"Next we show that $m(R_{max} - R_{min})D < n((R_{max} - R_{min})D - R_{min})$.",
-    [],
-    sp.Lt(m * (Rmax - Rmin) * D, n * ((Rmax - Rmin) * D - Rmin)),
-    "the target itself, checked on the domain",
-    DOM_T2,
-)
-_add(
-    "thm2-ii-mn", "thm-2", _T2_II,
-    r"$$m(R_{max} - R_{min})D \le n(R_{max} - R_{min})D \qquad \text{since } m \le n "
-    r"\text{ and } (R_{max} - R_{min})D \ge 0$$",
-    [sp.Le(m, n), sp.Ge((Rmax - Rmin) * D, 0)],
-    sp.Le(m * (Rmax - Rmin) * D, n * (Rmax - Rmin) * D),
-    "m <= n and (Rmax - Rmin)D >= 0",
-    DOM_T2,
-)
-_add(
-    "thm2-ii-mn-strict", "thm-2", _T2_II,
-    r"$$\implies m(R_{max} - R_{min})D + nR_{min} < n(R_{max} - R_{min})D \qquad "
-    r"\text{since } nR_{min} < 0$$",
-    [sp.Le(m * (Rmax - Rmin) * D, n * (Rmax - Rmin) * D), sp.Lt(n * Rmin, 0)],
-    sp.Lt(m * (Rmax - Rmin) * D + n * Rmin, n * (Rmax - Rmin) * D),
-    "previous line; n*Rmin < 0",
-    DOM_T2,
-)
-_add(
-    "thm2-ii-mn-rewrite", "thm-2", _T2_II,
-    r"$$\implies m(R_{max} - R_{min})D < n((R_{max} - R_{min})D - R_{min})$$",
-    [sp.Lt(m * (Rmax - Rmin) * D + n * Rmin, n * (Rmax - Rmin) * D)],
-    sp.Lt(m * (Rmax - Rmin) * D, n * ((Rmax - Rmin) * D - Rmin)),
-    "moving n*Rmin to the right",
-    DOM_T2,
-)
-
-# ---- Theorem 2, concluding chain ----------------------------------------------------
-
-_add(
-    "thm2-combine", "thm-2", _T2_END,
-    r"Thus, $$\sum\limits_{i \in \tilde{I}} (G^{\star,i}_{T^i-1} - G^{g,i}_{T^i-1}) + "
-    r"\sum\limits_{i \in \tilde{I}} \hat{R}^i_M(g^i) (P^{i,*} - P^{i,\mathbf{g}}) < (P^* - "
-    r"P^{\mathbf{g}}) \tilde{R}_{min}.$$",
-    [
-        sp.Le(SumdG + SumRdP, m * (Rmax - Rmin) * D),
+    _add(
+        "thm2-ii-Pdiff", "thm-2", _T2_II,
+        r"Thus, $P^* \in \mathbb{N}$ and $P^{\mathbf{g}} \in \mathbb{N}$. Since by assumption "
+        r"$P^* < P^{\mathbf{g}}$ we have $P^* - P^{\mathbf{g}} \leq -1$.",
+        [sp.Ge(Pstar, 0), sp.Ge(Pg, 0), sp.Lt(Pstar, Pg)],
+        sp.Le(Pstar - Pg, -1),
+        "P^*, P^g are natural numbers (integer symbols) and P^* < P^g",
+        DOM_T2,
+    )
+    _add(
+        "thm2-ii-Rt-times-Pdiff", "thm-2", _T2_II,
+        r"$$\tilde{R}_{min} \le n((R_{min} - R_{max})D + R_{min}) \implies n((R_{min} - "
+        r"R_{max})D + R_{min})(P^* - P^{\mathbf{g}}) \le \tilde{R}_{min}(P^* - P^{\mathbf{g}})$$",
+        [RT_BOUND, PD_BOUND],
+        sp.Le(K_PEN * Pd, Rt * Pd),
+        "Definition 1, multiplied by P^* - P^g <= -1 < 0 (flips)",
+        DOM_T2,
+    )
+    _add(
+        "thm2-ii-RminRmax-neg", "thm-2", _T2_II,
+        r"$$R_{min} - R_{max} < 0$$",
+        [],
+        sp.Lt(Rmin - Rmax, 0),
+        "Rmin < 0 <= Rmax",
+        DOM_T2,
+    )
+    _add(
+        "thm2-ii-nRD-neg", "thm-2", _T2_II,
+        r"$$\implies n(R_{min} - R_{max})D < 0$$",
+        [sp.Lt(Rmin - Rmax, 0)],
+        sp.Lt(n * (Rmin - Rmax) * D, 0),
+        "previous line times nD > 0",
+        DOM_T2,
+    )
+    _add(
+        "thm2-ii-K-neg", "thm-2", _T2_II,
+        r"$$\implies n((R_{min} - R_{max})D + R_{min}) < n(R_{min} - R_{max})D < 0$$",
+        [sp.Lt(n * (Rmin - Rmax) * D, 0)],
+        sp.And(sp.Lt(K_PEN, n * (Rmin - Rmax) * D), sp.Lt(n * (Rmin - Rmax) * D, 0)),
+        "previous line; n*Rmin < 0",
+        DOM_T2,
+    )
+    _add(
+        "thm2-ii-negK", "thm-2", _T2_II,
+        r"Since $$n((R_{min} - R_{max})D + R_{min}) < 0$$ and $P^* - P^{\mathbf{g}} \le -1$, "
+        r"$$-n((R_{min} - R_{max})D + R_{min}) \le n((R_{min} - R_{max})D + R_{min})(P^* - "
+        r"P^{\mathbf{g}})$$",
+        [sp.Lt(K_PEN, 0), PD_BOUND],
+        sp.Le(-K_PEN, K_PEN * Pd),
+        "a negative number times something <= -1 is at least its absolute value",
+        DOM_T2,
+    )
+    _add(
+        "thm2-ii-negK-rewrite", "thm-2", _T2_II,
+        r"$$\implies n((R_{max} - R_{min})D - R_{min}) \le n((R_{min} - R_{max})D + "
+        r"R_{min})(P^* - P^{\mathbf{g}})$$",
+        [sp.Le(-K_PEN, K_PEN * Pd)],
+        sp.Le(n * ((Rmax - Rmin) * D - Rmin), K_PEN * Pd),
+        "rewriting -n((Rmin-Rmax)D+Rmin)",
+        DOM_T2,
+    )
+    _add(
+        "thm2-ii-lower", "thm-2", _T2_II,
+        r"Thus, $n((R_{max} - R_{min})D - R_{min}) \le \tilde{R}_{min}(P^* - P^{\mathbf{g}})$.",
+        [sp.Le(n * ((Rmax - Rmin) * D - Rmin), K_PEN * Pd), sp.Le(K_PEN * Pd, Rt * Pd)],
+        sp.Le(n * ((Rmax - Rmin) * D - Rmin), Rt * Pd),
+        "transitivity with the first line of part (ii)",
+        DOM_T2 + (RT_BOUND, PD_BOUND),
+    )
+    _add(
+        "thm2-ii-target", "thm-2", _T2_II,
+        r"Next we show that $m(R_{max} - R_{min})D < n((R_{max} - R_{min})D - R_{min})$.",
+        [],
         sp.Lt(m * (Rmax - Rmin) * D, n * ((Rmax - Rmin) * D - Rmin)),
-        sp.Le(n * ((Rmax - Rmin) * D - Rmin), Rt * Pd),
-    ],
-    sp.Lt(SumdG + SumRdP, Pd * Rt),
-    "(i) upper bound, the 'Next we show' inequality, (ii) lower bound; this is the "
-    "inequality 'We first show'",
-    DOM_T2 + (RT_BOUND, PD_BOUND),
-)
-_add(
-    "thm2-combine-if-T-le-D", "thm-2", _T2_END,
-    r"(what-if, not printed) the combination with the per-agent bound "
-    r"$G^{\star,i} - G^{g,i} \le (R_{max} - R_{min})D$ that $T^i \leq D$ actually gives",
-    [
-        sp.Le(SumdG, m * (Rmax - Rmin) * D),
-        sp.Le(SumRdP, m * (Rmax - Rmin)),
-        sp.Le(n * ((Rmax - Rmin) * D - Rmin), Rt * Pd),
-    ],
-    sp.Lt(SumdG + SumRdP, Pd * Rt),
-    "tests whether the off-by-one of part (i) is harmless: with only T^i <= D the upper "
-    "bound is m(Rmax-Rmin)(D+1), and Definition 1's penalty may be too weak",
-    DOM_T2 + (RT_BOUND, PD_BOUND),
-)
-_add(
-    "thm2-rearrange", "thm-2", _T2_END,
-    r"$$\Longrightarrow \sum_{i \in \tilde{I}} (G_{T^{i}-1}^{\star,i} + P^{i,*}\hat{R}_{M}^{i}"
-    r"(g^{i})) - P^{*}\tilde{R}_{min} < \sum_{i \in \tilde{I}} (G_{T^{i}-1}^{g,i} + "
-    r"P^{i,\mathbf{g}}\hat{R}_{M}^{i}(g^{i})) - P^{\mathbf{g}}\tilde{R}_{min}$$",
-    [sp.Lt(SumdG + SumRdP, (Pstar - Pg) * Rt), sp.Eq(Ustar, Ug + SumdG + SumRdP)],
-    sp.Lt(Ustar - Pstar * Rt, Ug - Pg * Rt),
-    "U^* - U^g = sum(G^* - G^g) + sum Rhat (P^{i,*} - P^{i,g}) (linearity)",
-    DOM_T2 + (RT_BOUND,),
-)
-_add(
-    "thm2-add-mRt", "thm-2", _T2_END,
-    r"$$\sum_{i \in \tilde{I}} (G_{T^{i}-1}^{\star,i} + P^{i,*} \hat{R}_{M}^{i}(g^{i})) - "
-    r"P^{*} \tilde{R}_{min} + m \tilde{R}_{min} < \sum_{i \in \tilde{I}} (G_{T^{i}-1}^{g,i} "
-    r"+ P^{i,\mathbf{g}} \hat{R}_{M}^{i}(g^{i})) - P^{\mathbf{g}} \tilde{R}_{min} + m "
-    r"\tilde{R}_{min}$$",
-    [sp.Lt(Ustar - Pstar * Rt, Ug - Pg * Rt)],
-    sp.Lt(Ustar - Pstar * Rt + m * Rt, Ug - Pg * Rt + m * Rt),
-    "adding m*Rt to both sides",
-    DOM_T2 + (RT_BOUND,),
-)
-_add(
-    "thm2-regroup", "thm-2", _T2_END,
-    r"$$\Longrightarrow  \sum_{i \in \tilde{I}} (G_{T^{i}-1}^{\star,i} + P^{i,*} "
-    r"\hat{R}_{M}^{i}(g^{i}) + (1 - P^{i,*}) \tilde{R}_{min}) < \sum_{i \in \tilde{I}} "
-    r"(G_{T^{i}-1}^{g,i} + P^{i,\mathbf{g}} \hat{R}_{M}^{i}(g^{i}) + (1 - P^{i,\mathbf{g}}) "
-    r"\tilde{R}_{min})$$",
-    [
+        "the target itself, checked on the domain",
+        DOM_T2,
+    )
+    _add(
+        "thm2-ii-mn", "thm-2", _T2_II,
+        r"$$m(R_{max} - R_{min})D \le n(R_{max} - R_{min})D \qquad \text{since } m \le n "
+        r"\text{ and } (R_{max} - R_{min})D \ge 0$$",
+        [sp.Le(m, n), sp.Ge((Rmax - Rmin) * D, 0)],
+        sp.Le(m * (Rmax - Rmin) * D, n * (Rmax - Rmin) * D),
+        "m <= n and (Rmax - Rmin)D >= 0",
+        DOM_T2,
+    )
+    _add(
+        "thm2-ii-mn-strict", "thm-2", _T2_II,
+        r"$$\implies m(R_{max} - R_{min})D + nR_{min} < n(R_{max} - R_{min})D \qquad "
+        r"\text{since } nR_{min} < 0$$",
+        [sp.Le(m * (Rmax - Rmin) * D, n * (Rmax - Rmin) * D), sp.Lt(n * Rmin, 0)],
+        sp.Lt(m * (Rmax - Rmin) * D + n * Rmin, n * (Rmax - Rmin) * D),
+        "previous line; n*Rmin < 0",
+        DOM_T2,
+    )
+    _add(
+        "thm2-ii-mn-rewrite", "thm-2", _T2_II,
+        r"$$\implies m(R_{max} - R_{min})D < n((R_{max} - R_{min})D - R_{min})$$",
+        [sp.Lt(m * (Rmax - Rmin) * D + n * Rmin, n * (Rmax - Rmin) * D)],
+        sp.Lt(m * (Rmax - Rmin) * D, n * ((Rmax - Rmin) * D - Rmin)),
+        "moving n*Rmin to the right",
+        DOM_T2,
+    )
+
+    # ---- Theorem 2, concluding chain ----------------------------------------------------
+
+    _add(
+        "thm2-combine", "thm-2", _T2_END,
+        r"Thus, $$\sum\limits_{i \in \tilde{I}} (G^{\star,i}_{T^i-1} - G^{g,i}_{T^i-1}) + "
+        r"\sum\limits_{i \in \tilde{I}} \hat{R}^i_M(g^i) (P^{i,*} - P^{i,\mathbf{g}}) < (P^* - "
+        r"P^{\mathbf{g}}) \tilde{R}_{min}.$$",
+        [
+            sp.Le(SumdG + SumRdP, m * (Rmax - Rmin) * D),
+            sp.Lt(m * (Rmax - Rmin) * D, n * ((Rmax - Rmin) * D - Rmin)),
+            sp.Le(n * ((Rmax - Rmin) * D - Rmin), Rt * Pd),
+        ],
+        sp.Lt(SumdG + SumRdP, Pd * Rt),
+        "(i) upper bound, the 'Next we show' inequality, (ii) lower bound; this is the "
+        "inequality 'We first show'",
+        DOM_T2 + (RT_BOUND, PD_BOUND),
+    )
+    _add(
+        "thm2-combine-if-T-le-D", "thm-2", _T2_END,
+        r"(what-if, not printed) the combination with the per-agent bound "
+        r"$G^{\star,i} - G^{g,i} \le (R_{max} - R_{min})D$ that $T^i \leq D$ actually gives",
+        [
+            sp.Le(SumdG, m * (Rmax - Rmin) * D),
+            sp.Le(SumRdP, m * (Rmax - Rmin)),
+            sp.Le(n * ((Rmax - Rmin) * D - Rmin), Rt * Pd),
+        ],
+        sp.Lt(SumdG + SumRdP, Pd * Rt),
+        "tests whether the off-by-one of part (i) is harmless: with only T^i <= D the upper "
+        "bound is m(Rmax-Rmin)(D+1), and Definition 1's penalty may be too weak",
+        DOM_T2 + (RT_BOUND, PD_BOUND),
+    )
+    _add(
+        "thm2-rearrange", "thm-2", _T2_END,
+        r"$$\Longrightarrow \sum_{i \in \tilde{I}} (G_{T^{i}-1}^{\star,i} + P^{i,*}\hat{R}_{M}^{i}"
+        r"(g^{i})) - P^{*}\tilde{R}_{min} < \sum_{i \in \tilde{I}} (G_{T^{i}-1}^{g,i} + "
+        r"P^{i,\mathbf{g}}\hat{R}_{M}^{i}(g^{i})) - P^{\mathbf{g}}\tilde{R}_{min}$$",
+        [sp.Lt(SumdG + SumRdP, (Pstar - Pg) * Rt), sp.Eq(Ustar, Ug + SumdG + SumRdP)],
+        sp.Lt(Ustar - Pstar * Rt, Ug - Pg * Rt),
+        "U^* - U^g = sum(G^* - G^g) + sum Rhat (P^{i,*} - P^{i,g}) (linearity)",
+        DOM_T2 + (RT_BOUND,),
+    )
+    _add(
+        "thm2-add-mRt", "thm-2", _T2_END,
+        r"$$\sum_{i \in \tilde{I}} (G_{T^{i}-1}^{\star,i} + P^{i,*} \hat{R}_{M}^{i}(g^{i})) - "
+        r"P^{*} \tilde{R}_{min} + m \tilde{R}_{min} < \sum_{i \in \tilde{I}} (G_{T^{i}-1}^{g,i} "
+        r"+ P^{i,\mathbf{g}} \hat{R}_{M}^{i}(g^{i})) - P^{\mathbf{g}} \tilde{R}_{min} + m "
+        r"\tilde{R}_{min}$$",
+        [sp.Lt(Ustar - Pstar * Rt, Ug - Pg * Rt)],
         sp.Lt(Ustar - Pstar * Rt + m * Rt, Ug - Pg * Rt + m * Rt),
-        sp.Eq(Vstar, Ustar + m * Rt - Pstar * Rt),
-        sp.Eq(Vg, Ug + m * Rt - Pg * Rt),
-    ],
-    sp.Lt(Vstar, Vg),
-    "m*Rt - P^* Rt = sum over I~ of (1 - P^{i,*}) Rt, and the same for g",
-    DOM_T2 + (RT_BOUND,),
-)
-_add(
-    "thm2-V-lt", "thm-2", _T2_END,
-    r"Substituting, we have $$\sum_{i \in \tilde{I}} (\mathbb{E}^{\bar{\pi}^*} [...] + "
-    r"P(...)\hat{R}^i_M(g^i) + P(s^i_{T^i + 1} \neq g^i | ...) \tilde{R}_{min})$$ [< missing "
-    r"in print] $$\sum_{i \in \tilde{I}} (\mathbb{E}^{\bar{\pi}^{\mathbf{g}}} [...] ...)$$ "
-    r"$$\Longrightarrow \bar{V}_{M}^{*}(\mathbf{s}, \mathbf{g}) < "
-    r"\bar{V}_{M}^{\bar{\pi}^{\mathbf{g}}}(\mathbf{s}, \mathbf{g})$$",
-    [sp.Lt(Vstar, Vg), sp.Eq(Vbar_star, Vstar), sp.Eq(Vbar_g, Vg)],
-    sp.Lt(Vbar_star, Vbar_g),
-    "the two sums are the state world values of pi^* and pi^g (decomposition used in the "
-    "proof)",
-    DOM_T2,
-)
-_add(
-    "thm2-contradiction", "thm-2", _T2_END,
-    r"$$\Longrightarrow \bar{V}_{M}^{*}(\mathbf{s}, \mathbf{g}) < \bar{V}_{M}^{\bar{\pi}^"
-    r"{\mathbf{g}}}(\mathbf{s}, \mathbf{g})$$ Which is a contradiction.",
-    [sp.Lt(Vbar_star, Vbar_g), sp.Ge(Vbar_star, Vbar_g)],
-    sp.false,
-    "optimality of pi^*: Vbar^*(s, g) >= Vbar^{pi^g}(s, g)",
-    DOM_T2,
-)
+        "adding m*Rt to both sides",
+        DOM_T2 + (RT_BOUND,),
+    )
+    _add(
+        "thm2-regroup", "thm-2", _T2_END,
+        r"$$\Longrightarrow  \sum_{i \in \tilde{I}} (G_{T^{i}-1}^{\star,i} + P^{i,*} "
+        r"\hat{R}_{M}^{i}(g^{i}) + (1 - P^{i,*}) \tilde{R}_{min}) < \sum_{i \in \tilde{I}} "
+        r"(G_{T^{i}-1}^{g,i} + P^{i,\mathbf{g}} \hat{R}_{M}^{i}(g^{i}) + (1 - P^{i,\mathbf{g}}) "
+        r"\tilde{R}_{min})$$",
+        [
+            sp.Lt(Ustar - Pstar * Rt + m * Rt, Ug - Pg * Rt + m * Rt),
+            sp.Eq(Vstar, Ustar + m * Rt - Pstar * Rt),
+            sp.Eq(Vg, Ug + m * Rt - Pg * Rt),
+        ],
+        sp.Lt(Vstar, Vg),
+        "m*Rt - P^* Rt = sum over I~ of (1 - P^{i,*}) Rt, and the same for g",
+        DOM_T2 + (RT_BOUND,),
+    )
+    _add(
+        "thm2-V-lt", "thm-2", _T2_END,
+        r"Substituting, we have $$\sum_{i \in \tilde{I}} (\mathbb{E}^{\bar{\pi}^*} [...] + "
+        r"P(...)\hat{R}^i_M(g^i) + P(s^i_{T^i + 1} \neq g^i | ...) \tilde{R}_{min})$$ [< missing "
+        r"in print] $$\sum_{i \in \tilde{I}} (\mathbb{E}^{\bar{\pi}^{\mathbf{g}}} [...] ...)$$ "
+        r"$$\Longrightarrow \bar{V}_{M}^{*}(\mathbf{s}, \mathbf{g}) < "
+        r"\bar{V}_{M}^{\bar{\pi}^{\mathbf{g}}}(\mathbf{s}, \mathbf{g})$$",
+        [sp.Lt(Vstar, Vg), sp.Eq(Vbar_star, Vstar), sp.Eq(Vbar_g, Vg)],
+        sp.Lt(Vbar_star, Vbar_g),
+        "the two sums are the state world values of pi^* and pi^g (decomposition used in the "
+        "proof)",
+        DOM_T2,
+    )
+    _add(
+        "thm2-contradiction", "thm-2", _T2_END,
+        r"$$\Longrightarrow \bar{V}_{M}^{*}(\mathbf{s}, \mathbf{g}) < \bar{V}_{M}^{\bar{\pi}^"
+        r"{\mathbf{g}}}(\mathbf{s}, \mathbf{g})$$ Which is a contradiction.",
+        [sp.Lt(Vbar_star, Vbar_g), sp.Ge(Vbar_star, Vbar_g)],
+        sp.false,
+        "optimality of pi^*: Vbar^*(s, g) >= Vbar^{pi^g}(s, g)",
+        DOM_T2,
+    )
 
-# ---- Lemma 7 (= Lemma 1), joint goal g_r --------------------------------------------
+    # ---- Lemma 7 (= Lemma 1), joint goal g_r --------------------------------------------
 
-_add(
-    "lem1-gr-mastery", "lem-1", _L7_GR,
-    r"Since $\mathbf{g}_r^{\tilde{I}}$ is reachable, by mastery $\sum_{i \in \tilde{I}} "
-    r"P^{i,r} = m$ where $m = |\tilde{I}|$. Thus, $P^{i,r} = 1$ for all $i \in \tilde{I}$.",
-    [sp.Le(P_j, 1), sp.Le(P_rest, m - 1), sp.Eq(P_j + P_rest, m)],
-    sp.Eq(P_j, 1),
-    "probabilities are <= 1: P_rest, the sum of the other m - 1 agents, is <= m - 1",
-    DOM_L,
-)
-_add(
-    "lem1-gr-case1", "lem-1", _L7_GR,
-    r"Therefore, $\bar{Q}_M^{i,*}(\mathbf{s}, \mathbf{g}_r, \mathbf{a}) = \hat{R}_M^i(g_r^i)$ "
-    r"which means $\bar{Q}_M^{i,*}(\mathbf{s}, \mathbf{g}_r, \mathbf{a}) \geq R_{min}$.",
-    [sp.Eq(Q_i, Rhat), sp.Ge(Rhat, Rmin), sp.Le(Rhat, Rmax)],
-    sp.Ge(Q_i, Rmin),
-    "terminal rewards lie in [Rmin, Rmax]",
-    DOM_L,
-)
-_add(
-    "lem1-gr-case2-G", "lem-1", _L7_GR,
-    r"$T^i-1 \leq D-1$ since D is the maximum length of any trajectory. Thus, "
-    r"$\mathbb{E}^{\bar{\pi}^*}[\sum_{t=0}^{T^i-1} \bar{R}_M^i(\mathbf{s}_t,g_r^i,\mathbf{a},"
-    r"\mathbf{s}_{t+1})] \geq R_{min}(D-1)$",
-    [sp.Le(T - 1, D - 1), sp.Ge(T, 0), sp.Ge(G, Rmin * T)],
-    sp.Ge(G, Rmin * (D - 1)),
-    "T^i - 1 <= D - 1; " + _TRAJ_SUM,
-    DOM_L,
-)
-_add(
-    "lem1-gr-case2-G-intended", "lem-1", _L7_GR,
-    r"(intended) $T^i + 1 \leq D \Rightarrow \mathbb{E}[\sum_{t=0}^{T^i-1} \bar{R}_M^i] "
-    r"\geq R_{min}(D-1)$",
-    [sp.Le(T + 1, D), sp.Ge(T, 0), sp.Ge(G, Rmin * T)],
-    sp.Ge(G, Rmin * (D - 1)),
-    _INTENDED_T,
-    DOM_L,
-)
-_add(
-    "lem1-gr-case2-Q", "lem-1", _L7_GR,
-    r"Since $\hat{R}_M^i(g_r^i) \geq R_{min}$ we get $\bar{Q}_M^{i,*}(\mathbf{s},\mathbf{g}_r,"
-    r"\mathbf{a}) \geq DR_{min}$.",
-    [sp.Eq(Q_i, G + Rhat), sp.Ge(G, Rmin * (D - 1)), sp.Ge(Rhat, Rmin)],
-    sp.Ge(Q_i, D * Rmin),
-    "case 2: Q = E[sum] + Rhat; previous line; Rhat >= Rmin",
-    DOM_L,
-)
-_add(
-    "lem1-gr-combine", "lem-1", _L7_GR,
-    r"Combining case 1 and case 2 we get $$\bar{Q}_{M}^{i,*}(\mathbf{s}, \mathbf{g}_{r}, "
-    r"\mathbf{a}) \geq DR_{min}$$",
-    [sp.Ge(Q_i, Rmin)],
-    sp.Ge(Q_i, D * Rmin),
-    "case 1 gives Q >= Rmin (case 2 already gives D*Rmin); Rmin >= D*Rmin as D >= 1",
-    DOM_L,
-)
-_add(
-    "lem1-gr-sum", "lem-1", _L7_GR,
-    r"$$\Longrightarrow \sum_{i \in \tilde{I}} \bar{Q}_{M}^{i,*}(\mathbf{s}, \mathbf{g}_{r}, "
-    r"\mathbf{a}) \geq mDR_{min}$$",
-    [sp.Ge(Q_lo, D * Rmin), sp.Ge(SumQ, m * Q_lo)],
-    sp.Ge(SumQ, m * D * Rmin),
-    "Q_lo = smallest term >= D*Rmin; a sum of m terms is at least m*Q_lo",
-    DOM_L,
-)
-_add(
-    "lem1-gr-total", "lem-1", _L7_GR,
-    r"$$\Longrightarrow \bar{Q}_{M}^{*}(\mathbf{s}, \mathbf{g}_{r}, \mathbf{a}) \geq "
-    r"mDR_{min}$$",
-    [sp.Eq(Q_r, SumQ), sp.Ge(SumQ, m * D * Rmin)],
-    sp.Ge(Q_r, m * D * Rmin),
-    "Lemma 4: Q^*(s, g, a) is the sum over I~ of Q^{i,*}",
-    DOM_L,
-)
-
-# ---- Lemma 7 (= Lemma 1), joint goal g_u --------------------------------------------
-
-_add(
-    "lem1-gu-notJ", "lem-1", _L7_GU,
-    r"For all $i \in \tilde{I} \setminus J$, we have $\bar{Q}_M^{i,*}(\mathbf{s}, "
-    r"\mathbf{g}_u, \mathbf{a}) = \bar{R}_M^i(\mathbf{s}, g_u^i, \mathbf{a}, \mathbf{s}') "
-    r"\mathbb{1}_{s^{i,'} \notin \mathcal{G}^i} + G_{T^i-1}^{i,u} + \hat{R}_M^i(g_u^i)$ which "
-    r"implies $\bar{Q}_M^{i,*}(\mathbf{s}, \mathbf{g}_u, \mathbf{a}) \leq DR_{max}$ similarly "
-    r"to before.",
-    [sp.Le(T - 1, D - 1), sp.Ge(T, 0), sp.Le(G, Rmax * T), sp.Le(Rhat, Rmax),
-     sp.Eq(Q_i, G + Rhat)],
-    sp.Le(Q_i, D * Rmax),
-    "'similarly to before' = the g_r case 2 argument: T^i - 1 <= D - 1; " + _TRAJ_SUM
-    + "; Rhat <= Rmax",
-    DOM_L,
-)
-_add(
-    "lem1-gu-notJ-intended", "lem-1", _L7_GU,
-    r"(intended) $T^i + 1 \leq D \Rightarrow \bar{Q}_M^{i,*}(\mathbf{s}, \mathbf{g}_u, "
-    r"\mathbf{a}) \leq DR_{max}$",
-    [sp.Le(T + 1, D), sp.Ge(T, 0), sp.Le(G, Rmax * T), sp.Le(Rhat, Rmax),
-     sp.Eq(Q_i, G + Rhat)],
-    sp.Le(Q_i, D * Rmax),
-    _INTENDED_T,
-    DOM_L,
-)
-_add(
-    "lem1-gu-J-case1", "lem-1", _L7_GU,
-    r"$$\bar{Q}_{M}^{j,*}(\mathbf{s}, \mathbf{g}_{u}, \mathbf{a}) = \tilde{R}_{min}$$ "
-    r"$$\Longrightarrow \bar{Q}_{M}^{j,*}(\mathbf{s}, \mathbf{g}_{u}, \mathbf{a}) \le "
-    r"n((R_{min} - R_{max})D + R_{min})$$",
-    [sp.Eq(Q_j, Rt)],
-    sp.Le(Q_j, K_PEN),
-    "Definition 1",
-    DOM_L + (RT_BOUND,),
-)
-_add(
-    "lem1-gu-J-case2", "lem-1", _L7_GU,
-    r"$$= \mathbb{E}^{\bar{\pi}^{*}} \left[ \sum_{t=0}^{T^{j}-1} \bar{R}_{M}^{j}(\mathbf{s}_{t},"
-    r"g_{u}^{j},\mathbf{a}_{t},\mathbf{s}_{t+1}) \right] + \tilde{R}_{min} \Longrightarrow "
-    r"\bar{Q}_{M}^{j,*}(\mathbf{s},\mathbf{g}_{u},\mathbf{a}) \leq (D-1)R_{max} + "
-    r"\tilde{R}_{min}$$",
-    [sp.Eq(Q_j, G + Rt), sp.Le(T - 1, D - 1), sp.Ge(T, 0), sp.Le(G, Rmax * T)],
-    sp.Le(Q_j, (D - 1) * Rmax + Rt),
-    "no justification printed; the bound of the g_r case (T^i - 1 <= D - 1); " + _TRAJ_SUM,
-    DOM_L + (RT_BOUND,),
-)
-_add(
-    "lem1-gu-J-case2-intended", "lem-1", _L7_GU,
-    r"(intended) $T^j + 1 \leq D \Rightarrow \bar{Q}_{M}^{j,*} \leq (D-1)R_{max} + "
-    r"\tilde{R}_{min}$",
-    [sp.Eq(Q_j, G + Rt), sp.Le(T + 1, D), sp.Ge(T, 0), sp.Le(G, Rmax * T)],
-    sp.Le(Q_j, (D - 1) * Rmax + Rt),
-    _INTENDED_T,
-    DOM_L + (RT_BOUND,),
-)
-_add(
-    "lem1-gu-J-combine", "lem-1", _L7_GU,
-    r"Combining case 1 and case 2, we have $\bar{Q}_{M}^{j,*}(\mathbf{s},\mathbf{g}_{u},"
-    r"\mathbf{a}) \leq (D-1)R_{max} + \tilde{R}_{min}$.",
-    [sp.Eq(Q_j, Rt)],
-    sp.Le(Q_j, (D - 1) * Rmax + Rt),
-    "case 1 (Q = Rt) is within the case-2 bound as (D - 1)Rmax >= 0",
-    DOM_L + (RT_BOUND,),
-)
-_add(
-    "lem1-gu-split", "lem-1", _L7_GU,
-    r"$$\bar{Q}_{M}^{*}(\mathbf{s},\mathbf{g}_{u},\mathbf{a}) = \sum_{i \in \bar{I} \setminus J}"
-    r" \bar{Q}_{M}^{i,*}(\mathbf{s},\mathbf{g}_{u},\mathbf{a}) + \sum_{i \in J} "
-    r"\bar{Q}_{M}^{i,*}(\mathbf{s},\mathbf{g}_{u},\mathbf{a}) \Longrightarrow "
-    r"\bar{Q}_{M}^{*}(\mathbf{s},\mathbf{g}_{u},\mathbf{a}) \leq (m-l)DR_{max} + "
-    r"l((D-1)R_{max} + \tilde{R}_{min}) \qquad \text{where } l = |J|$$",
-    [
-        sp.Eq(Q_u, S1 + S2),
-        sp.Le(S1, (m - l) * q1),
-        sp.Le(q1, D * Rmax),
-        sp.Le(S2, l * q2),
-        sp.Le(q2, (D - 1) * Rmax + Rt),
-    ],
-    sp.Le(Q_u, (m - l) * D * Rmax + l * ((D - 1) * Rmax + Rt)),
-    "q1, q2 = largest terms over I~ \\ J (m - l agents) and J (l agents), bounded above",
-    DOM_L + (RT_BOUND,),
-)
-_add(
-    "lem1-gu-collect", "lem-1", _L7_GU,
-    r"$$\Longrightarrow \bar{Q}_{M}^{*}(\mathbf{s},\mathbf{g}_{u},\mathbf{a}) \leq "
-    r"(mD-l)R_{max} + l\tilde{R}_{min}$$",
-    [sp.Le(Q_u, (m - l) * D * Rmax + l * ((D - 1) * Rmax + Rt))],
-    sp.Le(Q_u, (m * D - l) * Rmax + l * Rt),
-    "collecting Rmax terms",
-    DOM_L + (RT_BOUND,),
-)
-_add(
-    "lem1-gu-sub-Rt", "lem-1", _L7_GU,
-    r"$$\Longrightarrow \bar{Q}_{M}^{*}(\mathbf{s},\mathbf{g}_{u},\mathbf{a}) \leq "
-    r"(mD-l)R_{max} + l(n(R_{min} - R_{max})D + R_{min})$$",
-    [sp.Le(Q_u, (m * D - l) * Rmax + l * Rt)],
-    sp.Le(Q_u, (m * D - l) * Rmax + l * (n * (Rmin - Rmax) * D + Rmin)),
-    "Definition 1 (Rt <= n((Rmin - Rmax)D + Rmin)), parenthesis as printed",
-    DOM_L + (RT_BOUND,),
-)
-_add(
-    "lem1-gu-sub-Rt-intended", "lem-1", _L7_GU,
-    r"(intended) $\Longrightarrow \bar{Q}_{M}^{*}(\mathbf{s},\mathbf{g}_{u},\mathbf{a}) \leq "
-    r"(mD-l)R_{max} + l\,n((R_{min} - R_{max})D + R_{min})$",
-    [sp.Le(Q_u, (m * D - l) * Rmax + l * Rt)],
-    sp.Le(Q_u, (m * D - l) * Rmax + l * K_PEN),
-    "Definition 1 with the parenthesis of Definition 1",
-    DOM_L + (RT_BOUND,),
-)
-_add(
-    "lem1-gu-expand", "lem-1", _L7_GU,
-    r"$$\Longrightarrow \bar{Q}_{M}^{*}(\mathbf{s},\mathbf{g}_{u},\mathbf{a}) \leq "
-    r"(mD-l-lnD)R_{max} + ln(D+1)R_{min}$$",
-    [sp.Le(Q_u, (m * D - l) * Rmax + l * (n * (Rmin - Rmax) * D + Rmin))],
-    sp.Le(Q_u, (m * D - l - l * n * D) * Rmax + l * n * (D + 1) * Rmin),
-    "expanding the printed previous line",
-    DOM_L,
-)
-_add(
-    "lem1-gu-expand-intended", "lem-1", _L7_GU,
-    r"(intended) expanding $(mD-l)R_{max} + l\,n((R_{min} - R_{max})D + R_{min})$ to "
-    r"$(mD-l-lnD)R_{max} + ln(D+1)R_{min}$",
-    [sp.Le(Q_u, (m * D - l) * Rmax + l * K_PEN)],
-    sp.Le(Q_u, (m * D - l - l * n * D) * Rmax + l * n * (D + 1) * Rmin),
-    "expanding the intended previous line",
-    DOM_L,
-)
-
-# ---- Lemma 7 (= Lemma 1), 'Next we show' chain --------------------------------------
-
-_L7_TARGET = sp.Gt(m * D * Rmin, (m * D - l - l * n * D) * Rmax + l * n * (D + 1) * Rmin)
-_add(
-    "lem1-target", "lem-1", _L7_SHOW,
-    r"Next we show $mDR_{min} > (mD - l - lnD)R_{max} + ln(D+1)R_{min}$.",
-    [],
-    _L7_TARGET,
-    "the target itself, checked on the domain",
-    DOM_L,
-)
-_add(
-    "lem1-A1", "lem-1", _L7_SHOW,
-    r"$m \leq ln$ \text{since } $m \leq n$ \text{ and } $l \geq 1$",
-    [sp.Le(m, n), sp.Ge(l, 1)],
-    sp.Le(m, l * n),
-    "m <= n and l >= 1",
-    DOM_L,
-)
-_add(
-    "lem1-A2", "lem-1", _L7_SHOW,
-    r"$\Longrightarrow mD - lnD \leq 0$ \text{since } $D > 0$",
-    [sp.Le(m, l * n), sp.Gt(D, 0)],
-    sp.Le(m * D - l * n * D, 0),
-    "previous line times D > 0",
-    DOM_L,
-)
-_add(
-    "lem1-A3", "lem-1", _L7_SHOW,
-    r"$\Longrightarrow mD - lnD - l < 0$ \text{since } $-l < 0$",
-    [sp.Le(m * D - l * n * D, 0), sp.Lt(-l, 0)],
-    sp.Lt(m * D - l * n * D - l, 0),
-    "previous line plus -l < 0",
-    DOM_L,
-)
-_add(
-    "lem1-A4", "lem-1", _L7_SHOW,
-    r"$\Longrightarrow (mD - lnD - l)R_{max} \leq 0$ \text{since } $R_{max} \geq 0$",
-    [sp.Lt(m * D - l * n * D - l, 0), sp.Ge(Rmax, 0)],
-    sp.Le((m * D - l * n * D - l) * Rmax, 0),
-    "previous line times Rmax >= 0",
-    DOM_L,
-)
-_add(
-    "lem1-B1", "lem-1", _L7_SHOW,
-    r"$mD \leq lnD$",
-    [sp.Le(m * D - l * n * D, 0)],
-    sp.Le(m * D, l * n * D),
-    "restates the second line of the first chain",
-    DOM_L,
-)
-_add(
-    "lem1-B2", "lem-1", _L7_SHOW,
-    r"$\Longrightarrow mD < lnD + ln$ \text{since } $ln > 0$",
-    [sp.Le(m * D, l * n * D), sp.Gt(l * n, 0)],
-    sp.Lt(m * D, l * n * D + l * n),
-    "previous line plus ln > 0",
-    DOM_L,
-)
-_add(
-    "lem1-B3", "lem-1", _L7_SHOW,
-    r"$\Longrightarrow mDR_{min} > ln(D+1)R_{min}$ \text{since } $R_{min} < 0$",
-    [sp.Lt(m * D, l * n * D + l * n), sp.Lt(Rmin, 0)],
-    sp.Gt(m * D * Rmin, l * n * (D + 1) * Rmin),
-    "previous line times Rmin < 0 (flips)",
-    DOM_L,
-)
-_add(
-    "lem1-B4", "lem-1", _L7_SHOW,
-    r"$\Longrightarrow mDR_{min} > (mD - lnD - l)R_{max}$",
-    [sp.Gt(m * D * Rmin, l * n * (D + 1) * Rmin), sp.Le((m * D - l * n * D - l) * Rmax, 0)],
-    sp.Gt(m * D * Rmin, (m * D - l * n * D - l) * Rmax),
-    "previous line and the end of the first chain, (mD - lnD - l)Rmax <= 0",
-    DOM_L,
-)
-_add(
-    "lem1-B4-intended", "lem-1", _L7_SHOW,
-    r"(intended) $\Longrightarrow mDR_{min} > (mD - lnD - l)R_{max} + ln(D+1)R_{min}$",
-    [sp.Gt(m * D * Rmin, l * n * (D + 1) * Rmin), sp.Le((m * D - l * n * D - l) * Rmax, 0)],
-    _L7_TARGET,
-    "adding the two chains: the 'Next we show' target",
-    DOM_L,
-)
-_add(
-    "lem1-gr-gt-gu", "lem-1", _L7_SHOW,
-    r"$\Longrightarrow \bar{Q}_M^*(\mathbf{s}, \mathbf{g}_r, \mathbf{a}) > \bar{Q}_M^*"
-    r"(\mathbf{s}, \mathbf{g}_u, \mathbf{a})$",
-    [
-        sp.Gt(m * D * Rmin, (m * D - l * n * D - l) * Rmax),
+    _add(
+        "lem1-gr-mastery", "lem-1", _L7_GR,
+        r"Since $\mathbf{g}_r^{\tilde{I}}$ is reachable, by mastery $\sum_{i \in \tilde{I}} "
+        r"P^{i,r} = m$ where $m = |\tilde{I}|$. Thus, $P^{i,r} = 1$ for all $i \in \tilde{I}$.",
+        [sp.Le(P_j, 1), sp.Le(P_rest, m - 1), sp.Eq(P_j + P_rest, m)],
+        sp.Eq(P_j, 1),
+        "probabilities are <= 1: P_rest, the sum of the other m - 1 agents, is <= m - 1",
+        DOM_L,
+    )
+    _add(
+        "lem1-gr-case1", "lem-1", _L7_GR,
+        r"Therefore, $\bar{Q}_M^{i,*}(\mathbf{s}, \mathbf{g}_r, \mathbf{a}) = \hat{R}_M^i(g_r^i)$ "
+        r"which means $\bar{Q}_M^{i,*}(\mathbf{s}, \mathbf{g}_r, \mathbf{a}) \geq R_{min}$.",
+        [sp.Eq(Q_i, Rhat), sp.Ge(Rhat, Rmin), sp.Le(Rhat, Rmax)],
+        sp.Ge(Q_i, Rmin),
+        "terminal rewards lie in [Rmin, Rmax]",
+        DOM_L,
+    )
+    _add(
+        "lem1-gr-case2-G", "lem-1", _L7_GR,
+        r"$T^i-1 \leq D-1$ since D is the maximum length of any trajectory. Thus, "
+        r"$\mathbb{E}^{\bar{\pi}^*}[\sum_{t=0}^{T^i-1} \bar{R}_M^i(\mathbf{s}_t,g_r^i,\mathbf{a},"
+        r"\mathbf{s}_{t+1})] \geq R_{min}(D-1)$",
+        [sp.Le(T - 1, D - 1), sp.Ge(T, 0), sp.Ge(G, Rmin * T)],
+        sp.Ge(G, Rmin * (D - 1)),
+        "T^i - 1 <= D - 1; " + _TRAJ_SUM,
+        DOM_L,
+    )
+    _add(
+        "lem1-gr-case2-G-intended", "lem-1", _L7_GR,
+        r"(intended) $T^i + 1 \leq D \Rightarrow \mathbb{E}[\sum_{t=0}^{T^i-1} \bar{R}_M^i] "
+        r"\geq R_{min}(D-1)$",
+        [sp.Le(T + 1, D), sp.Ge(T, 0), sp.Ge(G, Rmin * T)],
+        sp.Ge(G, Rmin * (D - 1)),
+        _INTENDED_T,
+        DOM_L,
+    )
+    _add(
+        "lem1-gr-case2-Q", "lem-1", _L7_GR,
+        r"Since $\hat{R}_M^i(g_r^i) \geq R_{min}$ we get $\bar{Q}_M^{i,*}(\mathbf{s},\mathbf{g}_r,"
+        r"\mathbf{a}) \geq DR_{min}$.",
+        [sp.Eq(Q_i, G + Rhat), sp.Ge(G, Rmin * (D - 1)), sp.Ge(Rhat, Rmin)],
+        sp.Ge(Q_i, D * Rmin),
+        "case 2: Q = E[sum] + Rhat; previous line; Rhat >= Rmin",
+        DOM_L,
+    )
+    _add(
+        "lem1-gr-combine", "lem-1", _L7_GR,
+        r"Combining case 1 and case 2 we get $$\bar{Q}_{M}^{i,*}(\mathbf{s}, \mathbf{g}_{r}, "
+        r"\mathbf{a}) \geq DR_{min}$$",
+        [sp.Ge(Q_i, Rmin)],
+        sp.Ge(Q_i, D * Rmin),
+        "case 1 gives Q >= Rmin (case 2 already gives D*Rmin); Rmin >= D*Rmin as D >= 1",
+        DOM_L,
+    )
+    _add(
+        "lem1-gr-sum", "lem-1", _L7_GR,
+        r"$$\Longrightarrow \sum_{i \in \tilde{I}} \bar{Q}_{M}^{i,*}(\mathbf{s}, \mathbf{g}_{r}, "
+        r"\mathbf{a}) \geq mDR_{min}$$",
+        [sp.Ge(Q_lo, D * Rmin), sp.Ge(SumQ, m * Q_lo)],
+        sp.Ge(SumQ, m * D * Rmin),
+        "Q_lo = smallest term >= D*Rmin; a sum of m terms is at least m*Q_lo",
+        DOM_L,
+    )
+    _add(
+        "lem1-gr-total", "lem-1", _L7_GR,
+        r"$$\Longrightarrow \bar{Q}_{M}^{*}(\mathbf{s}, \mathbf{g}_{r}, \mathbf{a}) \geq "
+        r"mDR_{min}$$",
+        [sp.Eq(Q_r, SumQ), sp.Ge(SumQ, m * D * Rmin)],
         sp.Ge(Q_r, m * D * Rmin),
+        "Lemma 4: Q^*(s, g, a) is the sum over I~ of Q^{i,*}",
+        DOM_L,
+    )
+
+    # ---- Lemma 7 (= Lemma 1), joint goal g_u --------------------------------------------
+
+    _add(
+        "lem1-gu-notJ", "lem-1", _L7_GU,
+        r"For all $i \in \tilde{I} \setminus J$, we have $\bar{Q}_M^{i,*}(\mathbf{s}, "
+        r"\mathbf{g}_u, \mathbf{a}) = \bar{R}_M^i(\mathbf{s}, g_u^i, \mathbf{a}, \mathbf{s}') "
+        r"\mathbb{1}_{s^{i,'} \notin \mathcal{G}^i} + G_{T^i-1}^{i,u} + \hat{R}_M^i(g_u^i)$ which "
+        r"implies $\bar{Q}_M^{i,*}(\mathbf{s}, \mathbf{g}_u, \mathbf{a}) \leq DR_{max}$ similarly "
+        r"to before.",
+        [sp.Le(T - 1, D - 1), sp.Ge(T, 0), sp.Le(G, Rmax * T), sp.Le(Rhat, Rmax),
+         sp.Eq(Q_i, G + Rhat)],
+        sp.Le(Q_i, D * Rmax),
+        "'similarly to before' = the g_r case 2 argument: T^i - 1 <= D - 1; " + _TRAJ_SUM
+        + "; Rhat <= Rmax",
+        DOM_L,
+    )
+    _add(
+        "lem1-gu-notJ-intended", "lem-1", _L7_GU,
+        r"(intended) $T^i + 1 \leq D \Rightarrow \bar{Q}_M^{i,*}(\mathbf{s}, \mathbf{g}_u, "
+        r"\mathbf{a}) \leq DR_{max}$",
+        [sp.Le(T + 1, D), sp.Ge(T, 0), sp.Le(G, Rmax * T), sp.Le(Rhat, Rmax),
+         sp.Eq(Q_i, G + Rhat)],
+        sp.Le(Q_i, D * Rmax),
+        _INTENDED_T,
+        DOM_L,
+    )
+    _add(
+        "lem1-gu-J-case1", "lem-1", _L7_GU,
+        r"$$\bar{Q}_{M}^{j,*}(\mathbf{s}, \mathbf{g}_{u}, \mathbf{a}) = \tilde{R}_{min}$$ "
+        r"$$\Longrightarrow \bar{Q}_{M}^{j,*}(\mathbf{s}, \mathbf{g}_{u}, \mathbf{a}) \le "
+        r"n((R_{min} - R_{max})D + R_{min})$$",
+        [sp.Eq(Q_j, Rt)],
+        sp.Le(Q_j, K_PEN),
+        "Definition 1",
+        DOM_L + (RT_BOUND,),
+    )
+    _add(
+        "lem1-gu-J-case2", "lem-1", _L7_GU,
+        r"$$= \mathbb{E}^{\bar{\pi}^{*}} \left[ \sum_{t=0}^{T^{j}-1} "
+        r"\bar{R}_{M}^{j}(\mathbf{s}_{t},g_{u}^{j},\mathbf{a}_{t},\mathbf{s}_{t+1}) \right] + "
+        r"\tilde{R}_{min} \Longrightarrow "
+        r"\bar{Q}_{M}^{j,*}(\mathbf{s},\mathbf{g}_{u},\mathbf{a}) \leq (D-1)R_{max} + "
+        r"\tilde{R}_{min}$$",
+        [sp.Eq(Q_j, G + Rt), sp.Le(T - 1, D - 1), sp.Ge(T, 0), sp.Le(G, Rmax * T)],
+        sp.Le(Q_j, (D - 1) * Rmax + Rt),
+        "no justification printed; the bound of the g_r case (T^i - 1 <= D - 1); " + _TRAJ_SUM,
+        DOM_L + (RT_BOUND,),
+    )
+    _add(
+        "lem1-gu-J-case2-intended", "lem-1", _L7_GU,
+        r"(intended) $T^j + 1 \leq D \Rightarrow \bar{Q}_{M}^{j,*} \leq (D-1)R_{max} + "
+        r"\tilde{R}_{min}$",
+        [sp.Eq(Q_j, G + Rt), sp.Le(T + 1, D), sp.Ge(T, 0), sp.Le(G, Rmax * T)],
+        sp.Le(Q_j, (D - 1) * Rmax + Rt),
+        _INTENDED_T,
+        DOM_L + (RT_BOUND,),
+    )
+    _add(
+        "lem1-gu-J-combine", "lem-1", _L7_GU,
+        r"Combining case 1 and case 2, we have $\bar{Q}_{M}^{j,*}(\mathbf{s},\mathbf{g}_{u},"
+        r"\mathbf{a}) \leq (D-1)R_{max} + \tilde{R}_{min}$.",
+        [sp.Eq(Q_j, Rt)],
+        sp.Le(Q_j, (D - 1) * Rmax + Rt),
+        "case 1 (Q = Rt) is within the case-2 bound as (D - 1)Rmax >= 0",
+        DOM_L + (RT_BOUND,),
+    )
+    _add(
+        "lem1-gu-split", "lem-1", _L7_GU,
+        r"$$\bar{Q}_{M}^{*}(\mathbf{s},\mathbf{g}_{u},\mathbf{a}) = "
+        r"\sum_{i \in \bar{I} \setminus J} \bar{Q}_{M}^{i,*}(\mathbf{s},\mathbf{g}_{u},\mathbf{a}) "
+        r"+ \sum_{i \in J} "
+        r"\bar{Q}_{M}^{i,*}(\mathbf{s},\mathbf{g}_{u},\mathbf{a}) \Longrightarrow "
+        r"\bar{Q}_{M}^{*}(\mathbf{s},\mathbf{g}_{u},\mathbf{a}) \leq (m-l)DR_{max} + "
+        r"l((D-1)R_{max} + \tilde{R}_{min}) \qquad \text{where } l = |J|$$",
+        [
+            sp.Eq(Q_u, S1 + S2),
+            sp.Le(S1, (m - l) * q1),
+            sp.Le(q1, D * Rmax),
+            sp.Le(S2, l * q2),
+            sp.Le(q2, (D - 1) * Rmax + Rt),
+        ],
+        sp.Le(Q_u, (m - l) * D * Rmax + l * ((D - 1) * Rmax + Rt)),
+        "q1, q2 = largest terms over I~ \\ J (m - l agents) and J (l agents), bounded above",
+        DOM_L + (RT_BOUND,),
+    )
+    _add(
+        "lem1-gu-collect", "lem-1", _L7_GU,
+        r"$$\Longrightarrow \bar{Q}_{M}^{*}(\mathbf{s},\mathbf{g}_{u},\mathbf{a}) \leq "
+        r"(mD-l)R_{max} + l\tilde{R}_{min}$$",
+        [sp.Le(Q_u, (m - l) * D * Rmax + l * ((D - 1) * Rmax + Rt))],
+        sp.Le(Q_u, (m * D - l) * Rmax + l * Rt),
+        "collecting Rmax terms",
+        DOM_L + (RT_BOUND,),
+    )
+    _add(
+        "lem1-gu-sub-Rt", "lem-1", _L7_GU,
+        r"$$\Longrightarrow \bar{Q}_{M}^{*}(\mathbf{s},\mathbf{g}_{u},\mathbf{a}) \leq "
+        r"(mD-l)R_{max} + l(n(R_{min} - R_{max})D + R_{min})$$",
+        [sp.Le(Q_u, (m * D - l) * Rmax + l * Rt)],
+        sp.Le(Q_u, (m * D - l) * Rmax + l * (n * (Rmin - Rmax) * D + Rmin)),
+        "Definition 1 (Rt <= n((Rmin - Rmax)D + Rmin)), parenthesis as printed",
+        DOM_L + (RT_BOUND,),
+    )
+    _add(
+        "lem1-gu-sub-Rt-intended", "lem-1", _L7_GU,
+        r"(intended) $\Longrightarrow \bar{Q}_{M}^{*}(\mathbf{s},\mathbf{g}_{u},\mathbf{a}) \leq "
+        r"(mD-l)R_{max} + l\,n((R_{min} - R_{max})D + R_{min})$",
+        [sp.Le(Q_u, (m * D - l) * Rmax + l * Rt)],
+        sp.Le(Q_u, (m * D - l) * Rmax + l * K_PEN),
+        "Definition 1 with the parenthesis of Definition 1",
+        DOM_L + (RT_BOUND,),
+    )
+    _add(
+        "lem1-gu-expand", "lem-1", _L7_GU,
+        r"$$\Longrightarrow \bar{Q}_{M}^{*}(\mathbf{s},\mathbf{g}_{u},\mathbf{a}) \leq "
+        r"(mD-l-lnD)R_{max} + ln(D+1)R_{min}$$",
+        [sp.Le(Q_u, (m * D - l) * Rmax + l * (n * (Rmin - Rmax) * D + Rmin))],
         sp.Le(Q_u, (m * D - l - l * n * D) * Rmax + l * n * (D + 1) * Rmin),
-    ],
-    sp.Gt(Q_r, Q_u),
-    "the printed previous line and the g_r and g_u bounds",
-    DOM_L,
-)
-_add(
-    "lem1-gr-gt-gu-intended", "lem-1", _L7_SHOW,
-    r"(intended) target $\Longrightarrow \bar{Q}_M^*(\mathbf{s}, \mathbf{g}_r, \mathbf{a}) > "
-    r"\bar{Q}_M^*(\mathbf{s}, \mathbf{g}_u, \mathbf{a})$",
-    [
+        "expanding the printed previous line",
+        DOM_L,
+    )
+    _add(
+        "lem1-gu-expand-intended", "lem-1", _L7_GU,
+        r"(intended) expanding $(mD-l)R_{max} + l\,n((R_{min} - R_{max})D + R_{min})$ to "
+        r"$(mD-l-lnD)R_{max} + ln(D+1)R_{min}$",
+        [sp.Le(Q_u, (m * D - l) * Rmax + l * K_PEN)],
+        sp.Le(Q_u, (m * D - l - l * n * D) * Rmax + l * n * (D + 1) * Rmin),
+        "expanding the intended previous line",
+        DOM_L,
+    )
+
+    # ---- Lemma 7 (= Lemma 1), 'Next we show' chain --------------------------------------
+
+    _L7_TARGET = sp.Gt(m * D * Rmin, (m * D - l - l * n * D) * Rmax + l * n * (D + 1) * Rmin)
+    _add(
+        "lem1-target", "lem-1", _L7_SHOW,
+        r"Next we show $mDR_{min} > (mD - l - lnD)R_{max} + ln(D+1)R_{min}$.",
+        [],
         _L7_TARGET,
-        sp.Ge(Q_r, m * D * Rmin),
-        sp.Le(Q_u, (m * D - l - l * n * D) * Rmax + l * n * (D + 1) * Rmin),
-    ],
-    sp.Gt(Q_r, Q_u),
-    "the 'Next we show' target and the g_r and g_u bounds",
-    DOM_L,
-)
-_add(
-    "lem1-final", "lem-1", _L7_END,
-    r"$$Q_M^*(\mathbf{s}, \mathbf{a}) = \max_{\mathbf{g} \in \mathcal{G}} \bar{Q}_M^*(\mathbf{s},"
-    r" \mathbf{g}, \mathbf{a}) = \max \{ \max_{\mathbf{g} \in \mathcal{G}_r} \bar{Q}_M^*, "
-    r"\max_{\mathbf{g} \in \mathcal{G} \backslash \mathcal{G}_r} \bar{Q}_M^* \} = "
-    r"\max_{\mathbf{g} \in \mathcal{G}_r} \bar{Q}_M^*(\mathbf{s}, \mathbf{g}, \mathbf{a})$$",
-    [sp.Gt(M_r, M_u)],
-    sp.Eq(sp.Max(M_r, M_u), M_r),
-    "M_r, M_u = maxima over G_r and G \\ G_r; every g_u is below every g_r (previous line)",
-    DOM_L,
-)
+        "the target itself, checked on the domain",
+        DOM_L,
+    )
+    _add(
+        "lem1-A1", "lem-1", _L7_SHOW,
+        r"$m \leq ln$ \text{since } $m \leq n$ \text{ and } $l \geq 1$",
+        [sp.Le(m, n), sp.Ge(l, 1)],
+        sp.Le(m, l * n),
+        "m <= n and l >= 1",
+        DOM_L,
+    )
+    _add(
+        "lem1-A2", "lem-1", _L7_SHOW,
+        r"$\Longrightarrow mD - lnD \leq 0$ \text{since } $D > 0$",
+        [sp.Le(m, l * n), sp.Gt(D, 0)],
+        sp.Le(m * D - l * n * D, 0),
+        "previous line times D > 0",
+        DOM_L,
+    )
+    _add(
+        "lem1-A3", "lem-1", _L7_SHOW,
+        r"$\Longrightarrow mD - lnD - l < 0$ \text{since } $-l < 0$",
+        [sp.Le(m * D - l * n * D, 0), sp.Lt(-l, 0)],
+        sp.Lt(m * D - l * n * D - l, 0),
+        "previous line plus -l < 0",
+        DOM_L,
+    )
+    _add(
+        "lem1-A4", "lem-1", _L7_SHOW,
+        r"$\Longrightarrow (mD - lnD - l)R_{max} \leq 0$ \text{since } $R_{max} \geq 0$",
+        [sp.Lt(m * D - l * n * D - l, 0), sp.Ge(Rmax, 0)],
+        sp.Le((m * D - l * n * D - l) * Rmax, 0),
+        "previous line times Rmax >= 0",
+        DOM_L,
+    )
+    _add(
+        "lem1-B1", "lem-1", _L7_SHOW,
+        r"$mD \leq lnD$",
+        [sp.Le(m * D - l * n * D, 0)],
+        sp.Le(m * D, l * n * D),
+        "restates the second line of the first chain",
+        DOM_L,
+    )
+    _add(
+        "lem1-B2", "lem-1", _L7_SHOW,
+        r"$\Longrightarrow mD < lnD + ln$ \text{since } $ln > 0$",
+        [sp.Le(m * D, l * n * D), sp.Gt(l * n, 0)],
+        sp.Lt(m * D, l * n * D + l * n),
+        "previous line plus ln > 0",
+        DOM_L,
+    )
+    _add(
+        "lem1-B3", "lem-1", _L7_SHOW,
+        r"$\Longrightarrow mDR_{min} > ln(D+1)R_{min}$ \text{since } $R_{min} < 0$",
+        [sp.Lt(m * D, l * n * D + l * n), sp.Lt(Rmin, 0)],
+        sp.Gt(m * D * Rmin, l * n * (D + 1) * Rmin),
+        "previous line times Rmin < 0 (flips)",
+        DOM_L,
+    )
+    _add(
+        "lem1-B4", "lem-1", _L7_SHOW,
+        r"$\Longrightarrow mDR_{min} > (mD - lnD - l)R_{max}$",
+        [sp.Gt(m * D * Rmin, l * n * (D + 1) * Rmin), sp.Le((m * D - l * n * D - l) * Rmax, 0)],
+        sp.Gt(m * D * Rmin, (m * D - l * n * D - l) * Rmax),
+        "previous line and the end of the first chain, (mD - lnD - l)Rmax <= 0",
+        DOM_L,
+    )
+    _add(
+        "lem1-B4-intended", "lem-1", _L7_SHOW,
+        r"(intended) $\Longrightarrow mDR_{min} > (mD - lnD - l)R_{max} + ln(D+1)R_{min}$",
+        [sp.Gt(m * D * Rmin, l * n * (D + 1) * Rmin), sp.Le((m * D - l * n * D - l) * Rmax, 0)],
+        _L7_TARGET,
+        "adding the two chains: the 'Next we show' target",
+        DOM_L,
+    )
+    _add(
+        "lem1-gr-gt-gu", "lem-1", _L7_SHOW,
+        r"$\Longrightarrow \bar{Q}_M^*(\mathbf{s}, \mathbf{g}_r, \mathbf{a}) > \bar{Q}_M^*"
+        r"(\mathbf{s}, \mathbf{g}_u, \mathbf{a})$",
+        [
+            sp.Gt(m * D * Rmin, (m * D - l * n * D - l) * Rmax),
+            sp.Ge(Q_r, m * D * Rmin),
+            sp.Le(Q_u, (m * D - l - l * n * D) * Rmax + l * n * (D + 1) * Rmin),
+        ],
+        sp.Gt(Q_r, Q_u),
+        "the printed previous line and the g_r and g_u bounds",
+        DOM_L,
+    )
+    _add(
+        "lem1-gr-gt-gu-intended", "lem-1", _L7_SHOW,
+        r"(intended) target $\Longrightarrow \bar{Q}_M^*(\mathbf{s}, \mathbf{g}_r, \mathbf{a}) > "
+        r"\bar{Q}_M^*(\mathbf{s}, \mathbf{g}_u, \mathbf{a})$",
+        [
+            _L7_TARGET,
+            sp.Ge(Q_r, m * D * Rmin),
+            sp.Le(Q_u, (m * D - l - l * n * D) * Rmax + l * n * (D + 1) * Rmin),
+        ],
+        sp.Gt(Q_r, Q_u),
+        "the 'Next we show' target and the g_r and g_u bounds",
+        DOM_L,
+    )
+    _add(
+        "lem1-final", "lem-1", _L7_END,
+        r"$$Q_M^*(\mathbf{s}, \mathbf{a}) = \max_{\mathbf{g} \in \mathcal{G}} "
+        r"\bar{Q}_M^*(\mathbf{s}, \mathbf{g}, \mathbf{a}) = \max \{ "
+        r"\max_{\mathbf{g} \in \mathcal{G}_r} \bar{Q}_M^*, "
+        r"\max_{\mathbf{g} \in \mathcal{G} \backslash \mathcal{G}_r} \bar{Q}_M^* \} = "
+        r"\max_{\mathbf{g} \in \mathcal{G}_r} \bar{Q}_M^*(\mathbf{s}, \mathbf{g}, \mathbf{a})$$",
+        [sp.Gt(M_r, M_u)],
+        sp.Eq(sp.Max(M_r, M_u), M_r),
+        "M_r, M_u = maxima over G_r and G \\ G_r; every g_u is below every g_r (previous line)",
+        DOM_L,
+    )
 
-# ---- Theorem 5 -----------------------------------------------------------------------
+    # ---- Theorem 5 -----------------------------------------------------------------------
 
-_T5_B = (m - l * n) * D * Rmax + (l * n * (D + 1) - l) * Rmin
-_add(
-    "thm5-gr", "thm-5", _T5_GR,
-    r"$$\bar{Q}_{M_1}^*(\mathbf{s},\mathbf{g}_r,\mathbf{a}) + \sum_{i \in \tilde{I}} "
-    r"(\hat{R}_{M_2}^i(\mathbf{g}_r^i) - \hat{R}_{M_1}^i(\mathbf{g}_r^i)) "
-    r"\mathbbm{1}_{s^i \notin \mathcal{G}^i} = \bar{Q}_{M_2}^*(\mathbf{s},\mathbf{g}_r,"
-    r"\mathbf{a}) \quad \text{ by Theorem 4} \Longrightarrow ... \geq mR_{min}D \quad "
-    r"\text{ by Lemma 5}$$",
-    [sp.Eq(Qt_r, Q2_r), sp.Ge(Q2_r, m * Rmin * D)],
-    sp.Ge(Qt_r, m * Rmin * D),
-    "Theorem 4 (equality); Lemma 5 (lower bound m Rmin D), used as stated",
-    DOM_L,
-)
-_add(
-    "thm5-jprime-caseA", "thm-5", _T5_GU,
-    r"$$\Rightarrow \tilde{Q}_{M_{2}}^{j',*}(\mathbf{s},\mathbf{g}_{u},\mathbf{a}) \leq "
-    r"R_{max}(D-1) + R_{max} \text{ if } s^{j'} \notin \mathcal{G}^{j'} \text{ by Lemma 6}$$",
-    [sp.Eq(Q_jp, G + Rhat2), sp.Le(G, Rmax * (D - 1)), sp.Le(Rhat2, Rmax)],
-    sp.Le(Q_jp, Rmax * (D - 1) + Rmax),
-    "Lemma 6 (upper bound Rmax(D - 1)), used as stated; Rhat_{M2} <= Rmax",
-    DOM_L,
-)
-_add(
-    "thm5-jprime-caseB", "thm-5", _T5_GU,
-    r"$$\tilde{Q}_{M_{2}}^{j',*}(\mathbf{s},\mathbf{g}_{u},\mathbf{a}) \leq R_{max} "
-    r"\text{ otherwise}$$",
-    [sp.Eq(Q_jp, Rhat2), sp.Le(Rhat2, Rmax)],
-    sp.Le(Q_jp, Rmax),
-    "Rhat_{M2} <= Rmax",
-    DOM_L,
-)
-_add(
-    "thm5-jprime-caseB-within", "thm-5", _T5_GU,
-    r"(implicit in the sum over the two cases) $R_{max} \leq R_{max}(D-1) + R_{max}$",
-    [sp.Le(Q_jp, Rmax)],
-    sp.Le(Q_jp, Rmax * (D - 1) + Rmax),
-    "the 'otherwise' case is within the first case's bound: Rmax(D - 1) >= 0",
-    DOM_L,
-)
-_add(
-    "thm5-jprime-sum", "thm-5", _T5_GU,
-    r"$$\Rightarrow \sum_{i \in \bar{I} \setminus J} \tilde{Q}_{M_{2}}^{j',*}(\mathbf{s},"
-    r"\mathbf{g}_{u},\mathbf{a}) \leq (m-l)R_{max}D$$",
-    [sp.Le(q1, Rmax * (D - 1) + Rmax), sp.Le(S1, (m - l) * q1)],
-    sp.Le(S1, (m - l) * Rmax * D),
-    "q1 = largest of the m - l terms",
-    DOM_L,
-)
-_add(
-    "thm5-j-caseA", "thm-5", _T5_GU,
-    r"$$\Longrightarrow \tilde{Q}_{M_2}^{j,*}(\mathbf{s},\mathbf{g}_u,\mathbf{a}) \leq "
-    r"(R_{max})(D-1) + \tilde{R}_{min} + R_{max} - R_{min} \text{ if } s^j \not\in "
-    r"\mathcal{G}^j$$",
-    [sp.Eq(Q_j, G + Rt + Rhat2 - Rhat1), sp.Le(G, Rmax * (D - 1)), sp.Le(Rhat2, Rmax),
-     sp.Ge(Rhat1, Rmin)],
-    sp.Le(Q_j, Rmax * (D - 1) + Rt + Rmax - Rmin),
-    "Lemma 6 (used as stated); Rhat_{M2} <= Rmax; Rhat_{M1} >= Rmin",
-    DOM_L + (RT_BOUND,),
-)
-_add(
-    "thm5-j-caseB", "thm-5", _T5_GU,
-    r"$$\tilde{Q}_{M_2}^{j,*}(\mathbf{s},\mathbf{g}_u,\mathbf{a}) \leq \tilde{R}_{min} + "
-    r"R_{max} - R_{min} \text{ otherwise}$$",
-    [sp.Eq(Q_j, Rt + Rhat2 - Rhat1), sp.Le(Rhat2, Rmax), sp.Ge(Rhat1, Rmin)],
-    sp.Le(Q_j, Rt + Rmax - Rmin),
-    "Rhat_{M2} <= Rmax; Rhat_{M1} >= Rmin",
-    DOM_L + (RT_BOUND,),
-)
-_add(
-    "thm5-j-caseB-within", "thm-5", _T5_GU,
-    r"(implicit in the sum over the two cases) $\tilde{R}_{min} + R_{max} - R_{min} \leq "
-    r"R_{max}(D-1) + \tilde{R}_{min} + R_{max} - R_{min}$",
-    [sp.Le(Q_j, Rt + Rmax - Rmin)],
-    sp.Le(Q_j, Rmax * (D - 1) + Rt + Rmax - Rmin),
-    "the 'otherwise' case is within the first case's bound",
-    DOM_L + (RT_BOUND,),
-)
-_add(
-    "thm5-j-sum", "thm-5", _T5_GU,
-    r"$$\Longrightarrow \sum_{i \in J} \tilde{Q}_{M_2}^{i,*}(\mathbf{s},\mathbf{g}_u,"
-    r"\mathbf{a}) \leq l(R_{max}D - R_{min} + \tilde{R}_{min})$$",
-    [sp.Le(q2, Rmax * (D - 1) + Rt + Rmax - Rmin), sp.Le(S2, l * q2)],
-    sp.Le(S2, l * (Rmax * D - Rmin + Rt)),
-    "q2 = largest of the l terms",
-    DOM_L + (RT_BOUND,),
-)
-_add(
-    "thm5-gu-split", "thm-5", _T5_GU,
-    r"$$\tilde{Q}_{M_2}^*(\mathbf{s}, \mathbf{g}_u, \mathbf{a}) = \sum_{i \in \tilde{I} "
-    r"\backslash J} ... + \sum_{i \in J} ... \Longrightarrow \tilde{Q}_{M_2}^*(\mathbf{s}, "
-    r"\mathbf{g}_u, \mathbf{a}) \leq (m - l) R_{max} D + l (R_{max} D R_{min} + "
-    r"\tilde{R}_{min})$$",
-    [sp.Eq(Qt_u, S1 + S2), sp.Le(S1, (m - l) * Rmax * D), sp.Le(S2, l * (Rmax * D - Rmin + Rt))],
-    sp.Le(Qt_u, (m - l) * Rmax * D + l * (Rmax * D * Rmin + Rt)),
-    "the two sums above (printed 'R_{max} D R_{min}')",
-    DOM_L + (RT_BOUND,),
-)
-_add(
-    "thm5-gu-split-intended", "thm-5", _T5_GU,
-    r"(intended) $\tilde{Q}_{M_2}^*(\mathbf{s}, \mathbf{g}_u, \mathbf{a}) \leq (m - l) "
-    r"R_{max} D + l (R_{max} D - R_{min} + \tilde{R}_{min})$",
-    [sp.Eq(Qt_u, S1 + S2), sp.Le(S1, (m - l) * Rmax * D), sp.Le(S2, l * (Rmax * D - Rmin + Rt))],
-    sp.Le(Qt_u, (m - l) * Rmax * D + l * (Rmax * D - Rmin + Rt)),
-    "the two sums above, with the minus sign of the J-sum bound",
-    DOM_L + (RT_BOUND,),
-)
-_add(
-    "thm5-gu-substitute", "thm-5", _T5_GU,
-    r"$$\Longrightarrow \tilde{Q}_{M_2}^*(\mathbf{s}, \mathbf{g}_u, \mathbf{a}) \leq (m - ln)"
-    r" D R_{max} + (ln(D + 1) - l) R_{min}$$",
-    [sp.Le(Qt_u, (m - l) * Rmax * D + l * (Rmax * D * Rmin + Rt))],
-    sp.Le(Qt_u, _T5_B),
-    "Definition 1 substituted into the printed previous line",
-    DOM_L + (RT_BOUND,),
-)
-_add(
-    "thm5-gu-substitute-intended", "thm-5", _T5_GU,
-    r"(intended) $(m-l)R_{max}D + l(R_{max}D - R_{min} + \tilde{R}_{min}) \leq (m - ln)DR_{max}"
-    r" + (ln(D+1) - l)R_{min}$",
-    [sp.Le(Qt_u, (m - l) * Rmax * D + l * (Rmax * D - Rmin + Rt))],
-    sp.Le(Qt_u, _T5_B),
-    "Definition 1 substituted into the intended previous line",
-    DOM_L + (RT_BOUND,),
-)
-_add(
-    "thm5-target", "thm-5", _T5_SHOW,
-    r"Now we show that $(m-ln)DR_{max}+(ln(D+1)-l)R_{min}\leq mDR_{min}$",
-    [],
-    sp.Le(_T5_B, m * D * Rmin),
-    "the target itself, checked on the domain",
-    DOM_L,
-)
-_add(
-    "thm5-target-implies", "thm-5", _T5_SHOW,
-    r"... $\leq mDR_{min}$ which implies $\tilde{\bar{Q}}_{M_2}^*(\mathbf{s},\mathbf{g}_u,"
-    r"\mathbf{a})<\tilde{\bar{Q}}_{M_2}^*(\mathbf{s},\mathbf{g}_r,\mathbf{a}).$",
-    [sp.Le(_T5_B, m * D * Rmin), sp.Le(Qt_u, _T5_B), sp.Ge(Qt_r, m * Rmin * D)],
-    sp.Lt(Qt_u, Qt_r),
-    "the (non-strict) target with the g_u bound and the g_r bound (Lemma 5)",
-    DOM_L,
-)
-_add(
-    "thm5-m-ln", "thm-5", _T5_SHOW,
-    r"$$m-ln \leq 0 \qquad \text{since } m \leq n \text{ and } l \geq 1$$",
-    [sp.Le(m, n), sp.Ge(l, 1)],
-    sp.Le(m - l * n, 0),
-    "m <= n <= ln",
-    DOM_L,
-)
-_add(
-    "thm5-m-ln-Rmax", "thm-5", _T5_SHOW,
-    r"$$\Longrightarrow (m-ln)DR_{max} \leq 0$$",
-    [sp.Le(m - l * n, 0)],
-    sp.Le((m - l * n) * D * Rmax, 0),
-    "previous line times D*Rmax >= 0",
-    DOM_L,
-)
-_add(
-    "thm5-lnD", "thm-5", _T5_SHOW,
-    r"$ln \geq m \Rightarrow lnD \geq mD$",
-    [sp.Ge(l * n, m)],
-    sp.Ge(l * n * D, m * D),
-    "times D > 0",
-    DOM_L,
-)
-_add(
-    "thm5-lnD-plus", "thm-5", _T5_SHOW,
-    r"$\Rightarrow lnD + ln - l \geq mD$",
-    [sp.Ge(l * n * D, m * D)],
-    sp.Ge(l * n * D + l * n - l, m * D),
-    "no justification printed (ln - l >= 0)",
-    DOM_L,
-)
-_add(
-    "thm5-strict", "thm-5", _T5_SHOW,
-    r"$\Rightarrow R_{min}(lnD + ln - l - mD) < 0$ \text{since } $ln \geq l$",
-    [sp.Ge(l * n * D + l * n - l, m * D), sp.Ge(l * n, l), sp.Lt(Rmin, 0)],
-    sp.Lt(Rmin * (l * n * D + l * n - l - m * D), 0),
-    "previous line; ln >= l; Rmin < 0",
-    DOM_L,
-)
-_add(
-    "thm5-strict-intended", "thm-5", _T5_SHOW,
-    r"(intended) $\Rightarrow R_{min}(lnD + ln - l - mD) \leq 0$",
-    [sp.Ge(l * n * D + l * n - l, m * D), sp.Ge(l * n, l), sp.Lt(Rmin, 0)],
-    sp.Le(Rmin * (l * n * D + l * n - l - m * D), 0),
-    "previous line times Rmin < 0, non-strict",
-    DOM_L,
-)
-_add(
-    "thm5-strict-2", "thm-5", _T5_SHOW,
-    r"$\Rightarrow (ln(D+1) - l)R_{min} < mDR_{min}$",
-    [sp.Lt(Rmin * (l * n * D + l * n - l - m * D), 0)],
-    sp.Lt((l * n * (D + 1) - l) * Rmin, m * D * Rmin),
-    "rearranging the printed previous line",
-    DOM_L,
-)
-_add(
-    "thm5-strict-2-from-valid", "thm-5", _T5_SHOW,
-    r"$lnD + ln - l \geq mD \Rightarrow (ln(D+1) - l)R_{min} < mDR_{min}$ (the strict line "
-    r"checked from the last valid line)",
-    [sp.Ge(l * n * D + l * n - l, m * D)],
-    sp.Lt((l * n * (D + 1) - l) * Rmin, m * D * Rmin),
-    "whether the strict conclusion holds at all on the domain",
-    DOM_L,
-)
-_add(
-    "thm5-strict-2-intended", "thm-5", _T5_SHOW,
-    r"(intended) $\Rightarrow (ln(D+1) - l)R_{min} \leq mDR_{min}$",
-    [sp.Le(Rmin * (l * n * D + l * n - l - m * D), 0)],
-    sp.Le((l * n * (D + 1) - l) * Rmin, m * D * Rmin),
-    "rearranging the intended previous line",
-    DOM_L,
-)
-_add(
-    "thm5-strict-3", "thm-5", _T5_SHOW,
-    r"$\Rightarrow (m-ln)DR_{max} + (ln(D+1) - l)R_{min} < mDR_{min}$ \text{since } "
-    r"$(m-ln)DR_{max} \leq 0$",
-    [sp.Lt((l * n * (D + 1) - l) * Rmin, m * D * Rmin), sp.Le((m - l * n) * D * Rmax, 0)],
-    sp.Lt(_T5_B, m * D * Rmin),
-    "printed previous line plus (m - ln)DRmax <= 0",
-    DOM_L,
-)
-_add(
-    "thm5-strict-3-intended", "thm-5", _T5_SHOW,
-    r"(intended) $\Rightarrow (m-ln)DR_{max} + (ln(D+1) - l)R_{min} \leq mDR_{min}$",
-    [sp.Le((l * n * (D + 1) - l) * Rmin, m * D * Rmin), sp.Le((m - l * n) * D * Rmax, 0)],
-    sp.Le(_T5_B, m * D * Rmin),
-    "intended previous line plus (m - ln)DRmax <= 0",
-    DOM_L,
-)
-_add(
-    "thm5-gu-lt-gr", "thm-5", _T5_SHOW,
-    r"$\Rightarrow \tilde{Q}_{M_2}^*(\mathbf{s}, \mathbf{g}_u, \mathbf{a}) < "
-    r"\tilde{Q}_{M_2}^*(\mathbf{s}, \mathbf{g}_r, \mathbf{a})$",
-    [sp.Lt(_T5_B, m * D * Rmin), sp.Le(Qt_u, _T5_B), sp.Ge(Qt_r, m * Rmin * D)],
-    sp.Lt(Qt_u, Qt_r),
-    "printed previous line with the g_u bound and the g_r bound",
-    DOM_L,
-)
-_add(
-    "thm5-gu-lt-gr-intended", "thm-5", _T5_SHOW,
-    r"(intended) $\Rightarrow \tilde{Q}_{M_2}^*(\mathbf{s}, \mathbf{g}_u, \mathbf{a}) \leq "
-    r"\tilde{Q}_{M_2}^*(\mathbf{s}, \mathbf{g}_r, \mathbf{a})$",
-    [sp.Le(_T5_B, m * D * Rmin), sp.Le(Qt_u, _T5_B), sp.Ge(Qt_r, m * Rmin * D)],
-    sp.Le(Qt_u, Qt_r),
-    "the non-strict chain gives only <=, which the maximisation needs",
-    DOM_L,
-)
-_add(
-    "thm5-final", "thm-5", _T5_END,
-    r"$$\max_{\mathbf{g}\in\mathcal{G}} \{ \tilde{\bar{Q}}_{M_2}^*(\mathbf{s},\mathbf{g},"
-    r"\mathbf{a}) \} = \max_{\mathbf{g}\in\mathcal{G}_r} \{ \tilde{\bar{Q}}_{M_2}^*(\mathbf{s},"
-    r"\mathbf{g},\mathbf{a}) \} = ...$$",
-    [sp.Le(M_u, M_r)],
-    sp.Eq(sp.Max(M_r, M_u), M_r),
-    "M_r, M_u = maxima over G_r and G \\ G_r; only the non-strict Q~(g_u) <= Q~(g_r) is used",
-    DOM_L,
-)
+    _T5_B = (m - l * n) * D * Rmax + (l * n * (D + 1) - l) * Rmin
+    _add(
+        "thm5-gr", "thm-5", _T5_GR,
+        r"$$\bar{Q}_{M_1}^*(\mathbf{s},\mathbf{g}_r,\mathbf{a}) + \sum_{i \in \tilde{I}} "
+        r"(\hat{R}_{M_2}^i(\mathbf{g}_r^i) - \hat{R}_{M_1}^i(\mathbf{g}_r^i)) "
+        r"\mathbbm{1}_{s^i \notin \mathcal{G}^i} = \bar{Q}_{M_2}^*(\mathbf{s},\mathbf{g}_r,"
+        r"\mathbf{a}) \quad \text{ by Theorem 4} \Longrightarrow ... \geq mR_{min}D \quad "
+        r"\text{ by Lemma 5}$$",
+        [sp.Eq(Qt_r, Q2_r), sp.Ge(Q2_r, m * Rmin * D)],
+        sp.Ge(Qt_r, m * Rmin * D),
+        "Theorem 4 (equality); Lemma 5 (lower bound m Rmin D), used as stated",
+        DOM_L,
+    )
+    _add(
+        "thm5-jprime-caseA", "thm-5", _T5_GU,
+        r"$$\Rightarrow \tilde{Q}_{M_{2}}^{j',*}(\mathbf{s},\mathbf{g}_{u},\mathbf{a}) \leq "
+        r"R_{max}(D-1) + R_{max} \text{ if } s^{j'} \notin \mathcal{G}^{j'} \text{ by Lemma 6}$$",
+        [sp.Eq(Q_jp, G + Rhat2), sp.Le(G, Rmax * (D - 1)), sp.Le(Rhat2, Rmax)],
+        sp.Le(Q_jp, Rmax * (D - 1) + Rmax),
+        "Lemma 6 (upper bound Rmax(D - 1)), used as stated; Rhat_{M2} <= Rmax",
+        DOM_L,
+    )
+    _add(
+        "thm5-jprime-caseB", "thm-5", _T5_GU,
+        r"$$\tilde{Q}_{M_{2}}^{j',*}(\mathbf{s},\mathbf{g}_{u},\mathbf{a}) \leq R_{max} "
+        r"\text{ otherwise}$$",
+        [sp.Eq(Q_jp, Rhat2), sp.Le(Rhat2, Rmax)],
+        sp.Le(Q_jp, Rmax),
+        "Rhat_{M2} <= Rmax",
+        DOM_L,
+    )
+    _add(
+        "thm5-jprime-caseB-within", "thm-5", _T5_GU,
+        r"(implicit in the sum over the two cases) $R_{max} \leq R_{max}(D-1) + R_{max}$",
+        [sp.Le(Q_jp, Rmax)],
+        sp.Le(Q_jp, Rmax * (D - 1) + Rmax),
+        "the 'otherwise' case is within the first case's bound: Rmax(D - 1) >= 0",
+        DOM_L,
+    )
+    _add(
+        "thm5-jprime-sum", "thm-5", _T5_GU,
+        r"$$\Rightarrow \sum_{i \in \bar{I} \setminus J} \tilde{Q}_{M_{2}}^{j',*}(\mathbf{s},"
+        r"\mathbf{g}_{u},\mathbf{a}) \leq (m-l)R_{max}D$$",
+        [sp.Le(q1, Rmax * (D - 1) + Rmax), sp.Le(S1, (m - l) * q1)],
+        sp.Le(S1, (m - l) * Rmax * D),
+        "q1 = largest of the m - l terms",
+        DOM_L,
+    )
+    _add(
+        "thm5-j-caseA", "thm-5", _T5_GU,
+        r"$$\Longrightarrow \tilde{Q}_{M_2}^{j,*}(\mathbf{s},\mathbf{g}_u,\mathbf{a}) \leq "
+        r"(R_{max})(D-1) + \tilde{R}_{min} + R_{max} - R_{min} \text{ if } s^j \not\in "
+        r"\mathcal{G}^j$$",
+        [sp.Eq(Q_j, G + Rt + Rhat2 - Rhat1), sp.Le(G, Rmax * (D - 1)), sp.Le(Rhat2, Rmax),
+         sp.Ge(Rhat1, Rmin)],
+        sp.Le(Q_j, Rmax * (D - 1) + Rt + Rmax - Rmin),
+        "Lemma 6 (used as stated); Rhat_{M2} <= Rmax; Rhat_{M1} >= Rmin",
+        DOM_L + (RT_BOUND,),
+    )
+    _add(
+        "thm5-j-caseB", "thm-5", _T5_GU,
+        r"$$\tilde{Q}_{M_2}^{j,*}(\mathbf{s},\mathbf{g}_u,\mathbf{a}) \leq \tilde{R}_{min} + "
+        r"R_{max} - R_{min} \text{ otherwise}$$",
+        [sp.Eq(Q_j, Rt + Rhat2 - Rhat1), sp.Le(Rhat2, Rmax), sp.Ge(Rhat1, Rmin)],
+        sp.Le(Q_j, Rt + Rmax - Rmin),
+        "Rhat_{M2} <= Rmax; Rhat_{M1} >= Rmin",
+        DOM_L + (RT_BOUND,),
+    )
+    _add(
+        "thm5-j-caseB-within", "thm-5", _T5_GU,
+        r"(implicit in the sum over the two cases) $\tilde{R}_{min} + R_{max} - R_{min} \leq "
+        r"R_{max}(D-1) + \tilde{R}_{min} + R_{max} - R_{min}$",
+        [sp.Le(Q_j, Rt + Rmax - Rmin)],
+        sp.Le(Q_j, Rmax * (D - 1) + Rt + Rmax - Rmin),
+        "the 'otherwise' case is within the first case's bound",
+        DOM_L + (RT_BOUND,),
+    )
+    _add(
+        "thm5-j-sum", "thm-5", _T5_GU,
+        r"$$\Longrightarrow \sum_{i \in J} \tilde{Q}_{M_2}^{i,*}(\mathbf{s},\mathbf{g}_u,"
+        r"\mathbf{a}) \leq l(R_{max}D - R_{min} + \tilde{R}_{min})$$",
+        [sp.Le(q2, Rmax * (D - 1) + Rt + Rmax - Rmin), sp.Le(S2, l * q2)],
+        sp.Le(S2, l * (Rmax * D - Rmin + Rt)),
+        "q2 = largest of the l terms",
+        DOM_L + (RT_BOUND,),
+    )
+    _add(
+        "thm5-gu-split", "thm-5", _T5_GU,
+        r"$$\tilde{Q}_{M_2}^*(\mathbf{s}, \mathbf{g}_u, \mathbf{a}) = \sum_{i \in \tilde{I} "
+        r"\backslash J} ... + \sum_{i \in J} ... \Longrightarrow \tilde{Q}_{M_2}^*(\mathbf{s}, "
+        r"\mathbf{g}_u, \mathbf{a}) \leq (m - l) R_{max} D + l (R_{max} D R_{min} + "
+        r"\tilde{R}_{min})$$",
+        [
+            sp.Eq(Qt_u, S1 + S2),
+            sp.Le(S1, (m - l) * Rmax * D),
+            sp.Le(S2, l * (Rmax * D - Rmin + Rt)),
+        ],
+        sp.Le(Qt_u, (m - l) * Rmax * D + l * (Rmax * D * Rmin + Rt)),
+        "the two sums above (printed 'R_{max} D R_{min}')",
+        DOM_L + (RT_BOUND,),
+    )
+    _add(
+        "thm5-gu-split-intended", "thm-5", _T5_GU,
+        r"(intended) $\tilde{Q}_{M_2}^*(\mathbf{s}, \mathbf{g}_u, \mathbf{a}) \leq (m - l) "
+        r"R_{max} D + l (R_{max} D - R_{min} + \tilde{R}_{min})$",
+        [
+            sp.Eq(Qt_u, S1 + S2),
+            sp.Le(S1, (m - l) * Rmax * D),
+            sp.Le(S2, l * (Rmax * D - Rmin + Rt)),
+        ],
+        sp.Le(Qt_u, (m - l) * Rmax * D + l * (Rmax * D - Rmin + Rt)),
+        "the two sums above, with the minus sign of the J-sum bound",
+        DOM_L + (RT_BOUND,),
+    )
+    _add(
+        "thm5-gu-substitute", "thm-5", _T5_GU,
+        r"$$\Longrightarrow \tilde{Q}_{M_2}^*(\mathbf{s}, \mathbf{g}_u, \mathbf{a}) \leq (m - ln)"
+        r" D R_{max} + (ln(D + 1) - l) R_{min}$$",
+        [sp.Le(Qt_u, (m - l) * Rmax * D + l * (Rmax * D * Rmin + Rt))],
+        sp.Le(Qt_u, _T5_B),
+        "Definition 1 substituted into the printed previous line",
+        DOM_L + (RT_BOUND,),
+    )
+    _add(
+        "thm5-gu-substitute-intended", "thm-5", _T5_GU,
+        r"(intended) $(m-l)R_{max}D + l(R_{max}D - R_{min} + \tilde{R}_{min}) \leq (m - ln)DR_{max}"
+        r" + (ln(D+1) - l)R_{min}$",
+        [sp.Le(Qt_u, (m - l) * Rmax * D + l * (Rmax * D - Rmin + Rt))],
+        sp.Le(Qt_u, _T5_B),
+        "Definition 1 substituted into the intended previous line",
+        DOM_L + (RT_BOUND,),
+    )
+    _add(
+        "thm5-target", "thm-5", _T5_SHOW,
+        r"Now we show that $(m-ln)DR_{max}+(ln(D+1)-l)R_{min}\leq mDR_{min}$",
+        [],
+        sp.Le(_T5_B, m * D * Rmin),
+        "the target itself, checked on the domain",
+        DOM_L,
+    )
+    _add(
+        "thm5-target-implies", "thm-5", _T5_SHOW,
+        r"... $\leq mDR_{min}$ which implies $\tilde{\bar{Q}}_{M_2}^*(\mathbf{s},\mathbf{g}_u,"
+        r"\mathbf{a})<\tilde{\bar{Q}}_{M_2}^*(\mathbf{s},\mathbf{g}_r,\mathbf{a}).$",
+        [sp.Le(_T5_B, m * D * Rmin), sp.Le(Qt_u, _T5_B), sp.Ge(Qt_r, m * Rmin * D)],
+        sp.Lt(Qt_u, Qt_r),
+        "the (non-strict) target with the g_u bound and the g_r bound (Lemma 5)",
+        DOM_L,
+    )
+    _add(
+        "thm5-m-ln", "thm-5", _T5_SHOW,
+        r"$$m-ln \leq 0 \qquad \text{since } m \leq n \text{ and } l \geq 1$$",
+        [sp.Le(m, n), sp.Ge(l, 1)],
+        sp.Le(m - l * n, 0),
+        "m <= n <= ln",
+        DOM_L,
+    )
+    _add(
+        "thm5-m-ln-Rmax", "thm-5", _T5_SHOW,
+        r"$$\Longrightarrow (m-ln)DR_{max} \leq 0$$",
+        [sp.Le(m - l * n, 0)],
+        sp.Le((m - l * n) * D * Rmax, 0),
+        "previous line times D*Rmax >= 0",
+        DOM_L,
+    )
+    _add(
+        "thm5-lnD", "thm-5", _T5_SHOW,
+        r"$ln \geq m \Rightarrow lnD \geq mD$",
+        [sp.Ge(l * n, m)],
+        sp.Ge(l * n * D, m * D),
+        "times D > 0",
+        DOM_L,
+    )
+    _add(
+        "thm5-lnD-plus", "thm-5", _T5_SHOW,
+        r"$\Rightarrow lnD + ln - l \geq mD$",
+        [sp.Ge(l * n * D, m * D)],
+        sp.Ge(l * n * D + l * n - l, m * D),
+        "no justification printed (ln - l >= 0)",
+        DOM_L,
+    )
+    _add(
+        "thm5-strict", "thm-5", _T5_SHOW,
+        r"$\Rightarrow R_{min}(lnD + ln - l - mD) < 0$ \text{since } $ln \geq l$",
+        [sp.Ge(l * n * D + l * n - l, m * D), sp.Ge(l * n, l), sp.Lt(Rmin, 0)],
+        sp.Lt(Rmin * (l * n * D + l * n - l - m * D), 0),
+        "previous line; ln >= l; Rmin < 0",
+        DOM_L,
+    )
+    _add(
+        "thm5-strict-intended", "thm-5", _T5_SHOW,
+        r"(intended) $\Rightarrow R_{min}(lnD + ln - l - mD) \leq 0$",
+        [sp.Ge(l * n * D + l * n - l, m * D), sp.Ge(l * n, l), sp.Lt(Rmin, 0)],
+        sp.Le(Rmin * (l * n * D + l * n - l - m * D), 0),
+        "previous line times Rmin < 0, non-strict",
+        DOM_L,
+    )
+    _add(
+        "thm5-strict-2", "thm-5", _T5_SHOW,
+        r"$\Rightarrow (ln(D+1) - l)R_{min} < mDR_{min}$",
+        [sp.Lt(Rmin * (l * n * D + l * n - l - m * D), 0)],
+        sp.Lt((l * n * (D + 1) - l) * Rmin, m * D * Rmin),
+        "rearranging the printed previous line",
+        DOM_L,
+    )
+    _add(
+        "thm5-strict-2-from-valid", "thm-5", _T5_SHOW,
+        r"$lnD + ln - l \geq mD \Rightarrow (ln(D+1) - l)R_{min} < mDR_{min}$ (the strict line "
+        r"checked from the last valid line)",
+        [sp.Ge(l * n * D + l * n - l, m * D)],
+        sp.Lt((l * n * (D + 1) - l) * Rmin, m * D * Rmin),
+        "whether the strict conclusion holds at all on the domain",
+        DOM_L,
+    )
+    _add(
+        "thm5-strict-2-intended", "thm-5", _T5_SHOW,
+        r"(intended) $\Rightarrow (ln(D+1) - l)R_{min} \leq mDR_{min}$",
+        [sp.Le(Rmin * (l * n * D + l * n - l - m * D), 0)],
+        sp.Le((l * n * (D + 1) - l) * Rmin, m * D * Rmin),
+        "rearranging the intended previous line",
+        DOM_L,
+    )
+    _add(
+        "thm5-strict-3", "thm-5", _T5_SHOW,
+        r"$\Rightarrow (m-ln)DR_{max} + (ln(D+1) - l)R_{min} < mDR_{min}$ \text{since } "
+        r"$(m-ln)DR_{max} \leq 0$",
+        [sp.Lt((l * n * (D + 1) - l) * Rmin, m * D * Rmin), sp.Le((m - l * n) * D * Rmax, 0)],
+        sp.Lt(_T5_B, m * D * Rmin),
+        "printed previous line plus (m - ln)DRmax <= 0",
+        DOM_L,
+    )
+    _add(
+        "thm5-strict-3-intended", "thm-5", _T5_SHOW,
+        r"(intended) $\Rightarrow (m-ln)DR_{max} + (ln(D+1) - l)R_{min} \leq mDR_{min}$",
+        [sp.Le((l * n * (D + 1) - l) * Rmin, m * D * Rmin), sp.Le((m - l * n) * D * Rmax, 0)],
+        sp.Le(_T5_B, m * D * Rmin),
+        "intended previous line plus (m - ln)DRmax <= 0",
+        DOM_L,
+    )
+    _add(
+        "thm5-gu-lt-gr", "thm-5", _T5_SHOW,
+        r"$\Rightarrow \tilde{Q}_{M_2}^*(\mathbf{s}, \mathbf{g}_u, \mathbf{a}) < "
+        r"\tilde{Q}_{M_2}^*(\mathbf{s}, \mathbf{g}_r, \mathbf{a})$",
+        [sp.Lt(_T5_B, m * D * Rmin), sp.Le(Qt_u, _T5_B), sp.Ge(Qt_r, m * Rmin * D)],
+        sp.Lt(Qt_u, Qt_r),
+        "printed previous line with the g_u bound and the g_r bound",
+        DOM_L,
+    )
+    _add(
+        "thm5-gu-lt-gr-intended", "thm-5", _T5_SHOW,
+        r"(intended) $\Rightarrow \tilde{Q}_{M_2}^*(\mathbf{s}, \mathbf{g}_u, \mathbf{a}) \leq "
+        r"\tilde{Q}_{M_2}^*(\mathbf{s}, \mathbf{g}_r, \mathbf{a})$",
+        [sp.Le(_T5_B, m * D * Rmin), sp.Le(Qt_u, _T5_B), sp.Ge(Qt_r, m * Rmin * D)],
+        sp.Le(Qt_u, Qt_r),
+        "the non-strict chain gives only <=, which the maximisation needs",
+        DOM_L,
+    )
+    _add(
+        "thm5-final", "thm-5", _T5_END,
+        r"$$\max_{\mathbf{g}\in\mathcal{G}} \{ \tilde{\bar{Q}}_{M_2}^*(\mathbf{s},\mathbf{g},"
+        r"\mathbf{a}) \} = \max_{\mathbf{g}\in\mathcal{G}_r} \{ \tilde{\bar{Q}}_{M_2}^*(\mathbf{s},"
+        r"\mathbf{g},\mathbf{a}) \} = ...$$",
+        [sp.Le(M_u, M_r)],
+        sp.Eq(sp.Max(M_r, M_u), M_r),
+        "M_r, M_u = maxima over G_r and G \\ G_r; only the non-strict Q~(g_u) <= Q~(g_r) is used",
+        DOM_L,
+    )
+
+    return tuple(steps)
+
 
 #: Every encoded step, in proof order.
-PROOF_STEPS = tuple(_ST)
-del _ST
+PROOF_STEPS = _build_steps()

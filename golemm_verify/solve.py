@@ -130,10 +130,16 @@ def _read_float(raw: np.ndarray, denominator: int) -> np.ndarray:
 
 
 def wvf_memory_estimate(world: World) -> int:
-    """Bytes a world value function solve of ``world`` needs at peak (outputs plus one working chunk)."""
-    outputs = world.n_states * world.n_joint_goals * (world.n_actions + 1) * 8
-    reward = world.n_states * world.n_joint_goals * world.n_actions * 8
-    return outputs + reward + 3 * CHUNK_BYTES
+    """Bytes a world value function solve of ``world`` needs at peak.
+
+    The extended reward and ``Q-bar`` tables (8 bytes an entry), ``V-bar``, and
+    the temporaries of one sweep over a chunk of joint goals.  Exact solves
+    that must fall back to Python integers need several times more.
+    """
+    n_s, n_g, n_a = world.n_states, world.n_joint_goals, world.n_actions
+    tables = 2 * n_s * n_g * n_a * 8 + n_s * n_g * 8
+    sweep = 4 * n_s * n_a * 8 * _goal_chunk(n_s, n_g, n_a)
+    return tables + sweep
 
 
 def _check_memory(world: World, needed: int, budget: int) -> None:
@@ -194,12 +200,13 @@ def _solve(world: World, reward: np.ndarray, den: int, arithmetic: str):
     if arithmetic == "float":
         reward = np.asarray(reward, dtype=np.float64) / den
         dtype = np.float64
-    else:
-        bound = (n_states + 1) * int(np.abs(np.asarray(reward, dtype=object)).max(initial=0))
-        dtype = np.int64 if bound < 2**62 and reward.dtype == np.int64 else object
+    elif reward.dtype == np.int64:
+        largest = int(np.abs(reward).max(initial=0))
+        dtype = np.int64 if (n_states + 1) * largest < 2**61 else object
         reward = reward.astype(dtype)
-    per_goal = n_states * n_actions * 8 * 3
-    chunk = max(1, min(n_goals, CHUNK_BYTES // max(per_goal, 1)))
+    else:
+        dtype = object
+    chunk = _goal_chunk(n_states, n_goals, n_actions)
     q = np.empty((n_states, n_goals, n_actions), dtype=dtype)
     v = np.empty((n_states, n_goals), dtype=dtype)
     sweeps = 0
@@ -212,44 +219,74 @@ def _solve(world: World, reward: np.ndarray, den: int, arithmetic: str):
     return q, v, sweeps
 
 
+def _goal_chunk(n_states: int, n_goals: int, n_actions: int) -> int:
+    """Joint goals solved together so that one sweep's temporaries stay near :data:`CHUNK_BYTES`."""
+    per_goal = n_states * n_actions * 8 * 3
+    return max(1, min(n_goals, CHUNK_BYTES // max(per_goal, 1)))
+
+
+#: Stand-in for minus infinity in int64 sweeps; every finite value is above -2**61.
+_INT_UNKNOWN = np.int64(-(2**62))
+
+
 def _fixed_point(world: World, reward: np.ndarray, dtype):
-    """Bellman-Ford iteration from minus infinity to the exact fixed point."""
-    n_states = world.n_states
+    """Bellman-Ford iteration from minus infinity to the exact fixed point.
+
+    float64 uses ``-inf`` and int64 uses :data:`_INT_UNKNOWN` (clamped each
+    sweep) for "no terminating continuation found yet"; Python ints keep an
+    explicit mask.
+    """
     done = world.all_terminated
     next_state = world.next_state
-    # V is held as (value, known); unknown = minus infinity.
-    v = np.zeros((n_states, reward.shape[1]), dtype=dtype)
-    known = np.repeat(done[:, None], reward.shape[1], axis=1)
-    sentinel = -np.inf if dtype is np.float64 else (np.iinfo(np.int64).min if dtype is np.int64 else None)
+    n_states, n_goals = world.n_states, reward.shape[1]
+    if dtype is object:
+        return _fixed_point_object(world, reward)
+    unknown = -np.inf if dtype is np.float64 else _INT_UNKNOWN
+    v = np.full((n_states, n_goals), unknown, dtype=dtype)
+    v[done] = 0
     for sweep in range(1, n_states + 2):
-        succ_v = v[next_state].transpose(0, 2, 1)  # (S, K, A)
-        succ_known = known[next_state].transpose(0, 2, 1)
-        q = reward + succ_v
-        floor = _object_floor(q) if sentinel is None else sentinel
-        new_known = succ_known.any(axis=2)
-        new_v = np.where(succ_known, q, floor).max(axis=2)
-        new_known[done] = True
-        new_v = np.where(done[:, None], 0, np.where(new_known, new_v, 0)).astype(dtype)
-        if (new_known == known).all() and (new_v == v).all():
-            q_out = np.where(done[:, None, None], 0, q).astype(dtype)
-            if not known.all():
-                s = int(np.argmin(known.all(axis=1)))
+        q = reward + v[next_state].transpose(0, 2, 1)  # (S, K, A)
+        if dtype is np.int64:
+            np.maximum(q, _INT_UNKNOWN, out=q)
+        new_v = q.max(axis=2)
+        new_v[done] = 0
+        if np.array_equal(new_v, v):
+            if (v == unknown).any():
+                s = int(np.argmax((v == unknown).any(axis=1)))
                 raise GolemmError(
                     f"joint state {world.state_label(s)} has no proper continuation; "
                     "the world should have been rejected by validate_world"
                 )
-            return q_out, v, sweep
-        v, known = new_v, new_known
+            q[done] = 0
+            return q, v, sweep
+        v = new_v
     raise GolemmError(  # pragma: no cover - excluded by validate_world
         f"value iteration did not reach a fixed point in {n_states + 1} sweeps; "
         "the world has a non-negative cycle"
     )
 
 
-def _object_floor(q: np.ndarray):
-    """A Python int below every entry of an object array of ints."""
-    finite = [abs(int(x)) for x in q.ravel()]
-    return -(max(finite, default=0) + 1) * 4
+def _fixed_point_object(world: World, reward: np.ndarray):
+    """As :func:`_fixed_point` on Python ints (no overflow), with an explicit known-mask."""
+    done = world.all_terminated
+    next_state = world.next_state
+    v = np.zeros((world.n_states, reward.shape[1]), dtype=object)
+    known = np.repeat(done[:, None], reward.shape[1], axis=1)
+    floor = -(int(np.abs(reward).max(initial=0)) + 1) * (world.n_states + 2)
+    for sweep in range(1, world.n_states + 2):
+        succ_known = known[next_state].transpose(0, 2, 1)
+        q = reward + v[next_state].transpose(0, 2, 1)
+        new_known = succ_known.any(axis=2)
+        new_v = np.where(succ_known, q, floor).max(axis=2)
+        new_known[done] = True
+        new_v = np.where(done[:, None] | ~new_known, 0, new_v)
+        if (new_known == known).all() and (new_v == v).all():
+            if not known.all():
+                raise GolemmError("a joint state has no proper continuation")
+            q = np.where(done[:, None, None], 0, q)
+            return q, v, sweep
+        v, known = new_v, new_known
+    raise GolemmError("value iteration did not reach a fixed point")  # pragma: no cover
 
 
 def greedy_goal_values(solution: WVFSolution) -> np.ndarray:

@@ -342,7 +342,11 @@ def _build(spec: _Spec) -> World:
             target = x
         return target
 
-    def step(s: tuple, a: tuple):
+    labels = [("home",) + tuple(f"alt{j}" for j in range(1, m)) for m in spec.n_actions]
+    action_index = [{label: j for j, label in enumerate(row)} for row in labels]
+
+    def step(s: tuple, labelled: tuple):
+        a = tuple(action_index[i][x] for i, x in enumerate(labelled))
         final = [proposal(i, s, a) for i in range(n)]
         while True:
             counts: dict[int, int] = {}
@@ -372,7 +376,7 @@ def _build(spec: _Spec) -> World:
     return build_world(
         name=_name(spec),
         local_states=[tuple(range(k)) for k in spec.k],
-        actions=[("home",) + tuple(f"alt{j}" for j in range(1, m)) for m in spec.n_actions],
+        actions=labels,
         goals=[list(g) for g in spec.goals],
         step=step,
         is_valid=is_valid if spec.hard else None,
@@ -405,9 +409,7 @@ def _describe(spec: _Spec) -> str:
             f"step reward {spec.cost[i]}, home {tree}"
         )
         for j, row in enumerate(spec.alt[i], start=1):
-            moves = ", ".join(
-                f"{x}->{row[x]}" for x in range(spec.k[i]) if x not in spec.goals[i]
-            )
+            moves = ", ".join(f"{x}->{row[x]}" for x in range(spec.k[i]) if x not in spec.goals[i])
             line += f"; alt{j} {moves}"
         if spec.blocked[i] is not None:
             line += f"; goal {spec.blocked[i]} is never entered"
@@ -454,7 +456,9 @@ def _home_tree(draw, k: int, goals: Sequence[int], tree_goals: list[int], exclus
         if x in goals:
             continue
         options = tree_goals + [y for y in placed if y not in exclusive]
-        parent[x] = options[draw(st.integers(0, len(options) - 1))] if len(options) > 1 else options[0]
+        parent[x] = (
+            options[draw(st.integers(0, len(options) - 1))] if len(options) > 1 else options[0]
+        )
         placed.append(x)
     return tuple(parent)
 
@@ -473,7 +477,7 @@ def _alt_moves(draw, k: int, goals: Sequence[int], m: int):
 
 @st.composite
 def _override_key(draw, spec: _Spec, *, needs_alt: bool):
-    """(state, action, agent) with the agent live in the state (and not taking home if needs_alt)."""
+    """(state, action, agent), the agent live in the state (and not taking home if needs_alt)."""
     candidates = [i for i in range(spec.n) if spec.n_actions[i] >= 2 or not needs_alt]
     i = draw(st.sampled_from(candidates))
     s, a = [], []
@@ -503,7 +507,7 @@ def _reward_entry(draw, spec: _Spec):
 
 
 def _exclusive_cells(spec_k, goals, blocked, drawn: list[int], start: set[int]) -> set[int]:
-    """Accept drawn cells greedily while every agent keeps a non-exclusive goal for its home tree."""
+    """Accept drawn cells greedily while every agent keeps a non-exclusive goal for its tree."""
     chosen = set(start)
     for x in drawn:
         trial = chosen | {x}
@@ -544,8 +548,10 @@ def _replace(spec: _Spec, **changes) -> _Spec:
 @st.composite
 def _worlds(draw, cfg: _Config):
     n = draw(st.integers(_min_agents_needed(cfg), cfg.max_agents))
-    homogeneous = cfg.homogeneous if cfg.homogeneous is not None else (
-        draw(st.booleans()) if n >= 2 else False
+    homogeneous = (
+        cfg.homogeneous
+        if cfg.homogeneous is not None
+        else (draw(st.booleans()) if n >= 2 else False)
     )
     coupled = cfg.coupled
     if coupled is None:
@@ -558,19 +564,22 @@ def _worlds(draw, cfg: _Config):
             restricted = True  # the only way left for the agents to interact
         else:
             feasible = all(
-                _infeasible(cfg, _needs(cfg, i, homogeneous=homogeneous, restricted=True,
-                                        coupled=coupled)) is None
+                _infeasible(
+                    cfg, _needs(cfg, i, homogeneous=homogeneous, restricted=True, coupled=coupled)
+                )
+                is None
                 for i in range(n)
             )
             restricted = draw(st.booleans()) if feasible else False
 
+    # Homogeneous worlds copy agent 0 but still draw (and ignore) the other agents'
+    # choices: every branch makes the same number of choices, so the shrinker,
+    # which prefers fewer choices, does not prefer homogeneous worlds.
     shapes = []
     for i in range(n):
         needs = _needs(cfg, i, homogeneous=homogeneous, restricted=restricted, coupled=coupled)
-        if homogeneous and i > 0:
-            shapes.append(shapes[0])
-        else:
-            shapes.append((draw(_agent_shape(cfg, needs)), needs))
+        shape = (draw(_agent_shape(cfg, needs)), needs)
+        shapes.append(shapes[0] if homogeneous and i > 0 else shape)
     k = tuple(sh[0] for sh, _ in shapes)
     goals = tuple(sh[1] for sh, _ in shapes)
     blocked = tuple(sh[2] for sh, _ in shapes)
@@ -590,20 +599,29 @@ def _worlds(draw, cfg: _Config):
         exclusive = start  # soft exclusion of the shared goal 1, or none
 
     partial = _Spec(
-        n=n, k=k, goals=goals, n_actions=n_actions, parent=(), alt=(), cost=(),
-        exclusive=frozenset(exclusive), hard=hard, gadget_agents=gadget_agents,
-        blocked=blocked, homogeneous=homogeneous, coupled=coupled,
+        n=n,
+        k=k,
+        goals=goals,
+        n_actions=n_actions,
+        parent=(),
+        alt=(),
+        cost=(),
+        exclusive=frozenset(exclusive),
+        hard=hard,
+        gadget_agents=gadget_agents,
+        blocked=blocked,
+        homogeneous=homogeneous,
+        coupled=coupled,
     )
     parents, alts, costs = [], [], []
     for i in range(n):
-        if homogeneous and i > 0:
-            parents.append(parents[0])
-            alts.append(alts[0])
-            costs.append(costs[0])
-            continue
-        parents.append(draw(_home_tree(k[i], goals[i], partial.tree_goals(i), exclusive)))
-        alts.append(draw(_alt_moves(k[i], goals[i], n_actions[i])))
-        costs.append(draw(st.sampled_from(STEP_REWARDS)))
+        parent = draw(_home_tree(k[i], goals[i], partial.tree_goals(i), exclusive))
+        alt = draw(_alt_moves(k[i], goals[i], n_actions[i]))
+        cost = draw(st.sampled_from(STEP_REWARDS))
+        j = 0 if homogeneous else i
+        parents.append(parent if j == i else parents[0])
+        alts.append(alt if j == i else alts[0])
+        costs.append(cost if j == i else costs[0])
     spec = _replace(partial, parent=tuple(parents), alt=tuple(alts), cost=tuple(costs))
     coupling = ()
     if coupled:
@@ -800,7 +818,7 @@ def has_blocked_goal(world: World) -> bool:
 
 
 def is_permutation_equivariant(world: World) -> bool:
-    """Homogeneity of Section 3.3.2: identical agents, ``P`` and ``R`` equivariant under permutations.
+    """Homogeneity (Section 3.3.2): identical agents, ``P`` and ``R`` permutation-equivariant.
 
     Checks ``P(perm s, perm a) = perm P(s, a)`` and ``R^{perm(i)}(perm s, perm a) = R^i(s, a)``
     for every permutation, comparing only rewards that are paid (background
@@ -1092,7 +1110,7 @@ def instances(
     symmetric: bool | None = None,
     different_ranges: bool | None = None,
 ) -> st.SearchStrategy[Instance]:
-    """A drawn world (:func:`worlds`, same options) with two tasks (:func:`task_pairs`, same options).
+    """A world (:func:`worlds`, same options) with two tasks (:func:`task_pairs`, same options).
 
     ``symmetric=True`` needs ``homogeneous=True``.  The special cases are
     guaranteed by construction and confirmed by their checkers:
@@ -1198,17 +1216,22 @@ def ring_worlds(
     max_ring_size = _check_int(max_ring_size, "max_ring_size", minimum=1)
     shared_ring = _check_flag(shared_ring, "shared_ring")
     if max_agents > 2:
-        raise InvalidArgument(f"ring_worlds() draws at most two agents, got max_agents={max_agents!r}")
+        raise InvalidArgument(
+            f"ring_worlds() draws at most two agents, got max_agents={max_agents!r}"
+        )
     if min_agents > max_agents:
         raise InvalidArgument(
             f"min_agents={min_agents!r} must not exceed max_agents={max_agents!r}"
         )
     if shared_ring and min_agents == 2 and max_ring_size < 3:
         raise InvalidArgument(
-            f"two agents on a shared ring need at least 3 cells, got max_ring_size={max_ring_size!r}"
+            "two agents on a shared ring need at least 3 cells, "
+            f"got max_ring_size={max_ring_size!r}"
         )
     if max_ring_size > 6:
-        raise InvalidArgument(f"ring_worlds() draws tiny rings, got max_ring_size={max_ring_size!r}")
+        raise InvalidArgument(
+            f"ring_worlds() draws tiny rings, got max_ring_size={max_ring_size!r}"
+        )
     return _ring_worlds(min_agents, max_agents, max_ring_size, shared_ring)
 
 
@@ -1235,11 +1258,16 @@ def _grid_worlds(draw, min_agents: int, max_agents: int, max_cells: int, walls):
 
     two_ok = any(w * h <= max_cells for w, h in _TWO_AGENT_GRIDS)
     n = draw(st.integers(min_agents, max_agents if two_ok else 1))
+    # One draw per decision on every branch, so that the shrinker (which prefers
+    # fewer choices) prefers one agent over two.
     if n == 2:
-        width, height = draw(st.sampled_from([g for g in _TWO_AGENT_GRIDS if g[0] * g[1] <= max_cells]))
+        shapes = [g for g in _TWO_AGENT_GRIDS if g[0] * g[1] <= max_cells]
     else:
-        width = draw(st.integers(1, max_cells))
-        height = draw(st.integers(1, max_cells // width))
+        shapes = sorted(
+            ((w, h) for w in range(1, max_cells + 1) for h in range(1, max_cells // w + 1)),
+            key=lambda wh: (wh[0] * wh[1], wh[1], wh[0]),
+        )
+    width, height = draw(st.sampled_from(shapes))
     cells = [(x, y) for y in range(height) for x in range(width)]
     max_goals = min(3, len(cells))
     count = draw(st.integers(n, max_goals))
@@ -1249,11 +1277,13 @@ def _grid_worlds(draw, min_agents: int, max_agents: int, max_cells: int, walls):
         seed = draw(st.integers(0, 3))
         goal_cells: list = []
     else:
-        idx = draw(st.lists(st.integers(0, len(cells) - 1), min_size=count, max_size=count, unique=True))
+        idx = draw(
+            st.lists(st.integers(0, len(cells) - 1), min_size=count, max_size=count, unique=True)
+        )
         goals = goal_cells = [cells[k] for k in idx]
         seed = 0
     wall_list: list = []
-    want_walls = walls if walls is not None else (draw(st.booleans()) if n == 1 else False)
+    want_walls = walls if walls is not None else draw(st.booleans())
     if want_walls and n == 1 and not use_seed:
         options = [c for c in cells if c not in goal_cells]
         if options:
@@ -1297,13 +1327,17 @@ def grid_worlds(
     max_cells = _check_int(max_cells, "max_cells", minimum=1)
     walls = _check_flag(walls, "walls")
     if max_agents > 2:
-        raise InvalidArgument(f"grid_worlds() draws at most two agents, got max_agents={max_agents!r}")
+        raise InvalidArgument(
+            f"grid_worlds() draws at most two agents, got max_agents={max_agents!r}"
+        )
     if min_agents > max_agents:
         raise InvalidArgument(
             f"min_agents={min_agents!r} must not exceed max_agents={max_agents!r}"
         )
     if max_cells > 6:
-        raise InvalidArgument(f"grid_worlds() draws grids of at most 6 cells, got max_cells={max_cells!r}")
+        raise InvalidArgument(
+            f"grid_worlds() draws grids of at most 6 cells, got max_cells={max_cells!r}"
+        )
     if min_agents == 2 and max_cells < 4:
         raise InvalidArgument(
             f"two agents need a grid of at least 2x2 cells, got max_cells={max_cells!r}"

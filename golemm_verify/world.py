@@ -492,7 +492,7 @@ def check_size(
 
 
 def _gib(n_bytes: float) -> str:
-    return f"{n_bytes / 2**30:.2f} GiB"
+    return f"{n_bytes / 2**30:,.2f} GiB"
 
 
 # ====================================================================== validation

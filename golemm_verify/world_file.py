@@ -289,8 +289,11 @@ def _int_table(value, path, key: str, shape: tuple) -> np.ndarray:
         d is not None and d != s for d, s in zip(shape, arr.shape, strict=True)
     ):
         raise _bad(path, key, expected, f"shape {arr.shape}: {_short.repr(value)}", described=True)
-    if arr.size and not np.issubdtype(arr.dtype, np.integer):
-        bad = next(x for x in np.ravel(np.asarray(value, dtype=object)) if type(x) is not int)
+    if arr.size and (not np.issubdtype(arr.dtype, np.integer) or arr.dtype == np.uint64):
+        flat = np.ravel(np.asarray(value, dtype=object)).tolist()
+        bad = next((x for x in flat if type(x) is not int), None)
+        if bad is None:
+            bad = next(x for x in flat if not -(2**63) <= x < 2**63)
         raise _bad(path, key, expected, f"a table containing {bad!r}", described=True)
     return np.ascontiguousarray(arr, dtype=np.int64)
 
@@ -368,7 +371,7 @@ def world_from_dict(doc, path=None) -> WorldFile:
         try:
             local_states.append(tuple(decode_label(x) for x in labels))
         except TypeError:
-            bad = next(x for x in labels if isinstance(x, dict) or _has_dict(x))
+            bad = next((x for x in labels if _has_dict(x)), labels)
             raise _bad(
                 path, f"local_states[{i}]", "a list of labels (no JSON objects)", bad
             ) from None
@@ -526,8 +529,9 @@ def save_world(
             return path
         if not overwrite:
             raise _fail(
-                path, "already exists with different contents; refusing to overwrite it "
-                "(pass overwrite=True)"
+                path,
+                "already exists with different contents; refusing to overwrite it "
+                "(pass overwrite=True)",
             )
     try:
         _write_atomic(path, data)
@@ -592,12 +596,23 @@ class SolutionFile:
         """The :class:`TaskSolution` or :class:`WVFSolution` these arrays came from."""
         if self.kind == "task":
             return TaskSolution(
-                self.world, self.task, self.arithmetic, self.q_raw, self.v_raw,
-                self.denominator, self.sweeps,
+                self.world,
+                self.task,
+                self.arithmetic,
+                self.q_raw,
+                self.v_raw,
+                self.denominator,
+                self.sweeps,
             )
         return WVFSolution(
-            self.world, self.task, self.penalty, self.arithmetic, self.q_raw, self.v_raw,
-            self.denominator, self.sweeps,
+            self.world,
+            self.task,
+            self.penalty,
+            self.arithmetic,
+            self.q_raw,
+            self.v_raw,
+            self.denominator,
+            self.sweeps,
         )
 
     @property
@@ -643,8 +658,13 @@ def _decode_raw(arr: np.ndarray, encoding: str, path, key: str) -> np.ndarray:
         out = np.empty(len(flat), dtype=object)
         out[:] = flat
         return out.reshape(arr.shape)
-    raise _bad(path, key, f"an array matching raw_encoding {encoding!r}", f"dtype {arr.dtype}",
-               described=True)
+    raise _bad(
+        path,
+        key,
+        f"an array matching raw_encoding {encoding!r}",
+        f"dtype {arr.dtype}",
+        described=True,
+    )
 
 
 def save_solution(path, solution: TaskSolution | WVFSolution, *, overwrite: bool = False) -> Path:
@@ -769,8 +789,11 @@ def load_solution(path) -> SolutionFile:
         arr = arrays[key]
         if arr.shape != shape:
             raise _bad(
-                path, key, f"an array of shape {shape} for a {kind} solution",
-                f"shape {arr.shape}", described=True,
+                path,
+                key,
+                f"an array of shape {shape} for a {kind} solution",
+                f"shape {arr.shape}",
+                described=True,
             )
         raws.append(_decode_raw(arr, encoding, path, key))
     return SolutionFile(

@@ -24,11 +24,9 @@ class NamedInstance:
     kinds: tuple[str, ...] = ("general",)
     quick: bool = True
 
-    def context(self, kind: str = "general") -> Context:
-        world, task, other = _built(self.name)
-        if kind == "different-ranges":
-            return Context(world, task, other, bounds_from="task")
-        return Context(world, task, other)
+    def context(self, kind: str = "general", arithmetic: str = "exact") -> Context:
+        """The instance's evidence; one shared (lazily filled) Context per name, kind and arithmetic."""
+        return _context(self.name, kind, arithmetic)
 
 
 def _ring_two() -> tuple[World, Task, Task]:
@@ -97,6 +95,13 @@ def _built(name: str) -> tuple[World, Task, Task]:
         if inst.name == name:
             return inst.build()
     raise KeyError(name)
+
+
+@lru_cache(maxsize=None)
+def _context(name: str, kind: str, arithmetic: str) -> Context:
+    world, task, other = _built(name)
+    bounds_from = "task" if kind == "different-ranges" else "both"
+    return Context(world, task, other, bounds_from=bounds_from, arithmetic=arithmetic)
 
 
 def named_for(kind: str) -> tuple[NamedInstance, ...]:

@@ -107,7 +107,7 @@ def run_claim(claim: Claim, settings: RunSettings) -> ClaimResult:
         for inst in named_for(claim.instance_kind):
             if settings.thorough is False and not inst.quick:
                 continue
-            ctx = inst.context(claim.instance_kind).replace(arithmetic=settings.arithmetic)
+            ctx = inst.context(claim.instance_kind, settings.arithmetic)
             verdict = claim.check(ctx)
             params = ctx.run_parameters() if claim.needs_penalty else {"arithmetic": "exact (integers)"}
             named.append(NamedResult(inst.name, inst.description, verdict, params))
@@ -119,7 +119,7 @@ def run_claim(claim: Claim, settings: RunSettings) -> ClaimResult:
         failing = [r for r in named if not r.verdict.holds]
         if failing:
             inst = next(i for i in named_for(claim.instance_kind) if i.name == failing[0].name)
-            found = inst.context(claim.instance_kind).replace(arithmetic=settings.arithmetic)
+            found = inst.context(claim.instance_kind, settings.arithmetic)
             found_verdict = failing[0].verdict
             source = f"named instance {failing[0].name} (the Hypothesis search found none)"
     study = _penalty_study(claim, settings, named) if settings.penalty_study else ()
