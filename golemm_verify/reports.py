@@ -158,7 +158,8 @@ def _counterexample_section(result: ClaimResult, case_file, world_file) -> list[
            + (f"; first failing example was number {result.first_failure_at}." if result.first_failure_at else "."),
            ""]
     if result.claim.needs_penalty:
-        out += ["| parameter | value |", "|---|---|"] + [f"| {k} | {_cell(v)} |" for k, v in ctx.run_parameters().items()]
+        out += ["| parameter | value |", "|---|---|"]
+        out += [f"| {k} | {_cell(v)} |" for k, v in ctx.run_parameters().items()]
         out.append("")
     out.append(world_tables(ctx))
     w = verdict.witness

@@ -118,8 +118,9 @@ def load_case(path) -> tuple[str, Context, str]:
         world, tasks = load_world(path.parent / doc["world_file"])
         if len(tasks) != 2:
             raise WorldFileError(f"{path}: the world file must hold the two tasks M1 and M2")
+        penalty = doc["penalty_override"]
         ctx = Context(world, tasks[0], tasks[1], d_reading=doc["d_reading"], bounds_from=doc["bounds_from"],
-                      penalty_override=None if doc["penalty_override"] is None else as_fraction(doc["penalty_override"]),
+                      penalty_override=None if penalty is None else as_fraction(penalty),
                       arithmetic=doc["arithmetic"])
         if "policy" in doc:
             ctx = ctx.with_override(policy=np.array(doc["policy"], dtype=np.int64))

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import cache
 
 from ..world import Task, World, build_world
 from ..worlds import grid_task, grid_world, random_world, ring_world
@@ -89,7 +89,7 @@ NAMED: tuple[NamedInstance, ...] = (
 )
 
 
-@lru_cache(maxsize=None)
+@cache
 def _built(name: str) -> tuple[World, Task, Task]:
     for inst in NAMED:
         if inst.name == name:
@@ -97,7 +97,7 @@ def _built(name: str) -> tuple[World, Task, Task]:
     raise KeyError(name)
 
 
-@lru_cache(maxsize=None)
+@cache
 def _context(name: str, kind: str, arithmetic: str) -> Context:
     world, task, other = _built(name)
     bounds_from = "task" if kind == "different-ranges" else "both"
