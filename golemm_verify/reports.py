@@ -179,7 +179,38 @@ def _counterexample_section(result: ClaimResult, case_file, world_file) -> list[
     return out
 
 
-def render_summary(results: list[ClaimResult]) -> str:
+PROOFS = {"thm-2": "Theorem 2 (Appendix A.1.1)", "lem-1": "Lemma 7 = Lemma 1 (Appendix A.1.2)",
+          "thm-5": "Theorem 5 (Appendix A.1.2)"}
+
+
+def proof_counts(verdicts) -> list[tuple[str, int, int, int]]:
+    rows = []
+    for claim_id, title in PROOFS.items():
+        mine = [v for v in verdicts if v.step_id.split("-")[0] == claim_id.replace("-", "")]
+        rows.append((title, sum(v.follows is True for v in mine), sum(v.follows is False for v in mine),
+                     sum(v.follows is None for v in mine)))
+    return rows
+
+
+def render_proof_algebra(verdicts) -> str:
+    """``proof-algebra.md``: every inequality step of the appendix proofs, certified or refuted (sympy)."""
+    from .proof_algebra import render_markdown
+
+    out = ["# The proofs' algebra, step by step", "",
+           "Each implication printed in the proofs of Theorem 2, Lemma 7 (= Lemma 1) and Theorem 5 is encoded "
+           "with its premises and the domain the proof assumes (integers n >= 1, 1 <= l <= m <= n, D >= 1, "
+           "R_min < 0 <= R_max, and the penalty bound where used). 'follows' means an exact sympy certificate "
+           "(the conclusion's gap is a non-negative combination of the premises' gaps plus a polynomial with "
+           "non-negative coefficients in non-negative slack variables); 'does not follow' comes with exact values "
+           "satisfying the premises and violating the conclusion. Steps marked `-intended` are the evident "
+           "intended reading of a misprinted step. Arithmetic: exact rationals.", "",
+           "| proof | steps that follow | do not follow | undecided |", "|---|---|---|---|"]
+    out += [f"| {t} | {a} | {b} | {c} |" for t, a, b, c in proof_counts(verdicts)]
+    out += ["", render_markdown(verdicts)]
+    return "\n".join(out) + "\n"
+
+
+def render_summary(results: list[ClaimResult], proof_verdicts=None) -> str:
     out = ["# Summary of claim checks", "",
            "One row per claim (printed version and reading). 'holds' means no counterexample was found in the "
            "examples tried, never a proof. Exact rational arithmetic unless a row says otherwise.", "",
@@ -192,6 +223,10 @@ def render_summary(results: list[ClaimResult]) -> str:
         mark = "" if r.matches_expected else " (**differs**)"
         out.append(f"| [`{r.claim.id}`]({r.claim.id}.md) | {_cell(r.claim.location)} | {r.verdict}{mark} | "
                    f"{r.claim.expected} | {r.examples} | {ce} |")
+    if proof_verdicts is not None:
+        out += ["", "## The proofs' algebra ([proof-algebra.md](proof-algebra.md))", "",
+                "| proof | steps that follow | do not follow | undecided |", "|---|---|---|---|"]
+        out += [f"| {t} | {a} | {b} | {c} |" for t, a, b, c in proof_counts(proof_verdicts)]
     return "\n".join(out) + "\n"
 
 
@@ -247,8 +282,11 @@ def write_file(path: Path, data: bytes, directory: Path) -> WriteAction:
     return WriteAction(path, "replaced" if superseded else "written", superseded)
 
 
-def write_reports(results: list[ClaimResult], directory) -> list[WriteAction]:
-    """Write ``<claim>.md`` (+ ``.world.json`` and ``.case.json`` for a counterexample) and ``SUMMARY.md``."""
+def write_reports(results: list[ClaimResult], directory, proof_verdicts=None) -> list[WriteAction]:
+    """Write ``<claim>.md`` (+ ``.world.json`` and ``.case.json`` for a counterexample) and ``SUMMARY.md``.
+
+    With ``proof_verdicts`` (from :func:`golemm_verify.proof_algebra.check_all`) also ``proof-algebra.md``.
+    """
     directory = Path(directory)
     directory.mkdir(parents=True, exist_ok=True)
     actions = []
@@ -265,5 +303,9 @@ def write_reports(results: list[ClaimResult], directory) -> list[WriteAction]:
             case_name = str(directory / case_name)
         text = render_claim(r, case_file=case_name, world_file=world_name)
         actions.append(write_file(directory / f"{r.claim.id}.md", text.encode(), directory))
-    actions.append(write_file(directory / "SUMMARY.md", render_summary(results).encode(), directory))
+    if proof_verdicts is not None:
+        text = render_proof_algebra(proof_verdicts)
+        actions.append(write_file(directory / "proof-algebra.md", text.encode(), directory))
+    summary = render_summary(results, proof_verdicts)
+    actions.append(write_file(directory / "SUMMARY.md", summary.encode(), directory))
     return actions

@@ -132,12 +132,12 @@ def _read_float(raw: np.ndarray, denominator: int) -> np.ndarray:
 def wvf_memory_estimate(world: World) -> int:
     """Bytes a world value function solve of ``world`` needs at peak.
 
-    The extended reward and ``Q-bar`` tables (8 bytes an entry), ``V-bar``, and
+    The extended reward (and its converted copy) and ``Q-bar`` tables (8 bytes an entry), ``V-bar``, and
     the temporaries of one sweep over a chunk of joint goals.  Exact solves
     that must fall back to Python integers need several times more.
     """
     n_s, n_g, n_a = world.n_states, world.n_joint_goals, world.n_actions
-    tables = 2 * n_s * n_g * n_a * 8 + n_s * n_g * 8
+    tables = 3 * n_s * n_g * n_a * 8 + n_s * n_g * 8  # reward, its converted copy, Q-bar
     sweep = 4 * n_s * n_a * 8 * _goal_chunk(n_s, n_g, n_a)
     return tables + sweep
 

@@ -106,7 +106,13 @@ class World:
             raise MalformedWorldError(f"goals must be lists of local-state indices: {exc}") from exc
         js = _int_array(joint_states, "joint_states", ndim=2)
         ns = _int_array(next_state, "next_state", ndim=2)
-        rewards = np.asarray(background_reward)
+        if isinstance(background_reward, np.ndarray) and background_reward.dtype != object:
+            rewards = background_reward
+        else:
+            try:
+                rewards = np.asarray(background_reward, dtype=object)
+            except ValueError as exc:
+                raise MalformedWorldError(f"background_reward is not a rectangular (S, A, n) table: {exc}") from exc
         if rewards.ndim != 3:
             raise MalformedWorldError(
                 f"background_reward must have shape (S, A, n), got an array of shape {rewards.shape}"
@@ -246,7 +252,11 @@ class World:
 
 def _scale_rewards(rewards: np.ndarray) -> tuple[np.ndarray, int]:
     """Integer numerators over one common denominator; each distinct value is read once."""
-    if rewards.dtype.kind in "iub":
+    if rewards.dtype.kind == "b":
+        raise MalformedWorldError("background rewards must be numbers, got a boolean table")
+    if rewards.dtype.kind in "iu":
+        if rewards.size and int(np.abs(rewards.astype(object)).max()) >= 2**62:
+            return rewards.astype(object), 1
         return rewards.astype(np.int64), 1
     flat = rewards.ravel()
     if rewards.dtype.kind == "f":
@@ -437,13 +447,20 @@ def build_world(
         for a, ja in enumerate(joint_actions):
             nxt, rew = step(js, ja)
             nxt = tuple(nxt)
+            rew = list(rew)
+            if len(rew) != len(local_states):
+                raise MalformedWorldError(
+                    f"world {name}: step({js!r}, {ja!r}) returns {len(rew)} rewards for "
+                    f"{len(local_states)} agents: {rew!r}",
+                    witness=(js, ja),
+                )
             if nxt not in state_of:
                 raise TransitionOutOfRangeError(
                     f"world {name}: step({js!r}, {ja!r}) returns {nxt!r}, not a valid joint state",
                     witness=(js, ja, nxt),
                 )
             next_state[s, a] = state_of[nxt]
-            rewards[s, a, :] = list(rew)
+            rewards[s, a, :] = rew
     joint_states = np.array(
         [[index_of[i][x] for i, x in enumerate(js)] for js in labels], dtype=np.int64
     )
@@ -635,7 +652,10 @@ def _check_cycles_negative(world: World) -> None:
     if len(src) == 0:
         return
     dst = world.next_state[src, act]
-    weight = np.asarray(world.reward_numerator)[src, act, :].sum(axis=1)  # terminated agents earn 0
+    edge_rewards = np.asarray(world.reward_numerator)[src, act, :]
+    if edge_rewards.dtype != object and int(np.abs(edge_rewards).max(initial=0)) * world.n_agents >= 2**62:
+        edge_rewards = edge_rewards.astype(object)
+    weight = edge_rewards.sum(axis=1)  # terminated agents earn 0
     if (weight < 0).all():
         return
     from scipy.sparse import coo_matrix

@@ -80,7 +80,12 @@ def run_check(args) -> int:
             progress.update(1)
     progress.close()
     ordered = [results[claim_id] for claim_id in ids]
-    for action in write_reports(ordered, args.reports):
+    proofs = None
+    if not args.claims:
+        from ..proof_algebra import check_all
+
+        proofs = check_all()
+    for action in write_reports(ordered, args.reports, proofs):
         if action.action == "replaced":
             print(f"replaced {action.path}; the earlier version is kept as {action.superseded}")
     differing = [r for r in ordered if not r.matches_expected]
