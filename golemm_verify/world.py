@@ -351,17 +351,15 @@ class RewardBounds:
         """Tightest bounds over the world's background rewards and every terminal reward of ``tasks``.
 
         Only rewards that can actually be paid count: background rewards of
-        non-terminated agents on steps where they do not terminate.
+        non-terminated agents on steps where they do not terminate.  When no
+        reward is negative, ``r_min = -1`` (any negative bound is valid then).
         """
         rewards = _payable_background_rewards(world) + [r for t in tasks for r in t.all_rewards()]
         r_min = min(rewards, default=Fraction(0))
         r_max = max([*rewards, Fraction(0)])
         if r_min >= 0:
-            raise RewardBoundsError(
-                f"no reward of world {world.name} or its tasks is negative (smallest {r_min}); "
-                "the paper needs r_min < 0: pass explicit RewardBounds",
-                witness=r_min,
-            )
+            # Section 2 needs r_min < 0; with no negative reward every negative bound is valid.
+            r_min = Fraction(-1)
         return cls(r_min, r_max)
 
     def check(self, world: World, *tasks: Task) -> None:

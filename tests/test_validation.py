@@ -511,14 +511,9 @@ def test_bounds_of_with_no_negative_reward():
         joint_states=[[0], [1]], next_state=[[1], [1]], background_reward=[[[-1]], [[0]]],
     )  # fmt: skip
     task = Task.from_rewards(world, [[5]])
-    with pytest.raises(
-        RewardBoundsError,
-        match=r"no reward of world no-negative or its tasks is negative \(smallest 5\)",
-    ) as info:
-        RewardBounds.of(world, task)
-    assert info.value.witness == 5
-    with pytest.raises(RewardBoundsError, match=r"smallest 0"):
-        RewardBounds.of(world, Task.background(world))
+    # Section 2 only needs some r_min < 0; with no negative reward the documented choice is -1.
+    assert RewardBounds.of(world, task) == RewardBounds(-1, 5)
+    assert RewardBounds.of(world, Task.background(world)) == RewardBounds(-1, 0)
 
 
 def test_bounds_of_rational_rewards():

@@ -121,43 +121,72 @@ def pre_termination_range(ctx: Context, i: int) -> tuple[np.ndarray, np.ndarray]
     return as_frac(q_lo), as_frac(q_hi)
 
 
-def check_lemma6(ctx: Context) -> Verdict:
-    """Lemma 6: ``R_min (D - 1) <= E[sum_{t=0}^{T^i-1} R-bar^i] <= R_max (D - 1)`` with ``s_0 = s, a_0 = a``."""
-    d = ctx.d
-    lower = ctx.bounds.r_min * (d - 1)
-    upper = ctx.bounds.r_max * (d - 1)
-    checked = 0
-    for i in range(ctx.world.n_agents):
-        lo, hi = pre_termination_range(ctx, i)
-        for side, values, bound, rel in (("lower", lo, lower, ">="), ("upper", hi, upper, "<=")):
-            verdict = compare_arrays(
-                "lem-6", ctx, values, np.full(values.shape, bound, dtype=object),
-                left_name=f"sum_(t<T^{i}) R-bar^{i} ({'min' if side == 'lower' else 'max'} over optimal policies)",
-                right_name=f"R_{'min' if side == 'lower' else 'max'} (D - 1) with D = {d}",
-                axes=("s", "g", "a"), relation=rel,
-            )
-            checked += verdict.checked
-            if not verdict.holds:
-                return dataclasses.replace(verdict, checked=checked)
-    return Verdict("lem-6", True, checked, arithmetic="exact")
+def make_lemma6(claim_id: str, *, steps: int, first_action: str):
+    """Lemma 6 with ``D + steps`` in place of ``D - 1`` (printed: ``steps=-1``).
+
+    ``R_min (D + steps) <= E[sum_{t=0}^{T^i-1} R-bar^i] <= R_max (D + steps)`` with
+    ``s_0 = s``, ``a_0 = a`` for every ``a`` (``first_action="any"``, as printed) or
+    only optimal ``a`` (``"optimal"``).
+    """
+
+    def check(ctx: Context) -> Verdict:
+        d = ctx.d
+        lower = ctx.bounds.r_min * (d + steps)
+        upper = ctx.bounds.r_max * (d + steps)
+        mask = _first_action_mask(ctx, first_action)
+        checked = 0
+        for i in range(ctx.world.n_agents):
+            lo, hi = pre_termination_range(ctx, i)
+            for side, values, bound, rel in (("min", lo, lower, ">="), ("max", hi, upper, "<=")):
+                verdict = compare_arrays(
+                    claim_id, ctx, values, np.full(values.shape, bound, dtype=object),
+                    left_name=f"sum_(t<T^{i}) R-bar^{i} ({side} over optimal continuations)",
+                    right_name=f"R_{side} (D {steps:+d}) with D = {d}",
+                    axes=("s", "g", "a"), relation=rel, mask=mask,
+                )
+                checked += verdict.checked
+                if not verdict.holds:
+                    return dataclasses.replace(verdict, checked=checked)
+        return Verdict(claim_id, True, checked, arithmetic="exact")
+
+    return check
 
 
-def check_lemma5(ctx: Context) -> Verdict:
-    """Lemma 5: ``m R_min D <= Q-bar*(s, g, a) <= m R_max D`` for ``g in G_R(s, a)``, ``m = |I~(s)|``."""
-    world = ctx.world
-    m = (~world.terminated).sum(axis=1)  # (S,)
-    d = ctx.d
-    q = ctx.wvf.q
-    mask = ctx.reachable().transpose(0, 2, 1)
-    lower = np.array([Fraction(int(x)) * ctx.bounds.r_min * d for x in m], dtype=object)[:, None, None]
-    upper = np.array([Fraction(int(x)) * ctx.bounds.r_max * d for x in m], dtype=object)[:, None, None]
-    low = compare_arrays("lem-5", ctx, q, lower, left_name="Q-bar*(s, g, a)", right_name=f"m R_min D (D = {d})",
-                         axes=("s", "g", "a"), mask=mask, relation=">=")
-    if not low.holds:
-        return low
-    high = compare_arrays("lem-5", ctx, q, upper, left_name="Q-bar*(s, g, a)", right_name=f"m R_max D (D = {d})",
-                          axes=("s", "g", "a"), mask=mask, relation="<=")
-    return dataclasses.replace(high, checked=low.checked + high.checked)
+def _first_action_mask(ctx: Context, first_action: str) -> np.ndarray | None:
+    if first_action == "any":
+        return None
+    return ctx.wvf.q_raw == ctx.wvf.v_raw[:, :, None]
+
+
+def make_lemma5(claim_id: str, *, steps: int, first_action: str):
+    """Lemma 5 with ``D + steps`` in place of ``D`` (printed: ``steps=0``), for every or only optimal ``a``.
+
+    ``m R_min (D + steps) <= Q-bar*(s, g, a) <= m R_max (D + steps)`` for ``g in G_R(s, a)``, ``m = |I~(s)|``.
+    """
+
+    def check(ctx: Context) -> Verdict:
+        world = ctx.world
+        m = (~world.terminated).sum(axis=1)  # (S,)
+        horizon = ctx.d + steps
+        q = ctx.wvf.q
+        mask = ctx.reachable().transpose(0, 2, 1)
+        optimal = _first_action_mask(ctx, first_action)
+        if optimal is not None:
+            mask = mask & optimal
+        lower = np.array([int(x) * ctx.bounds.r_min * horizon for x in m], dtype=object)[:, None, None]
+        upper = np.array([int(x) * ctx.bounds.r_max * horizon for x in m], dtype=object)[:, None, None]
+        label = f"D {steps:+d}" if steps else "D"
+        low = compare_arrays(claim_id, ctx, q, lower, left_name="Q-bar*(s, g, a)",
+                             right_name=f"m R_min ({label}) with D = {ctx.d}", axes=("s", "g", "a"), mask=mask,
+                             relation=">=")
+        if not low.holds:
+            return low
+        high = compare_arrays(claim_id, ctx, q, upper, left_name="Q-bar*(s, g, a)",
+                              right_name=f"m R_max ({label}) with D = {ctx.d}", axes=("s", "g", "a"), mask=mask,
+                              relation="<=")
+        return dataclasses.replace(high, checked=low.checked + high.checked)
+
+    return check
 
 
 # ---------------------------------------------------------------------- D readings and the penalty bound

@@ -22,9 +22,9 @@ from .generalisation import (
 )
 from .lemmas import (
     break_agent_rewards,
-    check_lemma5,
-    check_lemma6,
     check_lemmas_2_to_4,
+    make_lemma5,
+    make_lemma6,
     make_bound_suffices,
     naive_penalty_rule,
     shrink_d,
@@ -263,19 +263,41 @@ def _claims() -> list[Claim]:
             (lambda p: (lambda ctx: check_lemmas_2_to_4(ctx, f"lem-{p}", p)))(part), break_agent_rewards,
             family="Supporting lemmas",
         ))
-    add(Claim(
-        "lem-5", "Lemma 5: bounds on Q-bar* at reachable joint goals", "Appendix A.1.2, Lemma 5", W.LEM5,
-        "for all (s, a), g in G_R(s, a): m R_min D <= Q-bar*_M(s, g, a) <= m R_max D, m = |I~(s)|",
-        (VALID_WORLD, BOUND), "D read as in the run parameters; reachability joint",
-        check_lemma5, shrink_d, family="Supporting lemmas",
-    ))
-    add(Claim(
-        "lem-6", "Lemma 6: bounds on the pre-termination return", "Appendix A.1.2, Lemma 6", W.LEM6,
-        "for all i, (s, g, a): R_min (D - 1) <= sum_{t=0}^{T^i - 1} R-bar^i(s_t, g^i, a_t, s_{t+1}) <= R_max (D - 1), "
-        "s_0 = s, a_0 = a, then every optimal joint world policy",
-        (VALID_WORLD, BOUND), "D read as in the run parameters; min and max over optimal tie-breaks",
-        check_lemma6, shrink_d, family="Supporting lemmas",
-    ))
+    lemma56_finding = (
+        "Fails as printed under the faithful reading of D (the longest hitting time of a deterministic "
+        "stationary proper policy): the first action a is arbitrary, so the trajectory 'a, then the optimal "
+        "policy' need not be one a stationary proper policy follows; a first action that loops back (a "
+        "self-loop) adds a step that D does not count. The proofs of Lemma 7 and Theorem 5 apply the bound to "
+        "Q-bar*(s, g, a) for every a. The bound holds for optimal first actions, and for every a with one more "
+        "step (see the -optimal-action and -corrected variants). No consequence for Lemma 1 or Theorem 5 was "
+        "found: their separations keep a wide margin (see def-1-bound-*).")
+    for steps, first, tag, expected in ((0, "any", "", VIOLATED), (0, "optimal", "-optimal-action", HOLDS),
+                                        (1, "any", "-corrected", HOLDS)):
+        add(Claim(
+            f"lem-5{tag}", "Lemma 5: bounds on Q-bar* at reachable joint goals"
+            + {"": "", "-optimal-action": " (optimal first action)", "-corrected": " with D + 1"}[tag],
+            "Appendix A.1.2, Lemma 5", W.LEM5,
+            f"for all (s, a{' optimal' if first == 'optimal' else ''}), g in G_R(s, a): "
+            f"m R_min (D{steps:+d}) <= Q-bar*_M(s, g, a) <= m R_max (D{steps:+d}), m = |I~(s)|".replace("(D+0)", "D"),
+            (VALID_WORLD, BOUND), "D read as in the run parameters; reachability joint"
+            + ("; a restricted to optimal actions" if first == "optimal" else ""),
+            make_lemma5(f"lem-5{tag}", steps=steps, first_action=first), shrink_d, family="Supporting lemmas",
+            expected=expected, finding=lemma56_finding if expected == VIOLATED else "",
+        ))
+    for steps, first, tag, expected in ((-1, "any", "", VIOLATED), (-1, "optimal", "-optimal-action", HOLDS),
+                                        (0, "any", "-corrected", HOLDS)):
+        add(Claim(
+            f"lem-6{tag}", "Lemma 6: bounds on the pre-termination return"
+            + {"": "", "-optimal-action": " (optimal first action)", "-corrected": " with D"}[tag],
+            "Appendix A.1.2, Lemma 6", W.LEM6,
+            f"for all i, (s, g, a{' optimal' if first == 'optimal' else ''}): R_min (D{steps:+d}) <= "
+            f"sum_(t=0)^(T^i - 1) R-bar^i(s_t, g^i, a_t, s_(t+1)) <= R_max (D{steps:+d}), s_0 = s, a_0 = a, "
+            "then every optimal joint world policy".replace("(D+0)", "D"),
+            (VALID_WORLD, BOUND), "D read as in the run parameters; min and max over optimal tie-breaks"
+            + ("; a restricted to optimal actions" if first == "optimal" else ""),
+            make_lemma6(f"lem-6{tag}", steps=steps, first_action=first), shrink_d, family="Supporting lemmas",
+            expected=expected, finding=lemma56_finding if expected == VIOLATED else "",
+        ))
 
     # ------------------------------------------------------------ the role of D and the penalty bound
     penalty_checks = (check_mastery_every, make_separation("lem-7-proof-separation", JOINT, shifted=False),

@@ -79,15 +79,30 @@ def context_strategy(kind: str, arithmetic: str = "exact"):
         return Context(instance.world, instance.task, instance.other_task, arithmetic=arithmetic, **kw)
 
     if kind == "general":
-        return gs.instances().map(to_context)
+        return st.one_of(
+            gs.instances(),
+            gs.instances(jointly_unreachable=True),
+            gs.instances(several_terminate_at_once=True),
+            gs.instances(blocked_goal=True),
+        ).map(to_context)
     if kind == "homogeneous":
-        return gs.instances(homogeneous=True, symmetric_tasks=True).map(to_context)
+        return gs.instances(min_agents=2, homogeneous=True, symmetric=True).map(to_context)
     if kind == "different-ranges":
-        return gs.instances(different_ranges=True).map(lambda inst: to_context(inst, bounds_from="task"))
+        @st.composite
+        def wider(draw):
+            # M2's goal rewards leave M1's range by a drawn factor (shrinking towards the largest).
+            inst = draw(st.one_of(gs.instances(jointly_unreachable=True), gs.instances(different_ranges=True)))
+            factor = draw(st.sampled_from((1000, 100, 10)))
+            from ..world import Task
+
+            scaled = Task(tuple(tuple(r * factor for r in row) for row in inst.other_task.goal_reward), name="M2")
+            return Context(inst.world, inst.task, scaled, arithmetic=arithmetic, bounds_from="task")
+
+        return wider()
     if kind == "homogeneous-policy":
         @st.composite
         def with_policy(draw):
-            ctx = to_context(draw(gs.instances(homogeneous=True, symmetric_tasks=True)))
+            ctx = to_context(draw(gs.instances(min_agents=2, homogeneous=True, symmetric=True)))
             world = ctx.world
             n = world.n_states * world.n_joint_goals
             table = draw(st.lists(st.integers(0, world.n_actions - 1), min_size=n, max_size=n))
