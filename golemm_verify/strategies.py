@@ -52,7 +52,10 @@ its state and earns 0).  Agent ``i``'s actions are ``"home"`` (index 0) and
   offset ``d`` (``d = 0``, "stay", is the simplest).  With coupled dynamics,
   drawn *overrides* replace that target for particular (joint state, joint
   action) pairs, so agent ``i``'s next state depends on the whole joint state
-  and joint action.
+  and joint action.  Overrides are drawn at valid joint states (an agent
+  sharing an exclusive cell is moved to a goal); if they still happen not to
+  couple the agents (they may cancel out), a canonical override is put first,
+  or, if that is cancelled too, replaces them (deterministic fallback).
 
 *Exclusive cells* ``X`` are local-state indices that at most one agent may
 occupy ("no two agents on one cell").  All agents propose targets at once; then,
@@ -62,7 +65,7 @@ stay").  With restricted joint states the joint states with two agents on one
 exclusive cell are removed from the state space (hard exclusion); with
 ``jointly_unreachable`` and no restricted joint states the same rule is a pure
 coupling of the dynamics (soft exclusion: such joint states stay in the state
-space but are never entered).
+space but are never entered from a joint state without them).
 
 Background rewards: every live agent earns a drawn per-agent step reward from
 :data:`STEP_REWARDS` (``-1`` first; ``0`` and positive values are possible), with
@@ -179,10 +182,16 @@ class _Needs:
     min_actions: int
 
 
-def _needs(cfg: _Config, i: int, *, homogeneous: bool, restricted: bool, coupled: bool) -> _Needs:
-    gadget = cfg.gadget and (homogeneous or i < 2)
-    blocked = cfg.blocked and (homogeneous or i == 0)
-    live2 = cfg.several and restricted and not cfg.gadget and (homogeneous or i == 0)
+#: Roles of agents with their own requirements: agent 0, agent 1, every other agent.
+_FIRST, _SECOND, _OTHER = 0, 1, 2
+
+
+def _needs(cfg: _Config, role: int, *, homogeneous: bool, restricted: bool, coupled: bool) -> _Needs:
+    if homogeneous:
+        role = _FIRST  # identical agents all carry agent 0's requirements
+    gadget = cfg.gadget and role in (_FIRST, _SECOND)
+    blocked = cfg.blocked and role == _FIRST
+    live2 = cfg.several and restricted and not cfg.gadget and role == _FIRST
     lo = 2 if cfg.gadget else 1
     n_free = 1 + int(blocked)
     return _Needs(
@@ -207,22 +216,9 @@ def _infeasible(cfg: _Config, needs: _Needs) -> str | None:
     return None
 
 
-def _min_agents_needed(cfg: _Config) -> int:
-    two = (
-        cfg.coupled is True
-        or cfg.restricted is True
-        or cfg.start_terminated is True
-        or cfg.several
-        or cfg.gadget
-    )
-    return max(cfg.min_agents, 2 if two else 1)
-
-
 def _validate_config(cfg: _Config) -> None:
     if cfg.min_agents > cfg.max_agents:
-        raise InvalidArgument(
-            f"min_agents={cfg.min_agents!r} must not exceed max_agents={cfg.max_agents!r}"
-        )
+        raise InvalidArgument(f"min_agents={cfg.min_agents!r} must not exceed max_agents={cfg.max_agents!r}")
     wants_two = {
         "coupled": cfg.coupled is True,
         "restricted_joint_states": cfg.restricted is True,
@@ -232,13 +228,10 @@ def _validate_config(cfg: _Config) -> None:
     }
     for name, on in wants_two.items():
         if on and cfg.max_agents < 2:
-            raise InvalidArgument(
-                f"{name}=True needs two agents, but max_agents={cfg.max_agents!r}"
-            )
+            raise InvalidArgument(f"{name}=True needs two agents, but max_agents={cfg.max_agents!r}")
     if cfg.coupled is True and cfg.max_actions < 2:
         raise InvalidArgument(
-            f"coupled=True needs a non-reserved action (action 0 is the home move), "
-            f"but max_actions={cfg.max_actions!r}"
+            f"coupled=True needs a non-reserved action (action 0 is the home move), but max_actions={cfg.max_actions!r}"
         )
     if cfg.gadget and cfg.coupled is False and cfg.restricted is False:
         raise InvalidArgument(
@@ -248,7 +241,7 @@ def _validate_config(cfg: _Config) -> None:
     coupled = cfg.coupled is True
     restricted = cfg.restricted is True or (cfg.gadget and cfg.coupled is False)
     # Agent 0 carries every requirement (homogeneous or not), so checking it suffices.
-    needs = _needs(cfg, 0, homogeneous=False, restricted=restricted, coupled=coupled)
+    needs = _needs(cfg, _FIRST, homogeneous=False, restricted=restricted, coupled=coupled)
     why = _infeasible(cfg, needs)
     if why is not None:
         asked = [
@@ -401,9 +394,7 @@ def _name(spec: _Spec) -> str:
 def _describe(spec: _Spec) -> str:
     lines = [f"{spec.n} agent(s){', homogeneous' if spec.homogeneous else ''}"]
     for i in range(spec.n):
-        tree = ", ".join(
-            f"{x}->{spec.parent[i][x]}" for x in range(spec.k[i]) if x not in spec.goals[i]
-        )
+        tree = ", ".join(f"{x}->{spec.parent[i][x]}" for x in range(spec.k[i]) if x not in spec.goals[i])
         line = (
             f"agent {i}: states 0..{spec.k[i] - 1}, goals {list(spec.goals[i])}, "
             f"step reward {spec.cost[i]}, home {tree}"
@@ -432,33 +423,48 @@ def _describe(spec: _Spec) -> str:
 
 
 # ====================================================================== drawing
+@dataclass(frozen=True)
+class _Agent:
+    """One agent's own draws; its home tree is resolved once the exclusive cells are known."""
+
+    k: int
+    goals: tuple[int, ...]
+    blocked: int | None
+    n_actions: int
+    tree_choice: tuple[int, ...]  # one raw choice per non-goal state, ascending
+    alt: tuple[tuple[int, ...], ...]
+    cost: Fraction
+    gadget: bool
+
+
 @st.composite
-def _agent_shape(draw, cfg: _Config, needs: _Needs):
-    """(k, goals, blocked goal or None, n_actions) of one agent."""
+def _agents(draw, cfg: _Config, needs: _Needs):
     k = draw(st.integers(needs.min_k, cfg.max_local_states))
     max_free = min(cfg.max_goals - int(needs.gadget), k - needs.lo - int(needs.live2))
-    free = draw(
-        st.lists(
-            st.integers(needs.lo, k - 1), min_size=needs.n_free, max_size=max_free, unique=True
-        )
-    )
+    free = draw(st.lists(st.integers(needs.lo, k - 1), min_size=needs.n_free, max_size=max_free, unique=True))
     goals = tuple(sorted(set(free) | ({1} if needs.gadget else set())))
-    blocked = max(free) if needs.blocked else None
     m = draw(st.integers(needs.min_actions, cfg.max_actions))
-    return k, goals, blocked, m
+    n_live = k - len(goals)
+    return _Agent(
+        k=k,
+        goals=goals,
+        blocked=max(free) if needs.blocked else None,
+        n_actions=m,
+        tree_choice=tuple(draw(st.integers(0, k - 1)) for _ in range(n_live)),
+        alt=draw(_alt_moves(k, goals, m)),
+        cost=draw(st.sampled_from(STEP_REWARDS)),
+        gadget=needs.gadget,
+    )
 
 
-@st.composite
-def _home_tree(draw, k: int, goals: Sequence[int], tree_goals: list[int], exclusive):
-    parent = list(range(k))
+def _home_tree(agent: _Agent, tree_goals: list[int], exclusive) -> tuple[int, ...]:
+    """Parents: each non-goal state, in ascending order, picks a home-tree goal or an earlier one."""
+    parent = list(range(agent.k))
     placed: list[int] = []
-    for x in range(k):
-        if x in goals:
-            continue
+    live = [x for x in range(agent.k) if x not in agent.goals]
+    for x, choice in zip(live, agent.tree_choice, strict=True):
         options = tree_goals + [y for y in placed if y not in exclusive]
-        parent[x] = (
-            options[draw(st.integers(0, len(options) - 1))] if len(options) > 1 else options[0]
-        )
+        parent[x] = options[choice % len(options)]
         placed.append(x)
     return tuple(parent)
 
@@ -489,6 +495,17 @@ def _override_key(draw, spec: _Spec, *, needs_alt: bool):
         else:
             s.append(draw(st.integers(0, spec.k[j] - 1)))
             a.append(draw(st.integers(0, spec.n_actions[j] - 1)))
+    if spec.hard:
+        # An override at an excluded joint state would never fire: an agent that
+        # shares an exclusive cell with agent i or an earlier agent moves to its
+        # first home-tree goal instead (never exclusive), which makes it valid.
+        taken = {s[i]} & spec.exclusive
+        for j in range(spec.n):
+            if j != i and s[j] in spec.exclusive:
+                if s[j] in taken:
+                    s[j] = spec.tree_goals(j)[0]
+                else:
+                    taken.add(s[j])
     return tuple(s), tuple(a), i
 
 
@@ -511,19 +528,18 @@ def _exclusive_cells(spec_k, goals, blocked, drawn: list[int], start: set[int]) 
     chosen = set(start)
     for x in drawn:
         trial = chosen | {x}
-        if all(
-            any(g not in trial and g != blocked[i] for g in goals[i]) for i in range(len(spec_k))
-        ):
+        if all(any(g not in trial and g != blocked[i] for g in goals[i]) for i in range(len(spec_k))):
             chosen = trial
     return chosen
 
 
-def _repair_coupling(spec: _Spec) -> _Spec:
-    """The deterministic fallback when drawn overrides left the dynamics uncoupled.
+def _canonical_coupling(spec: _Spec):
+    """One override that couples the agents whatever else is drawn.
 
-    One override, provably effective: agent 0 at state 0 taking ``alt1`` while
-    agent 1 (terminated on a home-tree goal) takes ``alt1`` targets a state
-    other than the one it targets when agent 1 takes ``home``.
+    Agent 0 at state 0 taking ``alt1`` while agent 1 (terminated on a home-tree
+    goal; the others likewise) takes ``alt1`` targets a state other than the one
+    it targets when agent 1 takes ``home``.  Nobody else moves and nobody else
+    is on an exclusive cell, so neither move is reverted.
     """
     n = spec.n
     s = tuple([0] + [spec.tree_goals(j)[0] for j in range(1, n)])
@@ -532,9 +548,25 @@ def _repair_coupling(spec: _Spec) -> _Spec:
     if base == spec.blocked[0]:
         base = 0
     target = min(x for x in range(spec.k[0]) if x not in (base, spec.blocked[0]))
+    return (s, a, 0), target
+
+
+def _repair_coupling(spec: _Spec, *, keep_drawn: bool) -> _Spec:
+    """The deterministic fallback when the drawn overrides left the dynamics uncoupled.
+
+    First the canonical override is put before the drawn ones (which it then
+    overrides); if a drawn override cancels its effect elsewhere, it replaces them.
+    """
+    canonical = _canonical_coupling(spec)
+    if keep_drawn:
+        return _replace(
+            spec,
+            coupling=(canonical, *spec.coupling),
+            notes=spec.notes + ("the canonical coupling override was added first",),
+        )
     return _replace(
         spec,
-        coupling=(((s, a, 0), target),),
+        coupling=(canonical,),
         notes=spec.notes + ("coupling overrides replaced by the canonical one",),
     )
 
@@ -547,48 +579,60 @@ def _replace(spec: _Spec, **changes) -> _Spec:
 
 @st.composite
 def _worlds(draw, cfg: _Config):
-    n = draw(st.integers(_min_agents_needed(cfg), cfg.max_agents))
-    homogeneous = (
-        cfg.homogeneous
-        if cfg.homogeneous is not None
-        else (draw(st.booleans()) if n >= 2 else False)
-    )
+    two_possible = cfg.max_agents >= 2
+    homogeneous = cfg.homogeneous
+    if homogeneous is None:
+        homogeneous = draw(st.booleans()) if two_possible else False
     coupled = cfg.coupled
     if coupled is None:
-        coupled = draw(st.booleans()) if n >= 2 and cfg.max_actions >= 2 else False
+        coupled = draw(st.booleans()) if two_possible and cfg.max_actions >= 2 else False
     restricted = cfg.restricted
     if restricted is None:
-        if n < 2:
+        if not two_possible:
             restricted = False
         elif cfg.gadget and cfg.coupled is False:
             restricted = True  # the only way left for the agents to interact
         else:
             feasible = all(
                 _infeasible(
-                    cfg, _needs(cfg, i, homogeneous=homogeneous, restricted=True, coupled=coupled)
+                    cfg,
+                    _needs(cfg, role, homogeneous=homogeneous, restricted=True, coupled=coupled),
                 )
                 is None
-                for i in range(n)
+                for role in (_FIRST, _SECOND, _OTHER)
             )
             restricted = draw(st.booleans()) if feasible else False
+    two = coupled or restricted or cfg.start_terminated is True or cfg.several or cfg.gadget
+    lo_n = max(cfg.min_agents, 2 if two else 1)
 
-    # Homogeneous worlds copy agent 0 but still draw (and ignore) the other agents'
-    # choices: every branch makes the same number of choices, so the shrinker,
-    # which prefers fewer choices, does not prefer homogeneous worlds.
-    shapes = []
-    for i in range(n):
-        needs = _needs(cfg, i, homogeneous=homogeneous, restricted=restricted, coupled=coupled)
-        shape = (draw(_agent_shape(cfg, needs)), needs)
-        shapes.append(shapes[0] if homogeneous and i > 0 else shape)
-    k = tuple(sh[0] for sh, _ in shapes)
-    goals = tuple(sh[1] for sh, _ in shapes)
-    blocked = tuple(sh[2] for sh, _ in shapes)
-    n_actions = tuple(sh[3] for sh, _ in shapes)
-    gadget_agents = frozenset(i for i, (_, nd) in enumerate(shapes) if nd.gadget)
+    def needs(role: int) -> _Needs:
+        return _needs(cfg, role, homogeneous=homogeneous, restricted=restricted, coupled=coupled)
+
+    # Agents 0 (and 1, when it has its own role) are drawn one by one, the others as a
+    # list, so that the shrinker can delete a whole agent.  Homogeneous worlds copy
+    # agent 0 but still draw (and ignore) the others: every branch makes the same
+    # choices, so the shrinker, which prefers fewer choices, does not prefer them.
+    agents = [draw(_agents(cfg, needs(_FIRST)))]
+    if cfg.gadget:
+        agents.append(draw(_agents(cfg, needs(_SECOND))))
+    agents += draw(
+        st.lists(
+            _agents(cfg, needs(_OTHER)),
+            min_size=max(0, lo_n - len(agents)),
+            max_size=cfg.max_agents - len(agents),
+        )
+    )
+    n = len(agents)
+    if cfg.homogeneous is None:
+        homogeneous = homogeneous and n >= 2
+    if homogeneous:
+        agents = [agents[0]] * n
+    k = tuple(ag.k for ag in agents)
+    goals = tuple(ag.goals for ag in agents)
+    blocked = tuple(ag.blocked for ag in agents)
 
     # exclusive cells
     start = {1} if cfg.gadget else set()
-    hard = restricted
     if restricted:
         shared = [x for x in range(1, max(k)) if sum(x < kk for kk in k) >= 2]
         drawn = draw(st.lists(st.sampled_from(shared), unique=True)) if shared else []
@@ -598,41 +642,38 @@ def _worlds(draw, cfg: _Config):
     else:
         exclusive = start  # soft exclusion of the shared goal 1, or none
 
-    partial = _Spec(
+    spec = _Spec(
         n=n,
         k=k,
         goals=goals,
-        n_actions=n_actions,
+        n_actions=tuple(ag.n_actions for ag in agents),
         parent=(),
-        alt=(),
-        cost=(),
+        alt=tuple(ag.alt for ag in agents),
+        cost=tuple(ag.cost for ag in agents),
         exclusive=frozenset(exclusive),
-        hard=hard,
-        gadget_agents=gadget_agents,
+        hard=restricted,
+        gadget_agents=frozenset(i for i, ag in enumerate(agents) if ag.gadget),
         blocked=blocked,
         homogeneous=homogeneous,
         coupled=coupled,
     )
-    parents, alts, costs = [], [], []
-    for i in range(n):
-        parent = draw(_home_tree(k[i], goals[i], partial.tree_goals(i), exclusive))
-        alt = draw(_alt_moves(k[i], goals[i], n_actions[i]))
-        cost = draw(st.sampled_from(STEP_REWARDS))
-        j = 0 if homogeneous else i
-        parents.append(parent if j == i else parents[0])
-        alts.append(alt if j == i else alts[0])
-        costs.append(cost if j == i else costs[0])
-    spec = _replace(partial, parent=tuple(parents), alt=tuple(alts), cost=tuple(costs))
+    parents = tuple(_home_tree(ag, spec.tree_goals(i), exclusive) for i, ag in enumerate(agents))
+    spec = _replace(spec, parent=parents)
     coupling = ()
     if coupled:
-        coupling = tuple(draw(st.lists(_coupling_entry(spec), min_size=1, max_size=_MAX_OVERRIDES)))
+        entries = st.lists(_coupling_entry(spec), min_size=1, max_size=_MAX_OVERRIDES)
+        coupling = tuple(draw(entries))
     reward_overrides = tuple(draw(st.lists(_reward_entry(spec), max_size=_MAX_OVERRIDES)))
     spec = _replace(spec, coupling=coupling, reward_overrides=reward_overrides)
 
     world = _build(spec)
     if coupled and not is_coupled(world):
-        spec = _repair_coupling(spec)
-        world = _build(spec)
+        repaired = _repair_coupling(spec, keep_drawn=True)
+        world = _build(repaired)
+        if not is_coupled(world):
+            repaired = _repair_coupling(spec, keep_drawn=False)
+            world = _build(repaired)
+        spec = repaired
     _confirm(world, cfg, spec, restricted=restricted)
     return world
 
@@ -650,9 +691,7 @@ def _confirm(world: World, cfg: _Config, spec: _Spec, *, restricted: bool) -> No
     ]
     for wanted, check, what in checks:
         if wanted and not check(world):  # pragma: no cover - would be a bug
-            raise GolemmError(
-                f"golemm_verify.strategies bug: the drawn world lacks {what}: {world.description}"
-            )
+            raise GolemmError(f"golemm_verify.strategies bug: the drawn world lacks {what}: {world.description}")
 
 
 def worlds(
@@ -718,9 +757,10 @@ def worlds(
         Guarantee a joint goal that is reachable under the ``"individual"``
         reading but not the ``"joint"`` one (:func:`has_jointly_unreachable_goal`):
         agents 0 and 1 (all agents if homogeneous) share goal 1, an exclusive
-        cell, and ``alt1`` at state 0 targets it; they have other goals too.  Then
-        from both agents at 0 each can end at 1 alone, never both.  Local state
-        1 is never a free goal then; free goals are drawn from ``2 .. k - 1``.
+        cell (hard with restricted joint states, else soft), and ``alt1`` at
+        state 0 targets it; they have other goals too.  Then from both agents at
+        0 each can end at 1 alone, never both.  Every agent then has at least 3
+        local states, and its other goals are drawn from ``2 .. k - 1``.
     blocked_goal : bool
         Guarantee a goal that some live joint state can never reach
         (:func:`has_blocked_goal`): agent 0's (every agent's, if homogeneous)
@@ -737,7 +777,8 @@ def worlds(
     The smallest world: one agent, local states 0 and 1, goal 1, one action.
 
     >>> from hypothesis import find, settings
-    >>> w = find(worlds(), lambda w: True, settings=settings(database=None))
+    >>> once = settings(database=None, derandomize=True)
+    >>> w = find(worlds(), lambda w: True, settings=once)
     >>> w.n_agents, w.local_states, w.goals, w.actions
     (1, ((0, 1),), ((1,),), (('home',),))
     >>> worlds(max_agents=0)
@@ -857,11 +898,7 @@ def _check_world(world) -> World:
 
 
 def _rational_bounds(reward_range, denominators) -> tuple[Fraction, Fraction, tuple[int, ...]]:
-    if (
-        isinstance(reward_range, (str, bytes))
-        or not isinstance(reward_range, Sequence)
-        or len(reward_range) != 2
-    ):
+    if isinstance(reward_range, (str, bytes)) or not isinstance(reward_range, Sequence) or len(reward_range) != 2:
         raise InvalidArgument(f"reward_range={reward_range!r} must be a pair (low, high)")
     try:
         lo, hi = (as_fraction(x) for x in reward_range)
@@ -874,15 +911,12 @@ def _rational_bounds(reward_range, denominators) -> tuple[Fraction, Fraction, tu
     dens = []
     for q in denominators:
         if isinstance(q, bool) or not isinstance(q, numbers.Integral) or q < 1:
-            raise InvalidArgument(
-                f"denominators={denominators!r} must hold positive integers, got {q!r}"
-            )
+            raise InvalidArgument(f"denominators={denominators!r} must hold positive integers, got {q!r}")
         if math.ceil(lo * q) <= math.floor(hi * q) and int(q) not in dens:
             dens.append(int(q))
     if not dens:
         raise InvalidArgument(
-            f"no rational with a denominator in denominators={denominators!r} lies in "
-            f"reward_range={reward_range!r}"
+            f"no rational with a denominator in denominators={denominators!r} lies in reward_range={reward_range!r}"
         )
     return lo, hi, tuple(dens)
 
@@ -904,18 +938,14 @@ def _tasks(draw, world: World, lo, hi, dens, ties, symmetric, name: str):
     ties = draw(st.booleans()) if ties is None else ties
     if symmetric is None:
         symmetric = draw(st.booleans()) if _symmetric_ok(world) and world.n_agents > 1 else False
-    n_goals = [len(g) for g in world.goals]
+    # Every reward is drawn whatever ``ties`` and ``symmetric`` say, and the unused
+    # ones are ignored: all branches make the same choices, so the shrinker prefers
+    # the flags False rather than whichever branch draws fewer values.
+    drawn = [tuple(draw(values) for _ in gs) for gs in world.goals]
+    rows = [row[:1] * len(row) if ties else row for row in drawn]
     if symmetric:
-        if ties:
-            row = (draw(values),) * n_goals[0]
-        else:
-            row = tuple(draw(values) for _ in range(n_goals[0]))
-        rows = (row,) * world.n_agents
-    else:
-        rows = []
-        for m in n_goals:
-            rows.append((draw(values),) * m if ties else tuple(draw(values) for _ in range(m)))
-        rows = tuple(rows)
+        rows = [rows[0]] * world.n_agents
+    rows = tuple(rows)
     return Task(rows, name=name)
 
 
@@ -947,9 +977,10 @@ def tasks(
     Examples
     --------
     >>> from hypothesis import find, settings
+    >>> once = settings(database=None, derandomize=True)
     >>> from golemm_verify.worlds import ring_world
     >>> w = ring_world(n_agents=1, ring_size=3, goals=((0, 2),))
-    >>> find(tasks(w), lambda t: True, settings=settings(database=None)).goal_reward
+    >>> find(tasks(w), lambda t: True, settings=once).goal_reward
     ((Fraction(0, 1), Fraction(0, 1)),)
     >>> tasks(w, reward_range=(3, 1))
     Traceback (most recent call last):
@@ -1021,10 +1052,11 @@ def task_pairs(
     Definition 1 for the second.  ``False``: no such guarantee.  None: drawn.
 
     >>> from hypothesis import find, settings
+    >>> once = settings(database=None, derandomize=True)
     >>> from golemm_verify.worlds import ring_world
     >>> w = ring_world(n_agents=1, ring_size=3, goals=((0,),))
     >>> t1, t2 = find(task_pairs(w, different_ranges=True), lambda p: True,
-    ...               settings=settings(database=None))
+    ...               settings=once)
     >>> t1.goal_reward, t2.goal_reward
     (((Fraction(0, 1),),), ((Fraction(1, 1),),))
     """
@@ -1059,15 +1091,14 @@ class Instance:
         """``[R_min, R_max]`` over the world and both tasks (Section 2).
 
         The tightest bounds of :meth:`RewardBounds.of`; when no payable reward is
-        negative (possible in worlds where every step terminates someone), the
-        paper's ``R_min < 0`` is met with ``R_min = -1``.
+        negative (e.g. one agent whose only step enters its goal, with zero
+        terminal rewards), the paper's ``R_min < 0`` is met with ``R_min = -1``
+        (whether or not :meth:`RewardBounds.of` itself falls back so).
         """
         try:
             return RewardBounds.of(self.world, self.task, self.other_task)
         except GolemmError:
-            r_max = max(
-                _largest_reward(self.world, self.task), _largest_reward(self.world, self.other_task)
-            )
+            r_max = max(_largest_reward(self.world, self.task), _largest_reward(self.world, self.other_task))
             return RewardBounds(Fraction(-1), r_max)
 
     def __repr__(self) -> str:
@@ -1119,16 +1150,15 @@ def instances(
     ``blocked_goal`` (:func:`has_blocked_goal`).
 
     >>> from hypothesis import find, settings
+    >>> once = settings(database=None, derandomize=True)
     >>> inst = find(instances(jointly_unreachable=True), lambda i: True,
-    ...             settings=settings(database=None))
+    ...             settings=once)
     >>> inst.world.n_agents, inst.world.goals, has_jointly_unreachable_goal(inst.world)
     (2, ((1, 2), (1, 2)), True)
     """
     symmetric = _check_flag(symmetric, "symmetric")
     if symmetric and homogeneous is not True:
-        raise InvalidArgument(
-            f"symmetric=True needs homogeneous=True, got homogeneous={homogeneous!r}"
-        )
+        raise InvalidArgument(f"symmetric=True needs homogeneous=True, got homogeneous={homogeneous!r}")
     world_strategy = worlds(
         min_agents=min_agents,
         max_agents=max_agents,
@@ -1170,9 +1200,9 @@ def _ring_worlds(draw, min_agents: int, max_agents: int, max_ring_size: int, sha
     if shared is None:
         shared = draw(st.booleans()) if (n == 1 or max_ring_size >= 3) else False
     size = draw(st.integers(3 if (shared and n == 2) else 1, max_ring_size))
-    goal_sets = st.lists(
-        st.integers(0, size - 1), min_size=1, max_size=min(2, size), unique=True
-    ).map(lambda gs: tuple(sorted(gs)))
+    goal_sets = st.lists(st.integers(0, size - 1), min_size=1, max_size=min(2, size), unique=True).map(
+        lambda gs: tuple(sorted(gs))
+    )
     goals = draw(st.one_of(st.none(), st.tuples(*[goal_sets] * n)))
     if shared and n == 2:
         if goals is None:
@@ -1186,9 +1216,7 @@ def _ring_worlds(draw, min_agents: int, max_agents: int, max_ring_size: int, sha
             g0 = tuple(g for g in g0 if g != g1[0]) or (((g1[0] + 1) % size),)
         goals = (g0, g1)
     step_reward = draw(st.sampled_from(_BUILDER_STEP_REWARDS))
-    return ring_world(
-        n_agents=n, ring_size=size, goals=goals, step_reward=step_reward, shared_ring=shared
-    )
+    return ring_world(n_agents=n, ring_size=size, goals=goals, step_reward=step_reward, shared_ring=shared)
 
 
 def ring_worlds(
@@ -1208,7 +1236,8 @@ def ring_worlds(
     otherwise a terminated agent could cut the other off.
 
     >>> from hypothesis import find, settings
-    >>> find(ring_worlds(), lambda w: True, settings=settings(database=None)).name
+    >>> once = settings(database=None, derandomize=True)
+    >>> find(ring_worlds(), lambda w: True, settings=once).name
     'ring(n=1, size=1, goals=[(0,)], separate rings)'
     """
     min_agents = _check_int(min_agents, "min_agents", minimum=1)
@@ -1216,22 +1245,13 @@ def ring_worlds(
     max_ring_size = _check_int(max_ring_size, "max_ring_size", minimum=1)
     shared_ring = _check_flag(shared_ring, "shared_ring")
     if max_agents > 2:
-        raise InvalidArgument(
-            f"ring_worlds() draws at most two agents, got max_agents={max_agents!r}"
-        )
+        raise InvalidArgument(f"ring_worlds() draws at most two agents, got max_agents={max_agents!r}")
     if min_agents > max_agents:
-        raise InvalidArgument(
-            f"min_agents={min_agents!r} must not exceed max_agents={max_agents!r}"
-        )
+        raise InvalidArgument(f"min_agents={min_agents!r} must not exceed max_agents={max_agents!r}")
     if shared_ring and min_agents == 2 and max_ring_size < 3:
-        raise InvalidArgument(
-            "two agents on a shared ring need at least 3 cells, "
-            f"got max_ring_size={max_ring_size!r}"
-        )
+        raise InvalidArgument(f"two agents on a shared ring need at least 3 cells, got max_ring_size={max_ring_size!r}")
     if max_ring_size > 6:
-        raise InvalidArgument(
-            f"ring_worlds() draws tiny rings, got max_ring_size={max_ring_size!r}"
-        )
+        raise InvalidArgument(f"ring_worlds() draws tiny rings, got max_ring_size={max_ring_size!r}")
     return _ring_worlds(min_agents, max_agents, max_ring_size, shared_ring)
 
 
@@ -1277,9 +1297,7 @@ def _grid_worlds(draw, min_agents: int, max_agents: int, max_cells: int, walls):
         seed = draw(st.integers(0, 3))
         goal_cells: list = []
     else:
-        idx = draw(
-            st.lists(st.integers(0, len(cells) - 1), min_size=count, max_size=count, unique=True)
-        )
+        idx = draw(st.lists(st.integers(0, len(cells) - 1), min_size=count, max_size=count, unique=True))
         goals = goal_cells = [cells[k] for k in idx]
         seed = 0
     wall_list: list = []
@@ -1319,7 +1337,8 @@ def grid_worlds(
     the flag is a request, not a guarantee.  None: drawn.
 
     >>> from hypothesis import find, settings
-    >>> find(grid_worlds(), lambda w: True, settings=settings(database=None)).name
+    >>> once = settings(database=None, derandomize=True)
+    >>> find(grid_worlds(), lambda w: True, settings=once).name
     'grid(1x1, n=1, goals=[(0, 0)])'
     """
     min_agents = _check_int(min_agents, "min_agents", minimum=1)
@@ -1327,21 +1346,13 @@ def grid_worlds(
     max_cells = _check_int(max_cells, "max_cells", minimum=1)
     walls = _check_flag(walls, "walls")
     if max_agents > 2:
-        raise InvalidArgument(
-            f"grid_worlds() draws at most two agents, got max_agents={max_agents!r}"
-        )
+        raise InvalidArgument(f"grid_worlds() draws at most two agents, got max_agents={max_agents!r}")
     if min_agents > max_agents:
-        raise InvalidArgument(
-            f"min_agents={min_agents!r} must not exceed max_agents={max_agents!r}"
-        )
+        raise InvalidArgument(f"min_agents={min_agents!r} must not exceed max_agents={max_agents!r}")
     if max_cells > 6:
-        raise InvalidArgument(
-            f"grid_worlds() draws grids of at most 6 cells, got max_cells={max_cells!r}"
-        )
+        raise InvalidArgument(f"grid_worlds() draws grids of at most 6 cells, got max_cells={max_cells!r}")
     if min_agents == 2 and max_cells < 4:
-        raise InvalidArgument(
-            f"two agents need a grid of at least 2x2 cells, got max_cells={max_cells!r}"
-        )
+        raise InvalidArgument(f"two agents need a grid of at least 2x2 cells, got max_cells={max_cells!r}")
     return _grid_worlds(min_agents, max_agents, max_cells, walls)
 
 

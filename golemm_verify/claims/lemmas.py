@@ -252,11 +252,24 @@ def break_agent_rewards(ctx: Context) -> Context:
     return ctx.with_override(agent_rewards=(broken, den))
 
 
+def sink_reachable_values(ctx: Context) -> Context:
+    """Planted bug: a WVF whose values at the first live state are 1000 (D + 1) |R_min| n too low."""
+    wvf = ctx.wvf
+    q_raw = wvf.q_raw.copy()
+    s = int(np.flatnonzero(~ctx.world.all_terminated)[0])
+    drop = int(1000 * (ctx.d + 1) * abs(ctx.bounds.r_min) * ctx.world.n_agents * wvf.denominator) + 1
+    q_raw[s] -= drop  # every goal and action alike, so the optimal actions stay the same
+    v_raw = wvf.v_raw.copy()
+    v_raw[s] -= drop
+    return ctx.with_override(wvf=dataclasses.replace(wvf, q_raw=q_raw, v_raw=v_raw))
+
+
+def inflate_agent_rewards(ctx: Context) -> Context:
+    """Planted bug: per-agent rewards 1000 times too large (the optimal policy itself is left unchanged)."""
+    parts, den = _agent_rewards(ctx)
+    return ctx.with_override(agent_rewards=([p * 1000 for p in parts], den))
+
+
 def naive_penalty_rule(ctx: Context) -> Context:
     """Planted bug: a penalty formula without D and n (penalty = R_min, the smallest ordinary reward)."""
     return ctx.with_override(penalty_rule=lambda n, r_min, r_max, d: r_min)
-
-
-def shrink_d(ctx: Context) -> Context:
-    """Planted bug: D = 1 and penalty 0 — too small to bound anything."""
-    return ctx.replace(penalty_override=Fraction(0)).with_override(d_and_reading=(1, "planted D = 1"))

@@ -75,6 +75,51 @@ def _line_two_goals() -> tuple[World, Task, Task]:
     return world, Task.from_rewards(world, [[0, 0]], name="M1"), Task.from_rewards(world, [[4, -4]], name="M2")
 
 
+def self_loop_world() -> World:
+    """The 9-state world the search shrinks Lemmas 5/6 and the penalty-from-M1 variant of Theorem 5 to.
+
+    Two agents with local states {0, 1, 2} and goals {1, 2}; actions 'home' and 'alt1'.  From (0, 0),
+    (alt1, alt1) is a self-loop and the other three joint actions terminate both agents at once; every
+    live agent earns -1 a step.  A stationary proper policy reaches any other state in one step (D = 1).
+    """
+    rows = {
+        (0, 0): [(2, 2), (2, 1), (1, 2), (0, 0)],
+        (0, 1): [(2, 1), (2, 1), (0, 1), (0, 1)],
+        (0, 2): [(2, 2), (2, 2), (1, 2), (1, 2)],
+        (1, 0): [(1, 2), (1, 0), (1, 2), (1, 0)],
+        (2, 0): [(2, 2), (2, 1), (2, 2), (2, 1)],
+    }
+    states = [(x, y) for x in range(3) for y in range(3)]
+    index = {s: k for k, s in enumerate(states)}
+    next_state = [[index[t] for t in rows.get(s, [s] * 4)] for s in states]
+    reward = [[[0 if s[i] in (1, 2) else -1 for i in range(2)] for _ in range(4)] for s in states]
+    return World.from_tables(
+        name="self-loop(2 agents x 3 states)", local_states=[[0, 1, 2]] * 2, actions=[["home", "alt1"]] * 2,
+        goals=[[1, 2]] * 2, joint_states=states, next_state=next_state, background_reward=reward,
+    )
+
+
+def _self_loop() -> tuple[World, Task, Task]:
+    world = self_loop_world()
+    return (world, Task.from_rewards(world, [[0, 0], [0, -1]], name="M1"),
+            Task.from_rewards(world, [[0, 0], [0, 1000]], name="M2"))
+
+
+def _pinned(file_name: str) -> Callable[[], tuple[World, Task, Task]]:
+    """A counterexample found by the search, saved as a world file under ``claims/pinned/``."""
+
+    def build():
+        from importlib import resources
+
+        from ..world_file import load_world
+
+        with resources.as_file(resources.files(__package__) / "pinned" / file_name) as path:
+            world, tasks = load_world(path)
+        return world, tasks[0], tasks[1]
+
+    return build
+
+
 NAMED: tuple[NamedInstance, ...] = (
     NamedInstance("ring-2x3", "Figure 1's ring world: 2 agents on separate 3-cell rings", _ring_two),
     NamedInstance("ring-shared-2x4", "2 agents sharing one 4-cell ring, both with goals {0, 2}", _ring_shared,
@@ -86,6 +131,11 @@ NAMED: tuple[NamedInstance, ...] = (
     NamedInstance("random-2x3-seed0", "random coupled world, 2 agents x 3 local states, seed 0", _random(0)),
     NamedInstance("random-2x3-seed1", "random coupled world, 2 agents x 3 local states, seed 1", _random(1)),
     NamedInstance("line-two-goals", "1 agent on a 4-cell line with goals at both ends", _line_two_goals),
+    NamedInstance("self-loop-2x3", "pinned counterexample: 2 agents x 3 states with a self-loop (D = 1)",
+                  _self_loop, kinds=("general", "different-ranges")),
+    NamedInstance("separation-individual-3x3", "pinned counterexample (search, seed 1): 3 homogeneous agents x 3 "
+                  "states sharing a soft-exclusive goal", _pinned("separation-individual-3x3.world.json"),
+                  kinds=("general",)),
 )
 
 

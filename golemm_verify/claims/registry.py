@@ -23,11 +23,12 @@ from .generalisation import (
 from .lemmas import (
     break_agent_rewards,
     check_lemmas_2_to_4,
+    inflate_agent_rewards,
+    make_bound_suffices,
     make_lemma5,
     make_lemma6,
-    make_bound_suffices,
     naive_penalty_rule,
-    shrink_d,
+    sink_reachable_values,
 )
 from .symmetry import (
     change_terminated_goal_value,
@@ -79,6 +80,16 @@ def _reading_verdict(reading: str, at: str) -> dict:
             "(s, a) itself is dropped from the sum, although it does collect R_hat(g^i) on that step")
     return {"expected": VIOLATED,
             "finding": "This reading is refuted, not the paper's statement: " + "; ".join(problems) + "."}
+
+
+def _separation_verdict(reading: str) -> dict:
+    if reading == JOINT:
+        return {}
+    return {"expected": VIOLATED, "finding": (
+        "This reading is refuted, not the paper's proof: read as 'individually reachable', G_R contains joint "
+        "goals that no single action sequence reaches, whose values already carry a penalty, so they need not "
+        "beat the unreachable ones (the pinned counterexample has a tie between a goal with one penalty inside "
+        "G_R and one outside). With joint reachability the separation holds.")}
 
 
 def _claims() -> list[Claim]:
@@ -150,7 +161,7 @@ def _claims() -> list[Claim]:
             "Q-bar*_M(s, g_r, a) > Q-bar*_M(s, g_u, a)",
             (VALID_WORLD, BOUND), f"reachability: {reading}",
             make_separation(f"lem-7-proof-separation{suffix}", reading, shifted=False), weaken_penalty,
-            family="Lemma 1",
+            family="Lemma 1", **_separation_verdict(reading),
         ))
 
     # ------------------------------------------------------------ Theorems 3 and 4
@@ -249,7 +260,7 @@ def _claims() -> list[Claim]:
             "for all live s, all a, g_r in G_R(s, a), g_u not in G_R(s, a): Q~_M2(s, g_u, a) < Q~_M2(s, g_r, a)",
             (VALID_WORLD, BOUND), f"reachability: {reading}",
             make_separation(f"thm-5-proof-separation{suffix}", reading, shifted=True), weaken_penalty,
-            family="Theorem 5",
+            family="Theorem 5", **_separation_verdict(reading),
         ))
 
     # ------------------------------------------------------------ supporting lemmas
@@ -281,7 +292,8 @@ def _claims() -> list[Claim]:
             f"m R_min (D{steps:+d}) <= Q-bar*_M(s, g, a) <= m R_max (D{steps:+d}), m = |I~(s)|".replace("(D+0)", "D"),
             (VALID_WORLD, BOUND), "D read as in the run parameters; reachability joint"
             + ("; a restricted to optimal actions" if first == "optimal" else ""),
-            make_lemma5(f"lem-5{tag}", steps=steps, first_action=first), shrink_d, family="Supporting lemmas",
+            make_lemma5(f"lem-5{tag}", steps=steps, first_action=first), sink_reachable_values,
+            family="Supporting lemmas",
             expected=expected, finding=lemma56_finding if expected == VIOLATED else "",
         ))
     for steps, first, tag, expected in ((-1, "any", "", VIOLATED), (-1, "optimal", "-optimal-action", HOLDS),
@@ -295,7 +307,8 @@ def _claims() -> list[Claim]:
             "then every optimal joint world policy".replace("(D+0)", "D"),
             (VALID_WORLD, BOUND), "D read as in the run parameters; min and max over optimal tie-breaks"
             + ("; a restricted to optimal actions" if first == "optimal" else ""),
-            make_lemma6(f"lem-6{tag}", steps=steps, first_action=first), shrink_d, family="Supporting lemmas",
+            make_lemma6(f"lem-6{tag}", steps=steps, first_action=first), inflate_agent_rewards,
+            family="Supporting lemmas",
             expected=expected, finding=lemma56_finding if expected == VIOLATED else "",
         ))
 

@@ -1,0 +1,17 @@
+"""Test configuration: Hypothesis settings profiles.
+
+Loads the ``"ci"`` profile (60 derandomized examples, no deadline) unless the
+environment variable ``HYPOTHESIS_PROFILE`` names another profile registered by
+:func:`golemm_verify.strategies.register_profiles` (``"dev"``, ``"thorough"``).
+"""
+
+from __future__ import annotations
+
+import os
+
+from hypothesis import settings
+
+from golemm_verify.strategies import register_profiles
+
+register_profiles()
+settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci"))

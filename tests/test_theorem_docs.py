@@ -1,0 +1,25 @@
+"""theorems/ is generated from the claim registry; this keeps the two in step."""
+
+from pathlib import Path
+
+from golemm_verify.claims import REGISTRY
+from golemm_verify.claims.theorem_docs import expected_docs, render_theorem_doc
+
+THEOREMS = Path(__file__).resolve().parent.parent / "theorems"
+
+
+def test_theorems_directory_matches_the_registry():
+    expected = expected_docs()
+    present = {p.name for p in THEOREMS.glob("*.md")}
+    assert present == set(expected), "run `golemm-verify theorems` to regenerate theorems/"
+    stale = [name for name, text in expected.items() if (THEOREMS / name).read_text() != text]
+    assert not stale, f"stale pages (run `golemm-verify theorems`): {stale}"
+
+
+def test_each_page_quotes_the_paper_and_states_the_verdict():
+    for claim in REGISTRY:
+        page = render_theorem_doc(claim)
+        assert claim.location in page
+        assert claim.wording.split("\n")[0] in page
+        assert f"Recorded: **{claim.expected}**" in page
+        assert claim.formal in page
