@@ -399,7 +399,66 @@ def _claims() -> list[Claim]:
     return c
 
 
-REGISTRY: tuple[Claim, ...] = tuple(_claims())
+FINDINGS = {
+    "sec-3.2-combined": (
+        "Error in the paper (as printed). The reward difference has the wrong sign (R_hat_M1 - R_hat_M2) and "
+        "the indicator is 1[s^i in G^i] instead of 1[s^i not in G^i]. With 'in', the correction vanishes for "
+        "every live agent, so the right-hand side is the maximum of Q-bar*_M1 alone, i.e. Q*_M1 rather than "
+        "Q*_M2. The version with Theorem 4's coefficients (sec-3.2-combined-corrected) holds."),
+    "thm-5-main": (
+        "Error in the paper (as printed): same sign and indicator as the paragraph after Theorem 4, so the "
+        "right-hand side reduces to Q*_M1 whenever no agent has terminated. The form the proof actually "
+        "uses (thm-5-proof: R_hat_M2 - R_hat_M1 and 1[s^i not in G^i]) holds."),
+    "thm-5-appendix": (
+        "Error in the paper (as printed): the appendix fixes the sign but keeps 1[s^i in G^i]; the correction "
+        "again vanishes for live agents. The proof's own Q~ uses 1[s^i not in G^i] (thm-5-proof holds)."),
+    "thm-5-proof-penalty-from-m1": (
+        "Not a contradiction of the paper's hypotheses but a trap when applying them: R_min and R_max, and so "
+        "the penalty, must bound the rewards of every task one will infer (Section 2 bounds all rewards of the "
+        "world). A penalty set from the learnt task's rewards alone lets a wrong-goal value of M1, shifted by "
+        "M2's much larger goal rewards, exceed every reachable one, and Theorem 5 fails."),
+    "thm-7-any-policy": (
+        "Error in the main-text statement: permutation invariance holds for the optimal WVF (the appendix "
+        "states Theorem 7 for Q-bar*; thm-7 holds), not for the WVF of an arbitrary joint world policy. A "
+        "policy that treats the agents differently has a WVF that is not invariant; the counterexample gives one."),
+    "sec-3.3.2-homogeneity": (
+        "The assumption as printed cannot hold in the paper's own experimental domain: 'R^i(Perm(s), Perm(a), "
+        "Perm(s')) = R^i(s, a, s')' and 'R^i = R^j' both fail on any step where one agent terminates (goal "
+        "reward) while another does not (step reward). The evidently intended assumption is equivariance, "
+        "R^{sigma(i)}(sigma s, sigma a, sigma s') = R^i(s, a, s'), under which Theorem 7 holds (thm-7)."),
+    "sec-3.3.2-goal-count": "Typo in the paper: the exponent is missing; |G| = prod_i |G^i| = |G^j|^n.",
+    "sec-3.3.2-base-count": (
+        "Error in the paper: a permutation class of joint goals is a multiset of n goals out of |G^j|, so "
+        "|G_b| = C(|G^j| + n - 1, n) (sec-3.3.2-base-count-corrected holds). |G^j| P n counts ordered "
+        "selections without repetition: it is not equal to |G_b| and not even an upper bound (2 agents, 2 goals: "
+        "3 classes against 2P2 = 2; and kPn = 0 when n > k)."),
+    "sec-3.3.2-base-count-upper-bound": (
+        "Error in the paper: read as the 'upper bound' the text calls it, |G^j| P n is still below the number "
+        "of permutation classes C(|G^j| + n - 1, n) for small goal sets (2 agents and 2 goals: 3 > 2)."),
+    "sec-3.3.2-retrieval": (
+        "Error in the paper (notation): Perm_{g_b,g} is applied to g instead of g_b. For two agents every "
+        "permutation is an involution, so Perm(g) = g_b and the printed formula compares Q-bar(Perm(s), g_b, "
+        "Perm(a)) with Q-bar(s, g_b, a), which is false in general. Q-bar(Perm(s), g, Perm(a)) = Q-bar(s, g_b, a) "
+        "holds (sec-3.3.2-retrieval-corrected)."),
+    "def-1-bound-longest-proper-path": (
+        "Definition 1 is read with deterministic stationary policies. Read literally with the paper's "
+        "policies pi: S -> Pr(A), sup E[T(s' | pi, s)] over proper policies is infinite as soon as a live "
+        "joint state has a self-loop or lies on a cycle (stay with probability 1 - eps: still proper, "
+        "expected time 1/eps), and the penalty bound would be minus infinity."),
+    "def-1-bound-diameter": (
+        "Even the weakest reading, the usual MDP diameter (a min over policies, not the printed max), gave a "
+        "penalty strong enough for mastery, Lemma 7's separation and Theorem 5 on every example tried: the "
+        "bound's factor n and its D terms leave a wide margin (see the penalty study in the reports)."),
+}
+
+
+def _with_findings(claims: list[Claim]) -> list[Claim]:
+    import dataclasses
+
+    return [dataclasses.replace(c, finding=FINDINGS[c.id]) if c.id in FINDINGS else c for c in claims]
+
+
+REGISTRY: tuple[Claim, ...] = tuple(_with_findings(_claims()))
 _BY_ID = {claim.id: claim for claim in REGISTRY}
 if len(_BY_ID) != len(REGISTRY):  # pragma: no cover - guards the registry's own construction
     raise RuntimeError("duplicate claim id in the registry")
