@@ -15,6 +15,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 
 from golemm_verify.claims import HOLDS, REGISTRY, VIOLATED, Context, get_claim
+from golemm_verify.claims.hand_checks import HAND_CHECKS
 from golemm_verify.claims.named import named_for, self_loop_world
 from golemm_verify.claims.runner import RunSettings, context_strategy, run_claim
 from golemm_verify.world import Task, World
@@ -199,3 +200,14 @@ def test_compare_arrays_reports_the_first_violation_exactly():
     verdict = compare_arrays("x", ctx2, left[:2, 1:], right[:2, 1:], left_name="L", right_name="R", axes=("s", "a"),
                              relation="<=")
     assert not verdict.holds and verdict.witness.left == "4" and verdict.margin == -4
+
+
+@pytest.mark.parametrize("claim_id", sorted(HAND_CHECKS))
+def test_hand_checks_describe_the_reported_counterexample(claim_id):
+    """The hand derivation in a report is about the witness the quick run (seed 0) reports."""
+    result = run_claim(get_claim(claim_id), RunSettings(penalty_study=False))
+    assert result.verdict == VIOLATED
+    witness = result.counterexample_verdict.witness
+    text = HAND_CHECKS[claim_id]
+    for value in (witness.left, witness.right):
+        assert value in text, f"{claim_id}: the hand check does not mention the reported value {value}"

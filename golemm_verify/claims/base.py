@@ -268,13 +268,17 @@ def compare_arrays(
     rv = right[mask]
     exact = is_exact(lv) and is_exact(rv) if lv.dtype == object or rv.dtype == object else False
     if exact:
-        diff = np.array([x - y for x, y in zip(lv, rv, strict=True)], dtype=object)
-        ok = _relation_exact(diff, relation)
+        # Entries may be float('-inf') (improper continuations): compare them directly, never subtract.
+        ok = np.array([_RELATIONS[relation](x, y) for x, y in zip(lv, rv, strict=True)], dtype=bool)
+        diff = np.array([x - y for x, y in zip(lv, rv, strict=True) if _finite(x) and _finite(y)], dtype=object)
     else:
         lf, rf = lv.astype(np.float64), rv.astype(np.float64)
-        diff = lf - rf
+        both_infinite = np.isinf(lf) & np.isinf(rf) & (np.sign(lf) == np.sign(rf))
+        with np.errstate(invalid="ignore"):
+            full_diff = lf - rf
         tol = FLOAT_ATOL + FLOAT_RTOL * np.maximum(np.abs(lf), np.abs(rf))
-        ok = _relation_float(diff, tol, relation)
+        ok = _relation_float(np.where(both_infinite, 0.0, full_diff), np.where(both_infinite, 0.0, tol), relation)
+        diff = full_diff[np.isfinite(full_diff)]
     slack = _slack(diff, relation)
     margin = min(slack) if len(slack) else None
     if ok.all():
@@ -294,15 +298,17 @@ def compare_arrays(
     )
 
 
-def _relation_exact(diff: np.ndarray, relation: str) -> np.ndarray:
-    ops = {
-        "==": lambda d: d == 0,
-        "<=": lambda d: d <= 0,
-        "<": lambda d: d < 0,
-        ">=": lambda d: d >= 0,
-        ">": lambda d: d > 0,
-    }
-    return np.array([ops[relation](d) for d in diff], dtype=bool)
+_RELATIONS = {
+    "==": lambda x, y: x == y,
+    "<=": lambda x, y: x <= y,
+    "<": lambda x, y: x < y,
+    ">=": lambda x, y: x >= y,
+    ">": lambda x, y: x > y,
+}
+
+
+def _finite(x) -> bool:
+    return not (isinstance(x, float) and not np.isfinite(x))
 
 
 def _relation_float(diff: np.ndarray, tol: np.ndarray, relation: str) -> np.ndarray:
