@@ -149,6 +149,16 @@ def render_claim(result: ClaimResult, *, case_file: str | None = None, world_fil
                 ratio = f"{float(study['holds_at'] / study['bound']):.3g}"
             fails = "none: holds with penalty 0" if study["fails_at"] is None else _fmt(study["fails_at"])
             out.append(f"| {name} | {_fmt(study['bound'])} | {_fmt(study['holds_at'])} | {fails} | {ratio} |")
+        weak = [(name, study) for name, study in result.penalty_study if study.get("failure") is not None]
+        if weak:
+            out += ["", "Counterexamples at a penalty that is too weak (the strongest failing penalty found):", ""]
+        for name, study in weak:
+            w = study["failure"].witness
+            if w is None:
+                continue
+            where = ", ".join(f"{k} = {v}" for k, v in w.location.items())
+            out.append(f"- {name}, penalty {_fmt(study['fails_at'])}: at {where}: {w.left_name} = {w.left}, "
+                       f"{w.right_name} = {w.right}")
     return "\n".join(out) + "\n"
 
 

@@ -226,22 +226,26 @@ def weakest_penalty(check, ctx: Context, *, iterations: int = 16) -> dict[str, F
     Bisects between the bound (which must hold) and 0 (no penalty) in exact
     rationals, assuming the set of penalties where the claim holds is an
     interval ending at minus infinity; both endpoints of the bracket are checked.
-    Returns ``{"bound", "holds_at", "fails_at"}`` (``fails_at`` None when even
-    penalty 0 works; ``holds_at`` None when the bound itself fails).
+    Returns ``{"bound", "holds_at", "fails_at", "failure"}`` (``fails_at`` None
+    when even penalty 0 works; ``holds_at`` None when the bound itself fails;
+    ``failure`` the verdict, with its witness, at ``fails_at``).
     """
     bound = ctx.penalty_at_bound
     if not check(ctx.replace(penalty_override=bound)).holds:
-        return {"bound": bound, "holds_at": None, "fails_at": bound}
-    if check(ctx.replace(penalty_override=Fraction(0))).holds:
-        return {"bound": bound, "holds_at": Fraction(0), "fails_at": None}
-    good, bad = bound, Fraction(0)
+        return {"bound": bound, "holds_at": None, "fails_at": bound,
+                "failure": check(ctx.replace(penalty_override=bound))}
+    at_zero = check(ctx.replace(penalty_override=Fraction(0)))
+    if at_zero.holds:
+        return {"bound": bound, "holds_at": Fraction(0), "fails_at": None, "failure": None}
+    good, bad, failure = bound, Fraction(0), at_zero
     for _ in range(iterations):
         mid = (good + bad) / 2
-        if check(ctx.replace(penalty_override=mid)).holds:
+        verdict = check(ctx.replace(penalty_override=mid))
+        if verdict.holds:
             good = mid
         else:
-            bad = mid
-    return {"bound": bound, "holds_at": good, "fails_at": bad}
+            bad, failure = mid, verdict
+    return {"bound": bound, "holds_at": good, "fails_at": bad, "failure": failure}
 
 
 def break_agent_rewards(ctx: Context) -> Context:
