@@ -38,8 +38,36 @@ from .world import DEFAULT_MEMORY_BUDGET, Task, World
 CHUNK_BYTES = 128 * 2**20
 
 
+class _ValueTables:
+    """Readers shared by both solutions: ``q_raw`` / ``v_raw`` hold float64 values or integer
+    numerators over ``denominator``; :attr:`q` and :attr:`v` give floats or Fractions."""
+
+    q_raw: np.ndarray
+    v_raw: np.ndarray
+    denominator: int
+    arithmetic: str
+
+    @property
+    def q(self) -> np.ndarray:
+        """``Q*[s, a]`` or ``Q-bar*[s, g, a]``: float64, or an object array of Fractions in exact mode."""
+        return _read(self.q_raw, self.denominator, self.arithmetic)
+
+    @property
+    def v(self) -> np.ndarray:
+        """``V*[s]`` or ``V-bar*[s, g]``."""
+        return _read(self.v_raw, self.denominator, self.arithmetic)
+
+    @property
+    def q_float(self) -> np.ndarray:
+        return _read_float(self.q_raw, self.denominator)
+
+    @property
+    def v_float(self) -> np.ndarray:
+        return _read_float(self.v_raw, self.denominator)
+
+
 @dataclass(frozen=True, eq=False)
-class TaskSolution:
+class TaskSolution(_ValueTables):
     """Optimal ``Q*_M(s, a)`` and ``V*_M(s)`` of one task (Section 2).
 
     ``q_raw`` / ``v_raw`` hold float64 values, or integer numerators over
@@ -54,31 +82,13 @@ class TaskSolution:
     denominator: int
     sweeps: int
 
-    @property
-    def q(self) -> np.ndarray:
-        """(S, A) ``Q*``: float64, or an object array of Fractions in exact mode."""
-        return _read(self.q_raw, self.denominator, self.arithmetic)
-
-    @property
-    def v(self) -> np.ndarray:
-        """(S,) ``V*``."""
-        return _read(self.v_raw, self.denominator, self.arithmetic)
-
-    @property
-    def q_float(self) -> np.ndarray:
-        return _read_float(self.q_raw, self.denominator)
-
-    @property
-    def v_float(self) -> np.ndarray:
-        return _read_float(self.v_raw, self.denominator)
-
     def optimal_actions(self, s: int) -> np.ndarray:
         """Joint actions ``a`` with ``Q*(s, a) = V*(s)`` (exact ties)."""
         return np.flatnonzero(self.q_raw[s] == self.v_raw[s])
 
 
 @dataclass(frozen=True, eq=False)
-class WVFSolution:
+class WVFSolution(_ValueTables):
     """Optimal world value function ``Q-bar*_M(s, g, a)`` and ``V-bar*_M(s, g)`` (Definition 3).
 
     Solved with the extended reward of Definitions 1-2 for the given ``penalty``
@@ -93,24 +103,6 @@ class WVFSolution:
     v_raw: np.ndarray
     denominator: int
     sweeps: int
-
-    @property
-    def q(self) -> np.ndarray:
-        """(S, G, A) ``Q-bar*``: float64, or an object array of Fractions in exact mode."""
-        return _read(self.q_raw, self.denominator, self.arithmetic)
-
-    @property
-    def v(self) -> np.ndarray:
-        """(S, G) ``V-bar*``."""
-        return _read(self.v_raw, self.denominator, self.arithmetic)
-
-    @property
-    def q_float(self) -> np.ndarray:
-        return _read_float(self.q_raw, self.denominator)
-
-    @property
-    def v_float(self) -> np.ndarray:
-        return _read_float(self.v_raw, self.denominator)
 
     def optimal_actions(self, s: int, g: int) -> np.ndarray:
         """Joint actions ``a`` with ``Q-bar*(s, g, a) = V-bar*(s, g)`` (exact ties)."""
@@ -138,7 +130,7 @@ def wvf_memory_estimate(world: World) -> int:
     """
     n_s, n_g, n_a = world.n_states, world.n_joint_goals, world.n_actions
     tables = 3 * n_s * n_g * n_a * 8 + n_s * n_g * 8  # reward, its converted copy, Q-bar
-    sweep = 4 * n_s * n_a * 8 * _goal_chunk(n_s, n_g, n_a)
+    sweep = 5 * n_s * n_a * 8 * _goal_chunk(n_s, n_g, n_a)
     return tables + sweep
 
 
