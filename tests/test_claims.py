@@ -63,6 +63,7 @@ def test_holding_claims_hold_on_generated_worlds(claim_id):
     run()
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("claim_id", VIOLATED_IDS)
 def test_violated_claims_are_found_violated_by_the_runner(claim_id):
     """The runner keeps finding the recorded violation (search first, pinned named instances second)."""

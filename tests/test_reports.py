@@ -92,7 +92,7 @@ def test_reproduce_refuses_a_malformed_case_file(tmp_path, capsys):
 
 def test_check_cli_writes_reports_and_exits_by_the_recorded_verdict(tmp_path, capsys, monkeypatch):
     args = ["check", "sec-3.3.2-goal-count", "thm-6", "--examples", "3", "--jobs", "1", "--no-progress",
-            "--reports", str(tmp_path)]
+            "--no-penalty-study", "--reports", str(tmp_path)]
     assert main(args) == 0
     assert (tmp_path / "thm-6.md").exists() and (tmp_path / "SUMMARY.md").exists()
     assert (tmp_path / "sec-3.3.2-goal-count.world.json").exists()

@@ -66,12 +66,13 @@ def make_lemma1(claim_id: str, reading: str):
     return check
 
 
-def make_separation(claim_id: str, reading: str, *, shifted: bool):
+def make_separation(claim_id: str, reading: str, *, shifted: bool, strict: bool = True):
     """Proof of Lemma 7 (``shifted=False``) / Theorem 5 (``shifted=True``): reachable goals beat unreachable ones.
 
     For every live ``s``, ``a``, every ``g_r in G_R(s, a)`` and ``g_u not in G_R(s, a)``:
     ``Q(s, g_u, a) < Q(s, g_r, a)`` where ``Q`` is ``Q-bar*_M1`` (Lemma 7) or the
     inferred ``Q~_M2 = Q-bar*_M1 + sum_i (R_hat_M2 - R_hat_M1)(g^i) 1[s^i not in G^i]`` (Theorem 5).
+    ``strict=False`` checks ``<=``, all that the maximum over ``G`` needs.
     """
 
     def check(ctx: Context) -> Verdict:
@@ -85,7 +86,7 @@ def make_separation(claim_id: str, reading: str, *, shifted: bool):
             claim_id, ctx, best_unreachable, worst_reachable,
             left_name="max_{g_u not in G_R} Q(s, g_u, a)",
             right_name="min_{g_r in G_R} Q(s, g_r, a)",
-            axes=("s", "a"), mask=both, relation="<",
+            axes=("s", "a"), mask=both, relation="<" if strict else "<=",
         )
         if verdict.witness is None:
             return verdict

@@ -71,4 +71,12 @@ HAND_CHECKS: dict[str, str] = {
         "on 2 with the penalty, V-bar*_MB = -6, so Q-bar*_MB = -8 and the decomposition predicts -8 + 1 + 1 = -6. "
         "In M only one agent can collect R_hat(1) = 1: V-bar*_M = -6 + 1 = -5, Q-bar*_M = -2 - 5 = -7 != -6."
     ),
+    "thm-5-proof-separation": (
+        "One agent, state 0 --home--> goal 1 (goal 2 is never entered), step reward -1. M1: R_hat(1) = 0, "
+        "R_hat(2) = -1; M2: R_hat(1) = -1, R_hat(2) = 0. Over both tasks R_min = -1, R_max = 0, D = 1, so the "
+        "penalty is 1((-1 - 0) 1 - 1) = -2. From s' = 1 the agent sits on goal 1: g_r = (1) is reachable, "
+        "g_u = (2) is not. Q~(s, g_r, home) = Q-bar*_M1 (= R_hat_M1(1) = 0) + (R_hat_M2(1) - R_hat_M1(1)) = "
+        "0 - 1 = -1. Q~(s, g_u, home) = -2 (wrong goal) + (R_hat_M2(2) - R_hat_M1(2)) = -2 + 1 = -1. The two are "
+        "equal, so the strict '<' fails; the maximum over all goals is still -1 = Q*_M2(0, home)."
+    ),
 }

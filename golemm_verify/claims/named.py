@@ -99,6 +99,16 @@ def self_loop_world() -> World:
     )
 
 
+def _tie() -> tuple[World, Task, Task]:
+    """One agent, 0 --home--> goal 1 (goal 2 is never entered): the tie of Theorem 5's strict separation."""
+    world = World.from_tables(
+        name="tie(1 agent, goals 1 and 2)", local_states=[[0, 1, 2]], actions=[["home"]], goals=[[1, 2]],
+        joint_states=[[0], [1], [2]], next_state=[[1], [1], [2]], background_reward=[[[-1]], [[0]], [[0]]],
+    )
+    return (world, Task.from_rewards(world, [[0, -1]], name="M1"),
+            Task.from_rewards(world, [[-1, 0]], name="M2"))
+
+
 def _self_loop() -> tuple[World, Task, Task]:
     world = self_loop_world()
     return (world, Task.from_rewards(world, [[0, 0], [0, -1]], name="M1"),
@@ -133,6 +143,8 @@ NAMED: tuple[NamedInstance, ...] = (
     NamedInstance("line-two-goals", "1 agent on a 4-cell line with goals at both ends", _line_two_goals),
     NamedInstance("self-loop-2x3", "pinned counterexample: 2 agents x 3 states with a self-loop (D = 1)",
                   _self_loop, kinds=("general", "different-ranges")),
+    NamedInstance("tie-1x3", "pinned counterexample (thorough search): 1 agent, 3 states, a never-entered goal",
+                  _tie),
     NamedInstance("separation-individual-3x3", "pinned counterexample (search, seed 1): 3 homogeneous agents x 3 "
                   "states sharing a soft-exclusive goal", _pinned("separation-individual-3x3.world.json"),
                   kinds=("general",)),

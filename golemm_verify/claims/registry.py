@@ -82,7 +82,13 @@ def _reading_verdict(reading: str, at: str) -> dict:
             "finding": "This reading is refuted, not the paper's statement: " + "; ".join(problems) + "."}
 
 
-def _separation_verdict(reading: str) -> dict:
+def _separation_verdict(reading: str, *, theorem5: bool = False) -> dict:
+    if reading == JOINT and theorem5:
+        return {"expected": VIOLATED, "finding": (
+            "Error in the proof (harmless for the theorem): the strict '<' fails with one agent, where the bound "
+            "(m - ln) D R_max + (ln(D + 1) - l) R_min equals m D R_min (n = m = l = 1; see reports/proof-algebra.md, "
+            "step thm5-strict). The minimal counterexample has a tie between a reachable and an unreachable goal. "
+            "Theorem 5 only needs '<=' (thm-5-proof-separation-weak holds), and thm-5-proof holds.")}
     if reading == JOINT:
         return {}
     return {"expected": VIOLATED, "finding": (
@@ -252,6 +258,14 @@ def _claims() -> list[Claim]:
                        printed="max_G {Q-bar*_M1 + sum_i (R_hat_M2 - R_hat_M1) 1[s^i not in G^i]}"),
         perturb_wvf, family="Theorem 5", instance_kind="different-ranges", expected=VIOLATED,
     ))
+    add(Claim(
+        "thm-5-proof-separation-weak", "Proof of Theorem 5, non-strict: inferred values of unreachable goals never exceed",
+        "Appendix A.1.2, proof of Theorem 5", W.THM5_PROOF_SEP,
+        "for all live s, all a, g_r in G_R(s, a), g_u not in G_R(s, a): Q~_M2(s, g_u, a) <= Q~_M2(s, g_r, a)",
+        (VALID_WORLD, BOUND), "reachability: joint; '<=' (what max over G = max over G_R needs)",
+        make_separation("thm-5-proof-separation-weak", JOINT, shifted=True, strict=False), weaken_penalty,
+        family="Theorem 5",
+    ))
     for reading in (JOINT, INDIVIDUAL):
         suffix = "" if reading == JOINT else "-individual"
         add(Claim(
@@ -260,7 +274,7 @@ def _claims() -> list[Claim]:
             "for all live s, all a, g_r in G_R(s, a), g_u not in G_R(s, a): Q~_M2(s, g_u, a) < Q~_M2(s, g_r, a)",
             (VALID_WORLD, BOUND), f"reachability: {reading}",
             make_separation(f"thm-5-proof-separation{suffix}", reading, shifted=True), weaken_penalty,
-            family="Theorem 5", **_separation_verdict(reading),
+            family="Theorem 5", **_separation_verdict(reading, theorem5=True),
         ))
 
     # ------------------------------------------------------------ supporting lemmas
