@@ -46,6 +46,7 @@ class Witness:
     right_name: str
     right: str
     detail: str = ""
+    indices: Mapping[str, int] = field(default_factory=dict)
 
 
 @dataclass(frozen=True)
@@ -292,6 +293,7 @@ def compare_arrays(
         right_name=right_name,
         right=fmt(rv[first]),
         detail=detail or f"expected {left_name} {relation} {right_name}",
+        indices=where,
     )
     return Verdict(
         claim_id, False, int(len(idx)), witness=witness, margin=margin, arithmetic=ctx.arithmetic

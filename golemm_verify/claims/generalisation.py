@@ -90,7 +90,7 @@ def make_separation(claim_id: str, reading: str, *, shifted: bool, strict: bool 
         )
         if verdict.witness is None:
             return verdict
-        s, a = _sa_of(verdict, ctx)
+        s, a = verdict.witness.indices["s"], verdict.witness.indices["a"]
         g_r = int(np.argmin(np.where(reach[s, :, a], q[s, :, a], float("inf"))))
         g_u = int(np.argmax(np.where(~reach[s, :, a], q[s, :, a], NEG_INF)))
         detail = (
@@ -100,13 +100,6 @@ def make_separation(claim_id: str, reading: str, *, shifted: bool, strict: bool 
         return dataclasses.replace(verdict, witness=dataclasses.replace(verdict.witness, detail=detail))
 
     return check
-
-
-def _sa_of(verdict: Verdict, ctx: Context) -> tuple[int, int]:
-    loc = verdict.witness.location
-    s = int(loc["s"].rsplit("index ", 1)[1].rstrip(")"))
-    a = int(loc["a"].rsplit("index ", 1)[1].rstrip(")"))
-    return s, a
 
 
 # ---------------------------------------------------------------------- Theorems 3 and 4
