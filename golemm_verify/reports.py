@@ -136,7 +136,7 @@ def render_claim(result: ClaimResult, *, case_file: str | None = None, world_fil
     if result.counterexample is not None:
         out += _counterexample_section(result, case_file, world_file)
     if claim.id in HAND_CHECKS:
-        out += ["", "## Checked by hand", "", HAND_CHECKS[claim.id]]
+        out += _hand_check_section(claim)
     if result.penalty_study:
         out += ["", "## How conservative is the penalty bound?", "",
                 "Bisection in exact rationals between the bound and 0 (assuming the claim holds on an interval "
@@ -160,6 +160,29 @@ def render_claim(result: ClaimResult, *, case_file: str | None = None, world_fil
             out.append(f"- {name}, penalty {_fmt(study['fails_at'])}: at {where}: {w.left_name} = {w.left}, "
                        f"{w.right_name} = {w.right}")
     return "\n".join(out) + "\n"
+
+
+def _hand_check_section(claim) -> list[str]:
+    """The hand derivation of a claim's pinned counterexample, with that instance's tables and witness."""
+    from .claims.named import NAMED
+
+    name, text = HAND_CHECKS[claim.id]
+    inst = next(i for i in NAMED if i.name == name)
+    ctx = inst.context(claim.instance_kind)
+    verdict = claim.check(ctx)
+    out = ["", "## Checked by hand", "",
+           f"On the pinned named instance `{name}` ({inst.description}); exact arithmetic.", ""]
+    if claim.needs_penalty:
+        out += ["| parameter | value |", "|---|---|"]
+        out += [f"| {k} | {_cell(v)} |" for k, v in ctx.run_parameters().items()]
+        out.append("")
+    out.append(world_tables(ctx))
+    if verdict.witness is not None:
+        w = verdict.witness
+        where = ", ".join(f"{k} = {v}" for k, v in w.location.items())
+        out += ["", f"The check reports, at {where}: {w.left_name} = **{w.left}**, {w.right_name} = **{w.right}**."]
+    out += ["", "By hand: " + text]
+    return out
 
 
 def _counterexample_section(result: ClaimResult, case_file, world_file) -> list[str]:

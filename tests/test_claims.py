@@ -204,11 +204,14 @@ def test_compare_arrays_reports_the_first_violation_exactly():
 
 
 @pytest.mark.parametrize("claim_id", sorted(HAND_CHECKS))
-def test_hand_checks_describe_the_reported_counterexample(claim_id):
-    """The hand derivation in a report is about the witness the quick run (seed 0) reports."""
-    result = run_claim(get_claim(claim_id), RunSettings(penalty_study=False))
-    assert result.verdict == VIOLATED
-    witness = result.counterexample_verdict.witness
-    text = HAND_CHECKS[claim_id]
-    for value in (witness.left, witness.right):
+def test_hand_checks_describe_the_pinned_counterexample(claim_id):
+    """A report's hand derivation is about the witness the check reports on its pinned instance."""
+    from golemm_verify.claims.named import NAMED
+
+    name, text = HAND_CHECKS[claim_id]
+    claim = get_claim(claim_id)
+    inst = next(i for i in NAMED if i.name == name)
+    verdict = claim.check(inst.context(claim.instance_kind))
+    assert not verdict.holds
+    for value in (verdict.witness.left, verdict.witness.right):
         assert value in text, f"{claim_id}: the hand check does not mention the reported value {value}"

@@ -28,6 +28,11 @@ class NamedInstance:
         """The instance's evidence; one shared (lazily filled) Context per name, kind and arithmetic."""
         return _context(self.name, kind, arithmetic)
 
+    @property
+    def policy(self):
+        """The joint world policy pinned with the instance (for Theorem 7's any-policy claim), or None."""
+        return _policy(self.name)
+
 
 def _ring_two() -> tuple[World, Task, Task]:
     world = ring_world(n_agents=2, ring_size=3, goals=((0, 2), (1,)))
@@ -116,7 +121,7 @@ def _self_loop() -> tuple[World, Task, Task]:
 
 
 def _pinned(file_name: str) -> Callable[[], tuple[World, Task, Task]]:
-    """A counterexample found by the search, saved as a world file under ``claims/pinned/``."""
+    """A counterexample found by the search (seed 0), saved as a world file under ``claims/pinned/``."""
 
     def build():
         from importlib import resources
@@ -128,6 +133,20 @@ def _pinned(file_name: str) -> Callable[[], tuple[World, Task, Task]]:
         return world, tasks[0], tasks[1]
 
     return build
+
+
+@cache
+def _policy(name: str):
+    """A policy pinned beside a world as ``pinned/<name>.case.json`` (key "policy"), or None."""
+    import json
+    from importlib import resources
+
+    import numpy as np
+
+    resource = resources.files(__package__) / "pinned" / f"{name}.case.json"
+    if not resource.is_file():
+        return None
+    return np.array(json.loads(resource.read_text())["policy"], dtype=np.int64)
 
 
 NAMED: tuple[NamedInstance, ...] = (
@@ -143,6 +162,17 @@ NAMED: tuple[NamedInstance, ...] = (
     NamedInstance("line-two-goals", "1 agent on a 4-cell line with goals at both ends", _line_two_goals),
     NamedInstance("self-loop-2x3", "pinned counterexample: 2 agents x 3 states with a self-loop (D = 1)",
                   _self_loop, kinds=("general", "different-ranges")),
+    NamedInstance("one-step", "pinned counterexample (search, seed 0): 1 agent, state 0 enters goal 1",
+                  _pinned("thm-5-main.world.json")),
+    NamedInstance("shared-goal-2x3", "pinned counterexample (search, seed 0): 2 homogeneous agents x 3 states, "
+                  "goal 1 holds one agent", _pinned("thm-3-individual.world.json")),
+    NamedInstance("one-action-2x3", "pinned counterexample (search, seed 0): 2 homogeneous agents, one action",
+                  _pinned("sec-3.3.2-retrieval.world.json"), kinds=("homogeneous",)),
+    NamedInstance("two-states-2x2", "pinned counterexample (search, seed 0): 2 homogeneous agents x 2 states",
+                  _pinned("sec-3.3.2-homogeneity.world.json"), kinds=("homogeneous",)),
+    NamedInstance("thm-7-any-policy", "pinned counterexample (search, seed 0): 2 homogeneous agents x 3 states "
+                  "with an asymmetric joint world policy", _pinned("thm-7-any-policy.world.json"),
+                  kinds=("homogeneous-policy",)),
     NamedInstance("tie-1x3", "pinned counterexample (thorough search): 1 agent, 3 states, a never-entered goal",
                   _tie),
     NamedInstance("separation-individual-3x3", "pinned counterexample (search, seed 1): 3 homogeneous agents x 3 "
@@ -163,7 +193,9 @@ def _built(name: str) -> tuple[World, Task, Task]:
 def _context(name: str, kind: str, arithmetic: str) -> Context:
     world, task, other = _built(name)
     bounds_from = "task" if kind == "different-ranges" else "both"
-    return Context(world, task, other, bounds_from=bounds_from, arithmetic=arithmetic)
+    ctx = Context(world, task, other, bounds_from=bounds_from, arithmetic=arithmetic)
+    policy = _policy(name)
+    return ctx if policy is None else ctx.with_override(policy=policy)
 
 
 def named_for(kind: str) -> tuple[NamedInstance, ...]:
