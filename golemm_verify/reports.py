@@ -117,7 +117,7 @@ def render_claim(result: ClaimResult, *, case_file: str | None = None, world_fil
     params = {
         "seed": settings.seed,
         "examples requested from Hypothesis": settings.max_examples,
-        "examples generated": result.generated,
+        "examples run by Hypothesis (generation, plus shrinking after a failure)": result.generated,
         "mode": "thorough" if settings.thorough else "quick",
         "arithmetic": f"{settings.arithmetic} (rationals as scaled integers; comparisons exact)"
         if settings.arithmetic == "exact" else "float64",

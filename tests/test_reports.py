@@ -36,7 +36,8 @@ def test_a_fixed_result_renders_to_fixed_markdown():
                                 world_file="thm-5-main.world.json")
     assert text.startswith("# `thm-5-main`: Theorem 5 as printed in the main text\n")
     assert "Verdict: **violated**: a counterexample is given below." in text
-    assert "| seed | 7 |" in text and "| examples generated | 5 |" in text
+    assert "| seed | 7 |" in text
+    assert "| examples run by Hypothesis (generation, plus shrinking after a failure) | 5 |" in text
     assert "- Q*_M2(s, a) = **3**" in text and "- max_G {...} = **-1**" in text
     assert "golemm-verify reproduce reports/thm-5-main.case.json" in text
     assert "> **Theorem 5.**" in text  # the claim as printed
