@@ -92,22 +92,3 @@ def to_float_array(values: np.ndarray) -> np.ndarray:
 def is_exact(values: np.ndarray) -> bool:
     """True for an object array (of Fractions), False for a float array."""
     return np.asarray(values).dtype == object
-
-
-def values_equal(left, right) -> np.ndarray:
-    """Element-wise equality: exact for Fractions, within tolerance when either side is float."""
-    left_a, right_a = np.asarray(left), np.asarray(right)
-    if is_exact(left_a) and is_exact(right_a):
-        return np.vectorize(lambda x, y: x == y, otypes=[bool])(left_a, right_a)
-    return np.isclose(
-        to_float_array(left_a), to_float_array(right_a), rtol=FLOAT_RTOL, atol=FLOAT_ATOL
-    )
-
-
-def values_less_equal(left, right) -> np.ndarray:
-    """Element-wise ``left <= right``, exact for Fractions, tolerant for floats."""
-    left_a, right_a = np.asarray(left), np.asarray(right)
-    if is_exact(left_a) and is_exact(right_a):
-        return np.vectorize(lambda x, y: x <= y, otypes=[bool])(left_a, right_a)
-    lf, rf = to_float_array(left_a), to_float_array(right_a)
-    return lf <= rf + FLOAT_ATOL + FLOAT_RTOL * np.abs(rf)

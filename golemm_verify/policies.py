@@ -134,8 +134,3 @@ def task_policy_from_wvf(solution: WVFSolution) -> np.ndarray:
     """(S, A) bool: actions in ``argmax_a max_g Q-bar*(s, g, a)`` (retrieval after Theorem 1)."""
     best = solution.q_raw.max(axis=1)  # (S, A)
     return best == best.max(axis=1, keepdims=True)
-
-
-def greedy_mask(q_raw: np.ndarray) -> np.ndarray:
-    """Bool mask of exact argmax actions along the last axis."""
-    return q_raw == q_raw.max(axis=-1, keepdims=True)

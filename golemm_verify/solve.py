@@ -281,11 +281,6 @@ def _fixed_point_object(world: World, reward: np.ndarray):
     raise GolemmError("value iteration did not reach a fixed point")  # pragma: no cover
 
 
-def greedy_goal_values(solution: WVFSolution) -> np.ndarray:
-    """``max_g Q-bar*(s, g, a)``, shape (S, A) raw (Theorem 1 (ii) retrieval)."""
-    return solution.q_raw.max(axis=1)
-
-
 def evaluate_wvf_policy(world: World, task: Task, penalty, policy: np.ndarray) -> np.ndarray:
     """``Q-bar^pi(s, g, a)`` of a deterministic joint world policy ``policy[s, g]`` (Definition 3), exactly.
 

@@ -14,7 +14,7 @@ import numpy as np
 
 from ..reachability import JOINT
 from ..world import Task
-from .base import Context, Verdict, compare_arrays, fmt
+from .base import Context, Verdict, compare_arrays
 
 NEG_INF = float("-inf")
 
@@ -180,16 +180,3 @@ def perturb_reachable_entry(ctx: Context) -> Context:
     reach = ctx.reachable(JOINT)[s].T  # (G, A)
     q_raw[s][reach] -= wvf.denominator
     return ctx.with_override(wvf=dataclasses.replace(wvf, q_raw=q_raw))
-
-
-def describe_shift(ctx: Context, s: int, g: int) -> str:
-    """Readable ``R_hat`` terms at ``(s, g)`` for reports."""
-    rows = []
-    for i in range(ctx.world.n_agents):
-        k = int(ctx.world.joint_goals[g, i])
-        rows.append(
-            f"agent {i}: terminated={bool(ctx.world.terminated[s, i])}, "
-            f"R_hat_M1={fmt(ctx.task.goal_reward[i][k])}, R_hat_M2={fmt(ctx.other_task.goal_reward[i][k])}"
-        )
-    return "; ".join(rows)
-

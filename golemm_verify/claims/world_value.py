@@ -61,10 +61,12 @@ def check_thm1_policy(ctx: Context) -> Verdict:
     Every retrieved action must be optimal for the task, and (so that any
     optimal policy can be retrieved) every optimal action must be retrieved.
     """
+    from ..policies import task_policy_from_wvf
+
     q = ctx.task_solution.q
     retrieved_values = ctx.wvf.q.max(axis=1)
     optimal = _argmax_mask(q)
-    retrieved = _argmax_mask(retrieved_values)
+    retrieved = task_policy_from_wvf(ctx.wvf)
     bad = np.argwhere(optimal != retrieved)
     checked = int(optimal.size)
     if len(bad) == 0:
