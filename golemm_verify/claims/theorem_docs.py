@@ -19,7 +19,8 @@ def render_theorem_doc(claim: Claim) -> str:
     if siblings:
         lines += ["", "Other printed versions and readings of the same family "
                   f"({claim.family}): " + ", ".join(f"[`{c.id}`]({c.id}.md)" for c in siblings) + "."]
-    lines += ["", "## Current verdict", "", f"Recorded: **{claim.expected}**."]
+    honest = " (no counterexample found in the examples tried; not a proof)" if claim.expected == "holds" else ""
+    lines += ["", "## Current verdict", "", f"Recorded: **{claim.expected}**{honest}."]
     if claim.finding:
         lines += ["", claim.finding]
     lines += ["", f"Evidence: `golemm-verify check {claim.id}` writes `reports/{claim.id}.md`.",
