@@ -190,6 +190,13 @@ class Context:
     def _reach_cache(self) -> dict[str, np.ndarray]:
         return {}
 
+    @cached_property
+    def permutations(self):
+        """Index maps of every agent permutation (see :func:`symmetry.permutation_tables`), or None."""
+        from .symmetry import permutation_tables
+
+        return permutation_tables(self.world)
+
     def reachable(self, reading: str = JOINT) -> np.ndarray:
         """(S, A, G) ``G_R(s, a)`` under ``reading``."""
         key = f"reachable:{reading}"

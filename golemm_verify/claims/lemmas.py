@@ -201,9 +201,7 @@ def make_bound_suffices(claim_id: str, d_reading: str, checks):
     def check(ctx: Context) -> Verdict:
         if d_reading == "optimal-episode":
             first = ctx.replace(d_reading="state-count", penalty_override=None)
-            d_opt = d_optimal_episode(first.wvf)
-            trial = ctx.replace(d_reading="state-count", penalty_override=None).with_override(
-                d_and_reading=(d_opt, "optimal-episode"))
+            trial = first.with_override(d_and_reading=(d_optimal_episode(first.wvf), "optimal-episode"))
         else:
             trial = ctx.replace(d_reading=d_reading)
         checked = 0

@@ -97,7 +97,7 @@ def symmetric_task(task) -> bool:
 def _homogeneity_problem(ctx: Context) -> str | None:
     if not ctx.world.homogeneous:
         return "the world is not marked homogeneous (Section 3.3.2 assumption)"
-    if permutation_tables(ctx.world) is None:
+    if ctx.permutations is None:
         return "agents do not share state, action and goal sets, or S is not closed under permutation"
     if not symmetric_task(ctx.task):
         return "the task gives different agents different terminal rewards"
@@ -105,9 +105,8 @@ def _homogeneity_problem(ctx: Context) -> str | None:
 
 
 def _check_invariance(claim_id: str, ctx: Context, q: np.ndarray, what: str) -> Verdict:
-    tables = permutation_tables(ctx.world)
     checked = 0
-    for sigma, (ps, pa, pg) in tables.items():
+    for sigma, (ps, pa, pg) in ctx.permutations.items():
         permuted = q[ps][:, pg][:, :, pa]
         verdict = compare_arrays(
             claim_id, ctx, q, permuted,
@@ -180,7 +179,7 @@ def check_homogeneity_assumption(ctx: Context) -> Verdict:
     permutations, and ``R^i(s, a, s') = R^j(s, a, s')`` for all ``i, j``, with the
     task rewards ``R^i_M`` of Section 2.
     """
-    if permutation_tables(ctx.world) is None or not ctx.world.homogeneous:
+    if ctx.permutations is None or not ctx.world.homogeneous:
         return not_applicable("sec-3.3.2-homogeneity", ctx, "the world is not homogeneous")
     from ..rewards import agent_reward_contributions, scale_for
 
@@ -204,7 +203,7 @@ def check_homogeneity_assumption(ctx: Context) -> Verdict:
                         "(or has terminated) and another does not",
                     ),
                 )
-    for sigma, (ps, pa, _pg) in permutation_tables(world).items():
+    for sigma, (ps, pa, _pg) in ctx.permutations.items():
         permuted = per_agent[ps][:, pa]
         same = permuted == per_agent
         checked += same.size
@@ -325,7 +324,7 @@ def make_retrieval(claim_id: str, *, printed: bool):
             return not_applicable(claim_id, ctx, problem)
         world = ctx.world
         q = ctx.wvf.q
-        tables = permutation_tables(world)
+        tables = ctx.permutations
         checked = 0
         for g in range(world.n_joint_goals):
             goal = tuple(int(k) for k in world.joint_goals[g])
