@@ -30,8 +30,9 @@ Checkers (plain functions of a world, used to confirm the special cases):
 :func:`has_partially_terminated_state`, :func:`has_simultaneous_termination`,
 :func:`has_jointly_unreachable_goal`, :func:`has_blocked_goal`.
 
-Settings profiles: :func:`register_profiles` registers ``"dev"``, ``"ci"`` and
-``"thorough"``; importing this module has no side effect.
+Settings profiles: :func:`register_profiles` registers ``"golemm-dev"``,
+``"golemm-ci"`` and ``"golemm-thorough"``; importing this module has no side
+effect.
 
 How :func:`worlds` builds a world
 ---------------------------------
@@ -1358,15 +1359,20 @@ def grid_worlds(
 
 # ====================================================================== settings profiles
 def register_profiles() -> None:
-    """Register the Hypothesis settings profiles ``"dev"``, ``"ci"`` and ``"thorough"``.
+    """Register the Hypothesis settings profiles ``"golemm-dev"``, ``"golemm-ci"`` and ``"golemm-thorough"``.
 
-    Nothing is loaded: ``tests/conftest.py`` loads ``"ci"`` unless the
-    environment variable ``HYPOTHESIS_PROFILE`` names another profile.
+    Nothing is loaded, and the active settings do not change: ``tests/conftest.py``
+    loads ``"golemm-ci"`` unless the environment variable ``HYPOTHESIS_PROFILE``
+    names another profile.  The names carry a ``golemm-`` prefix because
+    Hypothesis has built-in ``"default"`` and ``"ci"`` profiles and loads its
+    ``"ci"`` profile itself when it detects a CI service (the ``CI`` environment
+    variable); re-registering the active profile would change the settings of
+    whoever calls this.
 
-    ``"dev"``
+    ``"golemm-dev"``
         ``max_examples=30``: quick local runs; the default deadline stays on so
         that a slow strategy or check is noticed.
-    ``"ci"``
+    ``"golemm-ci"``
         ``max_examples=60``, ``deadline=None``, ``derandomize=True``,
         ``database=None``, ``print_blob=True``.  CI must not flake: a run of
         ``.ci/run`` is all-or-nothing, so every CI run explores the same
@@ -1374,14 +1380,20 @@ def register_profiles() -> None:
         profile, and exact solves whose time varies with the machine never
         trip a deadline.  CI starts from a fresh clone, so an example database
         would be useless; ``print_blob`` prints the reproduction blob.  Fresh
-        exploration is the job of ``"thorough"``.
-    ``"thorough"``
+        exploration is the job of ``"golemm-thorough"``.
+    ``"golemm-thorough"``
         ``max_examples=1000``, ``deadline=None``: random, for hunting
         counterexamples by hand or in a scheduled sweep.
+
+    >>> from hypothesis import settings
+    >>> before = repr(settings())
+    >>> register_profiles()
+    >>> settings.get_profile("golemm-ci").max_examples, repr(settings()) == before
+    (60, True)
     """
-    settings.register_profile("dev", max_examples=30)
+    settings.register_profile("golemm-dev", max_examples=30)
     settings.register_profile(
-        "ci",
+        "golemm-ci",
         max_examples=60,
         deadline=None,
         derandomize=True,
@@ -1389,4 +1401,4 @@ def register_profiles() -> None:
         print_blob=True,
         suppress_health_check=[HealthCheck.too_slow],
     )
-    settings.register_profile("thorough", max_examples=1000, deadline=None)
+    settings.register_profile("golemm-thorough", max_examples=1000, deadline=None)

@@ -1,8 +1,9 @@
 """Test configuration: Hypothesis settings profiles.
 
-Loads the ``"ci"`` profile (60 derandomized examples, no deadline) unless the
-environment variable ``HYPOTHESIS_PROFILE`` names another profile registered by
-:func:`golemm_verify.strategies.register_profiles` (``"dev"``, ``"thorough"``).
+Loads the ``"golemm-ci"`` profile (60 derandomized examples, no deadline) unless
+the environment variable ``HYPOTHESIS_PROFILE`` names another profile registered
+by :func:`golemm_verify.strategies.register_profiles` (``"golemm-dev"``,
+``"golemm-thorough"``) or by Hypothesis itself.
 """
 
 from __future__ import annotations
@@ -14,4 +15,4 @@ from hypothesis import settings
 from golemm_verify.strategies import register_profiles
 
 register_profiles()
-settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci"))
+settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "golemm-ci"))

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import doctest
+import os
 import subprocess
 import sys
 from fractions import Fraction
@@ -458,21 +459,29 @@ def test_tasks_need_a_world():
 # ====================================================================== profiles and docs
 def test_profiles():
     register_profiles()
-    assert settings.get_profile("dev").max_examples == 30
-    ci = settings.get_profile("ci")
+    assert settings.get_profile("golemm-dev").max_examples == 30
+    ci = settings.get_profile("golemm-ci")
     assert (ci.max_examples, ci.deadline, ci.derandomize, ci.database) == (60, None, True, None)
-    thorough = settings.get_profile("thorough")
+    thorough = settings.get_profile("golemm-thorough")
     assert (thorough.max_examples, thorough.deadline) == (1000, None)
 
 
-def test_importing_loads_no_profile():
+# Hypothesis loads its own "ci" profile when it sees a CI variable; the last CI run
+# failed because registering a profile of that name changed the active settings.
+@pytest.mark.parametrize("ci_variable", [None, "true"], ids=["local", "under-CI"])
+def test_importing_and_registering_change_no_settings(ci_variable):
     code = (
-        "import hypothesis, golemm_verify.strategies as s\n"
-        "assert hypothesis.settings().max_examples == 100\n"
+        "import hypothesis\n"
+        "before = repr(hypothesis.settings())\n"
+        "import golemm_verify.strategies as s\n"
+        "assert repr(hypothesis.settings()) == before, 'import changed the settings'\n"
         "s.register_profiles()\n"
-        "assert hypothesis.settings().max_examples == 100\n"
+        "assert repr(hypothesis.settings()) == before, 'register_profiles changed the settings'\n"
     )
-    subprocess.run([sys.executable, "-c", code], check=True, cwd=str(_repo_root()))
+    env = {k: v for k, v in os.environ.items() if k not in ("CI", "HYPOTHESIS_PROFILE")}
+    if ci_variable is not None:
+        env["CI"] = ci_variable
+    subprocess.run([sys.executable, "-c", code], check=True, cwd=str(_repo_root()), env=env)
 
 
 def _repo_root():

@@ -158,7 +158,11 @@ def _search(claim: Claim, settings: RunSettings):
             first.append(calls[0])
         return bad
 
+    # Parent "default" so that the search does not inherit whatever profile is
+    # active (Hypothesis loads its "ci" profile under CI): reports depend only on
+    # the run settings.
     config = hyp_settings(
+        parent=hyp_settings.get_profile("default"),
         max_examples=settings.max_examples,
         database=None,
         deadline=None,
