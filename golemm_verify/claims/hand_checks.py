@@ -8,6 +8,15 @@ beside it; ``tests/test_claims.py`` checks that it quotes the witness values.
 """
 
 HAND_CHECKS: dict[str, tuple[str, str]] = {
+    "lem-4-ii-proof-combination": ("tie-1x3",
+        "One agent, local states {0, 1, 2}, goals G^0 = {1, 2}, one action 'home' that moves 0 -> 1; "
+        "R_hat_M1(1) = 0, R_hat_M1(2) = -1, penalty R~_min = -2. Take s = 0, g = (2), a = home: the agent enters "
+        "goal 1, which is not its assigned goal 2, so R-bar^0(0, 2, home, 1) = R~_min = -2 and it is terminated "
+        "afterwards: Q-bar(0, g, home) = -2. The combination line weights CASE 1 by 1[s^0 not in G^0] = 1 (s = 0 "
+        "is live): R-bar^0 = -2, plus the pre-termination sum from s' = 1, which is 0 (T^0 = 0), plus "
+        "P(ends at 2) R_hat(2) + P(not) R~_min = 0 * (-1) + 1 * (-2) = -2; total -4. The statement's indicator "
+        "1[s'^0 not in G^0] = 0 drops the first term and gives -2, as lem-4-ii finds."
+    ),
     "thm-5-main": ("one-step",
         "One agent, state 0 --home--> goal 1, the only action. In M2 the step into goal 1 pays R_hat_M2(1) = 1, "
         "so Q*_M2(0, home) = 1. There is one joint goal g = (1). In M1 the same step pays R_hat_M1(1) = 0, so "

@@ -14,9 +14,8 @@ from fractions import Fraction
 import numpy as np
 
 from ..diameter import d_optimal_episode
-from ..policies import rollout_wvf
 from ..rewards import agent_reward_contributions, scale_for
-from .base import Context, Verdict, Witness, compare_arrays, fmt, location
+from .base import Context, Verdict, compare_arrays
 
 
 def _agent_rewards(ctx: Context) -> tuple[list[np.ndarray], int]:
@@ -32,55 +31,181 @@ def _agent_rewards(ctx: Context) -> tuple[list[np.ndarray], int]:
     return out, den
 
 
-# ---------------------------------------------------------------------- Lemmas 2-4 along rollouts
-def check_lemmas_2_to_4(ctx: Context, claim_id: str, part: str) -> Verdict:
-    """Lemma 2 (i), Lemma 3 (i) or Lemma 4 (i) along the greedy optimal rollout from every (s, g).
+# ---------------------------------------------------------------------- Lemmas 2-4 for joint world policies
+@dataclasses.dataclass(frozen=True)
+class AgentPolicyValues:
+    """Per-agent quantities of a deterministic joint world policy ``pi[s, g]`` (Lemmas 2-4), exact.
 
-    Lemma 2 (i): ``V-bar(s, g) = sum_i V-bar^i(s, g)``.  Lemma 3 (i): agents
-    terminated in ``s`` contribute 0.  Lemma 4 (i): a live agent's return is its
-    pre-termination sum plus ``R_hat(g^i)`` if it ends at ``g^i`` and ``R~_min`` otherwise.
+    All arrays are (S, G); values are Fractions.  ``proper[s, g]``: following
+    ``pi`` from ``s`` terminates every agent (elsewhere the other arrays are
+    meaningless: the team return is ``-inf``).  For agent ``i``:
+    ``value[i]`` is ``V-bar^{i,pi}(s, g) = E[sum_t R-bar^i]``; ``pre[i]`` the part
+    of it before agent ``i``'s terminating step, ``sum_{t=0}^{T^i - 1} R-bar^i``;
+    ``end[i]`` the index (in ``G^i``) of the goal agent ``i`` ends at.
     """
-    world, wvf = ctx.world, ctx.wvf
-    parts, den = _agent_rewards(ctx)
-    v = wvf.v
-    checked = 0
-    for s in range(world.n_states):
-        for g in range(world.n_joint_goals):
-            traj = rollout_wvf(wvf, s, g)
-            returns = [
-                sum((Fraction(int(parts[i][st, g, a]), den) for st, a in zip(traj.states, traj.actions,
-                                                                               strict=False)), Fraction(0))
-                for i in range(world.n_agents)
-            ]
-            checked += 1
-            if part == "2":
-                left, right = sum(returns, Fraction(0)), v[s, g]
-                if left != right:
-                    return _fail(claim_id, ctx, s, g, "sum_i V-bar^i(s, g)", left, "V-bar*(s, g)", right)
-            elif part == "3":
-                for i in np.flatnonzero(world.terminated[s]):
-                    if returns[i] != 0:
-                        return _fail(claim_id, ctx, s, g, f"V-bar^{i}(s, g) of terminated agent {i}",
-                                     returns[i], "0", 0)
+
+    policy: np.ndarray
+    proper: np.ndarray
+    value: tuple[np.ndarray, ...]
+    pre: tuple[np.ndarray, ...]
+    end: tuple[np.ndarray, ...]
+
+
+def agent_policy_values(world, parts: list[np.ndarray], den: int, policy: np.ndarray) -> AgentPolicyValues:
+    """Evaluate ``policy`` agent by agent with the per-agent rewards ``parts`` ((S, G, A), scaled by ``den``).
+
+    A proper path has fewer than ``|S|`` steps, so ``|S|`` backups along the
+    policy's successor map give every proper entry exactly.
+    """
+    n_states, n_goals = world.n_states, world.n_joint_goals
+    states, goals = np.arange(n_states)[:, None], np.arange(n_goals)[None, :]
+    step_next = world.next_state[states, policy]  # (S, G)
+    proper = np.repeat(world.all_terminated[:, None], n_goals, axis=1)
+    for _ in range(n_states):
+        proper = proper | proper[step_next, goals]
+    values, pres, ends = [], [], []
+    for i, part in enumerate(parts):
+        reward = np.asarray(part, dtype=object)[states, goals, policy]  # (S, G)
+        entered = world.terminates_at[states, policy, i]  # goal index entered on the step, or -1
+        live = ~world.terminated[:, i][:, None]
+        value = np.zeros((n_states, n_goals), dtype=object)
+        pre = np.zeros_like(value)
+        end = np.broadcast_to(world.goal_index[:, i][:, None], (n_states, n_goals)).copy()
+        for _ in range(n_states):
+            value = np.where(live, reward + value[step_next, goals], 0)
+            pre = np.where(live & (entered < 0), reward + pre[step_next, goals], 0)
+            end = np.where(live, np.where(entered >= 0, entered, end[step_next, goals]), end)
+        values.append(_as_fractions(value, den))
+        pres.append(_as_fractions(pre, den))
+        ends.append(end)
+    return AgentPolicyValues(policy, proper, tuple(values), tuple(pres), tuple(ends))
+
+
+def _as_fractions(scaled: np.ndarray, den: int) -> np.ndarray:
+    return np.vectorize(lambda x: Fraction(int(x), den), otypes=[object])(scaled)
+
+
+def greedy_policy(wvf) -> np.ndarray:
+    """(S, G) the greedy optimal joint world policy of ``wvf``, lowest-index tie-break."""
+    return np.argmax(wvf.q_raw == wvf.v_raw[:, :, None], axis=2)
+
+
+def lemma_policies(ctx: Context) -> list[tuple[str, np.ndarray]]:
+    """The joint world policies Lemmas 2-4 are checked for: named, with their (S, G) tables.
+
+    ``pi-bar*`` (greedy on the optimal WVF), a proper non-optimal policy (the
+    greedy policy with agent 0's rewards tripled, see
+    :func:`~golemm_verify.claims.symmetry.asymmetric_policy`) and, when the
+    instance carries one, the drawn policy ``ctx.overrides["policy"]``.
+    """
+    from .symmetry import asymmetric_policy
+
+    out = [("pi-bar* (greedy, lowest-index tie-break)", greedy_policy(ctx.wvf)),
+           ("skewed policy (optimal with agent 0's rewards x3)", asymmetric_policy(ctx))]
+    if ctx.overrides.get("policy") is not None:
+        out.append(("drawn policy", np.asarray(ctx.overrides["policy"], dtype=np.int64)))
+    return out
+
+
+def _team_values(ctx: Context, name: str, policy: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(V-bar^pi (S, G), Q-bar^pi (S, G, A)): the solver's optimal values for pi-bar*, else exact evaluation."""
+    from ..solve import evaluate_wvf_policy
+
+    if name.startswith("pi-bar*"):
+        return ctx.wvf.v, ctx.wvf.q
+    q = evaluate_wvf_policy(ctx.world, ctx.task, ctx.penalty, policy)
+    v = np.take_along_axis(q, policy[:, :, None], axis=2)[:, :, 0]
+    return v, q
+
+
+def make_lemmas_2_to_4(claim_id: str, lemma: str, part: str, *, indicator_at: str = "next"):
+    """Lemma 2, 3 or 4, part (i) (``V-bar^pi``) or (ii) (``Q-bar^pi``), for the policies of :func:`lemma_policies`.
+
+    Lemma 2: ``V-bar^pi(s, g) = sum_{i in I} V-bar^{i,pi}(s, g)``, and the same
+    for ``Q`` with ``Q-bar^{i,pi}(s, g, a) = R-bar^i(s, g^i, a, s') + V-bar^{i,pi}(s', g)``.
+    Lemma 3: the sum runs over the live agents ``I~`` only, because terminated
+    agents contribute 0 (both are checked).  Lemma 4 (i): the sum of, per live
+    agent, ``sum_{t<T^i} R-bar^i + P(ends at g^i) R_hat(g^i) + P(not) R~_min``;
+    (ii): the same after the first action ``a``, with the first reward counted
+    as ``R-bar^i(s, g^i, a, s') 1[s'^i not in G^i]`` (``indicator_at="next"``, the
+    statement) or ``1[s^i not in G^i]`` (``"s"``, the proof's combination line).
+    Only entries whose continuation under ``pi`` is proper are compared (the
+    paper's values are ``-inf`` elsewhere).
+    """
+
+    def check(ctx: Context) -> Verdict:
+        world = ctx.world
+        parts, den = _agent_rewards(ctx)
+        live = ~world.terminated  # (S, n)
+        checked = 0
+        for name, policy in lemma_policies(ctx):
+            pv = agent_policy_values(world, parts, den, policy)
+            team_v, team_q = _team_values(ctx, name, policy)
+            if part == "i":
+                agent_terms = list(pv.value)
+                mask = pv.proper
+                axes, team, team_name = ("s", "g"), team_v, "V-bar^pi(s, g)"
             else:
-                for i in np.flatnonzero(~world.terminated[s]):
-                    t_i = traj.termination_step[i]
-                    pre = sum((Fraction(int(parts[i][traj.states[t], g, traj.actions[t]]), den)
-                               for t in range(t_i)), Fraction(0))
-                    k = int(world.joint_goals[g, i])
-                    assigned = world.local_states[i][world.goals[i][k]]
-                    terminal = ctx.task.goal_reward[i][k] if traj.final_goal[i] == assigned else ctx.penalty
-                    if returns[i] != pre + terminal:
-                        return _fail(claim_id, ctx, s, g, f"V-bar^{i}(s, g)", returns[i],
-                                     "pre-termination sum + P R_hat(g^i) + (1 - P) R~_min", pre + terminal)
-    return Verdict(claim_id, True, checked, arithmetic="exact")
+                s_next = world.next_state  # (S, A)
+                agent_terms = [
+                    _as_fractions(parts[i], den) + pv.value[i][s_next].transpose(0, 2, 1)
+                    for i in range(world.n_agents)
+                ]
+                mask = pv.proper[s_next].transpose(0, 2, 1)  # (S, G, A) proper continuation
+                axes, team, team_name = ("s", "g", "a"), team_q, "Q-bar^pi(s, g, a)"
+            shape = team.shape
+            live_b = [live[:, i].reshape((-1,) + (1,) * (len(shape) - 1)) for i in range(world.n_agents)]
+            if lemma == "2":
+                left, left_name = sum(agent_terms), "sum_(i in I) " + ("V" if part == "i" else "Q") + "-bar^(i,pi)"
+            elif lemma == "3":
+                for i, term in enumerate(agent_terms):
+                    zero = compare_arrays(
+                        claim_id, ctx, term, np.zeros(shape, dtype=object),
+                        left_name=f"contribution of agent {i} (terminated in s) under {name}",
+                        right_name="0", axes=axes, mask=mask & ~live_b[i])
+                    checked += zero.checked
+                    if not zero.holds:
+                        return dataclasses.replace(zero, checked=checked)
+                left = sum(np.where(live_b[i], term, 0) for i, term in enumerate(agent_terms))
+                left_name = "sum_(i in I~) " + ("V" if part == "i" else "Q") + "-bar^(i,pi)"
+            else:
+                left = sum(np.where(live_b[i], _lemma4_term(ctx, pv, parts, den, i, part, indicator_at), 0)
+                           for i in range(world.n_agents))
+                at = "s" if indicator_at == "s" else "s'"
+                first = "" if part == "i" else f"R-bar^i 1[{at}^i not in G^i] + "
+                left_name = f"sum_(i in I~) {{{first}pre-termination sum + P R_hat(g^i) + (1 - P) R~_min}}"
+            verdict = compare_arrays(claim_id, ctx, left, team, left_name=left_name, right_name=team_name,
+                                     axes=axes, mask=mask, detail=f"policy: {name}")
+            checked += verdict.checked
+            if not verdict.holds:
+                return dataclasses.replace(verdict, checked=checked)
+        return Verdict(claim_id, True, checked, arithmetic=ctx.arithmetic)
+
+    return check
 
 
-def _fail(claim_id, ctx, s, g, left_name, left, right_name, right) -> Verdict:
-    return Verdict(
-        claim_id, False, 1, arithmetic="exact",
-        witness=Witness(location(ctx.world, s=s, g=g), left_name, fmt(left), right_name, fmt(right)),
-    )
+def _lemma4_term(ctx: Context, pv: AgentPolicyValues, parts, den: int, i: int, part: str, indicator_at: str):
+    """Agent ``i``'s summand of Lemma 4 (i) (S, G) or (ii) (S, G, A), built from its three pieces."""
+    world = ctx.world
+    assigned = world.joint_goals[:, i]  # (G,): index of g^i in G^i
+    assigned_reward = np.array([Fraction(ctx.task.goal_reward[i][k]) for k in assigned], dtype=object)
+
+    def terminal(end: np.ndarray, goal_axis: int) -> np.ndarray:
+        """``P(ends at g^i) R_hat(g^i) + P(not) R~_min``; deterministic, so P is 0 or 1."""
+        shape = [1] * end.ndim
+        shape[goal_axis] = -1
+        return np.where(end == assigned.reshape(shape), assigned_reward.reshape(shape), ctx.penalty)
+
+    if part == "i":
+        return pv.pre[i] + terminal(pv.end[i], 1)
+    s_next = world.next_state  # (S, A)
+    entered = world.terminates_at[:, :, i][:, None, :]  # (S, 1, A): goal entered on (s, a), or -1
+    end_after = np.where(entered >= 0, entered, pv.end[i][s_next].transpose(0, 2, 1))  # (S, G, A)
+    first = _as_fractions(parts[i], den)  # R-bar^i(s, g^i, a, s')
+    if indicator_at == "next":
+        first = np.where(entered >= 0, 0, first)  # times 1[s'^i not in G^i]; i is live in s
+    pre_next = pv.pre[i][s_next].transpose(0, 2, 1)
+    return first + pre_next + terminal(end_after, 1)
 
 
 # ---------------------------------------------------------------------- per-agent DP over optimal policies
@@ -252,6 +377,21 @@ def break_agent_rewards(ctx: Context) -> Context:
     broken = [p.copy() for p in parts]
     broken[0] = broken[0] * 2 - den
     return ctx.with_override(agent_rewards=(broken, den))
+
+
+def pay_goal_entry_twice(ctx: Context) -> Context:
+    """Planted bug: a WVF solved with every terminal reward one lower, as if entering a goal also cost a step.
+
+    A slip in an environment or learner (the step reward added to ``R_hat`` on
+    the terminating step); Lemma 4's split into pre-termination sum and
+    terminal reward no longer matches the values.
+    """
+    from ..solve import solve_wvf
+    from ..world import Task
+
+    world = ctx.world
+    shifted = Task.from_rewards(world, [[r - 1 for r in row] for row in ctx.task.goal_reward], name="M - 1")
+    return ctx.with_override(wvf=solve_wvf(world, shifted, ctx.penalty, arithmetic=ctx.arithmetic))
 
 
 def sink_reachable_values(ctx: Context) -> Context:

@@ -199,4 +199,6 @@ def _context(name: str, kind: str, arithmetic: str) -> Context:
 
 
 def named_for(kind: str) -> tuple[NamedInstance, ...]:
-    return tuple(inst for inst in NAMED if kind in inst.kinds)
+    """Named instances serving a claim instance kind; ``"policy"`` claims run on the general ones."""
+    served = "general" if kind == "policy" else kind
+    return tuple(inst for inst in NAMED if served in inst.kinds)

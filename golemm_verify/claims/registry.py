@@ -22,12 +22,13 @@ from .generalisation import (
 )
 from .lemmas import (
     break_agent_rewards,
-    check_lemmas_2_to_4,
     inflate_agent_rewards,
     make_bound_suffices,
     make_lemma5,
     make_lemma6,
+    make_lemmas_2_to_4,
     naive_penalty_rule,
+    pay_goal_entry_twice,
     sink_reachable_values,
 )
 from .symmetry import (
@@ -278,16 +279,42 @@ def _claims() -> list[Claim]:
         ))
 
     # ------------------------------------------------------------ supporting lemmas
-    for part, text in (("2", W.LEM2), ("3", W.LEM3), ("4", W.LEM4)):
-        add(Claim(
-            f"lem-{part}", f"Lemma {part} (i) along optimal rollouts", f"Appendix A.1.2, Lemma {part} (i)", text,
-            {"2": "V-bar*(s, g) = sum_i V-bar^i(s, g) along the greedy optimal rollout",
-             "3": "agents terminated in s contribute V-bar^i(s, g) = 0",
-             "4": "a live agent's return = pre-termination sum + R_hat(g^i) if it ends at g^i, else R~_min"}[part],
-            (VALID_WORLD, BOUND), "per-agent returns along the greedy optimal policy (lowest-index tie-break)",
-            (lambda p: (lambda ctx: check_lemmas_2_to_4(ctx, f"lem-{p}", p)))(part), break_agent_rewards,
-            family="Supporting lemmas",
-        ))
+    lemma_formal = {
+        ("2", "i"): "V-bar^pi(s, g) = sum_(i in I) V-bar^(i,pi)(s, g)",
+        ("2", "ii"): "Q-bar^pi(s, g, a) = sum_(i in I) Q-bar^(i,pi)(s, g, a), "
+                     "Q-bar^(i,pi)(s, g, a) = R-bar^i(s, g^i, a, s') + V-bar^(i,pi)(s', g)",
+        ("3", "i"): "V-bar^(i,pi)(s, g) = 0 for agents terminated in s, so V-bar^pi(s, g) = sum_(i in I~) V-bar^(i,pi)(s, g)",
+        ("3", "ii"): "Q-bar^(i,pi)(s, g, a) = 0 for agents terminated in s, so Q-bar^pi(s, g, a) = "
+                     "sum_(i in I~) Q-bar^(i,pi)(s, g, a)",
+        ("4", "i"): "V-bar^pi(s, g) = sum_(i in I~) {sum_(t<T^i) R-bar^i + P(s^i_(T^i+1) = g^i) R_hat(g^i) "
+                    "+ P(s^i_(T^i+1) != g^i) R~_min}",
+        ("4", "ii"): "Q-bar^pi(s, g, a) = sum_(i in I~) {R-bar^i(s, g^i, a, s') 1[s'^i not in G^i] + sum_(t<T^i) R-bar^i "
+                     "+ P(... = g^i | s, g, a) R_hat(g^i) + P(... != g^i | s, g, a) R~_min}",
+    }
+    lemma_reading = ("for every joint world policy checked: pi-bar* (greedy, lowest-index tie-break), a proper "
+                     "non-optimal policy (optimal with agent 0's rewards x3) and, on generated instances, a drawn "
+                     "deterministic policy; entries where pi does not terminate every agent are skipped (their "
+                     "value is -inf); the sum over t < T^i starts at s' in part (ii)")
+    for lemma, text in (("2", W.LEM2), ("3", W.LEM3), ("4", W.LEM4)):
+        for part in ("i", "ii"):
+            add(Claim(
+                f"lem-{lemma}-{part}", f"Lemma {lemma} ({part}): per-agent decomposition of "
+                + ("V-bar^pi" if part == "i" else "Q-bar^pi"),
+                f"Appendix A.1.2, Lemma {lemma} ({part})", text, lemma_formal[lemma, part],
+                (VALID_WORLD, BOUND), lemma_reading,
+                make_lemmas_2_to_4(f"lem-{lemma}-{part}", lemma, part),
+                pay_goal_entry_twice if lemma == "4" else break_agent_rewards,
+                family="Supporting lemmas", instance_kind="policy",
+            ))
+    add(Claim(
+        "lem-4-ii-proof-combination", "Proof of Lemma 4 (ii), the line combining its two cases",
+        "Appendix A.1.2, proof of Lemma 4 (ii) ('Combining CASE 1 and CASE 2')", W.LEM4_COMBINATION,
+        lemma_formal["4", "ii"].replace("1[s'^i not in G^i]", "1[s^i not in G^i]")
+        + " (the cases are split by 1[s^i not in G^i] and 1[s^i in G^i] as printed)",
+        (VALID_WORLD, BOUND), lemma_reading,
+        make_lemmas_2_to_4("lem-4-ii-proof-combination", "4", "ii", indicator_at="s"), pay_goal_entry_twice,
+        family="Supporting lemmas", instance_kind="policy", expected=VIOLATED,
+    ))
     lemma56_finding = (
         "Fails as printed under the faithful reading of D (the longest hitting time of a deterministic "
         "stationary proper policy): the first action a is arbitrary, so the trajectory 'a, then the optimal "
@@ -414,6 +441,13 @@ def _claims() -> list[Claim]:
 
 
 FINDINGS = {
+    "lem-4-ii-proof-combination": (
+        "Typo in the proof, harmless for the lemma: the two cases are split on s'^i = P(s, a)^i (CASE 1 "
+        "s'^i not in G^i, CASE 2 s'^i in G^i), but the line combining them weights them by 1[s^i not in G^i] "
+        "and 1[s^i in G^i]. For a live agent (i in I~) these are 1 and 0, so the line keeps CASE 1's formula "
+        "everywhere and counts the terminal reward twice (once as R-bar^i(s, g^i, a, s'), once as P R_hat(g^i) "
+        "or P R~_min) whenever agent i terminates on (s, a). The next line and the statement of Lemma 4 (ii) "
+        "have 1[s'^i not in G^i], and lem-4-ii holds."),
     "sec-3.2-combined": (
         "Error in the paper (as printed). The reward difference has the wrong sign (R_hat_M1 - R_hat_M2) and "
         "the indicator is 1[s^i in G^i] instead of 1[s^i not in G^i]. With 'in', the correction vanishes for "

@@ -99,10 +99,13 @@ def context_strategy(kind: str, arithmetic: str = "exact"):
             return Context(inst.world, inst.task, scaled, arithmetic=arithmetic, bounds_from="task")
 
         return wider()
-    if kind == "homogeneous-policy":
+    if kind in ("policy", "homogeneous-policy"):
+        base = context_strategy("general" if kind == "policy" else "homogeneous", arithmetic)
+
         @st.composite
         def with_policy(draw):
-            ctx = to_context(draw(gs.instances(min_agents=2, homogeneous=True, symmetric=True)))
+            # A deterministic joint world policy pi[s, g], drawn entry by entry (shrinks towards action 0).
+            ctx = draw(base)
             world = ctx.world
             n = world.n_states * world.n_joint_goals
             table = draw(st.lists(st.integers(0, world.n_actions - 1), min_size=n, max_size=n))
