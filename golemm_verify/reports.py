@@ -252,7 +252,8 @@ def render_summary(results: list[ClaimResult], proof_verdicts=None) -> str:
         ce = "-"
         if r.counterexample is not None:
             w = r.counterexample.world
-            ce = f"{w.n_agents} agents, {w.n_states} states ([report]({r.claim.id}.md))"
+            agents = "1 agent" if w.n_agents == 1 else f"{w.n_agents} agents"
+            ce = f"{agents}, {w.n_states} states ([report]({r.claim.id}.md))"
         mark = "" if r.matches_expected else " (**differs**)"
         out.append(f"| [`{r.claim.id}`]({r.claim.id}.md) | {_cell(r.claim.location)} | {r.verdict}{mark} | "
                    f"{r.claim.expected} | {r.examples} | {ce} |")
