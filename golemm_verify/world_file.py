@@ -259,6 +259,14 @@ def _get(doc: dict, key: str, path):
     return doc[key]
 
 
+def _refuse_unknown_keys(doc: dict, known, path, what: str) -> None:
+    """A misspelt or unsupported key (``"discount"``, ``"goal"``) is an error, never silently ignored."""
+    unknown = sorted(str(k) for k in doc if k not in known)
+    if unknown:
+        raise _fail(path, f"unknown key(s) {', '.join(map(repr, unknown))}: {what} has only "
+                          f"{', '.join(map(repr, known))}")
+
+
 def _check_distinct(labels: list, path, key: str) -> None:
     seen = set()
     for x in labels:
@@ -351,6 +359,7 @@ def world_from_dict(doc, path=None) -> WorldFile:
         )
     for key in WORLD_KEYS:
         _get(doc, key, path)
+    _refuse_unknown_keys(doc, (*WORLD_KEYS, *WORLD_OPTIONAL_KEYS), path, "a version-1 world file")
     name = doc["name"]
     if not isinstance(name, str):
         raise _bad(path, "name", "a string", name)
@@ -435,6 +444,7 @@ def task_from_dict(entry, world: World, path=None, *, key: str = "task", goal_or
     for sub in ("name", "goal_reward"):
         if sub not in entry:
             raise _fail(path, f"missing key {key + '.' + sub!r}")
+    _refuse_unknown_keys(entry, ("name", "goal_reward"), path, f"{key}")
     if not isinstance(entry["name"], str):
         raise _bad(path, f"{key}.name", "a string", entry["name"])
     rows = entry["goal_reward"]

@@ -273,6 +273,19 @@ def test_missing_key(tmp_path, ring_doc, key):
         load_doc(tmp_path, ring_doc)
 
 
+@pytest.mark.parametrize("key", ["discount", "goal", "reward_denominator"])
+def test_unknown_key_is_refused_not_ignored(tmp_path, ring_doc, key):
+    ring_doc[key] = 0.9
+    with pytest.raises(WorldFileError, match=f"unknown key\\(s\\) '{key}': a version-1 world file has only"):
+        load_doc(tmp_path, ring_doc)
+
+
+def test_unknown_task_key_is_refused(tmp_path, ring_doc):
+    ring_doc["tasks"][0]["discount"] = 0.9
+    with pytest.raises(WorldFileError, match=r"unknown key\(s\) 'discount': tasks\[0\] has only 'name', 'goal_reward'"):
+        load_doc(tmp_path, ring_doc)
+
+
 BAD_VALUES = [
     # (key, path into the document or None for the key itself, bad value, message regex)
     ("name", None, 3, r"key 'name' must be a string, got 3"),
