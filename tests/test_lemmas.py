@@ -68,3 +68,19 @@ def test_float_solutions_give_the_exact_verdicts(claim_id):
         exact = claim.check(inst.context(claim.instance_kind))
         approx = claim.check(inst.context(claim.instance_kind, "float"))
         assert exact.holds == approx.holds, (claim_id, inst.name, approx.witness)
+
+
+def test_skewed_policy_stays_proper_when_agent_0_earns_on_a_cycle():
+    # Regression (found by --thorough): tripling *all* of agent 0's rewards turned the loop at (0, 0),
+    # team reward +1 - 2 = -1, into a non-negative cycle 3 - 2 = +1, and the skewed world was invalid.
+    # Only costs are tripled now: the loop stays negative and the check runs.
+    world = World.from_tables(
+        name="earning-loop", local_states=[[0, 1], [0, 1]], actions=[["loop", "go"], ["loop", "go"]],
+        goals=[[1], [1]], joint_states=[[0, 0], [1, 1]],
+        next_state=[[0, 1, 1, 1], [1, 1, 1, 1]],
+        background_reward=[[[1, -2], [-1, -1], [-1, -1], [-1, -1]], [[0, 0]] * 4],
+    )
+    ctx = Context(world, Task.from_rewards(world, [[0], [0]]), Task.from_rewards(world, [[1], [1]]))
+    for claim_id in ("lem-2-i", "lem-2-ii", "lem-4-ii"):
+        verdict = get_claim(claim_id).check(ctx)
+        assert verdict.holds and verdict.checked > 0, (claim_id, verdict.witness)

@@ -94,14 +94,14 @@ def lemma_policies(ctx: Context) -> list[tuple[str, np.ndarray]]:
     """The joint world policies Lemmas 2-4 are checked for: named, with their (S, G) tables.
 
     ``pi-bar*`` (greedy on the optimal WVF), a proper non-optimal policy (the
-    greedy policy with agent 0's rewards tripled, see
+    greedy policy with agent 0's costs (negative rewards) tripled, see
     :func:`~golemm_verify.claims.symmetry.asymmetric_policy`) and, when the
     instance carries one, the drawn policy ``ctx.overrides["policy"]``.
     """
     from .symmetry import asymmetric_policy
 
     out = [("pi-bar* (greedy, lowest-index tie-break)", greedy_policy(ctx.wvf)),
-           ("skewed policy (optimal with agent 0's rewards x3)", asymmetric_policy(ctx))]
+           ("skewed policy (optimal with agent 0's costs x3)", asymmetric_policy(ctx))]
     if ctx.overrides.get("policy") is not None:
         out.append(("drawn policy", np.asarray(ctx.overrides["policy"], dtype=np.int64)))
     return out

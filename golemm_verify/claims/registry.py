@@ -292,7 +292,7 @@ def _claims() -> list[Claim]:
                      "+ P(... = g^i | s, g, a) R_hat(g^i) + P(... != g^i | s, g, a) R~_min}",
     }
     lemma_reading = ("for every joint world policy checked: pi-bar* (greedy, lowest-index tie-break), a proper "
-                     "non-optimal policy (optimal with agent 0's rewards x3) and, on generated instances, a drawn "
+                     "non-optimal policy (optimal with agent 0's costs x3) and, on generated instances, a drawn "
                      "deterministic policy; entries where pi does not terminate every agent are skipped (their "
                      "value is -inf); the sum over t < T^i starts at s' in part (ii)")
     for lemma, text in (("2", W.LEM2), ("3", W.LEM3), ("4", W.LEM4)):

@@ -132,7 +132,7 @@ def check_thm7_any_policy(ctx: Context) -> Verdict:
 
     The policy is ``ctx.overrides["policy"]`` (an (S, G) table of joint
     actions, drawn by the strategy) or, when none is given, the greedy policy
-    of the same world with agent 0's rewards tripled (:func:`asymmetric_policy`).
+    of the same world with agent 0's costs tripled (:func:`asymmetric_policy`).
     """
     problem = _homogeneity_problem(ctx)
     if problem:
@@ -153,17 +153,19 @@ def asymmetric_policy(ctx: Context) -> np.ndarray:
     """A proper joint world policy that treats agent 0 differently from the others.
 
     It is the greedy optimal policy (lowest-index tie-break) of the same world
-    with agent 0's background rewards tripled: a policy a learner could end up
-    with, proper because every live cycle stays negative.
+    with agent 0's negative background rewards tripled: a policy a learner
+    could end up with.  Only costs grow, so every live cycle stays negative,
+    the skewed world stays valid and its optimal policy is proper in the
+    original world too.
     """
     from ..solve import solve_wvf
     from ..world import World
 
     world = ctx.world
     rewards = np.asarray(world.reward_numerator).copy()
-    rewards[:, :, 0] *= 3
+    rewards[:, :, 0] = np.where(rewards[:, :, 0] < 0, rewards[:, :, 0] * 3, rewards[:, :, 0])
     skewed = World(
-        name=f"{world.name} (agent 0 rewards x3)", local_states=world.local_states, actions=world.actions,
+        name=f"{world.name} (agent 0 costs x3)", local_states=world.local_states, actions=world.actions,
         goals=world.goals, joint_states=world.joint_states, next_state=world.next_state,
         reward_numerator=rewards, reward_denominator=world.reward_denominator,
     )
