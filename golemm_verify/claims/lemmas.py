@@ -90,8 +90,8 @@ def greedy_policy(wvf) -> np.ndarray:
     return np.argmax(wvf.q_raw == wvf.v_raw[:, :, None], axis=2)
 
 
-def lemma_policies(ctx: Context) -> list[tuple[str, np.ndarray]]:
-    """The joint world policies Lemmas 2-4 are checked for: named, with their (S, G) tables.
+def lemma_policies(ctx: Context) -> list[tuple[str, np.ndarray, bool]]:
+    """The joint world policies Lemmas 2-4 are checked for: ``(name, (S, G) table, is pi-bar*)``.
 
     ``pi-bar*`` (greedy on the optimal WVF), a proper non-optimal policy (the
     greedy policy with agent 0's costs (negative rewards) tripled, see
@@ -100,18 +100,18 @@ def lemma_policies(ctx: Context) -> list[tuple[str, np.ndarray]]:
     """
     from .symmetry import asymmetric_policy
 
-    out = [("pi-bar* (greedy, lowest-index tie-break)", greedy_policy(ctx.wvf)),
-           ("skewed policy (optimal with agent 0's costs x3)", asymmetric_policy(ctx))]
+    out = [("pi-bar* (greedy, lowest-index tie-break)", greedy_policy(ctx.wvf), True),
+           ("skewed policy (optimal with agent 0's costs x3)", asymmetric_policy(ctx), False)]
     if ctx.overrides.get("policy") is not None:
-        out.append(("drawn policy", np.asarray(ctx.overrides["policy"], dtype=np.int64)))
+        out.append(("drawn policy", np.asarray(ctx.overrides["policy"], dtype=np.int64), False))
     return out
 
 
-def _team_values(ctx: Context, name: str, policy: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def _team_values(ctx: Context, policy: np.ndarray, optimal: bool) -> tuple[np.ndarray, np.ndarray]:
     """(V-bar^pi (S, G), Q-bar^pi (S, G, A)): the solver's optimal values for pi-bar*, else exact evaluation."""
     from ..solve import evaluate_wvf_policy
 
-    if name.startswith("pi-bar*"):
+    if optimal:
         return ctx.wvf.v, ctx.wvf.q
     q = evaluate_wvf_policy(ctx.world, ctx.task, ctx.penalty, policy)
     v = np.take_along_axis(q, policy[:, :, None], axis=2)[:, :, 0]
@@ -138,9 +138,9 @@ def make_lemmas_2_to_4(claim_id: str, lemma: str, part: str, *, indicator_at: st
         parts, den = _agent_rewards(ctx)
         live = ~world.terminated  # (S, n)
         checked = 0
-        for name, policy in lemma_policies(ctx):
+        for name, policy, optimal in lemma_policies(ctx):
             pv = agent_policy_values(world, parts, den, policy)
-            team_v, team_q = _team_values(ctx, name, policy)
+            team_v, team_q = _team_values(ctx, policy, optimal)
             if part == "i":
                 agent_terms = list(pv.value)
                 mask = pv.proper
