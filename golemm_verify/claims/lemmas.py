@@ -13,6 +13,7 @@ from fractions import Fraction
 
 import numpy as np
 
+from ..arithmetic import to_fraction_array
 from ..diameter import d_optimal_episode
 from ..rewards import agent_reward_contributions, scale_for
 from .base import Context, Verdict, compare_arrays
@@ -44,7 +45,6 @@ class AgentPolicyValues:
     ``end[i]`` the index (in ``G^i``) of the goal agent ``i`` ends at.
     """
 
-    policy: np.ndarray
     proper: np.ndarray
     value: tuple[np.ndarray, ...]
     pre: tuple[np.ndarray, ...]
@@ -75,14 +75,10 @@ def agent_policy_values(world, parts: list[np.ndarray], den: int, policy: np.nda
             value = np.where(live, reward + value[step_next, goals], 0)
             pre = np.where(live & (entered < 0), reward + pre[step_next, goals], 0)
             end = np.where(live, np.where(entered >= 0, entered, end[step_next, goals]), end)
-        values.append(_as_fractions(value, den))
-        pres.append(_as_fractions(pre, den))
+        values.append(to_fraction_array(value, den))
+        pres.append(to_fraction_array(pre, den))
         ends.append(end)
-    return AgentPolicyValues(policy, proper, tuple(values), tuple(pres), tuple(ends))
-
-
-def _as_fractions(scaled: np.ndarray, den: int) -> np.ndarray:
-    return np.vectorize(lambda x: Fraction(int(x), den), otypes=[object])(scaled)
+    return AgentPolicyValues(proper, tuple(values), tuple(pres), tuple(ends))
 
 
 def greedy_policy(wvf) -> np.ndarray:
@@ -136,6 +132,7 @@ def make_lemmas_2_to_4(claim_id: str, lemma: str, part: str, *, indicator_at: st
     def check(ctx: Context) -> Verdict:
         world = ctx.world
         parts, den = _agent_rewards(ctx)
+        rewards = [to_fraction_array(part, den) for part in parts]  # R-bar^i(s, g^i, a, s') as Fractions
         live = ~world.terminated  # (S, n)
         checked = 0
         for name, policy, optimal in lemma_policies(ctx):
@@ -148,8 +145,7 @@ def make_lemmas_2_to_4(claim_id: str, lemma: str, part: str, *, indicator_at: st
             else:
                 s_next = world.next_state  # (S, A)
                 agent_terms = [
-                    _as_fractions(parts[i], den) + pv.value[i][s_next].transpose(0, 2, 1)
-                    for i in range(world.n_agents)
+                    rewards[i] + pv.value[i][s_next].transpose(0, 2, 1) for i in range(world.n_agents)
                 ]
                 mask = pv.proper[s_next].transpose(0, 2, 1)  # (S, G, A) proper continuation
                 axes, team, team_name = ("s", "g", "a"), team_q, "Q-bar^pi(s, g, a)"
@@ -169,7 +165,7 @@ def make_lemmas_2_to_4(claim_id: str, lemma: str, part: str, *, indicator_at: st
                 left = sum(np.where(live_b[i], term, 0) for i, term in enumerate(agent_terms))
                 left_name = "sum_(i in I~) " + ("V" if part == "i" else "Q") + "-bar^(i,pi)"
             else:
-                left = sum(np.where(live_b[i], _lemma4_term(ctx, pv, parts, den, i, part, indicator_at), 0)
+                left = sum(np.where(live_b[i], _lemma4_term(ctx, pv, rewards[i], i, part, indicator_at), 0)
                            for i in range(world.n_agents))
                 at = "s" if indicator_at == "s" else "s'"
                 first = "" if part == "i" else f"R-bar^i 1[{at}^i not in G^i] + "
@@ -184,8 +180,11 @@ def make_lemmas_2_to_4(claim_id: str, lemma: str, part: str, *, indicator_at: st
     return check
 
 
-def _lemma4_term(ctx: Context, pv: AgentPolicyValues, parts, den: int, i: int, part: str, indicator_at: str):
-    """Agent ``i``'s summand of Lemma 4 (i) (S, G) or (ii) (S, G, A), built from its three pieces."""
+def _lemma4_term(ctx: Context, pv: AgentPolicyValues, reward: np.ndarray, i: int, part: str, indicator_at: str):
+    """Agent ``i``'s summand of Lemma 4 (i) (S, G) or (ii) (S, G, A), built from its three pieces.
+
+    ``reward`` is agent ``i``'s ``R-bar^i(s, g^i, a, s')`` as an (S, G, A) array of Fractions.
+    """
     world = ctx.world
     assigned = world.joint_goals[:, i]  # (G,): index of g^i in G^i
     assigned_reward = np.array([Fraction(ctx.task.goal_reward[i][k]) for k in assigned], dtype=object)
@@ -201,9 +200,9 @@ def _lemma4_term(ctx: Context, pv: AgentPolicyValues, parts, den: int, i: int, p
     s_next = world.next_state  # (S, A)
     entered = world.terminates_at[:, :, i][:, None, :]  # (S, 1, A): goal entered on (s, a), or -1
     end_after = np.where(entered >= 0, entered, pv.end[i][s_next].transpose(0, 2, 1))  # (S, G, A)
-    first = _as_fractions(parts[i], den)  # R-bar^i(s, g^i, a, s')
+    first = reward
     if indicator_at == "next":
-        first = np.where(entered >= 0, 0, first)  # times 1[s'^i not in G^i]; i is live in s
+        first = np.where(entered >= 0, 0, reward)  # times 1[s'^i not in G^i]; i is live in s
     pre_next = pv.pre[i][s_next].transpose(0, 2, 1)
     return first + pre_next + terminal(end_after, 1)
 
@@ -242,8 +241,7 @@ def pre_termination_range(ctx: Context, i: int) -> tuple[np.ndarray, np.ndarray]
             break
         lo, hi = new_lo, new_hi
     q_lo, q_hi = after(lo, hi)
-    as_frac = np.vectorize(lambda x: Fraction(int(x), den), otypes=[object])
-    return as_frac(q_lo), as_frac(q_hi)
+    return to_fraction_array(q_lo, den), to_fraction_array(q_hi, den)
 
 
 def make_lemma6(claim_id: str, *, steps: int, first_action: str):
