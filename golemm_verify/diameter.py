@@ -167,7 +167,7 @@ def d_optimal_episode(solution) -> int:
     live cycle has negative reward.
     """
     world = solution.world
-    optimal = solution.q_raw == solution.v_raw[:, :, None]  # (S, G, A)
+    optimal = solution.optimal_action_mask  # (S, G, A)
     length = np.zeros((world.n_states, world.n_joint_goals), dtype=np.int64)
     for _ in range(world.n_states + 1):
         succ = length[world.next_state].transpose(0, 2, 1)  # (S, G, A)

@@ -130,6 +130,11 @@ def rollout_wvf(
     )
 
 
+def greedy_wvf_policy(solution: WVFSolution) -> np.ndarray:
+    """(S, G) the joint world policy ``pi-bar*(s, g)``: the smallest optimal joint action (``tie_break="first"``)."""
+    return np.argmax(solution.optimal_action_mask, axis=2)
+
+
 def task_policy_from_wvf(solution: WVFSolution) -> np.ndarray:
     """(S, A) bool: actions in ``argmax_a max_g Q-bar*(s, g, a)`` (retrieval after Theorem 1)."""
     best = solution.q_raw.max(axis=1)  # (S, A)

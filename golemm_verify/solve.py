@@ -58,6 +58,11 @@ class _ValueTables:
         return _read(self.v_raw, self.denominator, self.arithmetic)
 
     @property
+    def optimal_action_mask(self) -> np.ndarray:
+        """Bool, shaped like ``q_raw``: ``a`` is optimal, ``Q(..., a) = V(...)`` (exact ties in exact mode)."""
+        return self.q_raw == self.v_raw[..., None]
+
+    @property
     def q_float(self) -> np.ndarray:
         return _read_float(self.q_raw, self.denominator)
 

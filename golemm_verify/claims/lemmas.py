@@ -15,6 +15,7 @@ import numpy as np
 
 from ..arithmetic import to_fraction_array
 from ..diameter import d_optimal_episode
+from ..policies import greedy_wvf_policy
 from ..rewards import agent_reward_contributions, scale_for
 from .base import Context, Verdict, compare_arrays
 
@@ -81,11 +82,6 @@ def agent_policy_values(world, parts: list[np.ndarray], den: int, policy: np.nda
     return AgentPolicyValues(proper, tuple(values), tuple(pres), tuple(ends))
 
 
-def greedy_policy(wvf) -> np.ndarray:
-    """(S, G) the greedy optimal joint world policy of ``wvf``, lowest-index tie-break."""
-    return np.argmax(wvf.q_raw == wvf.v_raw[:, :, None], axis=2)
-
-
 def lemma_policies(ctx: Context) -> list[tuple[str, np.ndarray, bool]]:
     """The joint world policies Lemmas 2-4 are checked for: ``(name, (S, G) table, is pi-bar*)``.
 
@@ -96,7 +92,7 @@ def lemma_policies(ctx: Context) -> list[tuple[str, np.ndarray, bool]]:
     """
     from .symmetry import asymmetric_policy
 
-    out = [("pi-bar* (greedy, lowest-index tie-break)", greedy_policy(ctx.wvf), True),
+    out = [("pi-bar* (greedy, lowest-index tie-break)", greedy_wvf_policy(ctx.wvf), True),
            ("skewed policy (optimal with agent 0's costs x3)", asymmetric_policy(ctx), False)]
     if ctx.overrides.get("policy") is not None:
         out.append(("drawn policy", np.asarray(ctx.overrides["policy"], dtype=np.int64), False))
@@ -217,7 +213,7 @@ def pre_termination_range(ctx: Context, i: int) -> tuple[np.ndarray, np.ndarray]
     world, wvf = ctx.world, ctx.wvf
     parts, den = _agent_rewards(ctx)
     r = parts[i]  # (S, G, A) scaled
-    optimal = wvf.q_raw == wvf.v_raw[:, :, None]
+    optimal = wvf.optimal_action_mask
     live_i = ~world.terminated[:, i]
     stops = (~live_i)[:, None] | (world.terminates_at[:, :, i] >= 0)  # (S, A): T^i <= 0 after a
     r = np.asarray(r, dtype=np.int64)
@@ -278,7 +274,7 @@ def make_lemma6(claim_id: str, *, steps: int, first_action: str):
 def _first_action_mask(ctx: Context, first_action: str) -> np.ndarray | None:
     if first_action == "any":
         return None
-    return ctx.wvf.q_raw == ctx.wvf.v_raw[:, :, None]
+    return ctx.wvf.optimal_action_mask
 
 
 def make_lemma5(claim_id: str, *, steps: int, first_action: str):

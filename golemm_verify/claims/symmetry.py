@@ -14,6 +14,7 @@ import math
 
 import numpy as np
 
+from ..policies import greedy_wvf_policy
 from ..solve import evaluate_wvf_policy
 from .base import Context, Verdict, Witness, compare_arrays, fmt, location, not_applicable
 
@@ -169,9 +170,7 @@ def asymmetric_policy(ctx: Context) -> np.ndarray:
         goals=world.goals, joint_states=world.joint_states, next_state=world.next_state,
         reward_numerator=rewards, reward_denominator=world.reward_denominator,
     )
-    wvf = solve_wvf(skewed, ctx.task, ctx.penalty, arithmetic="exact")
-    optimal = wvf.q_raw == wvf.v_raw[:, :, None]
-    return np.argmax(optimal, axis=2)
+    return greedy_wvf_policy(solve_wvf(skewed, ctx.task, ctx.penalty, arithmetic="exact"))
 
 
 def check_homogeneity_assumption(ctx: Context) -> Verdict:

@@ -99,7 +99,7 @@ def goal_matches_under_optimal_policies(ctx: Context, *, every: bool) -> np.ndar
     use when they apply mastery to *the* optimal policy.
     """
     world, wvf = ctx.world, ctx.wvf
-    optimal = wvf.q_raw == wvf.v_raw[:, :, None]  # (S, G, A)
+    optimal = wvf.optimal_action_mask  # (S, G, A)
     done = world.all_terminated
     final = (world.goal_index[:, None, :] == world.joint_goals[None, :, :]).sum(axis=2)  # (S, G)
     unknown = -1
