@@ -65,3 +65,7 @@ class WorldFileError(GolemmError):
 
 class NotHomogeneousError(GolemmError):
     """A permutation-symmetry claim (Theorem 7) was asked of agents that are not interchangeable."""
+
+
+class SweepStoreError(GolemmError):
+    """An experiment sweep cannot run or resume: its results store is foreign, corrupt or another sweep's."""
