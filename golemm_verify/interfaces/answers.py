@@ -1,0 +1,649 @@
+"""Another implementation's answer for a world, read from ``.npy``, ``.npz``, CSV or JSON.
+
+An *answer* is one of six tables (the paper's argument order; format in
+``docs/file-format.md``, section "Answers of other implementations"):
+
+=============  ============  ==================================================
+kind           shape         meaning
+=============  ============  ==================================================
+``q``          (S, A)        a task's ``Q_M(s, a)`` (Section 2)
+``v``          (S,)          a task's ``V_M(s)``
+``policy``     (S,)          a deterministic task policy: a joint action per state
+``wvf``        (S, G, A)     a world value function ``Q-bar_M(s, g, a)`` (Definition 3)
+``wvf_v``      (S, G)        ``V-bar_M(s, g)``
+``wvf_policy`` (S, G)        a deterministic joint world policy ``pi-bar(s, g)``
+=============  ============  ==================================================
+
+Their state, joint-goal and joint-action order need not be ours: an
+:class:`IndexMap` (``--map`` file) gives, for each of their indices, our label
+(or our index); long CSV and JSON entries may name states, goals and actions by
+their labels instead of indices.  Values are read exactly where the file is
+exact (integers, rational strings such as ``"-3/2"``) and as float64 otherwise.
+
+Every problem raises :class:`AnswerFileError` naming the file, the field and
+the problem.  No file is ever unpickled and no file of theirs is modified.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import math
+import re
+import zipfile
+from dataclasses import dataclass
+from fractions import Fraction
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import GolemmError, WorldFileError
+from ..world import World
+from ..world_file import decode_label, world_to_dict
+
+ANSWER_FORMAT = "golemm-verify/answer"
+ANSWER_VERSION = 1
+INDEX_MAP_FORMAT = "golemm-verify/index-map"
+INDEX_MAP_VERSION = 1
+
+#: Axes of every kind of answer; policies hold a joint action per entry instead of a value.
+KINDS: dict[str, tuple[str, ...]] = {
+    "q": ("s", "a"),
+    "v": ("s",),
+    "policy": ("s",),
+    "wvf": ("s", "g", "a"),
+    "wvf_v": ("s", "g"),
+    "wvf_policy": ("s", "g"),
+}
+POLICY_KINDS = ("policy", "wvf_policy")
+WVF_KINDS = ("wvf", "wvf_v", "wvf_policy")
+#: Name of the per-entry column / key holding the answer (CSV header, JSON entries).
+_ENTRY = {k: ("action" if k in POLICY_KINDS else "value") for k in KINDS}
+_AXIS_NAMES = {"s": "joint states", "g": "joint goals", "a": "joint actions"}
+_INT = re.compile(r"\s*[+-]?\d+\s*")
+_PICKLE_PREFIX = b"\x80"
+_NPY_MAGIC = b"\x93NUMPY"
+_ZIP_MAGIC = b"PK\x03\x04"
+
+
+class AnswerFileError(WorldFileError):
+    """Another implementation's answer or index-map file is malformed or does not fit the world."""
+
+
+def _fail(path, field: str | None, problem: str) -> AnswerFileError:
+    where = f"{path}: " + (f"{field}: " if field else "")
+    return AnswerFileError(where + problem, witness=str(path))
+
+
+# ====================================================================== the world's axes
+@dataclass(frozen=True, eq=False)
+class Axes:
+    """Sizes and label lookups of the world's joint states, joint goals and joint actions."""
+
+    world: World
+
+    def size(self, axis: str) -> int:
+        w = self.world
+        return {"s": w.n_states, "g": w.n_joint_goals, "a": w.n_actions}[axis]
+
+    def shape(self, kind: str) -> tuple[int, ...]:
+        return tuple(self.size(ax) for ax in KINDS[kind])
+
+    def label(self, axis: str, index: int):
+        w = self.world
+        return {"s": w.state_label, "g": w.joint_goal_label, "a": w.action_label}[axis](int(index))
+
+    def lookup(self, axis: str) -> dict:
+        if not hasattr(self, "_lookups"):
+            object.__setattr__(self, "_lookups", {})
+        if axis not in self._lookups:
+            self._lookups[axis] = {self.label(axis, k): k for k in range(self.size(axis))}
+        return self._lookups[axis]
+
+    def describe(self, kind: str, index: tuple[int, ...]) -> str:
+        """``s=((0, False), (1, False)), a=('LEFT', 'WAIT')`` for an entry of ``kind`` in our order."""
+        return ", ".join(f"{ax}={self.label(ax, i)}" for ax, i in zip(KINDS[kind], index, strict=True))
+
+
+# ====================================================================== index maps
+@dataclass(frozen=True)
+class IndexMap:
+    """Their index -> our index, per axis (``None``: same order as ours).
+
+    ``states[k]`` is our joint-state index of their state ``k``; likewise
+    ``goals`` (joint goals) and ``actions`` (joint actions).  Each is a
+    permutation of ``0 .. size - 1``.
+    """
+
+    states: np.ndarray | None = None
+    goals: np.ndarray | None = None
+    actions: np.ndarray | None = None
+    path: str | None = None
+
+    def axis(self, axis: str) -> np.ndarray | None:
+        return {"s": self.states, "g": self.goals, "a": self.actions}[axis]
+
+
+_MAP_KEYS = {"states": "s", "goals": "g", "actions": "a"}
+
+
+def load_index_map(path, world: World) -> IndexMap:
+    """Read an index-map file: JSON ``{"format", "version", "states"?, "goals"?, "actions"?}``.
+
+    Each list holds, for their index ``k``, our label (or our integer index) of
+    that state, joint goal or joint action; it must name every one of ours exactly once.
+    """
+    path = Path(path)
+    doc = _read_json(path)
+    if not isinstance(doc, dict):
+        raise _fail(path, None, "an index map must be a JSON object")
+    _check_header(doc, path, INDEX_MAP_FORMAT, INDEX_MAP_VERSION, required=True)
+    unknown = sorted(set(doc) - {"format", "version", *_MAP_KEYS})
+    if unknown:
+        raise _fail(path, None, f"unknown key(s) {unknown}; an index map has 'states', 'goals', 'actions'")
+    axes = Axes(world)
+    maps = {}
+    for key, axis in _MAP_KEYS.items():
+        if key in doc:
+            maps[key] = _permutation(doc[key], axes, axis, path, key)
+    if not maps:
+        raise _fail(path, None, "an index map needs at least one of 'states', 'goals', 'actions'")
+    return IndexMap(**maps, path=str(path))
+
+
+def _permutation(entries, axes: Axes, axis: str, path, key: str) -> np.ndarray:
+    n = axes.size(axis)
+    if not isinstance(entries, list):
+        raise _fail(path, key, f"must be a list of our labels or indices, one per {_AXIS_NAMES[axis][:-1]}")
+    ours = [_resolve(x, axes, axis, path, f"{key}[{k}]", None) for k, x in enumerate(entries)]
+    seen: dict[int, int] = {}
+    for k, o in enumerate(ours):
+        if o in seen:
+            raise _fail(path, key, f"entries {seen[o]} and {k} both name {axes.label(axis, o)} (index {o}); "
+                                   "a map must name each one once")
+        seen[o] = k
+    if len(ours) != n:
+        missing = next(o for o in range(n) if o not in seen)
+        raise _fail(path, key, f"names {len(ours)} of the world's {n} {_AXIS_NAMES[axis]}; "
+                               f"missing for example {axes.label(axis, missing)} (index {missing})")
+    return np.array(ours, dtype=np.int64)
+
+
+def _resolve(value, axes: Axes, axis: str, path, field: str, index_map: IndexMap | None) -> int:
+    """Our index of ``value``: an integer (their index, mapped by ``index_map``) or a label (a JSON list)."""
+    n = axes.size(axis)
+    if isinstance(value, bool):
+        raise _fail(path, field, f"{value!r} is neither an index nor a label")
+    if isinstance(value, int):
+        if not 0 <= value < n:
+            raise _fail(path, field, f"index {value} is outside 0..{n - 1} ({n} {_AXIS_NAMES[axis]})")
+        perm = None if index_map is None else index_map.axis(axis)
+        return int(value) if perm is None else int(perm[value])
+    if isinstance(value, list):
+        label = tuple(decode_label(x) if not isinstance(x, str) else x for x in value)
+        found = axes.lookup(axis).get(label)
+        if found is None:
+            example = axes.label(axis, 0)
+            raise _fail(path, field, f"{value!r} is not a label of the world's {_AXIS_NAMES[axis]} "
+                                     f"(a label looks like {json.dumps(_jsonable(example))})")
+        return int(found)
+    raise _fail(path, field, f"{value!r} is neither an integer index nor a label (a JSON list)")
+
+
+def _jsonable(label):
+    return [_jsonable(x) for x in label] if isinstance(label, tuple) else label
+
+
+# ====================================================================== answers
+@dataclass(frozen=True, eq=False)
+class Answer:
+    """An answer in our index order: ``values`` float64, or an object array of Fractions when read exactly.
+
+    For the policy kinds ``values`` holds int64 joint-action indices.
+    """
+
+    kind: str
+    values: np.ndarray
+    path: str = "<array>"
+
+    @property
+    def exact(self) -> bool:
+        return self.values.dtype == object
+
+
+def answer_from_array(world: World, values, *, kind: str | None = None, index_map: IndexMap | None = None,
+                      path: str = "<array>", field: str = "array") -> Answer:
+    """An :class:`Answer` from an in-memory table (floats, ints or Fractions) in their index order."""
+    axes = Axes(world)
+    arr = np.asarray(values)
+    kind = _infer_kind(arr.shape, axes, kind, path, field)
+    return Answer(kind, _checked_dense(arr, kind, axes, index_map, path, field), str(path))
+
+
+def load_answer(path, world: World, *, kind: str | None = None, index_map: IndexMap | None = None) -> Answer:
+    """Read another implementation's answer for ``world`` (format chosen by the extension).
+
+    ``kind`` is needed only where the file does not say it (``.npy``, headerless
+    CSV) and the shape is ambiguous.
+    """
+    path = Path(path)
+    if kind is not None and kind not in KINDS:
+        raise _fail(path, "kind", f"{kind!r} is not one of {', '.join(KINDS)}")
+    if not path.is_file():
+        raise _fail(path, None, "cannot read: no such file")
+    suffix = path.suffix.lower()
+    readers = {".npy": _read_npy, ".npz": _read_npz, ".csv": _read_csv, ".json": _read_answer_json}
+    if suffix not in readers:
+        raise _fail(path, None, f"unknown extension {path.suffix!r}; an answer is a .npy, .npz, .csv or .json file")
+    head = _head(path)
+    if head.startswith(_PICKLE_PREFIX):
+        raise _fail(path, None, "is a Python pickle; golemm-verify never unpickles a file (save a .npy, "
+                                ".npz, CSV or JSON answer instead)")
+    return readers[suffix](path, head, Axes(world), kind, index_map)
+
+
+def _head(path: Path) -> bytes:
+    try:
+        with path.open("rb") as fh:
+            return fh.read(8)
+    except OSError as exc:
+        raise _fail(path, None, f"cannot read: {exc.strerror or exc}") from None
+
+
+# ---------------------------------------------------------------------- .npy and .npz
+def _read_npy(path: Path, head: bytes, axes: Axes, kind, index_map) -> Answer:
+    if not head.startswith(_NPY_MAGIC):
+        what = "a .npz (zip) archive" if head.startswith(_ZIP_MAGIC) else "not a NumPy .npy file"
+        raise _fail(path, None, f"has the extension .npy but is {what}")
+    try:
+        arr = np.load(path, allow_pickle=False)
+    except ValueError as exc:
+        raise _fail(path, None, f"holds an object array, which needs pickle; golemm-verify never unpickles "
+                                f"({exc})") from None
+    except (OSError, EOFError) as exc:
+        raise _fail(path, None, f"is not a readable .npy file: {exc}") from None
+    kind = _infer_kind(arr.shape, axes, kind, path, "array")
+    return Answer(kind, _checked_dense(arr, kind, axes, index_map, path, "array"), str(path))
+
+
+def _read_npz(path: Path, head: bytes, axes: Axes, kind, index_map) -> Answer:
+    if not head.startswith(_ZIP_MAGIC):
+        what = "a single .npy array" if head.startswith(_NPY_MAGIC) else "not a NumPy .npz archive"
+        raise _fail(path, None, f"has the extension .npz but is {what}")
+    try:
+        archive = np.load(path, allow_pickle=False)
+    except (ValueError, OSError, zipfile.BadZipFile, EOFError) as exc:
+        raise _fail(path, None, f"is not a readable .npz archive: {exc}") from None
+    with archive:
+        names = list(archive.files)
+        if "format" in names:
+            return _read_solution_archive(path, axes, kind)
+        known = [n for n in names if n in KINDS]
+        unknown = [n for n in names if n not in KINDS]
+        if unknown:
+            raise _fail(path, None, f"unknown array name(s) {unknown}; an answer archive holds one array "
+                                    f"named {', '.join(KINDS)}")
+        if len(known) != 1:
+            raise _fail(path, None, f"holds {len(known)} answer arrays {known}; give one per file")
+        name = known[0]
+        if kind is not None and kind != name:
+            raise _fail(path, name, f"the archive names its answer {name!r} but --kind {kind!r} was given")
+        try:
+            arr = archive[name]
+        except ValueError as exc:
+            raise _fail(path, name, f"is an object array, which needs pickle; golemm-verify never unpickles "
+                                    f"({exc})") from None
+    return Answer(name, _checked_dense(arr, name, axes, index_map, path, f"array {name!r}"), str(path))
+
+
+def _read_solution_archive(path: Path, axes: Axes, kind) -> Answer:
+    """A golemm-verify solution file (``golemm-verify solve --out``) read as a ``q`` or ``wvf`` answer."""
+    from ..world_file import load_solution
+
+    sol = load_solution(path)
+    if _world_doc(sol.world) != _world_doc(axes.world):
+        raise _fail(path, "world", f"the solution file is for the world {sol.world.name!r}, "
+                                   f"not for {axes.world.name!r} (their tables differ)")
+    name = "q" if sol.kind == "task" else "wvf"
+    if kind is not None and kind != name:
+        raise _fail(path, "kind", f"the solution file holds a {sol.kind} solution ({name!r}), not {kind!r}")
+    return Answer(name, sol.q, str(path))
+
+
+def _world_doc(world: World) -> dict:
+    doc = world_to_dict(world)
+    doc.pop("description", None)
+    return doc
+
+
+# ---------------------------------------------------------------------- CSV
+def _read_csv(path: Path, head: bytes, axes: Axes, kind, index_map) -> Answer:
+    if head.startswith((_NPY_MAGIC, _ZIP_MAGIC)):
+        raise _fail(path, None, "has the extension .csv but is a NumPy binary file")
+    text = _read_text(path, "CSV")
+    try:
+        rows = [r for r in csv.reader(io.StringIO(text)) if r and any(c.strip() for c in r)]
+    except csv.Error as exc:
+        raise _fail(path, None, f"is not a CSV file: {exc}") from None
+    if not rows:
+        raise _fail(path, None, "is empty")
+    header = [c.strip() for c in rows[0]]
+    layouts = {(*KINDS[k], _ENTRY[k]): k for k in KINDS}
+    if tuple(header) in layouts:
+        long_kind = _layout_kind(layouts[tuple(header)], kind, path)
+        records = []
+        for line, row in enumerate(rows[1:], start=2):
+            if len(row) != len(header):
+                raise _fail(path, f"line {line}", f"has {len(row)} cells, the header has {len(header)}")
+            records.append((f"line {line}", [_csv_cell(c, path, f"line {line}, column {h!r}")
+                                             for c, h in zip(row, header, strict=True)]))
+        return Answer(long_kind, _from_entries(records, long_kind, axes, index_map, path), str(path))
+    if any(not _looks_numeric(c) for c in rows[0]):
+        layouts_text = "; ".join(",".join(h) for h in layouts)
+        raise _fail(path, "header", f"{','.join(header)!r} is not a known layout ({layouts_text}) and the "
+                                    "first row is not numbers (a dense table)")
+    widths = {len(r) for r in rows}
+    if len(widths) != 1:
+        raise _fail(path, None, f"a dense table needs rows of equal length, got lengths {sorted(widths)}")
+    table = np.empty((len(rows), widths.pop()), dtype=object)
+    for i, row in enumerate(rows):
+        for j, cell in enumerate(row):
+            table[i, j] = _number(cell.strip(), path, f"row {i + 1}, column {j + 1}", policy=False)
+    if table.shape[1] == 1:
+        table = table[:, 0]
+    kind = _infer_kind(table.shape, axes, kind, path, "table")
+    if kind in POLICY_KINDS:
+        table = _policy_cells(table, path)
+    return Answer(kind, _checked_dense(table, kind, axes, index_map, path, "table"), str(path))
+
+
+def _layout_kind(found: str, kind, path) -> str:
+    if kind is not None and kind != found:
+        raise _fail(path, "header", f"the header says {found!r} but --kind {kind!r} was given")
+    return found
+
+
+def _csv_cell(cell: str, path, field: str):
+    """An integer cell as int, a JSON cell (a label list, a number, a rational string) as parsed."""
+    text = cell.strip()
+    if _INT.fullmatch(text):
+        return int(text)
+    try:
+        return json.loads(text)
+    except json.JSONDecodeError:
+        return text  # a rational such as -3/2, or a bad cell reported with its field later
+
+
+def _looks_numeric(cell: str) -> bool:
+    try:
+        Fraction(cell.strip())
+        return True
+    except (ValueError, ZeroDivisionError):
+        return cell.strip().lower() in ("nan", "inf", "-inf", "+inf", "infinity", "-infinity")
+
+
+def _policy_cells(table: np.ndarray, path) -> np.ndarray:
+    flat = table.ravel().tolist()
+    bad = next((x for x in flat if not (isinstance(x, Fraction) and x.denominator == 1)), None)
+    if bad is not None:
+        raise _fail(path, "table", f"a policy holds integer joint-action indices, got {bad}")
+    return np.array([int(x) for x in flat], dtype=np.int64).reshape(table.shape)
+
+
+# ---------------------------------------------------------------------- JSON
+def _read_answer_json(path: Path, head: bytes, axes: Axes, kind, index_map) -> Answer:
+    if head.startswith((_NPY_MAGIC, _ZIP_MAGIC)):
+        raise _fail(path, None, "has the extension .json but is a NumPy binary file")
+    doc = _read_json(path)
+    if not isinstance(doc, dict):
+        raise _fail(path, None, 'an answer must be a JSON object {"kind": ..., "values": ...}')
+    _check_header(doc, path, ANSWER_FORMAT, ANSWER_VERSION, required=False)
+    unknown = sorted(set(doc) - {"format", "version", "kind", "values", "entries", "task", "penalty"})
+    if unknown:
+        raise _fail(path, None, f"unknown key(s) {unknown}; an answer has 'kind' and 'values' or 'entries' "
+                                "(optional: 'format', 'version', 'task', 'penalty')")
+    doc_kind = doc.get("kind")
+    if doc_kind not in KINDS:
+        raise _fail(path, "kind", f"{doc_kind!r} is not one of {', '.join(KINDS)}")
+    doc_kind = _layout_kind(doc_kind, kind, path)
+    if ("values" in doc) == ("entries" in doc):
+        raise _fail(path, None, "give exactly one of 'values' (a dense table) and 'entries' (a list of entries)")
+    if "values" in doc:
+        raw = doc["values"]
+        try:
+            table = np.array(raw, dtype=object)
+        except ValueError:
+            raise _fail(path, "values", "is not a rectangular table (rows of unequal length)") from None
+        if table.shape == () or any(isinstance(x, list) for x in table.ravel().tolist()):
+            raise _fail(path, "values", "is not a rectangular table of numbers (rows of unequal length)")
+        policy = doc_kind in POLICY_KINDS
+        parsed = [_number(x, path, f"values entry {k}", policy=policy) for k, x in enumerate(table.ravel())]
+        table = _table_of(parsed, table.shape, policy)
+        return Answer(doc_kind, _checked_dense(table, doc_kind, axes, index_map, path, "values"), str(path))
+    entries = doc["entries"]
+    if not isinstance(entries, list):
+        raise _fail(path, "entries", "must be a list of objects")
+    columns = (*KINDS[doc_kind], _ENTRY[doc_kind])
+    records = []
+    for k, entry in enumerate(entries):
+        field = f"entries[{k}]"
+        if not isinstance(entry, dict) or set(entry) != set(columns):
+            raise _fail(path, field, f"must be an object with exactly the keys {list(columns)}, got "
+                                     f"{sorted(entry) if isinstance(entry, dict) else entry!r}")
+        records.append((field, [entry[c] for c in columns]))
+    return Answer(doc_kind, _from_entries(records, doc_kind, axes, index_map, path), str(path))
+
+
+def _read_text(path: Path, what: str) -> str:
+    try:
+        return path.read_bytes().decode("utf-8")
+    except UnicodeDecodeError:
+        raise _fail(path, None, f"is not a UTF-8 {what} file") from None
+    except OSError as exc:
+        raise _fail(path, None, f"cannot read: {exc.strerror or exc}") from None
+
+
+def _read_json(path: Path):
+    head = _head(path)
+    if head.startswith(_PICKLE_PREFIX):
+        raise _fail(path, None, "is a Python pickle; golemm-verify never unpickles a file")
+    try:
+        return json.loads(_read_text(path, "JSON"))
+    except json.JSONDecodeError as exc:
+        raise _fail(path, None, f"is not JSON: {exc}") from None
+
+
+def _check_header(doc: dict, path, fmt: str, version: int, *, required: bool) -> None:
+    if required or "format" in doc:
+        if doc.get("format") != fmt:
+            raise _fail(path, "format", f"is {doc.get('format')!r}, expected {fmt!r}")
+    if required or "version" in doc:
+        if type(doc.get("version")) is not int or doc.get("version") != version:
+            raise _fail(path, "version", f"unknown version {doc.get('version')!r} of {fmt} (this reader knows "
+                                         f"{version})")
+
+
+# ---------------------------------------------------------------------- entries -> table
+def _from_entries(records, kind: str, axes: Axes, index_map, path) -> np.ndarray:
+    """A table in our order from ``(field, [index or label per axis..., value])`` records."""
+    names = KINDS[kind]
+    shape = axes.shape(kind)
+    policy = kind in POLICY_KINDS
+    cells: dict[tuple[int, ...], object] = {}
+    first_field: dict[tuple[int, ...], str] = {}
+    for field, row in records:
+        key = tuple(_resolve(v, axes, ax, path, f"{field} {ax}", index_map)
+                    for v, ax in zip(row[:-1], names, strict=True))
+        if key in cells:
+            raise _fail(path, field, f"repeats the entry {axes.describe(kind, key)} of {first_field[key]}")
+        first_field[key] = field
+        if policy:
+            cells[key] = _resolve(row[-1], axes, "a", path, f"{field} action", index_map)
+        else:
+            value = _number(row[-1], path, f"{field} value", policy=False)
+            _refuse_non_finite(value, path, field, axes.describe(kind, key))
+            cells[key] = value
+    expected = math.prod(shape)
+    if len(cells) != expected:
+        missing = next(ix for ix in np.ndindex(*shape) if ix not in cells)
+        raise _fail(path, None, f"has {len(cells)} of the {expected} entries of a {kind!r} answer; missing for "
+                                f"example {axes.describe(kind, missing)}")
+    ordered = [cells[ix] for ix in np.ndindex(*shape)]
+    if policy:
+        return np.array(ordered, dtype=np.int64).reshape(shape)
+    return _table_of(ordered, shape, False)
+
+
+def _number(x, path, field: str, *, policy: bool):
+    """A value as Fraction (ints, rational strings) or float; a policy entry as int."""
+    if isinstance(x, bool):
+        raise _fail(path, field, f"{x!r} is a boolean, not a number")
+    if policy:
+        if isinstance(x, int):
+            return x
+        raise _fail(path, field, f"a policy holds integer joint-action indices, got {x!r}")
+    if isinstance(x, int):
+        return Fraction(x)
+    if isinstance(x, float):
+        return x
+    if isinstance(x, str):
+        text = x.strip()
+        try:
+            return Fraction(text)
+        except (ValueError, ZeroDivisionError):
+            pass
+        try:
+            value = float(text)
+        except ValueError:
+            raise _fail(path, field, f"{x!r} is not a number (an integer, a decimal or a rational such as "
+                                     "'-3/2')") from None
+        return value
+    raise _fail(path, field, f"{x!r} is not a number")
+
+
+def _refuse_non_finite(value, path, field: str, where: str) -> None:
+    if isinstance(value, float) and not math.isfinite(value):
+        what = "NaN" if math.isnan(value) else "infinite"
+        raise _fail(path, field, f"the entry {where} is {what}; every exact value of the world is finite")
+
+
+def _table_of(values: list, shape, policy: bool) -> np.ndarray:
+    """float64 if any value is a float, else an object array of Fractions (exact)."""
+    if policy:
+        return np.array(values, dtype=np.int64).reshape(shape)
+    if any(isinstance(v, float) for v in values):
+        return np.array([float(v) for v in values], dtype=np.float64).reshape(shape)
+    out = np.empty(len(values), dtype=object)
+    out[:] = values
+    return out.reshape(shape)
+
+
+# ---------------------------------------------------------------------- dense tables
+def _infer_kind(shape: tuple, axes: Axes, kind, path, field: str) -> str:
+    if kind is not None:
+        if kind not in KINDS:
+            raise _fail(path, "kind", f"{kind!r} is not one of {', '.join(KINDS)}")
+        return kind
+    candidates = [k for k in ("q", "wvf", "wvf_v") if axes.shape(k) == tuple(shape)]
+    if len(candidates) == 1 and candidates[0] != "wvf_v":
+        return candidates[0]
+    sizes = f"S={axes.size('s')}, G={axes.size('g')}, A={axes.size('a')}"
+    raise _fail(path, field, f"a table of shape {tuple(shape)} does not say what it is ({sizes}); "
+                             f"give --kind ({', '.join(KINDS)}) or name the array in a .npz / JSON file")
+
+
+def _checked_dense(arr: np.ndarray, kind: str, axes: Axes, index_map, path, field: str) -> np.ndarray:
+    """Shape, dtype and finiteness checked; reordered from their indices to ours."""
+    expected = axes.shape(kind)
+    names = KINDS[kind]
+    if arr.shape != expected:
+        dims = ", ".join(f"{ax.upper()}={n}" for ax, n in zip(names, expected, strict=True))
+        raise _fail(path, field, f"has shape {arr.shape}, a {kind!r} answer has shape {expected} ({dims})")
+    policy = kind in POLICY_KINDS
+    if arr.dtype == object:
+        values = _object_values(arr, policy, path, field)
+    elif arr.dtype.kind == "b":
+        raise _fail(path, field, "has dtype bool; " + ("a policy holds integer joint-action indices"
+                                                       if policy else "values must be numbers"))
+    elif policy:
+        if arr.dtype.kind not in "iu":
+            raise _fail(path, field, f"has dtype {arr.dtype}; a policy holds integer joint-action indices")
+        values = arr.astype(np.int64)
+    elif arr.dtype.kind in "iu":
+        values = _object_values(arr.astype(object), False, path, field)
+    elif arr.dtype.kind == "f":
+        values = arr.astype(np.float64)
+        bad = np.argwhere(~np.isfinite(values))
+        if len(bad):
+            theirs = tuple(int(x) for x in bad[0])
+            what = "NaN" if np.isnan(values[theirs]) else "infinite"
+            ours = _ours(theirs, names, index_map)
+            raise _fail(path, field, f"the entry {axes.describe(kind, ours)} (their index {theirs}) is {what}; "
+                                     "every exact value of the world is finite")
+    else:
+        raise _fail(path, field, f"has dtype {arr.dtype}; " + ("a policy holds integer joint-action indices"
+                                                              if policy else "values must be numbers"))
+    if policy:
+        n_a = axes.size("a")
+        bad = np.argwhere((values < 0) | (values >= n_a))
+        if len(bad):
+            theirs = tuple(int(x) for x in bad[0])
+            raise _fail(path, field, f"joint action {int(values[theirs])} at their index {theirs} is outside "
+                                     f"0..{n_a - 1}")
+        if index_map is not None and index_map.actions is not None:
+            values = index_map.actions[values]
+    return _reorder(values, names, index_map)
+
+
+def _object_values(arr: np.ndarray, policy: bool, path, field: str) -> np.ndarray:
+    flat = arr.ravel().tolist()
+    if policy:
+        if not all(isinstance(x, (int, np.integer)) and not isinstance(x, bool) for x in flat):
+            bad = next(x for x in flat if not isinstance(x, (int, np.integer)) or isinstance(x, bool))
+            raise _fail(path, field, f"a policy holds integer joint-action indices, got {bad!r}")
+        return np.array(flat, dtype=np.int64).reshape(arr.shape)
+    parsed = []
+    for k, x in enumerate(flat):
+        if isinstance(x, Fraction):
+            parsed.append(x)
+        elif isinstance(x, (int, np.integer)) and not isinstance(x, (bool, np.bool_)):
+            parsed.append(Fraction(int(x)))
+        elif isinstance(x, (float, np.floating)):
+            if not math.isfinite(float(x)):
+                raise _fail(path, field, f"entry {np.unravel_index(k, arr.shape)} is not finite ({x}); every "
+                                         "exact value of the world is finite")
+            parsed.append(float(x))
+        else:
+            raise _fail(path, field, f"entry {np.unravel_index(k, arr.shape)} is {x!r} "
+                                     f"({type(x).__name__}), not a number")
+    return _table_of(parsed, arr.shape, False)
+
+
+def _ours(theirs: tuple[int, ...], names, index_map) -> tuple[int, ...]:
+    if index_map is None:
+        return theirs
+    out = []
+    for ax, i in zip(names, theirs, strict=True):
+        perm = index_map.axis(ax)
+        out.append(i if perm is None else int(perm[i]))
+    return tuple(out)
+
+
+def _reorder(values: np.ndarray, names, index_map) -> np.ndarray:
+    """``ours[map_s[i], map_g[j], ...] = theirs[i, j, ...]``."""
+    if index_map is None or all(index_map.axis(ax) is None for ax in names):
+        return values
+    perms = [index_map.axis(ax) if index_map.axis(ax) is not None else np.arange(n)
+             for ax, n in zip(names, values.shape, strict=True)]
+    out = np.empty_like(values)
+    out[np.ix_(*perms)] = values
+    return out
+
+
+def check_answer_fits(answer: Answer, world: World) -> None:
+    """Refuse an in-memory answer whose shape does not fit ``world`` (used by the test kit)."""
+    expected = Axes(world).shape(answer.kind)
+    if answer.values.shape != expected:
+        raise GolemmError(f"{answer.path}: a {answer.kind!r} answer for {world.name} has shape {expected}, "
+                          f"got {answer.values.shape}")

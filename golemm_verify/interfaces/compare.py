@@ -1,0 +1,478 @@
+"""Judge another implementation's answer against the exact solution (``golemm-verify compare``).
+
+For an answer (see :mod:`.answers`) of a task ``M`` of a world:
+
+* **values** (kinds ``q``, ``v``, ``wvf``, ``wvf_v``): the maximum and mean
+  absolute error against the exact ``Q*_M``, ``V*_M`` (Section 2) or
+  ``Q-bar*_M``, ``V-bar*_M`` (Definition 3), with the worst entry named by its
+  labels, and how many entries lie beyond the tolerance;
+* **policies**: the greedy policy of their ``Q`` (first maximal joint action),
+  the task policy retrieved from their WVF (``argmax_a max_g Q-bar(s, g, a)``,
+  after Theorem 1), or the policy they gave, judged by *exact* policy
+  evaluation: the live states whose action is not optimal (with the one-step
+  loss ``V*(s) - Q*(s, a)``) and the return lost ``V*(s) - V^pi(s)`` from every
+  start;
+* **zero-shot inference** (WVF answers): for every other task ``M2`` of the
+  world, ``Q~_M2(s, a) = max_g {Q-bar_M1(s, g, a) + sum_i (R_hat_M2^i(g^i) -
+  R_hat_M1^i(g^i)) 1[s^i not in G^i]}`` (Theorem 5 in the form its proof
+  uses, checked as ``thm-5-proof``) computed from *their* table, its errors
+  against ``Q*_M2`` and its greedy policy judged as above.
+
+The answer passes when every compared quantity is within the tolerance:
+``|theirs - exact| <= atol + rtol |exact|`` in float64, or equality of
+rationals with ``exact=True`` (floats read by their decimal meaning).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass, field
+from fractions import Fraction
+from types import SimpleNamespace
+
+import numpy as np
+
+from ..arithmetic import FLOAT_ATOL, FLOAT_RTOL, as_fraction
+from ..claims.base import Context
+from ..claims.generalisation import inferred_wvf
+from ..errors import GolemmError
+from ..policies import task_policy_from_wvf
+from ..rewards import task_reward
+from ..solve import TaskSolution, WVFSolution, evaluate_wvf_policy, solve_task, solve_wvf
+from ..world import Task, World
+from .answers import KINDS, POLICY_KINDS, WVF_KINDS, Answer, Axes
+
+NEG_INF = float("-inf")
+#: Entries listed per section in the text report (the JSON report lists all).
+TEXT_LIMIT = 10
+
+
+# ====================================================================== tolerance
+@dataclass(frozen=True)
+class Tolerance:
+    """``|theirs - exact| <= atol + rtol |exact|`` (float64), or rational equality when ``exact``."""
+
+    atol: float = FLOAT_ATOL
+    rtol: float = FLOAT_RTOL
+    exact: bool = False
+
+    def __post_init__(self) -> None:
+        for name in ("atol", "rtol"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, (int, float, Fraction)) or not value >= 0 \
+                    or not math.isfinite(float(value)):
+                raise GolemmError(f"tolerance {name} must be a finite number >= 0, got {value!r}")
+
+    def allowed(self, exact_values: np.ndarray) -> np.ndarray:
+        """Largest admissible absolute error per entry (0 in exact mode)."""
+        if self.exact:
+            return np.zeros(np.shape(exact_values))
+        return float(self.atol) + float(self.rtol) * np.abs(_floats(exact_values))
+
+    def describe(self) -> str:
+        if self.exact:
+            return "exact (rational equality; floats read by their decimal meaning)"
+        return f"|theirs - exact| <= {self.atol:g} + {self.rtol:g} |exact|"
+
+
+def _floats(values) -> np.ndarray:
+    values = np.asarray(values)
+    return values.astype(np.float64) if values.dtype != object else np.array(
+        [float(x) for x in values.ravel()], dtype=np.float64).reshape(values.shape)
+
+
+def _fractions(values: np.ndarray) -> np.ndarray:
+    """Object array of Fractions; floats by their decimal meaning, each distinct value read once."""
+    values = np.asarray(values)
+    if values.dtype == object:
+        flat = [x if isinstance(x, Fraction) else as_fraction(x) for x in values.ravel()]
+    else:
+        distinct, inverse = np.unique(values.ravel(), return_inverse=True)
+        read = [as_fraction(float(x)) for x in distinct]
+        flat = [read[k] for k in inverse.ravel()]
+    out = np.empty(len(flat), dtype=object)
+    out[:] = flat
+    return out.reshape(values.shape)
+
+
+# ====================================================================== results
+@dataclass(frozen=True)
+class ValueComparison:
+    """Errors of a value table against the exact one; ``worst`` names the largest error by its labels."""
+
+    kind: str
+    compared: int
+    beyond: int
+    max_error: float
+    mean_error: float
+    worst: dict
+
+    @property
+    def ok(self) -> bool:
+        return self.beyond == 0
+
+
+@dataclass(frozen=True)
+class PolicyJudgement:
+    """A deterministic policy judged by exact policy evaluation.
+
+    ``not_optimal``: live starts whose action is not optimal (one-step loss
+    ``V*(s) - Q*(s, a)``); ``return_lost``: starts where ``V*(s) - V^pi(s)`` is
+    beyond the tolerance (``"inf"`` where the policy never terminates every agent).
+    """
+
+    task: str
+    source: str
+    starts: int
+    not_optimal: list = field(default_factory=list)
+    return_lost: list = field(default_factory=list)
+
+    @property
+    def ok(self) -> bool:
+        return not self.return_lost
+
+
+@dataclass(frozen=True)
+class ZeroShot:
+    """Theorem 5's inference of task ``task`` from their WVF: its value errors and its greedy policy."""
+
+    task: str
+    values: ValueComparison
+    policy: PolicyJudgement
+
+    @property
+    def ok(self) -> bool:
+        return self.values.ok and self.policy.ok
+
+
+@dataclass(frozen=True)
+class Judgement:
+    world: str
+    task: str
+    kind: str
+    answer: str
+    tolerance: Tolerance
+    penalty: Fraction | None
+    values: ValueComparison | None
+    policies: list
+    zero_shot: list
+
+    @property
+    def ok(self) -> bool:
+        parts = [self.values] if self.values is not None else []
+        return all(p.ok for p in [*parts, *self.policies, *self.zero_shot])
+
+
+# ====================================================================== exact policy evaluation
+def evaluate_task_policy(world: World, task: Task, policy) -> np.ndarray:
+    """``V^pi_M(s)`` of a deterministic joint policy ``policy[s]`` (Section 2), exactly.
+
+    The twin of :func:`golemm_verify.solve.evaluate_wvf_policy` for a task.  Returns an
+    (S,) object array of Fractions, with ``float('-inf')`` where following ``pi``
+    never terminates every agent (improper policies are unbounded from below).
+    The chain ``s -> P(s, pi(s))`` is summed by pointer doubling: after ``k``
+    rounds each state holds the return of its first ``2^k`` steps and the state
+    reached then; all-terminated states absorb with reward 0.
+    """
+    policy = np.asarray(policy, dtype=np.int64)
+    if policy.shape != (world.n_states,):
+        raise GolemmError(f"a joint policy must have shape (S,) = ({world.n_states},), got {policy.shape}")
+    if policy.min(initial=0) < 0 or policy.max(initial=0) >= world.n_actions:
+        raise GolemmError(f"policy actions must lie in 0..{world.n_actions - 1}")
+    reward, den = task_reward(world, task)
+    states = np.arange(world.n_states)
+    done = world.all_terminated
+    gain = np.where(done, 0, np.asarray(reward, dtype=object)[states, policy]).astype(object)
+    reach = np.where(done, states, world.next_state[states, policy])
+    for _ in range(max(1, int(world.n_states).bit_length())):
+        gain = gain + gain[reach]
+        reach = reach[reach]
+    out = np.empty(world.n_states, dtype=object)
+    for s in range(world.n_states):
+        out[s] = Fraction(int(gain[s]), den) if done[reach[s]] else NEG_INF
+    return out
+
+
+# ====================================================================== judgements
+def exact_table(world: World, task: Task, kind: str, *, penalty=None):
+    """The exact solution an answer of ``kind`` is judged against: a TaskSolution or a WVFSolution."""
+    if kind in WVF_KINDS:
+        if penalty is None:
+            raise GolemmError(f"a {kind!r} answer needs the penalty R~_min it was computed with")
+        return solve_wvf(world, task, penalty, arithmetic="exact")
+    return solve_task(world, task, arithmetic="exact")
+
+
+def compare_values(world: World, kind: str, theirs: np.ndarray, exact: np.ndarray,
+                   tolerance: Tolerance) -> ValueComparison:
+    """Maximum and mean absolute error of ``theirs`` against the exact Fractions ``exact`` (same shape)."""
+    axes = Axes(world)
+    if theirs.shape != exact.shape:
+        raise GolemmError(f"a {kind!r} answer has shape {exact.shape}, got {theirs.shape}")
+    if theirs.dtype == object or tolerance.exact:
+        diff = np.abs(_fractions(theirs) - exact)
+        error = _floats(diff)
+        beyond = (diff != 0) if tolerance.exact else error > tolerance.allowed(exact)
+    else:
+        error = np.abs(theirs.astype(np.float64) - _floats(exact))
+        beyond = error > tolerance.allowed(exact)
+    if error.size == 0:
+        return ValueComparison(kind, 0, 0, 0.0, 0.0, {})
+    worst = np.unravel_index(int(np.argmax(error)), error.shape)
+    worst_entry = {ax: _label_json(axes.label(ax, i)) for ax, i in zip(KINDS[kind], worst, strict=True)}
+    worst_entry.update(indices=[int(i) for i in worst], theirs=_num(theirs[worst]), exact=_num(exact[worst]))
+    return ValueComparison(kind, int(error.size), int(np.count_nonzero(beyond)), float(error.max()),
+                           float(error.mean()), worst_entry)
+
+
+def greedy(q: np.ndarray) -> np.ndarray:
+    """``argmax_a q[..., a]``, the smallest joint action among ties (as ``tie_break="first"``)."""
+    return np.argmax(q, axis=-1).astype(np.int64)
+
+
+def judge_task_policy(solution: TaskSolution, policy: np.ndarray, tolerance: Tolerance, *,
+                      source: str) -> PolicyJudgement:
+    """Live starts where ``policy`` is not optimal and the exact return it loses (Section 2)."""
+    world = solution.world
+    axes = Axes(world)
+    live = np.flatnonzero(~world.all_terminated)
+    v_star, q_star = solution.v, solution.q
+    v_pi = evaluate_task_policy(world, solution.task, policy)
+    mask = solution.optimal_action_mask
+    not_optimal = []
+    for s in live:
+        a = int(policy[s])
+        if not mask[s, a]:
+            not_optimal.append({
+                "s": _label_json(axes.label("s", s)), "index": int(s), "action": _label_json(axes.label("a", a)),
+                "one_step_loss": _num(v_star[s] - q_star[s, a]),
+                "optimal_actions": [_label_json(axes.label("a", b)) for b in np.flatnonzero(mask[s])],
+            })
+    lost = _losses(v_star[live], v_pi[live], tolerance)
+    return_lost = [{"s": _label_json(axes.label("s", s)), "index": int(s), "v_star": _num(v_star[s]),
+                    "v_pi": _num(v_pi[s]), "lost": _num(loss)} for s, loss in zip(live, lost, strict=True)
+                   if loss is not None]
+    return PolicyJudgement(solution.task.name, source, int(len(live)), not_optimal, return_lost)
+
+
+def judge_wvf_policy(solution: WVFSolution, policy: np.ndarray, tolerance: Tolerance) -> PolicyJudgement:
+    """A joint world policy ``policy[s, g]`` judged per live start ``(s, g)`` against ``V-bar*`` (Definition 3)."""
+    world = solution.world
+    axes = Axes(world)
+    q_pi = evaluate_wvf_policy(world, solution.task, solution.penalty, policy)
+    s_idx, g_idx = np.nonzero(np.broadcast_to(~world.all_terminated[:, None], policy.shape))
+    v_pi = q_pi[s_idx, g_idx, policy[s_idx, g_idx]]
+    v_star, q_star, mask = solution.v, solution.q, solution.optimal_action_mask
+    not_optimal = []
+    for s, g in zip(s_idx, g_idx, strict=True):
+        a = int(policy[s, g])
+        if not mask[s, g, a]:
+            not_optimal.append({
+                "s": _label_json(axes.label("s", s)), "g": _label_json(axes.label("g", g)), "index": [int(s), int(g)],
+                "action": _label_json(axes.label("a", a)), "one_step_loss": _num(v_star[s, g] - q_star[s, g, a]),
+                "optimal_actions": [_label_json(axes.label("a", b)) for b in np.flatnonzero(mask[s, g])],
+            })
+    lost = _losses(v_star[s_idx, g_idx], v_pi, tolerance)
+    return_lost = [{"s": _label_json(axes.label("s", s)), "g": _label_json(axes.label("g", g)),
+                    "index": [int(s), int(g)], "v_star": _num(v_star[s, g]), "v_pi": _num(vp), "lost": _num(loss)}
+                   for s, g, vp, loss in zip(s_idx, g_idx, v_pi, lost, strict=True) if loss is not None]
+    return PolicyJudgement(solution.task.name, "their joint world policy pi-bar(s, g)", int(len(s_idx)),
+                           not_optimal, return_lost)
+
+
+def _losses(v_star: np.ndarray, v_pi: np.ndarray, tolerance: Tolerance) -> list:
+    """``V* - V^pi`` per start when beyond the tolerance (``inf`` for an improper policy), else None."""
+    allowed = tolerance.allowed(v_star)
+    out = []
+    for best, got, limit in zip(v_star, v_pi, np.ravel(allowed), strict=True):
+        if isinstance(got, float):  # -inf: never terminates every agent
+            out.append(math.inf)
+            continue
+        loss = best - got
+        out.append(loss if (loss != 0 if tolerance.exact else float(loss) > limit) else None)
+    return out
+
+
+def zero_shot_values(world: World, learnt: Task, other: Task, wvf_values: np.ndarray) -> np.ndarray:
+    """``Q~_M2(s, a) = max_g {Q-bar_M1(s, g, a) + sum_i (R_hat_M2^i - R_hat_M1^i)(g^i) 1[s^i not in G^i]}``.
+
+    Theorem 5 in the form its proof uses (``thm-5-proof``), applied to any
+    (S, G, A) table; floats stay floats, Fractions stay exact.
+    """
+    ctx = Context(world, learnt, other).with_override(wvf=SimpleNamespace(q=wvf_values))
+    inferred = inferred_wvf(ctx, sign=+1, at="s", live=True).max(axis=1)
+    return inferred if wvf_values.dtype == object else _floats(inferred)
+
+
+def judge(world: World, task: Task, answer: Answer, *, penalty=None, other_tasks=(),
+          tolerance: Tolerance = Tolerance()) -> Judgement:
+    """Judge ``answer`` (for ``task``) against the exact solution; ``other_tasks`` get zero-shot checks."""
+    kind = answer.kind
+    expected = Axes(world).shape(kind)
+    if answer.values.shape != expected:
+        raise GolemmError(f"{answer.path}: a {kind!r} answer for {world.name} has shape {expected}, "
+                          f"got {answer.values.shape}")
+    penalty = None if kind not in WVF_KINDS else as_fraction(penalty) if penalty is not None else None
+    solution = exact_table(world, task, kind, penalty=penalty)
+    values, policies, zero_shot = None, [], []
+    if kind in ("q", "wvf"):
+        values = compare_values(world, kind, answer.values, solution.q, tolerance)
+    elif kind in ("v", "wvf_v"):
+        values = compare_values(world, kind, answer.values, solution.v, tolerance)
+    if kind == "q":
+        policies.append(judge_task_policy(solution, greedy(answer.values), tolerance,
+                                          source="greedy policy of their Q (argmax_a Q(s, a))"))
+    elif kind == "policy":
+        policies.append(judge_task_policy(solution, answer.values, tolerance, source="their policy pi(s)"))
+    elif kind == "wvf_policy":
+        policies.append(judge_wvf_policy(solution, answer.values, tolerance))
+    elif kind == "wvf":
+        retrieved = np.argmax(task_policy_from_wvf(SimpleNamespace(q_raw=answer.values)), axis=1)
+        task_solution = solve_task(world, task, arithmetic="exact")
+        policies.append(judge_task_policy(task_solution, retrieved, tolerance,
+                                          source="task policy retrieved from their WVF (argmax_a max_g Q-bar)"))
+        for other in other_tasks:
+            inferred = zero_shot_values(world, task, other, answer.values)
+            other_solution = solve_task(world, other, arithmetic="exact")
+            zero_shot.append(ZeroShot(
+                other.name,
+                compare_values(world, "q", inferred, other_solution.q, tolerance),
+                judge_task_policy(other_solution, greedy(inferred), tolerance,
+                                  source="greedy policy of the zero-shot Q~ (Theorem 5, proof's form)"),
+            ))
+    return Judgement(world.name, task.name, kind, answer.path, tolerance, penalty, values, policies, zero_shot)
+
+
+# ====================================================================== reports
+def _num(x):
+    """JSON-able exact number: an int, a rational string, a float, or "inf" / "-inf"."""
+    if isinstance(x, Fraction):
+        return x.numerator if x.denominator == 1 else str(x)
+    if isinstance(x, (np.integer, int)):
+        return int(x)
+    x = float(x)
+    return x if math.isfinite(x) else ("inf" if x > 0 else "-inf")
+
+
+def _label_json(label):
+    if isinstance(label, tuple):
+        return [_label_json(x) for x in label]
+    if isinstance(label, (np.bool_, bool)):
+        return bool(label)
+    if isinstance(label, np.integer):
+        return int(label)
+    return label
+
+
+def judgement_to_dict(j: Judgement) -> dict:
+    """The JSON report (``--format json``)."""
+    def value_dict(v: ValueComparison | None):
+        if v is None:
+            return None
+        return {"kind": v.kind, "compared": v.compared, "beyond_tolerance": v.beyond, "max_abs_error": v.max_error,
+                "mean_abs_error": v.mean_error, "worst": v.worst, "ok": v.ok}
+
+    def policy_dict(p: PolicyJudgement):
+        return {"task": p.task, "source": p.source, "live_starts": p.starts, "not_optimal": p.not_optimal,
+                "return_lost": p.return_lost, "ok": p.ok}
+
+    return {
+        "format": "golemm-verify/compare-report",
+        "version": 1,
+        "world": j.world,
+        "task": j.task,
+        "kind": j.kind,
+        "answer": j.answer,
+        "penalty": None if j.penalty is None else _num(j.penalty),
+        "tolerance": {"atol": float(j.tolerance.atol), "rtol": float(j.tolerance.rtol), "exact": j.tolerance.exact},
+        "values": value_dict(j.values),
+        "policies": [policy_dict(p) for p in j.policies],
+        "zero_shot": [{"task": z.task, "values": value_dict(z.values), "policy": policy_dict(z.policy), "ok": z.ok}
+                      for z in j.zero_shot],
+        "verdict": "pass" if j.ok else "fail",
+    }
+
+
+def dumps_judgement(j: Judgement) -> str:
+    return json.dumps(judgement_to_dict(j), indent=2, ensure_ascii=False) + "\n"
+
+
+def _entry_text(entry: dict, axes: tuple[str, ...]) -> str:
+    return ", ".join(f"{ax}={_show(entry[ax])}" for ax in axes if ax in entry)
+
+
+def _show(label) -> str:
+    if isinstance(label, list):
+        return "(" + ", ".join(_show(x) for x in label) + ("," if len(label) == 1 else "") + ")"
+    return repr(label) if isinstance(label, str) else str(label)
+
+
+def _values_text(v: ValueComparison, indent: str = "  ") -> list[str]:
+    status = "ok" if v.ok else "FAIL"
+    lines = [f"{indent}values {status}: {v.beyond} of {v.compared} entries beyond the tolerance"]
+    if v.compared:
+        w = v.worst
+        lines.append(f"{indent}  max |error| {v.max_error:.6g} at {_entry_text(w, KINDS[v.kind])} "
+                     f"(theirs {w['theirs']}, exact {w['exact']})")
+        lines.append(f"{indent}  mean |error| {v.mean_error:.6g}")
+    return lines
+
+
+def _policy_text(p: PolicyJudgement, indent: str = "  ") -> list[str]:
+    status = "ok" if p.ok else "FAIL"
+    lines = [f"{indent}policy {status} ({p.source}, task {p.task!r}): "
+             f"{len(p.not_optimal)} of {p.starts} live starts take a non-optimal action, "
+             f"return lost from {len(p.return_lost)}"]
+    for e in p.not_optimal[:TEXT_LIMIT]:
+        lines.append(f"{indent}  {_entry_text(e, ('s', 'g'))}: their action {_show(e['action'])} loses "
+                     f"{e['one_step_loss']} at once; optimal {', '.join(_show(a) for a in e['optimal_actions'])}")
+    if len(p.not_optimal) > TEXT_LIMIT:
+        lines.append(f"{indent}  ... {len(p.not_optimal) - TEXT_LIMIT} more (--format json lists all)")
+    for e in p.return_lost[:TEXT_LIMIT]:
+        lines.append(f"{indent}  from {_entry_text(e, ('s', 'g'))}: return {e['v_pi']} instead of {e['v_star']} "
+                     f"(lost {e['lost']})")
+    if len(p.return_lost) > TEXT_LIMIT:
+        lines.append(f"{indent}  ... {len(p.return_lost) - TEXT_LIMIT} more starts lose return")
+    return lines
+
+
+def render_text(j: Judgement) -> str:
+    """The readable report (default of ``golemm-verify compare``)."""
+    lines = [f"golemm-verify compare: {j.answer}", f"world      {j.world}",
+             f"task       {j.task!r} (answer kind {j.kind!r}"
+             + (f", penalty R~_min = {j.penalty})" if j.penalty is not None else ")"),
+             f"tolerance  {j.tolerance.describe()}", ""]
+    if j.values is not None:
+        lines += _values_text(j.values)
+    for p in j.policies:
+        lines += _policy_text(p)
+    if j.zero_shot:
+        lines.append("  zero-shot inference (Theorem 5 as its proof uses it: + (R_hat_M2 - R_hat_M1) 1[s^i not in G^i])")
+        for z in j.zero_shot:
+            lines.append(f"    task {z.task!r}: {'optimal' if z.ok else 'NOT optimal'}")
+            lines += _values_text(z.values, indent="      ")
+            lines += _policy_text(z.policy, indent="      ")
+    lines += ["", f"verdict: {'PASS' if j.ok else 'FAIL'}"]
+    return "\n".join(lines) + "\n"
+
+
+__all__ = [
+    "POLICY_KINDS",
+    "Judgement",
+    "PolicyJudgement",
+    "Tolerance",
+    "ValueComparison",
+    "ZeroShot",
+    "compare_values",
+    "dumps_judgement",
+    "evaluate_task_policy",
+    "exact_table",
+    "greedy",
+    "judge",
+    "judge_task_policy",
+    "judge_wvf_policy",
+    "judgement_to_dict",
+    "render_text",
+    "zero_shot_values",
+]
