@@ -365,6 +365,9 @@ def _register_extra_commands(subparsers) -> None:
     from .claims import cli as claims_cli
 
     claims_cli.add_parser(subparsers)
+    from .interfaces import cli as interfaces_cli  # compare, export
+
+    interfaces_cli.add_parser(subparsers)
 
 
 # ====================================================================== main

@@ -38,7 +38,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import GolemmError, WorldFileError
+from ..errors import WorldFileError
 from ..world import World
 from ..world_file import decode_label, world_to_dict
 
@@ -181,7 +181,7 @@ def _resolve(value, axes: Axes, axis: str, path, field: str, index_map: IndexMap
         perm = None if index_map is None else index_map.axis(axis)
         return int(value) if perm is None else int(perm[value])
     if isinstance(value, list):
-        label = tuple(decode_label(x) if not isinstance(x, str) else x for x in value)
+        label = tuple(decode_label(x) for x in value)
         found = axes.lookup(axis).get(label)
         if found is None:
             example = axes.label(axis, 0)
@@ -399,10 +399,10 @@ def _read_answer_json(path: Path, head: bytes, axes: Axes, kind, index_map) -> A
     if not isinstance(doc, dict):
         raise _fail(path, None, 'an answer must be a JSON object {"kind": ..., "values": ...}')
     _check_header(doc, path, ANSWER_FORMAT, ANSWER_VERSION, required=False)
-    unknown = sorted(set(doc) - {"format", "version", "kind", "values", "entries", "task", "penalty"})
+    unknown = sorted(set(doc) - {"format", "version", "kind", "values", "entries"})
     if unknown:
         raise _fail(path, None, f"unknown key(s) {unknown}; an answer has 'kind' and 'values' or 'entries' "
-                                "(optional: 'format', 'version', 'task', 'penalty')")
+                                "(optional: 'format', 'version')")
     doc_kind = doc.get("kind")
     if doc_kind not in KINDS:
         raise _fail(path, "kind", f"{doc_kind!r} is not one of {', '.join(KINDS)}")
@@ -639,11 +639,3 @@ def _reorder(values: np.ndarray, names, index_map) -> np.ndarray:
     out = np.empty_like(values)
     out[np.ix_(*perms)] = values
     return out
-
-
-def check_answer_fits(answer: Answer, world: World) -> None:
-    """Refuse an in-memory answer whose shape does not fit ``world`` (used by the test kit)."""
-    expected = Axes(world).shape(answer.kind)
-    if answer.values.shape != expected:
-        raise GolemmError(f"{answer.path}: a {answer.kind!r} answer for {world.name} has shape {expected}, "
-                          f"got {answer.values.shape}")

@@ -411,7 +411,9 @@ def _show(label) -> str:
 def _values_text(v: ValueComparison, indent: str = "  ") -> list[str]:
     status = "ok" if v.ok else "FAIL"
     lines = [f"{indent}values {status}: {v.beyond} of {v.compared} entries beyond the tolerance"]
-    if v.compared:
+    if v.compared and v.max_error == 0:
+        lines.append(f"{indent}  max |error| 0")
+    elif v.compared:
         w = v.worst
         lines.append(f"{indent}  max |error| {v.max_error:.6g} at {_entry_text(w, KINDS[v.kind])} "
                      f"(theirs {w['theirs']}, exact {w['exact']})")
