@@ -105,6 +105,17 @@ def test_interrupted_sweep_resumes_without_recomputing(tmp_path, processes):
     assert all(calls[int(job_id.rsplit("=", 1)[1])] == 1 for job_id in stored)
 
 
+def test_a_dead_worker_process_is_a_named_error_keeping_finished_records(tmp_path):
+    jobs, store = demo.demo_jobs(6, marker_dir=tmp_path), tmp_path / "s.jsonl"
+    (tmp_path / "die-at-3").touch()
+    died = r"a worker process died running one of .*'demo/run=3'.*guard the sweep with `if __name__ == '__main__':`"
+    with pytest.raises(SweepStoreError, match=died):
+        sweep(jobs, store, processes=2)
+    assert "demo/run=3" not in read_store(store)
+    (tmp_path / "die-at-3").unlink()
+    assert sweep(jobs, store) == direct(6)
+
+
 SCRIPT = textwrap.dedent(
     """
     import signal, sys
@@ -261,6 +272,14 @@ def test_another_sweep_is_refused_and_the_store_left_untouched(tmp_path, problem
     if "sweep_id" in options or "sweep_params" in options:
         with pytest.raises(SweepStoreError, match=message):
             read_store(store, **{**SWEEP, **options})
+
+
+def test_a_store_of_another_package_version_resumes_with_a_warning(tmp_path):
+    jobs, store = completed_store(tmp_path, n_runs=2)
+    store.write_bytes(store.read_bytes().replace(b'"package_version":"0.1.0"', b'"package_version":"0.0.9"'))
+    with pytest.warns(UserWarning, match=r"s\.jsonl: written by golemm-verify 0\.0\.9, read by 0\.1\.0"):
+        assert sweep(demo.demo_jobs(3, marker_dir=tmp_path), store) == direct(3)
+    assert demo.calls_per_run(tmp_path) == {0: 1, 1: 1, 2: 1}
 
 
 def test_resume_false_accepts_a_new_or_empty_store(tmp_path):

@@ -2,10 +2,10 @@
 
 :func:`seeded_record` is a module-level ``run_job``: a seeded numpy computation, deterministic in
 ``job.params``.  If ``job.params["marker_dir"]`` names a directory, every call leaves one marker
-file there (so tests count how often each run was computed), and a file ``interrupt-at-<run>`` in
-it makes the call for that run raise KeyboardInterrupt instead (a planted interruption that does
-not change the job's params).  :func:`unseeded_record` is its planted-bug twin: it ignores the
-seed, so two sweeps of it disagree.
+file there (so tests count how often each run was computed); a file ``interrupt-at-<run>`` in it
+makes the call for that run raise KeyboardInterrupt instead (a planted interruption that does not
+change the job's params), and a file ``die-at-<run>`` makes the process running it exit at once.
+:func:`unseeded_record` is its planted-bug twin: it ignores the seed, so two sweeps of it disagree.
 
 >>> job = demo_jobs(1, size=4)[0]
 >>> job.id, job.params
@@ -50,6 +50,8 @@ def seeded_record(job: Job) -> dict:
     if marker_dir is not None:
         if (Path(marker_dir) / f"interrupt-at-{params['run']}").exists():
             raise KeyboardInterrupt(f"planted interruption at run {params['run']}")
+        if (Path(marker_dir) / f"die-at-{params['run']}").exists():
+            os._exit(3)  # a worker process that dies (killed, out of memory); never use in-process
         (Path(marker_dir) / f"run={params['run']}.{os.getpid()}.{uuid.uuid4().hex[:8]}").touch()
     time.sleep(params.get("sleep", 0.0))
     sample = np.random.default_rng(params["seed"]).standard_normal(params["size"])

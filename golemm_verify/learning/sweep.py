@@ -371,10 +371,11 @@ def _in_processes(jobs: list[Job], run_job, processes: int) -> Iterator[tuple[Jo
                 try:
                     record = future.result()
                 except BrokenProcessPool as exc:
+                    in_flight = ", ".join(repr(j.id) for j in [job, *running.values()])
                     raise SweepStoreError(
-                        f"job {job.id!r}: a worker process died ({exc}); it was killed, ran out of memory, or "
-                        "could not import the caller's main module (spawned workers re-import it: guard the "
-                        "sweep with `if __name__ == '__main__':` and run it from a file)"
+                        f"a worker process died running one of {in_flight} ({exc}); it was killed, ran out of "
+                        "memory, or could not import the caller's main module (spawned workers re-import it: "
+                        "guard the sweep with `if __name__ == '__main__':` and run it from a file)"
                     ) from None
                 for following in islice(queue, 1):
                     running[executor.submit(run_job, following)] = following
