@@ -9,11 +9,17 @@ approximation.
 
 Floats given by a user are read by their decimal meaning (``-0.01`` is
 ``Fraction(-1, 100)``), not by their binary expansion.
+
+Text is read as a *bounded* rational: at most :data:`MAX_RATIONAL_TEXT`
+characters and a decimal exponent of magnitude at most :data:`MAX_EXPONENT`, so
+that a 15-byte string such as ``"-1e100000000"`` is refused at once instead of
+being expanded into a hundred-million-digit integer.
 """
 
 from __future__ import annotations
 
 import math
+import re
 from collections.abc import Iterable
 from fractions import Fraction
 from numbers import Rational
@@ -28,6 +34,48 @@ FLOAT_RTOL = 1e-9
 FLOAT_ATOL = 1e-9
 
 ARITHMETICS = ("float", "exact")
+
+#: Longest text read as a rational number (characters).
+MAX_RATIONAL_TEXT = 200
+#: Largest magnitude of the decimal exponent of a rational given as text (``1e300`` is fine).
+MAX_EXPONENT = 400
+
+_RATIONAL = re.compile(
+    r"(?P<sign>[+-]?)(?:(?P<num>\d+)/(?P<den>\d+)|(?P<int>\d*)(?:\.(?P<frac>\d*))?(?:[eE](?P<exp>[+-]?\d+))?)"
+)
+
+
+def parse_rational_text(text: str) -> Fraction:
+    """A bounded rational from text: ``"-3/4"``, ``"-0.01"``, ``"2.5e-3"``, ``"10"``.
+
+    Refuses (with :class:`GolemmError`) text longer than :data:`MAX_RATIONAL_TEXT`
+    characters, exponents beyond :data:`MAX_EXPONENT`, a zero denominator and
+    anything that is not a finite rational, before any large integer is built.
+
+    >>> parse_rational_text("-2.5e-3")
+    Fraction(-1, 400)
+    >>> parse_rational_text("-1e100000000")
+    Traceback (most recent call last):
+    ...
+    golemm_verify.errors.GolemmError: the rational '-1e100000000' has the exponent 100000000, beyond the limit of 400
+    """
+    stripped = text.strip()
+    if len(stripped) > MAX_RATIONAL_TEXT:
+        raise GolemmError(
+            f"a rational number of {len(stripped)} characters is longer than the limit of {MAX_RATIONAL_TEXT}: "
+            f"{stripped[:20]!r}..."
+        )
+    match = _RATIONAL.fullmatch(stripped.replace("_", "x"))
+    if match is None or (match["num"] is None and not (match["int"] or match["frac"])):
+        raise GolemmError(f"cannot read {text!r} as a rational number")
+    if match["exp"] is not None and abs(int(match["exp"])) > MAX_EXPONENT:
+        raise GolemmError(
+            f"the rational {stripped!r} has the exponent {int(match['exp'])}, beyond the limit of {MAX_EXPONENT}"
+        )
+    try:
+        return Fraction(stripped)
+    except (ValueError, ZeroDivisionError) as exc:
+        raise GolemmError(f"cannot read {text!r} as a rational number ({exc})") from None
 
 
 def as_fraction(value: object) -> Fraction:
@@ -51,10 +99,7 @@ def as_fraction(value: object) -> Fraction:
             raise GolemmError(f"a reward must be finite, got {value!r}")
         return Fraction(repr(float(value)))
     if isinstance(value, str):
-        try:
-            return Fraction(value.strip())
-        except (ValueError, ZeroDivisionError) as exc:
-            raise GolemmError(f"cannot read {value!r} as a rational number") from exc
+        return parse_rational_text(value)
     try:  # sympy Rational and friends
         return Fraction(int(value.p), int(value.q))  # type: ignore[attr-defined]
     except AttributeError:

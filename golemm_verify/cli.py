@@ -381,11 +381,61 @@ def main(argv=None) -> int:
     if getattr(args, "func", None) is None:
         parser.print_help(sys.stderr)
         return 2
+    previous = _terminate_as_exception()
     try:
-        return int(args.func(args) or 0)
+        status = int(args.func(args) or 0)
+        sys.stdout.flush()  # a closed pipe shows here, inside the handler below, not at interpreter exit
+        return status
     except GolemmError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:
+        print("interrupted; every file written is complete (old or new), no temporary file is left",
+              file=sys.stderr)
+        return 130
+    except _Terminated:
+        print("terminated (SIGTERM); every file written is complete (old or new)", file=sys.stderr)
+        return 143
+    except BrokenPipeError:  # e.g. `golemm-verify claims | head -1`: the reader left; stop quietly
+        _silence_stdout()
+        return 141
+    finally:
+        _restore_terminate(previous)
+
+
+class _Terminated(BaseException):
+    """SIGTERM, raised so that ``finally`` blocks (temporary files, worker processes) run."""
+
+
+def _raise_terminated(signum, frame):
+    raise _Terminated()
+
+
+def _terminate_as_exception():
+    import signal
+    import threading
+
+    if threading.current_thread() is not threading.main_thread():
+        return None
+    return signal.signal(signal.SIGTERM, _raise_terminated)
+
+
+def _restore_terminate(previous) -> None:
+    import signal
+
+    if previous is not None:
+        signal.signal(signal.SIGTERM, previous)
+
+
+def _silence_stdout() -> None:
+    """Point stdout at /dev/null so that the interpreter's final flush does not raise again."""
+    import os
+
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+    except (OSError, ValueError, AttributeError):
+        pass
 
 
 # ====================================================================== solve: world and task
@@ -506,7 +556,7 @@ def load_world_and_task(args) -> tuple[World, Task, RewardBounds | None]:
     if kind == "file":
         from .world_file import read_world_file
 
-        wf = read_world_file(args.world_file)
+        wf = read_world_file(args.world_file, max_joint_states=args.max_joint_states)
         world, file_tasks, bounds = wf.world, wf.tasks, wf.bounds
     else:
         kwargs = builder_kwargs(args)
@@ -591,7 +641,16 @@ def chosen_states(args, world: World) -> list[int]:
 
 
 def _refuse_existing(path: Path | None, overwrite: bool, what: str) -> None:
-    if path is not None and path.exists() and not overwrite:
+    """Refuse, before any work, an output that exists, is a dangling link or lies in a missing directory."""
+    if path is None:
+        return
+    if path.is_symlink() and not path.exists():
+        raise CommandLineError(f"{path} is a dangling symbolic link; refusing to replace it with the {what}")
+    if path.is_dir():
+        raise CommandLineError(f"{path} is a directory, not a path for the {what}")
+    if not path.parent.is_dir():
+        raise CommandLineError(f"cannot write the {what} {path}: directory {path.parent} does not exist")
+    if path.exists() and not overwrite:
         raise CommandLineError(
             f"{path} already exists; refusing to overwrite the {what} (pass --overwrite)"
         )
@@ -601,6 +660,8 @@ def run_solve(args) -> int:
     out = sys.stdout
     _refuse_existing(args.out, args.overwrite, "solution file")
     _refuse_existing(args.save_world, args.overwrite, "world file")
+    if args.out is not None and args.save_world is not None and args.out.resolve() == args.save_world.resolve():
+        raise CommandLineError(f"--out and --save-world both name {args.out}; give two different files")
     world, task, stored_bounds = load_world_and_task(args)
     states = chosen_states(args, world)
     bounds = default_bounds(world, task, bounds=stored_bounds)

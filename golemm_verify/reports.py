@@ -2,18 +2,27 @@
 
 Rendering is pure (a :class:`~golemm_verify.claims.runner.ClaimResult` in, a
 string out) and deterministic: no timestamps, no machine names, values in
-exact arithmetic.  Writing never silently replaces a different earlier file:
-the earlier version is moved to ``superseded/`` under the reports directory
-and the move is reported to the caller.
+exact arithmetic.
+
+What counts as a change: a report records the versions of the run that wrote
+it (its *provenance*, the ``version:`` rows).  A new run whose report differs
+from the file on disk only in those rows has reproduced it, and the file is
+left untouched (action ``"unchanged"``), so that a fresh install with a newer
+patch release of Hypothesis leaves a clean checkout clean.  Any other
+difference (verdict, counterexample, example counts, wording) is a change: the
+new report is written atomically and a copy of the earlier one is kept under
+``superseded/`` first, so that an interrupted run leaves the old or the new file
+at the path, never neither (:func:`golemm_verify.world_file.write_atomic`).
+Checking only some claims updates their rows of ``SUMMARY.md`` and keeps the
+others.
 """
 
 from __future__ import annotations
 
 import hashlib
 import json
-import os
 import platform
-import tempfile
+import re
 from dataclasses import dataclass
 from fractions import Fraction
 from importlib import metadata
@@ -25,7 +34,7 @@ from .claims.base import VIOLATED, Context
 from .claims.hand_checks import HAND_CHECKS
 from .claims.runner import ClaimResult
 from .errors import WorldFileError
-from .world_file import dumps_world, world_to_dict
+from .world_file import dumps_world, world_to_dict, write_atomic
 
 #: Largest world whose full transition table is printed in a report.
 MAX_TABLE_STATES = 40
@@ -124,6 +133,8 @@ def render_claim(result: ClaimResult, *, case_file: str | None = None, world_fil
     }
     params.update({f"version: {k}": v for k, v in versions().items()})
     out += [f"| {k} | {_cell(v)} |" for k, v in params.items()]
+    out += ["", "The versions are those of the run that wrote this file; a later run with other versions that "
+            "reproduces every other line leaves the file as it is."]
     if result.named:
         out += ["", "## Named instances", "", "| instance | result | comparisons | smallest slack | D | penalty |",
                 "|---|---|---|---|---|---|"]
@@ -288,40 +299,93 @@ class WriteAction:
     superseded: Path | None = None
 
 
+#: Rows of a report that record the run's provenance, not its result.
+_PROVENANCE = re.compile(rb"^\| version: [^|]*\|[^\n]*$", re.MULTILINE)
+
+
+def same_result(old: bytes, new: bytes) -> bool:
+    """True when two reports differ at most in their ``version:`` rows (the run's provenance).
+
+    >>> same_result(b"| version: hypothesis | 6.1 |\nholds", b"| version: hypothesis | 6.2 |\nholds")
+    True
+    >>> same_result(b"| version: hypothesis | 6.1 |\nholds", b"| version: hypothesis | 6.1 |\nviolated")
+    False
+    """
+    return _PROVENANCE.sub(b"", old) == _PROVENANCE.sub(b"", new)
+
+
 def write_file(path: Path, data: bytes, directory: Path) -> WriteAction:
-    """Write atomically; an existing different file is moved to ``directory/superseded/`` first."""
+    """Write ``data`` at ``path`` atomically unless the file there already says the same.
+
+    An existing file that differs only in provenance rows (:func:`same_result`)
+    is left alone.  An existing file that differs otherwise is first copied to
+    ``directory/superseded/<stem>.<sha256 prefix><suffix>`` (atomically), then
+    replaced (atomically): at every moment the path holds the old or the new file.
+    """
     path = Path(path)
     superseded = None
-    if path.exists():
-        old = path.read_bytes()
-        if old == data:
-            return WriteAction(path, "unchanged")
-        keep = directory / "superseded"
-        keep.mkdir(parents=True, exist_ok=True)
-        digest = hashlib.sha256(old).hexdigest()[:12]
-        superseded = keep / f"{path.stem}.{digest}{path.suffix}"
-        if not superseded.exists():
-            os.replace(path, superseded)
-        else:
-            path.unlink()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
     try:
-        with os.fdopen(fd, "wb") as handle:
-            handle.write(data)
-        os.replace(tmp, path)
+        if path.exists():
+            old = path.read_bytes()
+            if old == data or same_result(old, data):
+                return WriteAction(path, "unchanged")
+            keep = directory / "superseded"
+            keep.mkdir(parents=True, exist_ok=True)
+            digest = hashlib.sha256(old).hexdigest()[:12]
+            superseded = keep / f"{path.stem}.{digest}{path.suffix}"
+            if not superseded.exists():
+                write_atomic(superseded, old)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        write_atomic(path, data)
     except OSError as exc:
-        Path(tmp).unlink(missing_ok=True)
-        raise WorldFileError(f"{path}: cannot write the report: {exc}") from exc
+        raise WorldFileError(f"{path}: cannot write the report: {exc.strerror or exc}") from exc
     return WriteAction(path, "replaced" if superseded else "written", superseded)
 
 
-def write_reports(results: list[ClaimResult], directory, proof_verdicts=None) -> list[WriteAction]:
+def check_reports_directory(directory) -> Path:
+    """``directory`` as a Path, refused up front (before any check runs) if it cannot hold reports."""
+    directory = Path(directory)
+    for parent in (directory, *directory.parents):
+        if parent.exists():
+            if not parent.is_dir():
+                raise WorldFileError(f"{parent}: is not a directory; cannot write reports under {directory}")
+            break
+    return directory
+
+
+def merge_summary(old: str, new: str) -> str:
+    """``SUMMARY.md`` for a run of some claims: the rows of ``new`` replace those rows of ``old``.
+
+    Rows of claims not in ``new`` and the proofs' section of ``old`` are kept,
+    so that ``golemm-verify check thm-5-main`` does not shrink the summary to one row.
+    """
+    def rows(text: str) -> dict[str, str]:
+        out = {}
+        for line in text.splitlines():
+            m = re.match(r"\| \[`([^`]+)`\]", line)
+            if m:
+                out[m.group(1)] = line
+        return out
+
+    fresh = rows(new)
+    merged = []
+    for line in old.splitlines():
+        m = re.match(r"\| \[`([^`]+)`\]", line)
+        merged.append(fresh.pop(m.group(1), line) if m else line)
+    if fresh:  # claims new to this summary: after the last row
+        last = max((k for k, line in enumerate(merged) if line.startswith("| [`")), default=len(merged) - 1)
+        merged[last + 1:last + 1] = list(fresh.values())
+    return "\n".join(merged) + "\n"
+
+
+def write_reports(results: list[ClaimResult], directory, proof_verdicts=None, *,
+                  partial: bool = False) -> list[WriteAction]:
     """Write ``<claim>.md`` (+ ``.world.json`` and ``.case.json`` for a counterexample) and ``SUMMARY.md``.
 
     With ``proof_verdicts`` (from :func:`golemm_verify.proof_algebra.check_all`) also ``proof-algebra.md``.
+    ``partial``: only some claims were run; their rows replace those of the existing ``SUMMARY.md``.
     """
-    directory = Path(directory)
+    directory = check_reports_directory(directory)
     directory.mkdir(parents=True, exist_ok=True)
     actions = []
     for r in results:
@@ -341,5 +405,8 @@ def write_reports(results: list[ClaimResult], directory, proof_verdicts=None) ->
         text = render_proof_algebra(proof_verdicts)
         actions.append(write_file(directory / "proof-algebra.md", text.encode(), directory))
     summary = render_summary(results, proof_verdicts)
-    actions.append(write_file(directory / "SUMMARY.md", summary.encode(), directory))
+    summary_path = directory / "SUMMARY.md"
+    if partial and summary_path.is_file():
+        summary = merge_summary(summary_path.read_text(encoding="utf-8"), summary)
+    actions.append(write_file(summary_path, summary.encode(), directory))
     return actions

@@ -19,7 +19,14 @@ background rewards ``R_B^i(s, a, P(s, a))`` as exact rational strings such as
   :class:`~golemm_verify.errors.WorldFileError` naming the path, the key and
   the bad value; a well-formed file describing a world that breaks the paper's
   assumptions raises the :class:`~golemm_verify.errors.InvalidWorldError`
-  subclass that :class:`~golemm_verify.world.World` raises, unchanged.
+  subclass that :class:`~golemm_verify.world.World` raises, its message
+  prefixed with the path.
+* Reading is bounded and strict: a file of more than :data:`MAX_WORLD_FILE_BYTES`
+  bytes, more joint states than ``max_joint_states``, an integer of more than
+  :data:`MAX_JSON_INT_DIGITS` digits, labels nested deeper than
+  :data:`MAX_LABEL_DEPTH`, a duplicate key, ``NaN``, ``true`` where an index is
+  expected, and labels that JSON keeps apart but Python equates (``0`` and
+  ``false``, ``1`` and ``1.0``) are all refused, never guessed.
 
 Solution files
 --------------
@@ -50,8 +57,10 @@ import json
 import math
 import os
 import reprlib
+import signal
 import tempfile
 import zipfile
+import zlib
 from collections.abc import Hashable, Sequence
 from dataclasses import dataclass
 from fractions import Fraction
@@ -59,14 +68,24 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import WorldFileError
+from .arithmetic import parse_rational_text
+from .errors import GolemmError, WorldFileError
 from .solve import TaskSolution, WVFSolution
-from .world import RewardBounds, Task, World
+from .world import MAX_JOINT_STATES, RewardBounds, Task, World, check_size
 
 WORLD_FORMAT = "golemm-verify/world"
 WORLD_VERSION = 1
 SOLUTION_FORMAT = "golemm-verify/solution"
 SOLUTION_VERSION = 1
+
+#: Largest world file read (bytes); JSON parsing needs several times as much memory.
+MAX_WORLD_FILE_BYTES = 256 * 2**20
+#: Longest JSON integer accepted (digits); indices fit int64, exact rewards are strings.
+MAX_JSON_INT_DIGITS = 40
+#: Deepest nesting of a local-state label (a tuple of tuples of ...).
+MAX_LABEL_DEPTH = 16
+#: Largest solution archive member read (bytes, uncompressed).
+MAX_SOLUTION_MEMBER_BYTES = 4 * 2**30
 
 #: Keys a version-1 world file must have, and the optional ones.
 WORLD_KEYS = (
@@ -150,10 +169,25 @@ def decode_label(value: object) -> Hashable:
     (1, (2, 3), True)
     """
     if isinstance(value, list):
+        if _depth(value) > MAX_LABEL_DEPTH:
+            raise TypeError(f"a label nested deeper than {MAX_LABEL_DEPTH} levels")
         return tuple(decode_label(x) for x in value)
     if isinstance(value, dict):
         raise TypeError("an object is not a label")
     return value
+
+
+def _depth(value) -> int:
+    """Nesting depth of lists (iterative, so a hostile depth cannot exhaust the stack)."""
+    deepest, stack = 0, [(value, 1)]
+    while stack:
+        x, d = stack.pop()
+        if isinstance(x, list):
+            deepest = max(deepest, d)
+            if deepest > MAX_LABEL_DEPTH:
+                return deepest
+            stack.extend((y, d + 1) for y in x)
+    return deepest
 
 
 # ====================================================================== rationals
@@ -165,10 +199,12 @@ def rational_string(value: Fraction) -> str:
 def _parse_rational(value, path, key: str) -> Fraction:
     if isinstance(value, bool) or not isinstance(value, (str, int)):
         raise _bad(path, key, 'an exact rational string such as "-1/100" (or an integer)', value)
+    if isinstance(value, int):
+        return Fraction(value)
     try:
-        return Fraction(value.strip() if isinstance(value, str) else value)
-    except (ValueError, ZeroDivisionError):
-        raise _bad(path, key, 'an exact rational string such as "-1/100"', value) from None
+        return parse_rational_text(value)
+    except GolemmError as exc:
+        raise _bad(path, key, f'an exact rational string such as "-1/100" ({exc})', value) from None
 
 
 # ====================================================================== world -> JSON
@@ -268,12 +304,28 @@ def _refuse_unknown_keys(doc: dict, known, path, what: str) -> None:
 
 
 def _check_distinct(labels: list, path, key: str) -> None:
+    """Labels must differ both as JSON and as Python values (``0``/``false`` and ``1``/``1.0`` are equal)."""
     seen = set()
+    equal: dict = {}
     for x in labels:
+        if _depth(x) > MAX_LABEL_DEPTH:
+            raise _fail(path, f"key {key!r} holds a label nested deeper than {MAX_LABEL_DEPTH} levels")
         k = _compact(x)
         if k in seen:
             raise _fail(path, f"key {key!r} lists the label {_short.repr(x)} twice")
         seen.add(k)
+        try:
+            value = decode_label(x)
+            hash(value)
+        except TypeError:
+            continue  # reported by the caller, naming the object
+        if value in equal:
+            raise _fail(
+                path,
+                f"key {key!r} lists the labels {_short.repr(equal[value])} and {_short.repr(x)}, which "
+                "differ in JSON but are equal in Python (0 == false, 1 == 1.0): they would name one state",
+            )
+        equal[value] = x
 
 
 def _list_of_lists(value, path, key: str, n: int | None) -> list[list]:
@@ -290,20 +342,22 @@ def _int_table(value, path, key: str, shape: tuple) -> np.ndarray:
     if not isinstance(value, list):
         raise _bad(path, key, expected, value)
     try:
-        arr = np.array(value)
+        arr = np.array(value, dtype=object)
     except ValueError:  # ragged
         raise _bad(path, key, expected + " (rows of equal length)", value) from None
+    if arr.ndim < len(shape) and any(isinstance(x, list) for x in arr.ravel().tolist()):
+        raise _bad(path, key, expected + " (rows of equal length)", value)
     if arr.ndim != len(shape) or any(
         d is not None and d != s for d, s in zip(shape, arr.shape, strict=True)
     ):
         raise _bad(path, key, expected, f"shape {arr.shape}: {_short.repr(value)}", described=True)
-    if arr.size and (not np.issubdtype(arr.dtype, np.integer) or arr.dtype == np.uint64):
-        flat = np.ravel(np.asarray(value, dtype=object)).tolist()
-        bad = next((x for x in flat if type(x) is not int), None)
-        if bad is None:
-            bad = next(x for x in flat if not -(2**63) <= x < 2**63)
-        raise _bad(path, key, expected, f"a table containing {bad!r}", described=True)
-    return np.ascontiguousarray(arr, dtype=np.int64)
+    flat = arr.ravel().tolist()
+    bad = next((x for x in flat if type(x) is not int or not -(2**63) <= x < 2**63), None)
+    if bad is not None or any(type(x) is not int for x in flat):  # `true` is not 1
+        shown = "a boolean" if isinstance(bad, bool) else (
+            "outside int64" if type(bad) is int else "not an integer")
+        raise _bad(path, key, expected, f"a table containing {bad!r} ({shown})", described=True)
+    return np.ascontiguousarray(np.array(flat, dtype=np.int64).reshape(arr.shape))
 
 
 def _reward_table(value, path, shape: tuple[int, int, int]) -> tuple[np.ndarray, int]:
@@ -345,8 +399,13 @@ class WorldFile:
     version: int = WORLD_VERSION
 
 
-def world_from_dict(doc, path=None) -> WorldFile:
-    """Read a version-1 world document (see :func:`world_to_dict`); ``path`` only labels errors."""
+def world_from_dict(doc, path=None, *, max_joint_states: int = MAX_JOINT_STATES) -> WorldFile:
+    """Read a version-1 world document (see :func:`world_to_dict`); ``path`` only labels errors.
+
+    A world of more than ``max_joint_states`` joint states, or whose tables would
+    not fit in memory (:func:`~golemm_verify.world.check_size`), is refused
+    before its tables are converted.
+    """
     if not isinstance(doc, dict):
         raise _fail(path, f"a world file must hold a JSON object, got {_short.repr(doc)}")
     fmt = _get(doc, "format", path)
@@ -400,30 +459,43 @@ def world_from_dict(doc, path=None) -> WorldFile:
                     f"key 'goals[{i}]' names {_short.repr(x)}, which is not a label of "
                     f"local_states[{i}]",
                 )
+            if index_of[_compact(x)] in idx:
+                raise _fail(path, f"key 'goals[{i}]' lists the goal {_short.repr(x)} twice")
             idx.append(index_of[_compact(x)])
         order = sorted(range(len(idx)), key=idx.__getitem__)  # World keeps goals in index order
         goals.append(tuple(idx[k] for k in order))
         goal_order.append(order)
 
+    n_actions = math.prod(len(a) for a in actions)
+    if isinstance(doc["joint_states"], list):  # refuse a huge world before converting its tables
+        try:
+            check_size(len(doc["joint_states"]), n_actions, n, max_joint_states=max_joint_states,
+                       what=f"{path if path is not None else 'world file'} (world {name!r})")
+        except GolemmError as exc:
+            raise WorldFileError(str(exc), witness=exc.witness) from None
     joint_states = _int_table(doc["joint_states"], path, "joint_states", (None, n))
     n_states = joint_states.shape[0]
-    n_actions = math.prod(len(a) for a in actions)
     next_state = _int_table(doc["next_state"], path, "next_state", (n_states, n_actions))
     numerators, denominator = _reward_table(
         doc["background_reward"], path, (n_states, n_actions, n)
     )
-    world = World(  # validation errors (InvalidWorldError subclasses) propagate unchanged
-        name=name,
-        local_states=tuple(local_states),
-        actions=tuple(tuple(a) for a in actions),
-        goals=tuple(goals),
-        joint_states=joint_states,
-        next_state=next_state,
-        reward_numerator=numerators,
-        reward_denominator=denominator,
-        homogeneous=homogeneous,
-        description=description,
-    )
+    try:
+        world = World(
+            name=name,
+            local_states=tuple(local_states),
+            actions=tuple(tuple(a) for a in actions),
+            goals=tuple(goals),
+            joint_states=joint_states,
+            next_state=next_state,
+            reward_numerator=numerators,
+            reward_denominator=denominator,
+            homogeneous=homogeneous,
+            description=description,
+        )
+    except GolemmError as exc:  # the same error class, with the file named
+        if path is None:
+            raise
+        raise type(exc)(f"{path}: {exc}", witness=exc.witness) from None
     tasks = _tasks_from(doc.get("tasks", []), world, goal_order, path)
     bounds = _bounds_from(doc.get("reward_bounds"), world, tasks, path)
     return WorldFile(world=world, tasks=tasks, bounds=bounds, version=version)
@@ -491,26 +563,58 @@ def _bounds_from(value, world: World, tasks: list[Task], path) -> RewardBounds |
 
 
 # ====================================================================== files
-def _write_atomic(path: Path, data: bytes) -> None:
-    """Write ``data`` to a temporary file next to ``path``, then ``os.replace`` it into place."""
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+#: Signals held back while a file is written: delivered right after the write, never in the middle.
+_HELD_SIGNALS = tuple(getattr(signal, name) for name in ("SIGINT", "SIGTERM", "SIGHUP", "SIGQUIT")
+                      if hasattr(signal, name))
+
+
+def _file_mode() -> int:
+    """0666 less the process umask, the mode ``open()`` would give a new file."""
+    mask = os.umask(0)
+    os.umask(mask)
+    return 0o666 & ~mask
+
+
+def write_atomic(path, data: bytes) -> None:
+    """Write ``data`` to a temporary file next to ``path``, then ``os.replace`` it into place.
+
+    Whatever happens, ``path`` holds either its old contents or ``data``, and the
+    temporary file is removed: SIGINT, SIGTERM, SIGHUP and SIGQUIT are held back
+    (``pthread_sigmask``) until the replace is done, and any exception removes
+    the temporary file.  (SIGKILL cannot be held back; it can leave a hidden
+    ``.<name>.*.tmp`` file, never a missing or partial ``path``.)  The new file
+    gets the mode a plain ``open()`` would give it (0666 less the umask).
+    """
+    path = Path(path)
+    held = hasattr(signal, "pthread_sigmask") and bool(_HELD_SIGNALS)
+    previous = signal.pthread_sigmask(signal.SIG_BLOCK, _HELD_SIGNALS) if held else None
     try:
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
-    except BaseException:
+        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
         try:
-            os.unlink(tmp)
-        except FileNotFoundError:
-            pass
-        raise
+            with os.fdopen(fd, "wb") as fh:
+                fh.write(data)
+                fh.flush()
+                os.fsync(fh.fileno())
+            os.chmod(tmp, _file_mode())
+            os.replace(tmp, path)
+        except BaseException:
+            try:
+                os.unlink(tmp)
+            except FileNotFoundError:
+                pass
+            raise
+    finally:
+        if held:
+            signal.pthread_sigmask(signal.SIG_SETMASK, previous)
+
+
+_write_atomic = write_atomic
 
 
 def _prepare_target(path, what: str) -> Path:
     path = Path(path)
+    if path.is_symlink() and not path.exists():
+        raise _fail(path, f"is a dangling symbolic link; refusing to replace it with the {what} file")
     if path.is_dir():
         raise _fail(path, f"is a directory, not a {what} file")
     if not path.parent.is_dir():
@@ -541,7 +645,7 @@ def save_world(
             raise _fail(
                 path,
                 "already exists with different contents; refusing to overwrite it "
-                "(pass overwrite=True)",
+                "(pass overwrite=True; on the command line, --overwrite)",
             )
     try:
         _write_atomic(path, data)
@@ -557,24 +661,85 @@ def _read_bytes(path: Path) -> bytes:
         raise _fail(path, f"cannot read: {exc.strerror or exc}") from exc
 
 
-def loads_world(text, path=None) -> WorldFile:
-    """Parse world-file JSON text (``path`` only labels errors)."""
+def _unique_keys(pairs):
+    doc = {}
+    for key, value in pairs:
+        if key in doc:
+            raise _DuplicateKey(key)
+        doc[key] = value
+    return doc
+
+
+class _DuplicateKey(ValueError):
+    pass
+
+
+def _bounded_int(text: str) -> int:
+    if len(text.lstrip("-")) > MAX_JSON_INT_DIGITS:
+        raise _BadNumber(f"an integer of {len(text.lstrip('-'))} digits (the limit is {MAX_JSON_INT_DIGITS}; "
+                         'write exact rewards as strings such as "-1/100")')
+    return int(text)
+
+
+def _no_constant(text: str):
+    raise _BadNumber(f"{text} (JSON has no such number)")
+
+
+class _BadNumber(ValueError):
+    pass
+
+
+def strict_json(text, path=None, what: str = "JSON world file"):
+    """Parse JSON refusing duplicate keys, ``NaN``/``Infinity``, huge integers and deep nesting.
+
+    The named error is :class:`WorldFileError` with ``path`` in the message.
+    """
     try:
-        doc = json.loads(text)
-    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
-        raise _fail(path, f"is not a JSON world file: {exc}") from None
-    return world_from_dict(doc, path)
+        if isinstance(text, bytes):
+            text = text.decode("utf-8")
+        return json.loads(text, object_pairs_hook=_unique_keys, parse_int=_bounded_int,
+                          parse_constant=_no_constant)
+    except _DuplicateKey as exc:
+        raise _fail(path, f"the key {exc.args[0]!r} appears twice in one object (refused: JSON keeps the "
+                          "last silently)") from None
+    except _BadNumber as exc:
+        raise _fail(path, f"is not a {what}: {exc}") from None
+    except RecursionError:
+        raise _fail(path, f"is not a {what}: nested too deeply") from None
+    except UnicodeDecodeError as exc:
+        raise _fail(path, f"is not a {what}: not UTF-8 text ({exc})") from None
+    except ValueError as exc:  # JSONDecodeError, int conversion limits
+        raise _fail(path, f"is not a {what}: {exc}") from None
 
 
-def read_world_file(path) -> WorldFile:
+def loads_world(text, path=None, *, max_joint_states: int = MAX_JOINT_STATES) -> WorldFile:
+    """Parse world-file JSON text (``path`` only labels errors)."""
+    return world_from_dict(strict_json(text, path), path, max_joint_states=max_joint_states)
+
+
+def read_bounded(path, limit: int, what: str) -> bytes:
+    """At most ``limit`` bytes of ``path`` (a regular file); a longer file is refused, never read whole."""
+    path = Path(path)
+    try:
+        with open(path, "rb") as fh:
+            data = fh.read(limit + 1)
+    except OSError as exc:
+        raise _fail(path, f"cannot read: {exc.strerror or exc}") from None
+    if len(data) > limit:
+        raise _fail(path, f"is larger than the limit of {limit:,} bytes for a {what}")
+    return data
+
+
+def read_world_file(path, *, max_joint_states: int = MAX_JOINT_STATES,
+                    max_bytes: int = MAX_WORLD_FILE_BYTES) -> WorldFile:
     """Everything in a world file: world, tasks and reward bounds (see :class:`WorldFile`)."""
     path = Path(path)
-    return loads_world(_read_bytes(path), path)
+    return loads_world(read_bounded(path, max_bytes, "world file"), path, max_joint_states=max_joint_states)
 
 
-def load_world(path) -> tuple[World, list[Task]]:
+def load_world(path, *, max_joint_states: int = MAX_JOINT_STATES) -> tuple[World, list[Task]]:
     """``(world, tasks)`` from a version-1 world file."""
-    wf = read_world_file(path)
+    wf = read_world_file(path, max_joint_states=max_joint_states)
     return wf.world, wf.tasks
 
 
@@ -691,7 +856,8 @@ def save_solution(path, solution: TaskSolution | WVFSolution, *, overwrite: bool
         raise WorldFileError(f"cannot save a {type(solution).__name__} as a solution file")
     path = _prepare_target(path, "solution")
     if path.exists() and not overwrite:
-        raise _fail(path, "already exists; refusing to overwrite it (pass overwrite=True)")
+        raise _fail(path, "already exists; refusing to overwrite it (pass overwrite=True; on the command line, "
+                          "--overwrite)")
     encoding, q_raw, v_raw = _encode_pair(solution.q_raw, solution.v_raw, solution.arithmetic)
     world_text = dumps_world(world_to_dict(solution.world, (solution.task,)))
     arrays = {
@@ -732,25 +898,89 @@ def _scalar_int(arrays, key: str, path) -> int:
     return int(arr[()])
 
 
+#: Bytes allowed for an archive member that is not one of the value tables.
+_SMALL_MEMBER_BYTES = 2**20
+#: Widest decimal string of a stored exact numerator (characters).
+_MAX_DECIMAL_WIDTH = 4096
+
+
+class _Archive:
+    """A ``.npz`` read member by member: each ``.npy`` header is checked before its data is decompressed."""
+
+    def __init__(self, path: Path) -> None:
+        self.path = path
+        try:
+            self.zip = zipfile.ZipFile(path)
+            self.members = {info.filename[:-4]: info for info in self.zip.infolist()
+                            if info.filename.endswith(".npy")}
+        except (zipfile.BadZipFile, OSError, ValueError, EOFError) as exc:
+            raise _fail(path, f"is not a .npz solution file: {exc}") from None
+
+    def close(self) -> None:
+        self.zip.close()
+
+    def read(self, key: str, *, shape=None, max_bytes: int = _SMALL_MEMBER_BYTES) -> np.ndarray:
+        """Member ``key``; refused before decompression if its header does not fit ``shape``/``max_bytes``."""
+        if key not in self.members:
+            raise _fail(self.path, f"missing key {key!r}")
+        info = self.members[key]
+        try:
+            with self.zip.open(info) as fh:
+                version = np.lib.format.read_magic(fh)
+                if version == (1, 0):
+                    header = np.lib.format.read_array_header_1_0(fh)
+                elif version == (2, 0):
+                    header = np.lib.format.read_array_header_2_0(fh)
+                else:
+                    raise ValueError(f"unsupported .npy version {version}")
+                array_shape, fortran, dtype = header
+                if dtype.hasobject:
+                    raise _fail(self.path, f"key {key!r} holds Python objects (it would need pickle)")
+                if shape is not None and tuple(array_shape) != tuple(shape):
+                    raise _bad(self.path, key, f"an array of shape {tuple(shape)}",
+                               f"shape {tuple(array_shape)}", described=True)
+                n_bytes = math.prod(array_shape) * dtype.itemsize
+                if n_bytes > max_bytes:
+                    raise _fail(self.path, f"key {key!r} would need {n_bytes:,} bytes, over the limit of "
+                                           f"{max_bytes:,} for it")
+                data = fh.read(n_bytes + 1)  # to the end, so that the CRC is checked
+        except GolemmError:
+            raise
+        except (zipfile.BadZipFile, zlib.error, EOFError, OSError, ValueError, SyntaxError) as exc:
+            raise _fail(self.path, f"key {key!r} is corrupt: {type(exc).__name__}: {exc}") from None
+        if len(data) != n_bytes:
+            raise _fail(self.path, f"key {key!r} is truncated or padded: {len(data):,} bytes for "
+                                   f"{n_bytes:,} expected")
+        order = "F" if fortran else "C"
+        return np.frombuffer(data, dtype=dtype).reshape(array_shape, order=order).copy()
+
+
 def load_solution(path) -> SolutionFile:
-    """Read a version-1 solution archive written by :func:`save_solution`."""
+    """Read a version-1 solution archive written by :func:`save_solution`.
+
+    Reading is bounded: every member's ``.npy`` header is checked (shape against
+    the embedded world, size against a limit, no pickled objects) before its data
+    is decompressed, and a corrupt archive is a :class:`WorldFileError`.  The
+    stored values must be consistent with the stored world and task: the task
+    equals the one embedded with the world, ``V = max_a Q`` and every
+    all-terminated joint state has value 0.
+    """
     path = Path(path)
     if not path.is_file():
         raise _fail(path, "cannot read: no such file")
+    archive = _Archive(path)
     try:
-        archive = np.load(path, allow_pickle=False)
-    except (ValueError, OSError, zipfile.BadZipFile, EOFError) as exc:
-        raise _fail(path, f"is not a .npz solution file: {exc}") from None
-    if not isinstance(archive, np.lib.npyio.NpzFile):
-        raise _fail(path, "is a single .npy array, not a .npz solution file")
-    with archive:
-        try:
-            arrays = {key: archive[key] for key in archive.files}
-        except ValueError as exc:  # an entry would need pickle
-            raise _fail(path, f"holds an entry that cannot be read without pickle: {exc}") from None
+        return _load_solution(archive, path)
+    finally:
+        archive.close()
+
+
+def _load_solution(archive: _Archive, path: Path) -> SolutionFile:
     for key in SOLUTION_KEYS:
-        if key not in arrays:
+        if key not in archive.members:
             raise _fail(path, f"missing key {key!r}")
+    small = ("format", "version", "kind", "arithmetic", "raw_encoding", "denominator", "penalty", "sweeps", "task")
+    arrays = {key: archive.read(key) for key in small}
     fmt = _scalar_str(arrays, "format", path)
     if fmt != SOLUTION_FORMAT:
         raise _fail(path, f"format id is {fmt!r}, expected {SOLUTION_FORMAT!r}")
@@ -768,24 +998,27 @@ def load_solution(path) -> SolutionFile:
     if encoding not in allowed:
         raise _bad(path, "raw_encoding", " or ".join(map(repr, allowed)), encoding)
     den_text = _scalar_str(arrays, "denominator", path)
-    try:
-        denominator = int(den_text)
-    except ValueError:
-        raise _bad(path, "denominator", "a decimal integer string", den_text) from None
+    if not den_text.lstrip("+-").isdigit() or len(den_text) > _MAX_DECIMAL_WIDTH:
+        raise _bad(path, "denominator", "a decimal integer string", den_text)
+    denominator = int(den_text)
     if denominator < 1:
         raise _bad(path, "denominator", "a positive integer", den_text)
     penalty_text = _scalar_str(arrays, "penalty", path)
     penalty = None if kind == "task" else _parse_rational(penalty_text, path, "penalty")
+    sweeps = _scalar_int(arrays, "sweeps", path)
 
-    world_file = loads_world(_scalar_str(arrays, "world", path), f"{path} (embedded world)")
+    world_text = _scalar_str({"world": archive.read("world", max_bytes=4 * MAX_WORLD_FILE_BYTES)}, "world", path)
+    world_file = loads_world(world_text, f"{path} (embedded world)")
     world = world_file.world
-    try:
-        task_doc = json.loads(_scalar_str(arrays, "task", path))
-    except json.JSONDecodeError as exc:
-        raise _fail(path, f"key 'task' is not JSON: {exc}") from None
+    task_doc = strict_json(_scalar_str(arrays, "task", path), f"{path} (key 'task')", "JSON task")
     task = task_from_dict(task_doc, world, path, key="task")
-    joint_goals = arrays["joint_goals"]
-    if joint_goals.shape != world.joint_goals.shape or not (joint_goals == world.joint_goals).all():
+    if world_file.tasks and (world_file.tasks[0].goal_reward != task.goal_reward
+                             or world_file.tasks[0].name != task.name):
+        raise _fail(path, "key 'task' differs from the task stored with the embedded world: the values "
+                          "would belong to another task")
+    joint_goals = archive.read("joint_goals", shape=world.joint_goals.shape,
+                               max_bytes=max(_SMALL_MEMBER_BYTES, 8 * world.joint_goals.size))
+    if joint_goals.dtype.kind not in "iu" or not (joint_goals == world.joint_goals).all():
         raise _bad(path, "joint_goals", "the joint-goal table of the embedded world", joint_goals)
     shapes = {
         "task": ((world.n_states, world.n_actions), (world.n_states,)),
@@ -794,18 +1027,12 @@ def load_solution(path) -> SolutionFile:
             (world.n_states, world.n_joint_goals),
         ),
     }[kind]
+    width = 8 if encoding != "decimal" else 4 * _MAX_DECIMAL_WIDTH
     raws = []
     for key, shape in zip(("q_raw", "v_raw"), shapes, strict=True):
-        arr = arrays[key]
-        if arr.shape != shape:
-            raise _bad(
-                path,
-                key,
-                f"an array of shape {shape} for a {kind} solution",
-                f"shape {arr.shape}",
-                described=True,
-            )
-        raws.append(_decode_raw(arr, encoding, path, key))
+        limit = min(MAX_SOLUTION_MEMBER_BYTES, max(8, math.prod(shape) * width))
+        raws.append(_decode_raw(archive.read(key, shape=shape, max_bytes=limit), encoding, path, key))
+    _check_consistent(raws[0], raws[1], world, kind, path)
     return SolutionFile(
         kind=kind,
         arithmetic=arithmetic,
@@ -813,9 +1040,19 @@ def load_solution(path) -> SolutionFile:
         v_raw=raws[1],
         denominator=denominator,
         penalty=penalty,
-        sweeps=_scalar_int(arrays, "sweeps", path),
+        sweeps=sweeps,
         joint_goals=joint_goals,
         world=world,
         task=task,
         version=version,
     )
+
+
+def _check_consistent(q_raw: np.ndarray, v_raw: np.ndarray, world: World, kind: str, path) -> None:
+    """``V = max_a Q`` everywhere and ``V = 0`` where every agent has terminated (Section 2)."""
+    if q_raw.dtype == np.float64 and not np.isfinite(q_raw).all():
+        raise _bad(path, "q_raw", "finite values", "a NaN or infinite entry", described=True)
+    if q_raw.shape[-1] and not (q_raw.max(axis=-1) == v_raw).all():
+        raise _fail(path, "keys 'q_raw' and 'v_raw' disagree: V must equal max_a Q at every state")
+    if not (v_raw[world.all_terminated] == 0).all():
+        raise _fail(path, "key 'v_raw' gives a non-zero value to a state where every agent has terminated")

@@ -181,7 +181,7 @@ def test_invalid_world_in_file(capsys, tmp_path):
     path = tmp_path / "bad.json"
     path.write_text(json.dumps(doc))
     code, _, err = run(capsys, ["solve", "--world-file", str(path)])
-    assert code == 2 and "error: next_state[0, 0] = 1000000 is not a joint state index" in err
+    assert code == 2 and f"error: {path}: next_state[0, 0] = 1000000 is not a joint state index" in err
 
 
 # ====================================================================== refusals

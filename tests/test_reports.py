@@ -85,7 +85,7 @@ def test_reproduce_refuses_a_malformed_case_file(tmp_path, capsys):
     bad = tmp_path / "x.case.json"
     bad.write_text("{not json")
     assert main(["reproduce", str(bad)]) == 2
-    assert "cannot read the case file" in capsys.readouterr().err
+    assert "is not a JSON case file" in capsys.readouterr().err
     bad.write_text(json.dumps({"format": "something-else"}))
     assert main(["reproduce", str(bad)]) == 2
     assert "not a golemm-verify/case version 1 file" in capsys.readouterr().err

@@ -54,8 +54,9 @@ def _one(claim_id: str, run_settings: RunSettings):
 
 
 def run_check(args) -> int:
-    from ..reports import write_reports
+    from ..reports import check_reports_directory, write_reports
 
+    check_reports_directory(args.reports)  # a file given as --reports fails now, not after the run
     ids = args.claims or [c.id for c in REGISTRY]
     for claim_id in ids:
         get_claim(claim_id)  # unknown ids fail before any work
@@ -68,12 +69,17 @@ def run_check(args) -> int:
     results = {}
     progress = _progress(len(ids), disable=args.no_progress)
     if args.jobs > 1 and len(ids) > 1:
-        with ProcessPoolExecutor(max_workers=args.jobs) as pool:
+        pool = ProcessPoolExecutor(max_workers=args.jobs, initializer=_ignore_interrupts)
+        try:
             futures = [pool.submit(_one, claim_id, run_settings) for claim_id in ids]
             for future in as_completed(futures):
                 claim_id, result = future.result()
                 results[claim_id] = dataclasses.replace(result, claim=get_claim(claim_id))
                 progress.update(1)
+        except BaseException:  # Ctrl-C or SIGTERM: stop our workers now instead of finishing the queue
+            _stop_pool(pool)
+            raise
+        pool.shutdown()
     else:
         for claim_id in ids:
             results[claim_id] = run_claim(get_claim(claim_id), run_settings)
@@ -85,7 +91,7 @@ def run_check(args) -> int:
         from ..proof_algebra import check_all
 
         proofs = check_all()
-    for action in write_reports(ordered, args.reports, proofs):
+    for action in write_reports(ordered, args.reports, proofs, partial=bool(args.claims)):
         if action.action == "replaced":
             print(f"replaced {action.path}; the earlier version is kept as {action.superseded}")
     differing = [r for r in ordered if not r.matches_expected]
@@ -98,6 +104,22 @@ def run_check(args) -> int:
     return 1 if differing else 0
 
 
+def _ignore_interrupts() -> None:
+    """Worker initializer: Ctrl-C reaches the parent, which stops the workers (no traceback per worker)."""
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def _stop_pool(pool: ProcessPoolExecutor) -> None:
+    processes = list(getattr(pool, "_processes", {}).values())  # our own worker processes
+    pool.shutdown(wait=False, cancel_futures=True)
+    for process in processes:
+        process.terminate()
+    for process in processes:
+        process.join(timeout=5)
+
+
 def _progress(total: int, *, disable: bool):
     from tqdm import tqdm
 
@@ -105,35 +127,103 @@ def _progress(total: int, *, disable: bool):
                 file=sys.stderr)
 
 
-def load_case(path) -> tuple[str, Context, str]:
-    """``(claim id, context, expected verdict)`` from a ``.case.json`` file."""
+CASE_FORMAT = "golemm-verify/case"
+#: Keys of a version-1 case file, and the optional ones.
+CASE_KEYS = ("format", "version", "claim", "world_file", "d_reading", "bounds_from", "penalty_override",
+             "arithmetic", "expected_verdict")
+CASE_OPTIONAL_KEYS = ("policy", "d_override")
+#: Largest case file read (bytes).
+MAX_CASE_FILE_BYTES = 64 * 2**20
+
+
+def _case_error(path, message: str) -> WorldFileError:
+    return WorldFileError(f"{path}: {message}", witness=str(path))
+
+
+def _choice(doc, key: str, allowed, path):
+    value = doc[key]
+    if not isinstance(value, str) or value not in allowed:
+        raise _case_error(path, f"key {key!r} must be one of {', '.join(map(repr, allowed))}, got {value!r}")
+    return value
+
+
+def _case_policy(value, world, path):
+    """The joint world policy ``pi[s, g]`` of a case file: a |S| x |G| table of action indices."""
     import numpy as np
 
-    from ..arithmetic import as_fraction
-    from ..world_file import load_world
+    shape = (world.n_states, world.n_joint_goals)
+    ok = (isinstance(value, list) and len(value) == shape[0]
+          and all(isinstance(row, list) and len(row) == shape[1] for row in value))
+    if not ok:
+        raise _case_error(path, f"key 'policy' must be a {shape[0]} x {shape[1]} (|S| x |G|) table of joint "
+                                "action indices (rows of equal length)")
+    flat = [x for row in value for x in row]
+    bad = next((x for x in flat if type(x) is not int or not 0 <= x < world.n_actions), None)
+    if bad is not None or any(type(x) is not int for x in flat):
+        raise _case_error(path, f"key 'policy' must hold joint action indices 0..{world.n_actions - 1} "
+                                f"(integers, not booleans or floats), got {bad!r}")
+    return np.array(value, dtype=np.int64).reshape(shape)
+
+
+def load_case(path) -> tuple[str, Context, str]:
+    """``(claim id, context, expected verdict)`` from a ``.case.json`` file.
+
+    Every key is checked: unknown keys, a non-string ``world_file`` (which must
+    name a file beside the case file), an unknown ``bounds_from``, ``d_reading``
+    or ``arithmetic``, a ragged or non-integer ``policy`` and a malformed
+    ``d_override`` are refused with :class:`WorldFileError`, never guessed.
+    """
+    from ..arithmetic import ARITHMETICS, as_fraction
+    from ..diameter import D_READINGS, OPTIMAL_EPISODE
+    from ..world_file import load_world, read_bounded, strict_json
+    from .base import HOLDS, VIOLATED
 
     path = Path(path)
+    doc = strict_json(read_bounded(path, MAX_CASE_FILE_BYTES, "case file"), path, "JSON case file")
+    if not isinstance(doc, dict) or doc.get("format") != CASE_FORMAT or doc.get("version") != 1 \
+            or type(doc.get("version")) is not int:
+        raise _case_error(path, f"not a {CASE_FORMAT} version 1 file")
+    missing = [k for k in CASE_KEYS if k not in doc]
+    if missing:
+        raise _case_error(path, f"missing key {missing[0]!r}")
+    unknown = sorted(k for k in doc if k not in CASE_KEYS + CASE_OPTIONAL_KEYS)
+    if unknown:
+        raise _case_error(path, f"unknown key(s) {', '.join(map(repr, unknown))}: a case file has only "
+                                f"{', '.join(map(repr, CASE_KEYS + CASE_OPTIONAL_KEYS))}")
+    name = doc["world_file"]
+    if not isinstance(name, str) or not name or Path(name).name != name:
+        raise _case_error(path, f"key 'world_file' must be the name of a world file beside the case file, "
+                                f"got {name!r}")
+    claim_id = doc["claim"]
+    if not isinstance(claim_id, str):
+        raise _case_error(path, f"key 'claim' must be a claim id (a string), got {claim_id!r}")
+    get_claim(claim_id)
+    d_reading = _choice(doc, "d_reading", (*D_READINGS, OPTIMAL_EPISODE), path)
+    bounds_from = _choice(doc, "bounds_from", ("both", "task"), path)
+    arithmetic = _choice(doc, "arithmetic", ARITHMETICS, path)
+    expected = _choice(doc, "expected_verdict", (HOLDS, VIOLATED), path)
+    penalty = doc["penalty_override"]
+    if penalty is not None and (not isinstance(penalty, str)):
+        raise _case_error(path, f"key 'penalty_override' must be null or a rational string, got {penalty!r}")
     try:
-        doc = json.loads(path.read_text())
-    except (OSError, json.JSONDecodeError) as exc:
-        raise WorldFileError(f"{path}: cannot read the case file: {exc}") from exc
-    if not isinstance(doc, dict) or doc.get("format") != "golemm-verify/case" or doc.get("version") != 1:
-        raise WorldFileError(f"{path}: not a golemm-verify/case version 1 file")
-    try:
-        world, tasks = load_world(path.parent / doc["world_file"])
-        if len(tasks) != 2:
-            raise WorldFileError(f"{path}: the world file must hold the two tasks M1 and M2")
-        penalty = doc["penalty_override"]
-        ctx = Context(world, tasks[0], tasks[1], d_reading=doc["d_reading"], bounds_from=doc["bounds_from"],
-                      penalty_override=None if penalty is None else as_fraction(penalty),
-                      arithmetic=doc["arithmetic"])
-        if "policy" in doc:
-            ctx = ctx.with_override(policy=np.array(doc["policy"], dtype=np.int64))
-        if "d_override" in doc:
-            ctx = ctx.with_override(d_and_reading=(int(doc["d_override"][0]), str(doc["d_override"][1])))
-        return str(doc["claim"]), ctx, str(doc["expected_verdict"])
-    except KeyError as exc:
-        raise WorldFileError(f"{path}: missing key {exc.args[0]!r}") from exc
+        penalty = None if penalty is None else as_fraction(penalty)
+    except GolemmError as exc:
+        raise _case_error(path, f"key 'penalty_override': {exc}") from None
+    world, tasks = load_world(path.parent / name)
+    if len(tasks) != 2:
+        raise _case_error(path, "the world file must hold the two tasks M1 and M2")
+    ctx = Context(world, tasks[0], tasks[1], d_reading=d_reading, bounds_from=bounds_from,
+                  penalty_override=penalty, arithmetic=arithmetic)
+    if "policy" in doc:
+        ctx = ctx.with_override(policy=_case_policy(doc["policy"], world, path))
+    if "d_override" in doc:
+        value = doc["d_override"]
+        if not (isinstance(value, list) and len(value) == 2 and type(value[0]) is int and value[0] >= 0
+                and value[1] in (*D_READINGS, OPTIMAL_EPISODE)):
+            raise _case_error(path, f"key 'd_override' must be [D, reading] with an integer D >= 0 and a reading "
+                                    f"of D, got {value!r}")
+        ctx = ctx.with_override(d_and_reading=(value[0], value[1]))
+    return claim_id, ctx, expected
 
 
 def run_reproduce(args) -> int:
@@ -164,8 +254,13 @@ def run_list(_args) -> int:
 
 
 def run_theorems(args) -> int:
+    from ..reports import check_reports_directory
     from .theorem_docs import write_theorem_docs
 
-    for path in write_theorem_docs(args.out):
-        print(path)
+    check_reports_directory(args.out)
+    try:
+        for path in write_theorem_docs(args.out):
+            print(path)
+    except OSError as exc:
+        raise WorldFileError(f"{args.out}: cannot write the theorem pages: {exc.strerror or exc}") from None
     return 0

@@ -28,6 +28,7 @@ exactly those with no two agents on one cell, done or not.
 
 from __future__ import annotations
 
+import math
 import numbers
 from collections.abc import Sequence
 
@@ -35,7 +36,7 @@ import numpy as np
 
 from ..arithmetic import as_fraction
 from ..errors import GolemmError, InvalidTaskError, MalformedWorldError, NoTerminationError
-from ..world import MAX_JOINT_STATES, Task, World
+from ..world import MAX_JOINT_STATES, Task, World, check_size
 from ._tables import (
     cell_world,
     check_int,
@@ -178,11 +179,39 @@ def grid_joint_state_count(width: int, height: int, goals, n_agents: int = 2, wa
     >>> grid_joint_state_count(3, 3, [(0, 0), (2, 2)])   # (9 + 2)^2 - (7 + 2 * 4)
     106
     """
-    cells = free_cells(width, height, walls)  # validates width, height and walls
-    goal_cells = _goal_cells(goals, width, height, _walls(walls, width, height), check_seed(seed))
+    width = check_int(width, "width", minimum=1)
+    height = check_int(height, "height", minimum=1)
     n_agents = check_int(n_agents, "n_agents", minimum=1)
-    local_cell = _local_cells(cells, goal_cells)
-    return exclusive_joint_state_count([local_cell] * n_agents)
+    blocked = _walls(walls, width, height)
+    seed = check_seed(seed)
+    n_free = width * height - len(blocked)
+    if isinstance(goals, numbers.Integral) and not isinstance(goals, bool):
+        n_goals = check_int(goals, "the number of goals", minimum=1)
+        if n_goals > n_free:
+            raise MalformedWorldError(
+                f"cannot place {n_goals} goals on the {n_free} free cells of a {width}x{height} grid",
+                witness=n_goals,
+            )
+    else:
+        n_goals = len(_goal_cells(goals, width, height, blocked, seed))
+    return _exclusive_count(n_free, n_goals, n_agents)
+
+
+def _exclusive_count(n_free: int, n_goals: int, n_agents: int) -> int:
+    """``n! e_n(m)`` with ``m(c) = 2`` on ``n_goals`` cells and 1 on the other free cells, in O(n).
+
+    ``e_n`` of (``n_free - n_goals`` ones, ``n_goals`` twos) is
+    ``sum_j C(n_goals, j) 2^j C(n_free - n_goals, n - j)``; no cell is listed.
+
+    >>> _exclusive_count(9, 2, 2)   # (9 + 2)^2 - (7 + 2 * 4), as in grid_joint_state_count's example
+    106
+    """
+    if n_agents > n_free:
+        return 0
+    plain = n_free - n_goals
+    e_n = sum(math.comb(n_goals, j) * 2**j * math.comb(plain, n_agents - j)
+              for j in range(min(n_agents, n_goals) + 1))
+    return math.factorial(n_agents) * e_n
 
 
 def _local_cells(cells: Sequence[Cell], goals: Sequence[Cell]) -> np.ndarray:
@@ -261,6 +290,10 @@ def grid_world(
     seed = check_seed(seed)
     reward = negative_reward(step_reward, "step_reward")
     walls_set = _walls(walls, width, height)
+    if n_agents <= width * height - len(walls_set):  # refuse a too-large grid before listing its cells
+        check_size(grid_joint_state_count(width, height, goals, n_agents, walls_set, seed),
+                   len(GRID_ACTIONS) ** n_agents, n_agents, max_joint_states=max_joint_states,
+                   what=f"grid {width}x{height} with {n_agents} agents")
     cells = free_cells(width, height, walls_set)
     if len(cells) < n_agents:
         raise MalformedWorldError(
