@@ -35,6 +35,9 @@ FLOAT_ATOL = 1e-9
 
 ARITHMETICS = ("float", "exact")
 
+#: Unit roundoff of float64 (half the machine epsilon): one rounding errs by at most this relative amount.
+FLOAT_UNIT_ROUNDOFF = 2.0**-53
+
 #: Longest text read as a rational number (characters).
 MAX_RATIONAL_TEXT = 200
 #: Largest magnitude of the decimal exponent of a rational given as text (``1e300`` is fine).
@@ -137,3 +140,25 @@ def to_float_array(values: np.ndarray) -> np.ndarray:
 def is_exact(values: np.ndarray) -> bool:
     """True for an object array (of Fractions), False for a float array."""
     return np.asarray(values).dtype == object
+
+
+def float_error_bound(largest_reward, n_steps: int) -> float:
+    """Bound on ``|V_float(s) - V_exact(s)|`` of the float64 value iteration, for every state.
+
+    ``largest_reward`` is ``R``, the largest ``|team reward|`` of one step (terminal
+    rewards included) and ``n_steps`` is ``L``, the most steps a value sums (the
+    number of joint states not all terminated, or the sweeps run if more).  Each
+    reward is rounded once (error <= ``2 u R``) and sweep ``k`` adds a reward to a
+    value of magnitude <= ``(k - 1) R`` (error <= ``u k R``), so after ``L`` sweeps
+    the error is at most ``u R sum_k (k + 2) = u R L (L + 5) / 2`` with
+    ``u = 2**-53`` (taken 1% larger for second-order terms).  It is absolute: a
+    value much smaller than ``R`` (rewards spanning many orders of magnitude) can
+    be off by 100% of itself.
+
+    >>> float_error_bound(10**12, 3) > 1 / 998244353   # V* = -1/998244353 may come out as 0.0
+    True
+    >>> float_error_bound(1, 10) < 1e-13
+    True
+    """
+    L = max(int(n_steps), 1)
+    return 1.01 * FLOAT_UNIT_ROUNDOFF * float(abs(Fraction(largest_reward))) * L * (L + 5) / 2

@@ -684,6 +684,12 @@ def run_solve(args) -> int:
 
     print_header(out, world, task, bounds, stored_bounds is not None, d, args, penalty, bound)
     print(f"solve    arithmetic {args.arithmetic}", file=out)
+    error = None
+    if args.arithmetic == "float":
+        error = _float_error(world, task, penalty if wvf_sol is not None else None,
+                             max(task_sol.sweeps, wvf_sol.sweeps if wvf_sol is not None else 0))
+        print(f"  float64 values lie within {error:.3g} of the exact ones (rounding bound u R L (L+5)/2 of "
+              "golemm_verify.arithmetic.float_error_bound)", file=out)
     print(f"  Q*       sweeps {task_sol.sweeps}   time {task_time:.3f} s", file=out)
     if wvf_sol is not None:
         n_values = world.n_states * world.n_joint_goals * world.n_actions
@@ -694,6 +700,12 @@ def run_solve(args) -> int:
         )
     for s in states:
         print_state(out, world, task_sol, wvf_sol, s)
+        if error is not None and not world.all_terminated[s]:
+            v = float(task_sol.v_raw[s])
+            if error > FLOAT_RTOL * abs(v):
+                print(f"  warning: float64 may be off by up to {error:.3g} here, so even a relative {FLOAT_RTOL:g} "
+                      "is not guaranteed (rewards span many orders of magnitude); use --arithmetic exact",
+                      file=out)
 
     if args.save_world is not None:
         from .world_file import save_world
@@ -706,6 +718,20 @@ def run_solve(args) -> int:
         save_solution(args.out, wvf_sol or task_sol, overwrite=args.overwrite)
         print(f"wrote {'wvf' if wvf_sol else 'task'} solution {args.out}", file=out)
     return 0
+
+
+def _float_error(world: World, task: Task, penalty, sweeps: int) -> float:
+    """:func:`float_error_bound` of this solve: ``R`` from the team rewards (and the penalty for a WVF)."""
+    from .arithmetic import float_error_bound
+    from .rewards import task_reward
+
+    reward, den = task_reward(world, task)
+    largest = Fraction(int(np.abs(np.asarray(reward, dtype=object)).max(initial=0)), den)
+    if penalty is not None:  # an extended reward swaps a goal reward for the penalty (Definition 2)
+        goal = max((abs(r) for row in task.goal_reward for r in row), default=Fraction(0))
+        largest += world.n_agents * (abs(Fraction(penalty)) + goal)
+    live = int(np.count_nonzero(~world.all_terminated))
+    return float_error_bound(largest, max(live, sweeps))
 
 
 def print_header(out, world, task, bounds, stored, d, args, penalty, bound) -> None:
