@@ -172,15 +172,28 @@ def solve_wvf(
     *,
     arithmetic: str = "exact",
     memory_budget: int = DEFAULT_MEMORY_BUDGET,
+    method: str = "plain",
 ) -> WVFSolution:
     """Optimal world value function ``Q-bar*_M(s, g, a)`` for every joint goal (Definitions 1-3).
 
     ``penalty`` is ``R~_min``, earned by an agent that terminates at a goal
     other than its assigned one; see :func:`golemm_verify.diameter.default_penalty`
-    for the paper's bound.
+    for the paper's bound.  ``method="plain"`` (the reference) sweeps the whole
+    table; ``"fast"`` solves by layers (:mod:`golemm_verify.fastsolve`) with the same
+    values, falling back to ``"plain"`` where int64 could overflow.
     """
     check_arithmetic(arithmetic)
     penalty = as_fraction(penalty)
+    if method not in ("plain", "fast"):
+        raise GolemmError(f"method must be 'plain' or 'fast', got {method!r}")
+    if method == "fast":
+        from .fastsolve import UnsupportedBySolverError, solve_wvf_layered
+
+        try:
+            layered = solve_wvf_layered(world, task, penalty, arithmetic=arithmetic, memory_budget=memory_budget)
+        except UnsupportedBySolverError:
+            return solve_wvf(world, task, penalty, arithmetic=arithmetic, memory_budget=memory_budget)
+        return layered.to_solution(memory_budget)
     _check_memory(world, wvf_memory_estimate(world), memory_budget)
     reward, den = extended_team_reward(world, task, penalty)  # (S, G, A)
     q, v, sweeps = _solve(world, reward, den, arithmetic)

@@ -90,11 +90,14 @@ class World:
         background_reward,
         homogeneous: bool = False,
         description: str = "",
+        reward_denominator: int = 1,
     ) -> World:
         """Build a world from explicit tables; rewards may be ints, Fractions, decimal floats or strings.
 
         ``background_reward`` has shape (S, A, n).  The joint actions are the
         full product of the per-agent action sets in C order (agent 0 slowest).
+        An integer array may be given as numerators over ``reward_denominator``
+        (the stored tables are the same as for the equivalent Fractions, reduced).
         """
         if not isinstance(name, str):
             raise MalformedWorldError(f"world name must be a string, got {name!r}")
@@ -118,6 +121,8 @@ class World:
                 f"background_reward must have shape (S, A, n), got an array of shape {rewards.shape}"
             )
         num_arr, den = _scale_rewards(rewards)
+        if reward_denominator != 1:
+            num_arr, den = _over_denominator(num_arr, den * reward_denominator)
         return cls(
             name=name,
             local_states=local_states_t,
@@ -248,6 +253,17 @@ class World:
             f"{self.name}: n={self.n_agents} agents, |S|={self.n_states} joint states, "
             f"|A|={self.n_actions} joint actions, |G^i|=({goals}), |G|={self.n_joint_goals} joint goals"
         )
+
+
+def _over_denominator(numerators: np.ndarray, denominator) -> tuple[np.ndarray, int]:
+    """Integer ``numerators / denominator`` reduced to the smallest common denominator (as :func:`_scale_rewards`)."""
+    if isinstance(denominator, bool) or not isinstance(denominator, int) or denominator < 1:
+        raise MalformedWorldError(f"reward_denominator must be a positive int, got {denominator!r}")
+    if numerators.dtype == object:
+        common = math.gcd(denominator, *(int(x) for x in numerators.ravel()))
+    else:
+        common = math.gcd(denominator, int(np.gcd.reduce(numerators.ravel(), initial=0)))
+    return numerators // common, denominator // common
 
 
 def _scale_rewards(rewards: np.ndarray) -> tuple[np.ndarray, int]:

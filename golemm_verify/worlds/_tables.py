@@ -191,9 +191,14 @@ def assemble_world(
     terminated = np.zeros(joint_states.shape, dtype=bool)
     for i, gs in enumerate(goals):
         terminated[:, i] = np.isin(joint_states[:, i], np.asarray(gs, dtype=np.int64))
-    reward = np.empty(next_local.shape, dtype=object)
-    reward[...] = live_reward
-    reward[np.broadcast_to(terminated[:, None, :], reward.shape)] = Fraction(0)
+    paid = ~np.broadcast_to(terminated[:, None, :], next_local.shape)
+    step = as_fraction(live_reward) if np.ndim(live_reward) == 0 else None
+    if step is not None and abs(step.numerator) < 2**62:  # one rational for all: integer tables, no objects
+        reward, denominator = np.where(paid, np.int64(step.numerator), np.int64(0)), step.denominator
+    else:
+        reward, denominator = np.empty(next_local.shape, dtype=object), 1
+        reward[...] = live_reward
+        reward[~paid] = Fraction(0)
     return World.from_tables(
         name=name,
         local_states=local_states,
@@ -204,6 +209,7 @@ def assemble_world(
         background_reward=reward,
         homogeneous=homogeneous,
         description=description,
+        reward_denominator=denominator,
     )
 
 

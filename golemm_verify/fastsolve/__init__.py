@@ -1,0 +1,25 @@
+"""Fast exact world value functions: the layered solver (Theorems 6 and 7 as speed-ups).
+
+``solve_wvf_layered`` returns a :class:`LayeredWVF` (``V-bar*`` by layer,
+``Q-bar*`` on demand); :func:`golemm_verify.solve.solve_wvf` with
+``method="fast"`` returns the same values as a full ``WVFSolution``.
+"""
+
+from .solver import (
+    LayeredWVF,
+    UnsupportedBySolverError,
+    layered_memory_estimate,
+    layers_of,
+    solve_wvf_layered,
+)
+from .symmetry import require_symmetry, symmetry_problem
+
+__all__ = [
+    "LayeredWVF",
+    "UnsupportedBySolverError",
+    "layered_memory_estimate",
+    "layers_of",
+    "require_symmetry",
+    "solve_wvf_layered",
+    "symmetry_problem",
+]
