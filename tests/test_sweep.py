@@ -124,11 +124,10 @@ SCRIPT = textwrap.dedent(
 
     if __name__ == "__main__":
         signal.signal(signal.SIGINT, signal.default_int_handler)
-        store, processes = sys.argv[1], int(sys.argv[2])
-        jobs = demo_jobs(12, marker_dir=sys.argv[3], sleep=0.15)
+        store, processes, markers = sys.argv[1], int(sys.argv[2]), sys.argv[3]
         try:
-            run_sweep(jobs, seeded_record, store, sweep_id="demo", sweep_params={"size": 16},
-                      processes=processes, progress=False)
+            run_sweep(demo_jobs(12, marker_dir=markers), seeded_record, store, sweep_id="demo",
+                      sweep_params={"size": 16}, processes=processes, progress=False)
         except KeyboardInterrupt:
             sys.exit(130)
     """
@@ -137,20 +136,33 @@ SCRIPT = textwrap.dedent(
 
 @pytest.mark.parametrize(("sig", "processes", "returncode"), [(signal.SIGINT, 2, 130), (signal.SIGKILL, 1, -9)])
 def test_killed_sweep_process_resumes(tmp_path, sig, processes, returncode):
+    """Runs 4 and 5 hang (a long run in progress) until the signal: the store then holds runs 0-3."""
     script, markers, store = tmp_path / "sweep_script.py", tmp_path / "markers", tmp_path / "s.jsonl"
     script.write_text(SCRIPT)
     markers.mkdir()
+    held = [markers / "hold-4", markers / "hold-5"][:processes]
+    for hold in held:
+        hold.touch()
     child = subprocess.Popen([sys.executable, str(script), str(store), str(processes), str(markers)])
-    deadline = time.monotonic() + 20
-    while (not store.exists() or store.read_text().count("\n") < 4) and time.monotonic() < deadline:
-        time.sleep(0.02)
-    child.send_signal(sig)
-    assert child.wait(timeout=20) == returncode
+    try:
+        deadline = time.monotonic() + 20
+        while time.monotonic() < deadline and not (
+            store.exists() and store.read_text().count("\n") == 5 and set(demo.calls_per_run(markers)) >= {4, 5}
+            if processes == 2 else store.exists() and store.read_text().count("\n") == 5
+        ):
+            time.sleep(0.02)
+        child.send_signal(sig)
+        # the held runs never finish: the sweep must end its workers rather than wait for them
+        assert child.wait(timeout=10) == returncode
+    finally:
+        child.kill()
     stored = read_store(store)
-    assert 3 <= len(stored) < 12
-    assert sweep(demo.demo_jobs(12, marker_dir=markers, sleep=0.15), store) == direct(12)
+    assert sorted(stored) == [f"demo/run={k}" for k in range(4)]  # in order of completion
+    for hold in held:
+        hold.unlink()
+    assert sweep(demo.demo_jobs(12, marker_dir=markers), store) == direct(12)
     calls = demo.calls_per_run(markers)
-    assert all(calls[int(job_id.rsplit("=", 1)[1])] == 1 for job_id in stored)
+    assert all(calls[k] == 1 for k in range(4)) and calls[4] == 2 and sorted(calls) == list(range(12))
 
 
 # ====================================================================== a cut-short last line

@@ -4,7 +4,8 @@
 ``job.params``.  If ``job.params["marker_dir"]`` names a directory, every call leaves one marker
 file there (so tests count how often each run was computed); a file ``interrupt-at-<run>`` in it
 makes the call for that run raise KeyboardInterrupt instead (a planted interruption that does not
-change the job's params), and a file ``die-at-<run>`` makes the process running it exit at once.
+change the job's params), a file ``die-at-<run>`` makes the process running it exit at once, and
+while a file ``hold-<run>`` exists the call for that run waits (a long run in progress).
 :func:`unseeded_record` is its planted-bug twin: it ignores the seed, so two sweeps of it disagree.
 
 >>> job = demo_jobs(1, size=4)[0]
@@ -26,15 +27,13 @@ import numpy as np
 from .sweep import Job
 
 
-def demo_jobs(n_runs: int, *, size: int = 16, marker_dir=None, sleep: float = 0.0) -> list[Job]:
+def demo_jobs(n_runs: int, *, size: int = 16, marker_dir=None) -> list[Job]:
     """``n_runs`` jobs ``demo/run=<k>`` with seed ``1000 + k``."""
     jobs = []
     for run in range(n_runs):
         params = {"run": run, "seed": 1000 + run, "size": size}
         if marker_dir is not None:
             params["marker_dir"] = str(marker_dir)
-        if sleep:
-            params["sleep"] = sleep
         jobs.append(Job(f"demo/run={run}", params))
     return jobs
 
@@ -53,7 +52,9 @@ def seeded_record(job: Job) -> dict:
         if (Path(marker_dir) / f"die-at-{params['run']}").exists():
             os._exit(3)  # a worker process that dies (killed, out of memory); never use in-process
         (Path(marker_dir) / f"run={params['run']}.{os.getpid()}.{uuid.uuid4().hex[:8]}").touch()
-    time.sleep(params.get("sleep", 0.0))
+        hold, deadline = Path(marker_dir) / f"hold-{params['run']}", time.monotonic() + 60
+        while hold.exists() and time.monotonic() < deadline:
+            time.sleep(0.01)
     sample = np.random.default_rng(params["seed"]).standard_normal(params["size"])
     return _sample_statistics(sample, params["run"])
 
