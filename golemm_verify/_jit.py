@@ -5,7 +5,7 @@ installed (the ``learn`` / ``fast`` extras), and the identity decorator
 otherwise, so that every compiled kernel also runs, slowly but with identical
 results, as plain Python.  :data:`HAVE_NUMBA` tells which.
 
->>> @njit
+>>> @njit(cache=False)
 ... def add(a, b):
 ...     return a + b
 >>> add(2, 3)

@@ -1,0 +1,315 @@
+"""The learners' hot loops, compiled with numba when it is installed (:mod:`golemm_verify._jit`).
+
+Every kernel is a pure function of arrays: tables in, tables updated in place,
+and an explicit random state ``rng`` (one ``uint64``, advanced by SplitMix64)
+so that no global random state is touched and a run is reproducible from its
+seed, in chunks, whether compiled or not.  The walker state ``walker =
+[s, g, t]`` (current joint state, episode joint goal, steps into the episode;
+``s = -1`` before the first episode) carries an episode across chunks, so that
+training for ``a + b`` steps equals training ``a`` then ``b``.
+
+Shapes: ``next_state[s, a]``; ``done[s]``; ``agent_reward[i, s, a, k]``
+(Definition 1's ``R-bar^i``, or the task reward with one goal slot);
+``joint_goals[g, i]``; the storage plan's ``row[s, g]``, ``perm[s, g]``,
+``action_map[p, a]``, ``update_ptr``, ``update_goals``
+(:mod:`golemm_verify.learning.storage`); ``q[row, a]``, ``vmax[row]`` (the
+row maximum, kept up to date), ``visits[row, a]``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .._jit import njit
+
+_GOLDEN = np.uint64(0x9E3779B97F4A7C15)
+_MIX1 = np.uint64(0xBF58476D1CE4E5B9)
+_MIX2 = np.uint64(0x94D049BB133111EB)
+_S30 = np.uint64(30)
+_S27 = np.uint64(27)
+_S31 = np.uint64(31)
+_S11 = np.uint64(11)
+_INV53 = 1.0 / 9007199254740992.0
+
+
+@njit
+def next_uniform(rng):
+    """A float in [0, 1) from SplitMix64 state ``rng[0]`` (advanced)."""
+    z = rng[0] + _GOLDEN
+    rng[0] = z
+    z = (z ^ (z >> _S30)) * _MIX1
+    z = (z ^ (z >> _S27)) * _MIX2
+    z = z ^ (z >> _S31)
+    return float(z >> _S11) * _INV53
+
+
+@njit
+def next_index(rng, n):
+    """An int in [0, n) drawn uniformly."""
+    k = int(next_uniform(rng) * n)
+    return k if k < n else n - 1
+
+
+@njit
+def _greedy_random(q, r, amap, n_actions, rng):
+    """argmax_a q[r, amap[a]], ties broken uniformly at random."""
+    best = -np.inf
+    choice = 0
+    ties = 0
+    for a in range(n_actions):
+        v = q[r, amap[a]]
+        if v > best:
+            best = v
+            choice = a
+            ties = 1
+        elif v == best:
+            ties += 1
+            if next_index(rng, ties) == 0:
+                choice = a
+    return choice
+
+
+@njit
+def _row_max(q, r):
+    m = q[r, 0]
+    for a in range(1, q.shape[1]):
+        if q[r, a] > m:
+            m = q[r, a]
+    return m
+
+
+@njit
+def gol_train(next_state, done, agent_reward, joint_goals, row, perm, action_map, update_ptr, update_goals,
+              q, vmax, visits, starts, alpha, epsilon, max_episode_steps, n_steps, rng, walker):
+    """Algorithm 1 (goal-oriented learning) for ``n_steps`` environment steps; returns episodes finished.
+
+    Per episode: a start from ``starts`` and a joint goal ``g`` uniformly from
+    all joint goals.  Per step: epsilon-greedy on ``Q-bar(s, g, .)`` (random
+    ties), then for every joint goal of the state's update list the Q-learning
+    update with the extended reward ``R-bar(s, g', a, s')`` and target 0 past an
+    all-terminated ``s'``.  An episode ends when every agent is done or after
+    ``max_episode_steps`` steps (truncation: no special update).
+    """
+    n_agents = agent_reward.shape[0]
+    n_actions = next_state.shape[1]
+    n_goals = joint_goals.shape[0]
+    episodes = 0
+    s = walker[0]
+    g = walker[1]
+    t = walker[2]
+    for _ in range(n_steps):
+        if s < 0:
+            s = starts[next_index(rng, starts.shape[0])]
+            g = next_index(rng, n_goals)
+            t = 0
+        if next_uniform(rng) < epsilon:
+            a = next_index(rng, n_actions)
+        else:
+            a = _greedy_random(q, row[s, g], action_map[perm[s, g]], n_actions, rng)
+        s2 = next_state[s, a]
+        terminal = done[s2]
+        for j in range(update_ptr[s], update_ptr[s + 1]):
+            gg = update_goals[j]
+            r = 0.0
+            for i in range(n_agents):
+                r += agent_reward[i, s, a, joint_goals[gg, i]]
+            target = r
+            if not terminal:
+                target += vmax[row[s2, gg]]
+            rr = row[s, gg]
+            col = action_map[perm[s, gg], a]
+            old = q[rr, col]
+            new = old + alpha * (target - old)
+            q[rr, col] = new
+            visits[rr, col] += 1
+            if new >= vmax[rr]:
+                vmax[rr] = new
+            elif old == vmax[rr]:
+                vmax[rr] = _row_max(q, rr)
+        t += 1
+        if terminal or t >= max_episode_steps:
+            episodes += 1
+            s = -1
+        else:
+            s = s2
+    walker[0] = s
+    walker[1] = g
+    walker[2] = t
+    return episodes
+
+
+@njit
+def _greedy_first(q, r, amap, n_actions):
+    best = q[r, amap[0]]
+    choice = 0
+    for a in range(1, n_actions):
+        v = q[r, amap[a]]
+        if v > best:
+            best = v
+            choice = a
+    return choice
+
+
+@njit
+def gol_greedy_returns(next_state, done, reward_num, joint_goals, row, perm, action_map, q, starts, max_len):
+    """Exact returns (integer numerators) of the greedy joint world policy for every (start, joint goal).
+
+    ``reward_num[i, s, a, k]`` are the exact numerators of ``R-bar^i``; ties go
+    to the smallest joint action.  ``proper[j, g]`` is False when the rollout
+    did not terminate every agent within ``max_len`` steps (a greedy cycle).
+    """
+    n_agents = reward_num.shape[0]
+    n_actions = next_state.shape[1]
+    n_goals = joint_goals.shape[0]
+    out = np.zeros((starts.shape[0], n_goals), dtype=np.int64)
+    proper = np.zeros((starts.shape[0], n_goals), dtype=np.bool_)
+    for j in range(starts.shape[0]):
+        for g in range(n_goals):
+            s = starts[j]
+            total = 0
+            for _ in range(max_len):
+                if done[s]:
+                    break
+                a = _greedy_first(q, row[s, g], action_map[perm[s, g]], n_actions)
+                for i in range(n_agents):
+                    total += reward_num[i, s, a, joint_goals[g, i]]
+                s = next_state[s, a]
+            out[j, g] = total
+            proper[j, g] = done[s]
+    return out, proper
+
+
+@njit
+def _inferred_action(q, row, perm, action_map, live, shift, s, n_actions):
+    """argmax_a max_g {Q-bar(s, g, a) + sum_i shift[g, i] 1[s^i live]} (Theorem 5, proof form); first on ties."""
+    n_goals = row.shape[1]
+    n_agents = live.shape[1]
+    best = -np.inf
+    choice = 0
+    for a in range(n_actions):
+        for g in range(n_goals):
+            v = q[row[s, g], action_map[perm[s, g], a]]
+            for i in range(n_agents):
+                if live[s, i]:
+                    v += shift[g, i]
+            if v > best:
+                best = v
+                choice = a
+    return choice
+
+
+@njit
+def inferred_greedy_returns(next_state, done, live, team_reward_num, shift, row, perm, action_map, q, starts,
+                            max_len):
+    """Exact returns under task ``M2`` of the policy inferred zero-shot from a learned WVF, per start."""
+    n_actions = next_state.shape[1]
+    out = np.zeros(starts.shape[0], dtype=np.int64)
+    proper = np.zeros(starts.shape[0], dtype=np.bool_)
+    for j in range(starts.shape[0]):
+        s = starts[j]
+        total = 0
+        for _ in range(max_len):
+            if done[s]:
+                break
+            a = _inferred_action(q, row, perm, action_map, live, shift, s, n_actions)
+            total += team_reward_num[s, a]
+            s = next_state[s, a]
+        out[j] = total
+        proper[j] = done[s]
+    return out, proper
+
+
+@njit
+def iql_train(next_state, done, terminated, observation, strides, n_local_actions, agent_reward,
+              q, visits, starts, alpha, epsilon, max_episode_steps, n_steps, rng, walker):
+    """Independent Q-learning: agent ``i`` learns ``Q_i(o_i, a_i)`` from its own reward stream.
+
+    ``observation[i, s]`` is agent ``i``'s observation index of joint state
+    ``s``; ``q[i, o, a_i]`` (padded to the largest action count);
+    ``agent_reward[i, s, a]`` the reward agent ``i`` learns from.  Agents pick
+    epsilon-greedy local actions independently; an agent that has terminated
+    no longer learns; its target is 0 on the step it terminates.
+    """
+    n_agents = terminated.shape[1]
+    episodes = 0
+    s = walker[0]
+    t = walker[2]
+    local = np.zeros(n_agents, dtype=np.int64)
+    for _ in range(n_steps):
+        if s < 0:
+            s = starts[next_index(rng, starts.shape[0])]
+            t = 0
+        a = 0
+        for i in range(n_agents):
+            k = n_local_actions[i]
+            if next_uniform(rng) < epsilon:
+                local[i] = next_index(rng, k)
+            else:
+                o = observation[i, s]
+                best = -np.inf
+                ties = 0
+                for b in range(k):
+                    v = q[i, o, b]
+                    if v > best:
+                        best = v
+                        local[i] = b
+                        ties = 1
+                    elif v == best:
+                        ties += 1
+                        if next_index(rng, ties) == 0:
+                            local[i] = b
+            a += local[i] * strides[i]
+        s2 = next_state[s, a]
+        for i in range(n_agents):
+            if terminated[s, i]:
+                continue
+            o = observation[i, s]
+            target = agent_reward[i, s, a]
+            if not terminated[s2, i]:
+                o2 = observation[i, s2]
+                m = q[i, o2, 0]
+                for b in range(1, n_local_actions[i]):
+                    if q[i, o2, b] > m:
+                        m = q[i, o2, b]
+                target += m
+            q[i, o, local[i]] += alpha * (target - q[i, o, local[i]])
+            visits[i, o, local[i]] += 1
+        t += 1
+        if done[s2] or t >= max_episode_steps:
+            episodes += 1
+            s = -1
+        else:
+            s = s2
+    walker[0] = s
+    walker[2] = t
+    return episodes
+
+
+@njit
+def iql_greedy_returns(next_state, done, terminated, observation, strides, n_local_actions, team_reward_num, q,
+                       starts, max_len):
+    """Exact team returns of the independent agents' greedy joint policy (first action on ties), per start."""
+    n_agents = terminated.shape[1]
+    out = np.zeros(starts.shape[0], dtype=np.int64)
+    proper = np.zeros(starts.shape[0], dtype=np.bool_)
+    for j in range(starts.shape[0]):
+        s = starts[j]
+        total = 0
+        for _ in range(max_len):
+            if done[s]:
+                break
+            a = 0
+            for i in range(n_agents):
+                o = observation[i, s]
+                best = q[i, o, 0]
+                choice = 0
+                for b in range(1, n_local_actions[i]):
+                    if q[i, o, b] > best:
+                        best = q[i, o, b]
+                        choice = b
+                a += choice * strides[i]
+            total += team_reward_num[s, a]
+            s = next_state[s, a]
+        out[j] = total
+        proper[j] = done[s]
+    return out, proper

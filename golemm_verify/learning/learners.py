@@ -1,0 +1,341 @@
+"""Tabular learners: GOL (Algorithm 1, Appendix A.2) and the baselines CQL and IQL (Section 4).
+
+Every learner is a pair of pure pieces: ``init_*`` builds the tables and the
+explicit random state from a seed, ``train(state, n_steps)`` advances them
+through the compiled kernel of :mod:`golemm_verify.learning.kernels`.  Training
+``a`` steps then ``b`` steps equals training ``a + b`` steps at once.
+
+Decisions where Algorithm 1 and Section 4 are silent or garbled, each a
+parameter of :class:`LearningConfig` or of the learner:
+
+* **Penalty condition** (Algorithm 1, ``if s^i != s^i' in G \\ {g'}``): read as
+  Definition 1's ``s^i != s^i' in G^i \\ {g'^i}``: agent ``i`` earns ``R~_min``
+  when it terminates at a goal of its own other than its assigned ``g'^i``.
+  The extended reward table is :func:`golemm_verify.rewards.agent_reward_contributions`,
+  the one the exact solver uses.
+* **The goal library** (Algorithm 1's input ``D_G``) is pre-filled with every
+  joint goal ``G = G^1 x ... x G^n`` (the goal sets are part of the world,
+  Section 2); it does not grow as goals are found.  With the symmetries on,
+  "augment according to Theorem 6 and Theorem 7" updates every stored entry
+  the transition informs: every joint goal's row at ``s``
+  (:mod:`golemm_verify.learning.storage`), so Theorem 7 learns each base joint
+  goal from all permuted copies of the experience.
+* **Episode goal**: sampled uniformly from all of ``G`` per episode
+  (Algorithm 1, "Sample a joint goal"); acting reads retrieved values when
+  Theorem 7 stores only base goals.
+* **Learning rate** ``alpha``: constant, default 1 (the dynamics are deterministic, so a
+  one-step backup with ``alpha = 1`` is exact; with 0.5 the learned values of
+  paths that differ by one step cost stay confused for long).  **Exploration**:
+  epsilon-greedy with constant ``epsilon`` (default 0.1), greedy ties broken
+  uniformly at random.  **Initialisation**: every value ``q_init`` (default 0);
+  values past an all-terminated state are 0 and never learned.
+* **Truncation**: an episode ends when every agent has terminated or after
+  ``max_episode_steps`` (default 100) steps; truncation is not termination: the
+  last update bootstraps from ``s'`` like any other.
+* **Start states**: uniform over the simulator's starts (default every
+  placement with no agent done, Section 4's randomised placements).
+* **CQL** is Q-learning on joint states and joint actions with the team reward
+  of one task (the same kernel with one goal).
+* **IQL**: each agent ``i`` runs Q-learning on ``Q_i(o_i, a^i)``.  The paper
+  does not say what an IQL agent observes or which reward it learns from:
+  ``observation="local"`` (default; its own local state ``s^i``, the usual
+  independent learner, and the reading under which IQL "requires less values to
+  learn", Section 4) or ``"joint"`` (the joint state); ``reward="own"``
+  (default; its own ``R^i_M``) or ``"team"`` (the team reward ``R_M``).  An
+  agent that has terminated stops learning.  IQL's estimate of ``Q*(s, a)`` is
+  ``sum_{i live} Q_i(o_i, a^i)`` with own rewards (the team return is the sum of
+  the agents' returns) and the mean over live agents with the team reward.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .._jit import HAVE_NUMBA
+from ..errors import GolemmError
+from . import kernels
+from .simulator import Simulator, check_table_budget
+from .storage import StoragePlan, check_equivariant, storage_plan
+
+ALGORITHMS = ("gol", "cql", "iql")
+IQL_OBSERVATIONS = ("local", "joint")
+IQL_REWARDS = ("own", "team")
+
+
+class LearningConfigError(GolemmError):
+    """A learner's hyper-parameter is out of range."""
+
+
+@dataclass(frozen=True)
+class LearningConfig:
+    """Hyper-parameters shared by the learners (module docstring gives each decision)."""
+
+    alpha: float = 1.0
+    epsilon: float = 0.1
+    q_init: float = 0.0
+    max_episode_steps: int = 100
+
+    def __post_init__(self) -> None:
+        for name in ("alpha", "epsilon", "q_init"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+                raise LearningConfigError(f"{name} must be a finite number, got {value!r}")
+        if not 0 < self.alpha <= 1:
+            raise LearningConfigError(f"the learning rate alpha must lie in (0, 1], got {self.alpha!r}")
+        if not 0 <= self.epsilon <= 1:
+            raise LearningConfigError(f"the exploration rate epsilon must lie in [0, 1], got {self.epsilon!r}")
+        check_count(self.max_episode_steps, "max_episode_steps", minimum=1)
+
+
+def check_count(value, name: str, *, minimum: int = 0) -> int:
+    """``value`` as an int ``>= minimum``, else :class:`LearningConfigError` naming it."""
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < minimum:
+        raise LearningConfigError(f"{name} must be an integer >= {minimum}, got {value!r}")
+    return int(value)
+
+
+def seed_state(seed) -> np.ndarray:
+    """The kernels' random state (one uint64) derived from ``seed`` by :class:`numpy.random.SeedSequence`."""
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise LearningConfigError(f"seed must be a non-negative integer, got {seed!r}")
+    return np.random.SeedSequence(int(seed)).generate_state(1, dtype=np.uint64)
+
+
+def _run_kernel(function, *args):
+    if HAVE_NUMBA:
+        return function(*args)
+    with np.errstate(over="ignore"):  # SplitMix64 wraps around in uint64 on purpose
+        return function(*args)
+
+
+# ====================================================================== GOL
+@dataclass(eq=False)
+class GOLState:
+    """A goal-oriented learner: the learned ``Q-bar`` in the storage of ``plan`` (Theorems 6, 7)."""
+
+    sim: Simulator
+    plan: StoragePlan
+    config: LearningConfig
+    q: np.ndarray
+    vmax: np.ndarray
+    visits: np.ndarray
+    rng: np.ndarray
+    walker: np.ndarray
+    steps: int = 0
+    episodes: int = 0
+    algorithm: str = field(default="gol", init=False)
+
+    def dense(self) -> np.ndarray:
+        """``Q-bar(s, g, a)`` as a float64 (S, G, A) array; 0 at all-terminated states."""
+        return dense_wvf(self.plan, self.q)
+
+    def dense_visits(self) -> np.ndarray:
+        """How often each ``(s, g, a)``'s stored entry was updated; (S, G, A)."""
+        return dense_wvf(self.plan, self.visits)
+
+
+def dense_wvf(plan: StoragePlan, table: np.ndarray) -> np.ndarray:
+    """Read a stored table through the plan: ``out[s, g, a] = table[row[s, g], action_map[perm[s, g], a]]``."""
+    rows = np.maximum(plan.row, 0)
+    cols = plan.action_map[plan.perm]  # (S, G, A)
+    out = table[rows[:, :, None], cols]
+    out[plan.row < 0] = 0
+    return out
+
+
+def init_gol(sim: Simulator, config: LearningConfig = LearningConfig(), *, seed: int, termination: bool = True,
+             homogeneity: bool = True) -> GOLState:
+    """A fresh GOL learner on ``sim`` (built with a penalty) with the chosen symmetries."""
+    if sim.penalty is None:
+        raise LearningConfigError("goal-oriented learning needs a simulator built with a penalty (R~_min)")
+    world = sim.world
+    check_table_budget(world, world.n_states * world.n_joint_goals * 2 // 8, "goal-oriented learner's storage map")
+    if homogeneity:
+        check_equivariant(world, sim.agent_reward)
+    plan = storage_plan(world, termination=termination, homogeneity=homogeneity)
+    check_table_budget(world, plan.n_values, "goal-oriented learner")
+    return GOLState(
+        sim=sim, plan=plan, config=config,
+        q=np.full((plan.n_rows, plan.n_actions), float(config.q_init)),
+        vmax=np.full(plan.n_rows, float(config.q_init)),
+        visits=np.zeros((plan.n_rows, plan.n_actions), dtype=np.int64),
+        rng=seed_state(seed), walker=np.array([-1, 0, 0], dtype=np.int64),
+    )
+
+
+def train_gol(state: GOLState, n_steps: int) -> GOLState:
+    """Advance Algorithm 1 by ``n_steps`` environment steps (in place; returns ``state``)."""
+    n_steps = check_count(n_steps, "steps")
+    sim, plan, cfg = state.sim, state.plan, state.config
+    state.episodes += _run_kernel(
+        kernels.gol_train, sim.next_state, sim.done, sim.agent_reward, sim.world.joint_goals, plan.row, plan.perm,
+        plan.action_map, plan.update_ptr, plan.update_goals, state.q, state.vmax, state.visits, sim.starts,
+        float(cfg.alpha), float(cfg.epsilon), int(cfg.max_episode_steps), n_steps, state.rng, state.walker,
+    )
+    state.steps += n_steps
+    return state
+
+
+# ====================================================================== CQL
+@dataclass(eq=False)
+class CQLState:
+    """Centralised Q-learning: ``Q(s, a)`` over joint states and joint actions for one task."""
+
+    sim: Simulator
+    config: LearningConfig
+    q: np.ndarray
+    vmax: np.ndarray
+    visits: np.ndarray
+    rng: np.ndarray
+    walker: np.ndarray
+    steps: int = 0
+    episodes: int = 0
+    algorithm: str = field(default="cql", init=False)
+
+    def dense(self) -> np.ndarray:
+        """``Q(s, a)``; 0 at all-terminated states."""
+        out = self.q.copy()
+        out[self.sim.done] = 0
+        return out
+
+
+def _single_goal_tables(sim: Simulator):
+    row = np.where(sim.done, -1, np.arange(sim.world.n_states))[:, None].astype(np.int64)
+    return (
+        np.ascontiguousarray(sim.task_reward[None, :, :, None]),
+        np.zeros((1, 1), dtype=np.int64),
+        row,
+        np.zeros_like(row),
+        np.arange(sim.world.n_actions, dtype=np.int64)[None, :],
+        _ptr(sim.done),
+        np.zeros(int((~sim.done).sum()), dtype=np.int64),
+    )
+
+
+def _ptr(done: np.ndarray) -> np.ndarray:
+    return np.concatenate([[0], np.cumsum(~done)]).astype(np.int64)
+
+
+def init_cql(sim: Simulator, config: LearningConfig = LearningConfig(), *, seed: int) -> CQLState:
+    """A fresh centralised Q-learner on ``sim``'s task."""
+    world = sim.world
+    check_table_budget(world, world.n_states * world.n_actions, "centralised Q-learner")
+    n_s, n_a = world.n_states, world.n_actions
+    return CQLState(
+        sim=sim, config=config, q=np.full((n_s, n_a), float(config.q_init)),
+        vmax=np.full(n_s, float(config.q_init)), visits=np.zeros((n_s, n_a), dtype=np.int64),
+        rng=seed_state(seed), walker=np.array([-1, 0, 0], dtype=np.int64),
+    )
+
+
+def train_cql(state: CQLState, n_steps: int) -> CQLState:
+    """Advance centralised Q-learning by ``n_steps`` steps (in place)."""
+    n_steps = check_count(n_steps, "steps")
+    sim, cfg = state.sim, state.config
+    reward, goals, row, perm, amap, ptr, upd = _single_goal_tables(sim)
+    state.episodes += _run_kernel(
+        kernels.gol_train, sim.next_state, sim.done, reward, goals, row, perm, amap, ptr, upd, state.q,
+        state.vmax, state.visits, sim.starts, float(cfg.alpha), float(cfg.epsilon), int(cfg.max_episode_steps),
+        n_steps, state.rng, state.walker,
+    )
+    state.steps += n_steps
+    return state
+
+
+# ====================================================================== IQL
+@dataclass(eq=False)
+class IQLState:
+    """Independent Q-learners ``Q_i(o_i, a^i)``, one per agent (module docstring for the readings)."""
+
+    sim: Simulator
+    config: LearningConfig
+    observation_kind: str
+    reward_kind: str
+    observation: np.ndarray  # (n, S) observation index of each agent
+    strides: np.ndarray
+    n_local_actions: np.ndarray
+    agent_reward: np.ndarray  # (n, S, A) reward each agent learns from
+    q: np.ndarray  # (n, O, A_max)
+    visits: np.ndarray
+    rng: np.ndarray
+    walker: np.ndarray
+    steps: int = 0
+    episodes: int = 0
+    algorithm: str = field(default="iql", init=False)
+
+    def dense(self) -> np.ndarray:
+        """IQL's estimate of ``Q*(s, a)`` (module docstring); 0 at all-terminated states."""
+        world = self.sim.world
+        n = world.n_agents
+        live = ~world.terminated  # (S, n)
+        parts = np.stack([
+            self.q[i, self.observation[i]][:, world.joint_actions[:, i]] for i in range(n)
+        ])  # (n, S, A)
+        parts = np.where(live.T[:, :, None], parts, 0.0)
+        total = parts.sum(axis=0)
+        if self.reward_kind == "team":
+            total = total / np.maximum(live.sum(axis=1), 1)[:, None]
+        total[world.all_terminated] = 0
+        return total
+
+
+def init_iql(sim: Simulator, config: LearningConfig = LearningConfig(), *, seed: int, observation: str = "local",
+             reward: str = "own") -> IQLState:
+    """Fresh independent Q-learners on ``sim``'s task."""
+    if observation not in IQL_OBSERVATIONS:
+        raise LearningConfigError(f"IQL observation must be one of {IQL_OBSERVATIONS}, got {observation!r}")
+    if reward not in IQL_REWARDS:
+        raise LearningConfigError(f"IQL reward must be one of {IQL_REWARDS}, got {reward!r}")
+    world = sim.world
+    n = world.n_agents
+    sizes = [len(a) for a in world.actions]
+    if observation == "local":
+        obs = np.ascontiguousarray(world.joint_states.T, dtype=np.int64)
+        n_obs = max(len(ls) for ls in world.local_states)
+    else:
+        obs = np.tile(np.arange(world.n_states, dtype=np.int64), (n, 1))
+        n_obs = world.n_states
+    check_table_budget(world, n * n_obs * max(sizes), "set of independent Q-learners")
+    strides = np.array([math.prod(sizes[i + 1:]) for i in range(n)], dtype=np.int64)
+    if reward == "own":
+        learn_from = sim.agent_task_reward
+    else:
+        learn_from = np.broadcast_to(sim.task_reward, sim.agent_task_reward.shape)
+    return IQLState(
+        sim=sim, config=config, observation_kind=observation, reward_kind=reward, observation=obs,
+        strides=strides, n_local_actions=np.array(sizes, dtype=np.int64),
+        agent_reward=np.ascontiguousarray(learn_from),
+        q=np.full((n, n_obs, max(sizes)), float(config.q_init)),
+        visits=np.zeros((n, n_obs, max(sizes)), dtype=np.int64),
+        rng=seed_state(seed), walker=np.array([-1, 0, 0], dtype=np.int64),
+    )
+
+
+def train_iql(state: IQLState, n_steps: int) -> IQLState:
+    """Advance independent Q-learning by ``n_steps`` steps (in place)."""
+    n_steps = check_count(n_steps, "steps")
+    sim, cfg = state.sim, state.config
+    state.episodes += _run_kernel(
+        kernels.iql_train, sim.next_state, sim.done, sim.world.terminated, state.observation, state.strides,
+        state.n_local_actions, state.agent_reward, state.q, state.visits, sim.starts, float(cfg.alpha),
+        float(cfg.epsilon), int(cfg.max_episode_steps), n_steps, state.rng, state.walker,
+    )
+    state.steps += n_steps
+    return state
+
+
+TRAIN = {"gol": train_gol, "cql": train_cql, "iql": train_iql}
+
+
+def train(state, n_steps: int):
+    """Advance any learner state by ``n_steps`` environment steps."""
+    return TRAIN[state.algorithm](state, n_steps)
+
+
+def check_algorithm(name: str) -> str:
+    if name not in ALGORITHMS:
+        raise LearningConfigError(f"unknown algorithm {name!r}; choose one of {', '.join(ALGORITHMS)}")
+    return name

@@ -1,0 +1,265 @@
+"""Where a learned world value function stores ``Q-bar(s, g, a)``: the symmetries of Section 3.3 as storage.
+
+A :class:`StoragePlan` ties entries that the theory says are equal, so that one
+stored value serves them all:
+
+* **Theorem 6** (agent-level termination): once agent ``i`` has terminated in
+  ``s``, ``Q-bar*(s, g, a)`` does not depend on ``g^i``; every joint goal that
+  differs only in terminated agents' goals shares one row (the "dummy goal"
+  ``g^{i,T}``).
+* **Theorem 7** (homogeneous agents), in the corrected form the claim checks
+  established (``sec-3.3.2-retrieval-corrected``): for ``g = Perm(g_b)`` with
+  ``g_b`` the base joint goal (sorted goal indices),
+  ``Q-bar(s, g, a) = Q-bar(Perm^-1(s), g_b, Perm^-1(a))``; only base joint
+  goals are stored.
+
+For every ``(s, g)``, ``row[s, g]`` is the stored row and ``perm[s, g]`` the
+permutation whose action map ``action_map[perm[s, g]]`` takes the joint action
+``a`` at ``(s, g)`` to its column: ``Q-bar(s, g, a) = table[row[s, g],
+action_map[perm[s, g], a]]``.  All-terminated states have no row (``-1``): their
+value is 0.  ``update_goals`` lists, per state, one joint goal for every
+distinct ``(row, perm)`` pair: updating those updates every stored entry the
+transition informs (Algorithm 1's "augment according to Theorem 6 and
+Theorem 7").
+
+The number of stored values is :attr:`StoragePlan.n_values`;
+:func:`predicted_value_count` gives the count the theory predicts from sizes
+alone, without building a plan.
+
+>>> from golemm_verify.worlds import grid_world
+>>> w = grid_world(width=2, height=2, goals=[(0, 0), (1, 1)])
+>>> [storage_plan(w, termination=t, homogeneity=h).n_values
+...  for t, h in [(False, False), (True, False), (False, True), (True, True)]]
+[2400, 1800, 1800, 1500]
+>>> [predicted_value_count(w, termination=t, homogeneity=h)
+...  for t, h in [(False, False), (True, False), (False, True), (True, True)]]
+[2400, 1800, 1800, 1500]
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import NotHomogeneousError
+from ..world import World
+
+
+@dataclass(frozen=True, eq=False)
+class StoragePlan:
+    """Row and action-permutation of every ``(s, g)`` (module docstring)."""
+
+    termination: bool
+    homogeneity: bool
+    row: np.ndarray  # (S, G) int64, -1 for all-terminated states
+    perm: np.ndarray  # (S, G) int64 index into action_map
+    action_map: np.ndarray  # (P, A) int64
+    update_ptr: np.ndarray  # (S + 1,) CSR offsets into update_goals
+    update_goals: np.ndarray  # joint goals to update per state
+    n_rows: int
+    n_actions: int
+
+    @property
+    def n_values(self) -> int:
+        """Stored ``Q-bar`` values: rows times joint actions."""
+        return self.n_rows * self.n_actions
+
+    @property
+    def label(self) -> str:
+        return symmetry_label(self.termination, self.homogeneity)
+
+
+def symmetry_label(termination: bool, homogeneity: bool) -> str:
+    """``none``, ``termination``, ``homogeneity`` or ``both`` (Figure 4's four variants)."""
+    return {(False, False): "none", (True, False): "termination", (False, True): "homogeneity",
+            (True, True): "both"}[(termination, homogeneity)]
+
+
+def live_agent_counts(world: World) -> np.ndarray:
+    """(S,) number of non-terminated agents ``m = |I~|`` in each joint state."""
+    return (~world.terminated).sum(axis=1)
+
+
+def predicted_value_count(world: World, *, termination: bool, homogeneity: bool) -> int:
+    """Stored values the theory predicts, from counts only (Section 3.3).
+
+    With ``k_i = |G^i|``, ``m(s)`` live agents in ``s`` and ``L`` the
+    states with a live agent: no symmetry ``|L| |G| |A|``; Theorem 6
+    ``sum_s prod_{i live} k_i |A|``; Theorem 7 ``|L| C(k + n - 1, n) |A|``
+    (base joint goals are multisets of goals, ``k = |G^j|``); both
+    ``sum_s C(k + m(s) - 1, m(s)) |A|`` (a sorted joint goal restricted to the
+    live agents is any sorted ``m``-tuple).
+    """
+    live = ~world.all_terminated
+    n_a = world.n_actions
+    if homogeneity:
+        _require_homogeneous_goals(world)
+        k = len(world.goals[0])
+    if not termination:
+        per_state = world.n_joint_goals if not homogeneity else math.comb(k + world.n_agents - 1, world.n_agents)
+        return int(live.sum()) * per_state * n_a
+    total = 0
+    sizes = np.array([len(g) for g in world.goals])
+    for s in np.flatnonzero(live):
+        alive = ~world.terminated[s]
+        m = int(alive.sum())
+        total += math.comb(k + m - 1, m) if homogeneity else int(np.prod(sizes[alive]))
+    return total * n_a
+
+
+def storage_plan(world: World, *, termination: bool = True, homogeneity: bool = True) -> StoragePlan:
+    """The storage of a learned WVF with the chosen symmetries (module docstring).
+
+    ``homogeneity=True`` needs a world whose agent permutations map joint
+    states to joint states with identical goal sets; otherwise
+    :class:`~golemm_verify.errors.NotHomogeneousError` says why (the rewards'
+    equivariance is checked by :func:`check_equivariant`).
+    """
+    n_s, n_g, n_a = world.n_states, world.n_joint_goals, world.n_actions
+    goals = world.joint_goals  # (G, n)
+    live = ~world.terminated  # (S, n)
+    if homogeneity:
+        maps = agent_permutation_maps(world)
+        perms = list(maps)
+        action_map = np.stack([maps[p][1] for p in perms])
+        state_maps = [maps[p][0] for p in perms]
+        perm_index = {p: j for j, p in enumerate(perms)}
+    else:
+        action_map = np.arange(n_a, dtype=np.int64)[None, :]
+    row = np.full((n_s, n_g), -1, dtype=np.int64)
+    perm = np.zeros((n_s, n_g), dtype=np.int64)
+    keys: dict[tuple, int] = {}
+    for g in range(n_g):
+        goal = tuple(int(k) for k in goals[g])
+        if homogeneity:
+            base = tuple(sorted(goal))
+            sigma = permutation_taking(base, goal)
+            # tau g = g_b, so Q(s, g, a) = Q(tau s, g_b, tau a) (Theorem 7)
+            src_states = state_maps[perm_index[sigma]]
+            src_goal = base
+            perm[:, g] = perm_index[sigma]
+        else:
+            src_states = np.arange(n_s)
+            src_goal = goal
+        for s in range(n_s):
+            s0 = int(src_states[s])
+            if world.all_terminated[s0]:
+                continue
+            if termination:
+                key_goal = tuple(k if live[s0, i] else -1 for i, k in enumerate(src_goal))
+            else:
+                key_goal = src_goal
+            key = (s0, key_goal)
+            r = keys.get(key)
+            if r is None:
+                r = keys[key] = len(keys)
+            row[s, g] = r
+    ptr = np.zeros(n_s + 1, dtype=np.int64)
+    chosen: list[int] = []
+    for s in range(n_s):
+        seen = set()
+        if not world.all_terminated[s]:
+            for g in range(n_g):
+                key = (int(row[s, g]), int(perm[s, g]))
+                if key not in seen:
+                    seen.add(key)
+                    chosen.append(g)
+        ptr[s + 1] = len(chosen)
+    return StoragePlan(
+        termination=termination,
+        homogeneity=homogeneity,
+        row=row,
+        perm=perm,
+        action_map=np.ascontiguousarray(action_map, dtype=np.int64),
+        update_ptr=ptr,
+        update_goals=np.asarray(chosen, dtype=np.int64),
+        n_rows=len(keys),
+        n_actions=n_a,
+    )
+
+
+def permutation_taking(base: tuple[int, ...], goal: tuple[int, ...]) -> tuple[int, ...]:
+    """The lowest ``sigma`` (agent ``i`` moves to position ``sigma[i]``) with ``sigma(base) = goal``.
+
+    >>> permutation_taking((0, 1), (1, 0))
+    (1, 0)
+    """
+    n = len(base)
+    for sigma in itertools.permutations(range(n)):
+        image = [None] * n
+        for i in range(n):
+            image[sigma[i]] = base[i]
+        if tuple(image) == goal:
+            return tuple(sigma)
+    raise ValueError(f"{goal} is not a permutation of {base}")
+
+
+def _require_homogeneous_goals(world: World) -> None:
+    if len(set(world.local_states)) != 1 or len(set(world.actions)) != 1 or len(set(world.goals)) != 1:
+        raise NotHomogeneousError(
+            f"{world.name}: Theorem 7's reduction needs agents with identical local states, actions and "
+            "goals; these agents differ, so the homogeneity symmetry cannot be used"
+        )
+
+
+def agent_permutation_maps(world: World) -> dict[tuple[int, ...], tuple[np.ndarray, np.ndarray]]:
+    """For every agent permutation ``sigma``: ``(state_map, action_map)`` of the relabelling ``tau``.
+
+    ``state_map[s]`` is ``tau s``, the joint state in which agent ``i`` has
+    agent ``sigma[i]``'s local state in ``s``; ``action_map[a]`` is ``tau a``.  Raises
+    :class:`~golemm_verify.errors.NotHomogeneousError` when a permuted joint
+    state is not a joint state or the dynamics are not equivariant,
+    ``P(sigma s, sigma a) = sigma P(s, a)``.
+    """
+    _require_homogeneous_goals(world)
+    lookup = {tuple(int(x) for x in row): s for s, row in enumerate(world.joint_states)}
+    sizes = [len(a) for a in world.actions]
+    out = {}
+    for sigma in itertools.permutations(range(world.n_agents)):
+        sigma_arr = np.asarray(sigma)
+        # sigma^-1 s: agent i takes the local state at position sigma[i]
+        moved = world.joint_states[:, sigma_arr]
+        idx = [lookup.get(tuple(int(x) for x in r)) for r in moved]
+        if any(x is None for x in idx):
+            bad = idx.index(None)
+            raise NotHomogeneousError(
+                f"{world.name}: permuting the agents of joint state {world.state_label(bad)} by {sigma} "
+                "gives no joint state, so Theorem 7's reduction does not apply"
+            )
+        state_map = np.asarray(idx, dtype=np.int64)
+        action_map = np.ravel_multi_index(tuple(world.joint_actions[:, sigma_arr].T), sizes).astype(np.int64)
+        permuted_next = state_map[world.next_state]  # sigma^-1 P(s, a)
+        if not np.array_equal(world.next_state[state_map][:, action_map], permuted_next):
+            s, a = np.argwhere(world.next_state[state_map][:, action_map] != permuted_next)[0]
+            raise NotHomogeneousError(
+                f"{world.name}: the dynamics are not equivariant under the agent permutation {sigma} "
+                f"(at joint state {world.state_label(int(s))}, joint action {world.action_label(int(a))}), "
+                "so Theorem 7's reduction does not apply"
+            )
+        out[sigma] = (state_map, action_map)
+    return out
+
+
+def check_equivariant(world: World, agent_reward: np.ndarray) -> None:
+    """Refuse Theorem 7 when the extended rewards are not equivariant under agent permutations.
+
+    ``agent_reward`` is the simulator's (n, S, A, K) table.  With ``tau`` the
+    relabelling in which agent ``i`` takes agent ``sigma[i]``'s local state and
+    action, Theorem 7's proof needs ``R-bar^i(tau s, k, tau a) = R-bar^{sigma i}(s, k, a)``
+    for every agent and goal (the team reward is then invariant).
+    """
+    for sigma, (state_map, action_map) in agent_permutation_maps(world).items():
+        for i in range(world.n_agents):
+            relabelled = agent_reward[i][state_map][:, action_map]
+            original = agent_reward[sigma[i]]
+            if not np.array_equal(relabelled, original):
+                s, a, k = (int(x) for x in np.argwhere(relabelled != original)[0])
+                raise NotHomogeneousError(
+                    f"{world.name}: agent rewards are not symmetric under the agent permutation {sigma}: "
+                    f"agent {sigma[i]} earns {original[s, a, k]} at joint state {world.state_label(s)}, "
+                    f"joint action {world.action_label(a)}, goal {k}, but agent {i} earns {relabelled[s, a, k]} "
+                    "in the relabelled state; Theorem 7's reduction does not apply"
+                )

@@ -1,0 +1,307 @@
+"""Validation of learned tables against the exact oracle; zero-shot inference (Theorem 5).
+
+* :func:`zero_shot_q` infers ``Q_M2(s, a)`` of any task ``M2`` of the world from
+  a world value function of ``M1`` and the two tasks' goal rewards, by Theorem 5
+  in the form its proof uses and the claim checks found correct
+  (``thm-5-proof``): ``max_g {Q-bar_M1(s, g, a) + sum_i (R_hat_M2^i(g^i) -
+  R_hat_M1^i(g^i)) 1[s^i not in G^i]}`` (the printed sign and indicator are
+  violated, ``thm-5-main``).  The penalty must bound every task's rewards
+  (``thm-5-proof-penalty-from-m1`` is violated).
+* :func:`entry_errors` splits the entry-wise error of a learned table by kind
+  of entry (reachable or unreachable joint goals, states with a terminated
+  agent, optimal or non-optimal actions, entries never updated).
+* :func:`zero_shot_report` judges the policy inferred from a *learned* WVF for
+  every task, from every evaluation start, by exact returns, and for each
+  failure names the learned entry it came from: the first state on the
+  inferred rollout where the chosen action is not optimal for ``M2``, the
+  joint goal whose value won the max, both values and whether the
+  goal-conditioned evaluation (the convergence check) ever passed through that
+  state with that goal.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..reachability import JOINT, reachable_joint_goals
+from ..rewards import task_reward
+from ..solve import solve_task
+from ..world import Task, World
+from . import kernels
+from .evaluation import Oracle, greedy_optimal
+from .learners import GOLState, _run_kernel
+
+
+def goal_reward_matrix(world: World, task: Task) -> np.ndarray:
+    """(G, n) Fractions ``R_hat^i(g^i)`` of every joint goal."""
+    task.check_matches(world)
+    out = np.empty((world.n_joint_goals, world.n_agents), dtype=object)
+    for i in range(world.n_agents):
+        out[:, i] = [task.goal_reward[i][int(k)] for k in world.joint_goals[:, i]]
+    return out
+
+
+def zero_shot_shift(world: World, learned_task: Task, new_task: Task) -> np.ndarray:
+    """(G, n) Fractions ``R_hat_M2^i(g^i) - R_hat_M1^i(g^i)``: Theorem 5's per-agent correction."""
+    return goal_reward_matrix(world, new_task) - goal_reward_matrix(world, learned_task)
+
+
+def zero_shot_q(world: World, wvf_q: np.ndarray, learned_task: Task, new_task: Task) -> np.ndarray:
+    """``Q_M2(s, a)`` inferred from ``wvf_q[s, g, a]`` of ``M1`` (Theorem 5, proof form); same dtype family.
+
+    Works on float arrays (learned tables) and on object arrays of Fractions
+    (the exact WVF), in which case the result is exact.
+
+    >>> from golemm_verify.worlds import ring_world
+    >>> from golemm_verify.solve import solve_task, solve_wvf
+    >>> from golemm_verify.diameter import default_penalty
+    >>> w = ring_world(n_agents=2, ring_size=4, goals=((0, 2), (1,)))
+    >>> m1, m2 = Task.from_rewards(w, [[1, 3], [2]]), Task.from_rewards(w, [[5, -5], [2]])
+    >>> wvf = solve_wvf(w, m1, default_penalty(w, m1, m2))
+    >>> bool((zero_shot_q(w, wvf.q, m1, m2) == solve_task(w, m2).q).all())
+    True
+    """
+    shift = zero_shot_shift(world, learned_task, new_task)  # (G, n)
+    live = (~world.terminated).astype(np.int64)  # (S, n)
+    if wvf_q.dtype == object:
+        correction = np.einsum("sn,gn->sg", live.astype(object), shift)
+    else:
+        correction = live @ shift.astype(np.float64).T
+    return (wvf_q + correction[:, :, None]).max(axis=1)
+
+
+@dataclass
+class EntryError:
+    """Entry-wise error of a learned table against the exact one over one kind of entry."""
+
+    kind: str
+    count: int
+    max_abs: float
+    mean_abs: float
+    worst: dict | None = None
+
+    def as_record(self) -> dict:
+        return {"kind": self.kind, "count": self.count, "max_abs": self.max_abs, "mean_abs": self.mean_abs,
+                "worst": self.worst}
+
+
+def _error_of(kind: str, err: np.ndarray, mask: np.ndarray, learned, exact, locate) -> EntryError:
+    n = int(mask.sum())
+    if n == 0:
+        return EntryError(kind, 0, 0.0, 0.0)
+    masked = np.where(mask, err, -1.0)
+    idx = np.unravel_index(int(np.argmax(masked)), err.shape)
+    worst = locate(idx)
+    worst.update(learned=float(learned[idx]), exact=str(exact[idx]))
+    return EntryError(kind, n, float(err[mask].max()), float(err[mask].mean()), worst)
+
+
+def entry_errors(world: World, learned: np.ndarray, exact_raw: np.ndarray, denominator: int, *,
+                 visits: np.ndarray | None = None) -> list[EntryError]:
+    """Error of ``learned`` against the exact table (numerators ``exact_raw`` over ``denominator``) by kind.
+
+    ``learned`` is (S, A) (a task's ``Q``) or (S, G, A) (a WVF); all-terminated
+    states are left out (their value is 0 by definition).  Kinds: ``all``;
+    for a WVF ``reachable joint goal`` / ``unreachable joint goal``
+    (``G_R(s, a)``, joint reading); ``no agent terminated`` / ``some agent
+    terminated``; ``optimal action`` / ``non-optimal action``; ``never
+    updated`` / ``updated`` when ``visits`` is given.
+    """
+    exact_raw = np.asarray(exact_raw)
+    exact_float = exact_raw.astype(np.float64) / denominator
+    err = np.abs(np.asarray(learned, dtype=np.float64) - exact_float)
+    wvf = learned.ndim == 3
+    live = ~world.all_terminated
+    some_done = world.terminated.any(axis=1) & live
+    expand = (slice(None), None, None) if wvf else (slice(None), None)
+    base = np.broadcast_to(live[expand], err.shape)
+    optimal = exact_raw == exact_raw.max(axis=-1, keepdims=True)
+
+    def locate(idx):
+        out = {"s": world.state_label(int(idx[0])), "a": world.action_label(int(idx[-1]))}
+        if wvf:
+            out["g"] = world.joint_goal_label(int(idx[1]))
+        return {k: str(v) for k, v in out.items()}
+
+    kinds = [("all", base)]
+    if wvf:
+        reach = reachable_joint_goals(world, JOINT).transpose(0, 2, 1)  # (S, G, A)
+        kinds += [("reachable joint goal", base & reach), ("unreachable joint goal", base & ~reach)]
+    kinds += [("no agent terminated", base & ~some_done[expand]), ("some agent terminated", base & some_done[expand]),
+              ("optimal action", base & optimal), ("non-optimal action", base & ~optimal)]
+    if visits is not None:
+        kinds += [("never updated", base & (visits == 0)), ("updated", base & (visits > 0))]
+    return [_error_of(kind, err, np.asarray(mask), learned, exact_float, locate) for kind, mask in kinds]
+
+
+@dataclass
+class ZeroShotResult:
+    """Zero-shot inference of one task from a learned WVF, judged from every evaluation start."""
+
+    task: str
+    optimal: np.ndarray  # (starts,) bool
+    failures: list[dict] = field(default_factory=list)
+
+    @property
+    def all_optimal(self) -> bool:
+        return bool(self.optimal.all())
+
+    def as_record(self) -> dict:
+        return {"task": self.task, "optimal_starts": int(self.optimal.sum()), "starts": int(len(self.optimal)),
+                "failures": self.failures}
+
+
+def inferred_optimal(state: GOLState, world: World, learned_task: Task, new_task: Task, starts: np.ndarray,
+                     new_solution=None) -> tuple[np.ndarray, object]:
+    """Per start: does the policy inferred from ``state``'s table attain ``V*_M2`` exactly?  Also the solution."""
+    sol = new_solution if new_solution is not None else solve_task(world, new_task, arithmetic="exact")
+    reward, den = task_reward(world, new_task)
+    shift = zero_shot_shift(world, learned_task, new_task).astype(np.float64)
+    plan = state.plan
+    returns, proper = _run_kernel(
+        kernels.inferred_greedy_returns, world.next_state, world.all_terminated, ~world.terminated,
+        np.ascontiguousarray(reward, dtype=np.int64), shift, plan.row, plan.perm, plan.action_map, state.q, starts,
+        world.n_states + 1,
+    )
+    return proper & (returns == np.asarray(sol.v_raw)[starts]), sol
+
+
+def _goal_rollout_states(state: GOLState, starts: np.ndarray) -> set[tuple[int, int]]:
+    """``(s, g)`` pairs the goal-conditioned greedy evaluation passes through (first action on ties)."""
+    world = state.sim.world
+    dense = state.dense()
+    seen = set()
+    for g in range(world.n_joint_goals):
+        for s0 in starts:
+            s = int(s0)
+            for _ in range(world.n_states + 1):
+                if world.all_terminated[s] or (s, g) in seen:
+                    break
+                seen.add((s, g))
+                s = int(world.next_state[s, int(np.argmax(dense[s, g]))])
+    return seen
+
+
+def explain_failure(state: GOLState, oracle: Oracle, new_task: Task, new_solution, start: int,
+                    evaluated: set[tuple[int, int]]) -> dict:
+    """The learned entry an inference failure came from: the first non-optimal inferred action on the rollout."""
+    world = oracle.world
+    dense = state.dense()
+    visits = state.dense_visits()
+    shift = zero_shot_shift(world, oracle.task, new_task).astype(np.float64)
+    live = ~world.terminated
+    mask = new_solution.optimal_action_mask
+    exact_q = oracle.wvf.q_float
+    s = int(start)
+    for t in range(world.n_states + 1):
+        if world.all_terminated[s]:
+            break
+        values = dense[s] + (live[s].astype(np.float64) @ shift.T)[:, None]  # (G, A)
+        best_per_action = values.max(axis=0)
+        a = int(np.argmax(best_per_action))
+        if not mask[s, a]:
+            g = int(np.argmax(values[:, a]))
+            a_opt = int(np.flatnonzero(mask[s])[0])
+            g_opt = int(np.argmax(values[:, a_opt]))
+            return {
+                "start": str(world.state_label(int(start))), "step": t, "s": str(world.state_label(s)),
+                "chosen_action": str(world.action_label(a)), "optimal_action": str(world.action_label(a_opt)),
+                "entry": {"g": str(world.joint_goal_label(g)), "a": str(world.action_label(a)),
+                          "learned": float(dense[s, g, a]), "exact": float(exact_q[s, g, a]),
+                          "visits": int(visits[s, g, a])},
+                "optimal_entry": {"g": str(world.joint_goal_label(g_opt)), "a": str(world.action_label(a_opt)),
+                                  "learned": float(dense[s, g_opt, a_opt]), "exact": float(exact_q[s, g_opt, a_opt]),
+                                  "visits": int(visits[s, g_opt, a_opt])},
+                "state_in_convergence_check": bool(any((s, gg) in evaluated for gg in range(world.n_joint_goals))),
+                "entry_in_convergence_check": bool((s, g) in evaluated),
+            }
+        s = int(world.next_state[s, a])
+    return {"start": str(world.state_label(int(start))), "s": None, "note": "no non-optimal action found"}
+
+
+def zero_shot_report(state: GOLState, oracle: Oracle, tasks: list[Task], starts: np.ndarray, *,
+                     explain: bool = True, solutions: list | None = None) -> list[ZeroShotResult]:
+    """Zero-shot inference of every task in ``tasks`` from the learned WVF, judged exactly from ``starts``."""
+    out = []
+    evaluated = None
+    for j, task in enumerate(tasks):
+        ok, sol = inferred_optimal(state, oracle.world, oracle.task, task, starts,
+                                   None if solutions is None else solutions[j])
+        result = ZeroShotResult(task.name, ok)
+        if explain and not ok.all():
+            if evaluated is None:
+                evaluated = _goal_rollout_states(state, starts)
+            result.failures = [explain_failure(state, oracle, task, sol, int(s0), evaluated)
+                               for s0 in starts[~ok][:3]]
+        out.append(result)
+    return out
+
+
+@dataclass
+class Validation:
+    """Everything :func:`validate` finds about one learned table."""
+
+    algorithm: str
+    steps: int
+    errors: list[EntryError]
+    greedy_optimal: np.ndarray
+    zero_shot: list[ZeroShotResult] = field(default_factory=list)
+
+    def as_record(self) -> dict:
+        return {
+            "algorithm": self.algorithm, "steps": self.steps,
+            "errors": [e.as_record() for e in self.errors],
+            "greedy_optimal_fraction": float(self.greedy_optimal.mean()),
+            "greedy_optimal_all": bool(self.greedy_optimal.all()),
+            "zero_shot": [z.as_record() for z in self.zero_shot],
+            "zero_shot_tasks_optimal": sum(z.all_optimal for z in self.zero_shot),
+        }
+
+    def render(self, world: World) -> str:
+        """Readable text report."""
+        lines = [f"{self.algorithm} after {self.steps:,} steps on {world.name}", "",
+                 "entry-wise error against the exact table (|learned - exact|, float64 of exact rationals):"]
+        for e in self.errors:
+            worst = "" if not e.worst else (
+                f"  worst at s={e.worst['s']}" + (f" g={e.worst['g']}" if "g" in e.worst else "")
+                + f" a={e.worst['a']}: learned {e.worst['learned']:.6g}, exact {e.worst['exact']}")
+            lines.append(f"  {e.kind:24s} n={e.count:<9,d} max {e.max_abs:<12.6g} mean {e.mean_abs:<12.6g}{worst}")
+        g = self.greedy_optimal
+        what = "(start, joint goal) pairs" if g.ndim == 2 else "starts"
+        lines += ["", f"greedy policy optimal (exact returns) for {int(g.sum())} of {g.size} {what}"]
+        if self.zero_shot:
+            n_ok = sum(z.all_optimal for z in self.zero_shot)
+            lines += ["", f"zero-shot inference (Theorem 5, proof form): {n_ok} of {len(self.zero_shot)} tasks "
+                          "optimal from every start"]
+            for z in self.zero_shot:
+                if not z.all_optimal:
+                    lines.append(f"  task {z.task}: optimal from {int(z.optimal.sum())} of {len(z.optimal)} starts")
+                    for f in z.failures:
+                        if f.get("s") is None:
+                            continue
+                        e = f["entry"]
+                        lines.append(
+                            f"    from {f['start']}: at step {f['step']} in s={f['s']} it takes {f['chosen_action']} "
+                            f"(optimal: {f['optimal_action']}); the max came from Q-bar(s, g={e['g']}, a={e['a']}) "
+                            f"= {e['learned']:.6g} learned vs {e['exact']:.6g} exact ({e['visits']} updates); "
+                            f"convergence check visited this (s, g): {f['entry_in_convergence_check']}")
+        return "\n".join(lines)
+
+
+def validate(state, oracle: Oracle, starts: np.ndarray, *, tasks: list[Task] | None = None) -> Validation:
+    """Validate a learned table: entry-wise errors, greedy optimality, and (GOL) zero-shot inference of ``tasks``."""
+    world = oracle.world
+    if state.algorithm == "gol":
+        exact = oracle.wvf
+        errors = entry_errors(world, state.dense(), exact.q_raw, exact.denominator, visits=state.dense_visits())
+    else:
+        exact = oracle.task_solution
+        visits = state.visits if state.algorithm == "cql" else None
+        errors = entry_errors(world, state.dense(), exact.q_raw, exact.denominator, visits=visits)
+    result = Validation(state.algorithm, state.steps, errors, greedy_optimal(state, oracle, starts))
+    if state.algorithm == "gol" and tasks:
+        result.zero_shot = zero_shot_report(state, oracle, tasks, starts)
+    return result
+
