@@ -146,8 +146,9 @@ def float_error_bound(largest_reward, n_steps: int) -> float:
     """Bound on ``|V_float(s) - V_exact(s)|`` of the float64 value iteration, for every state.
 
     ``largest_reward`` is ``R``, the largest ``|team reward|`` of one step (terminal
-    rewards included) and ``n_steps`` is ``L``, the most steps a value sums (the
-    number of joint states not all terminated, or the sweeps run if more).  Each
+    rewards included) and ``n_steps`` is ``L``, the sweeps of the value iteration
+    (each sweep adds one step to the paths a value sums; take the larger of the
+    float and the exact solve's sweeps when both are known).  Each
     reward is rounded once (error <= ``2 u R``) and sweep ``k`` adds a reward to a
     value of magnitude <= ``(k - 1) R`` (error <= ``u k R``), so after ``L`` sweeps
     the error is at most ``u R sum_k (k + 2) = u R L (L + 5) / 2`` with

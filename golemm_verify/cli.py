@@ -688,8 +688,8 @@ def run_solve(args) -> int:
     if args.arithmetic == "float":
         error = _float_error(world, task, penalty if wvf_sol is not None else None,
                              max(task_sol.sweeps, wvf_sol.sweeps if wvf_sol is not None else 0))
-        print(f"  float64 values lie within {error:.3g} of the exact ones (rounding bound u R L (L+5)/2 of "
-              "golemm_verify.arithmetic.float_error_bound)", file=out)
+        print(f"  float64 values lie within {error:.3g} of the exact ones (rounding bound u R L (L+5)/2 with L "
+              "the sweeps, golemm_verify.arithmetic.float_error_bound)", file=out)
     print(f"  Q*       sweeps {task_sol.sweeps}   time {task_time:.3f} s", file=out)
     if wvf_sol is not None:
         n_values = world.n_states * world.n_joint_goals * world.n_actions
@@ -704,7 +704,7 @@ def run_solve(args) -> int:
             v = float(task_sol.v_raw[s])
             if error > FLOAT_RTOL * abs(v):
                 print(f"  warning: float64 may be off by up to {error:.3g} here, so even a relative {FLOAT_RTOL:g} "
-                      "is not guaranteed (rewards span many orders of magnitude); use --arithmetic exact",
+                      "is not guaranteed (rewards of very different magnitudes); use --arithmetic exact",
                       file=out)
 
     if args.save_world is not None:
@@ -730,8 +730,7 @@ def _float_error(world: World, task: Task, penalty, sweeps: int) -> float:
     if penalty is not None:  # an extended reward swaps a goal reward for the penalty (Definition 2)
         goal = max((abs(r) for row in task.goal_reward for r in row), default=Fraction(0))
         largest += world.n_agents * (abs(Fraction(penalty)) + goal)
-    live = int(np.count_nonzero(~world.all_terminated))
-    return float_error_bound(largest, max(live, sweeps))
+    return float_error_bound(largest, sweeps)
 
 
 def print_header(out, world, task, bounds, stored, d, args, penalty, bound) -> None:
