@@ -368,6 +368,9 @@ def _register_extra_commands(subparsers) -> None:
     from .interfaces import cli as interfaces_cli  # compare, export
 
     interfaces_cli.add_parser(subparsers)
+    from .learning import cli as learning_cli  # learn, experiment
+
+    learning_cli.add_parser(subparsers)
 
 
 # ====================================================================== main

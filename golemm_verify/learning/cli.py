@@ -1,0 +1,227 @@
+"""The ``learn`` and ``experiment`` subcommands (learned GOL and its baselines, judged by the oracle)."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from importlib.metadata import PackageNotFoundError, version
+from pathlib import Path
+
+from ..errors import GolemmError
+from .learners import ALGORITHMS, IQL_OBSERVATIONS, IQL_REWARDS
+
+DEFAULT_OUT_DIR = Path("reports") / "experiments"
+
+
+class LearnCommandError(GolemmError):
+    """A ``learn`` / ``experiment`` option is malformed or does not apply."""
+
+
+def _int_list(text: str) -> tuple[int, ...]:
+    try:
+        return tuple(int(x) for x in text.split(","))
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(f"expected integers separated by ',', got {text!r}") from exc
+
+
+def _grid(text: str) -> tuple[int, int]:
+    try:
+        w, h = text.lower().split("x")
+        return int(w), int(h)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(f"expected WIDTHxHEIGHT such as 4x4, got {text!r}") from exc
+
+
+def _add_learning_options(p) -> None:
+    h = p.add_argument_group("learning (Algorithm 1; decisions in golemm_verify.learning.learners)")
+    h.add_argument("--alpha", type=float, default=None, help="learning rate in (0, 1] (default 1)")
+    h.add_argument("--epsilon", type=float, default=None, help="exploration rate in [0, 1] (default 0.1)")
+    h.add_argument("--q-init", type=float, default=None, help="initial value of every entry (default 0)")
+    h.add_argument("--max-episode-steps", type=int, default=None, help="truncation (default 100)")
+    h.add_argument("--eval-every", type=int, default=None, help="steps between evaluations")
+    h.add_argument("--eval-starts", type=int, default=None, help="number of evaluation start placements")
+    h.add_argument("--criterion", choices=("all-goals", "reachable-goals", "task"), default=None,
+                   help="GOL convergence criterion (golemm_verify.learning.evaluation)")
+    h.add_argument("--iql-observation", choices=IQL_OBSERVATIONS, default=None)
+    h.add_argument("--iql-reward", choices=IQL_REWARDS, default=None)
+
+
+def add_parser(subparsers) -> None:
+    """Register ``learn`` and ``experiment``."""
+    p = subparsers.add_parser(
+        "learn", help="train GOL (Algorithm 1), CQL or IQL and validate the table against the exact oracle",
+        description="Train a tabular learner on the oracle's own tables of a world and task, then report the "
+        "entry-wise error against the exact Q-bar* (GOL) or Q* (CQL, IQL) by kind of entry, whether the "
+        "greedy policy is optimal from each evaluation start (exact returns), and for GOL the zero-shot "
+        "inference (Theorem 5) of every task of the grid's distribution from the learned table.")
+    p.add_argument("world_file", nargs="?", type=Path, default=None, metavar="WORLD",
+                   help="a golemm-verify/world JSON file; default: Section 4's grid (--grid, --goals)")
+    p.add_argument("--grid", type=_grid, default=None, metavar="WxH", help="grid size (default 4x4)")
+    p.add_argument("--goals", type=int, default=None, metavar="K", help="grid: number of random goal cells (4)")
+    p.add_argument("--agents", type=int, default=None, metavar="N", help="grid: number of agents (2)")
+    p.add_argument("--world-seed", type=int, default=None, help="grid: seed of the goal cells (0)")
+    p.add_argument("--desirable", type=int, default=None, metavar="BITMASK",
+                   help="grid: the task, bit k set = goal k pays +10 (default all desirable)")
+    p.add_argument("--task-name", default=None, help="world file: the stored task to learn (default first)")
+    p.add_argument("--algorithm", choices=ALGORITHMS, required=True)
+    p.add_argument("--steps", type=int, required=True, help="environment steps to train")
+    p.add_argument("--seed", type=int, default=0, help="learner seed (default 0)")
+    p.add_argument("--no-termination", action="store_true", help="GOL: do not use Theorem 6's symmetry")
+    p.add_argument("--no-homogeneity", action="store_true", help="GOL: do not use Theorem 7's symmetry")
+    p.add_argument("--penalty-reading", default="diameter",
+                   help="reading of D in Definition 1's penalty bound (default diameter)")
+    p.add_argument("--format", choices=("text", "json"), default="text")
+    _add_learning_options(p)
+    p.set_defaults(func=run_learn)
+
+    e = subparsers.add_parser(
+        "experiment", help="reproduce Figure 3(a), 3(b) or 4 (quick by default, --full for 512 runs per point)",
+        description="Run an experiment of Section 4 / Appendix A.3 run by run into a results store "
+        "(resumable), then write its markdown report and plot.")
+    e.add_argument("name", choices=("fig3a", "fig3b", "fig4"))
+    e.add_argument("--full", action="store_true", help="the paper's sweep: 512 runs per point, 8 goal counts")
+    e.add_argument("--runs", type=int, default=None, help="runs per point")
+    e.add_argument("--goal-counts", type=_int_list, default=None, metavar="K,K,...")
+    e.add_argument("--grid", type=_grid, default=None, metavar="WxH")
+    e.add_argument("--quota", type=int, default=None, help="fig3a: shared step quota per run")
+    e.add_argument("--max-steps", type=int, default=None, help="fig3b/fig4: step cap per run")
+    e.add_argument("--seed", type=int, default=None, help="sweep seed (default 0)")
+    e.add_argument("--processes", type=int, default=1, help="local worker processes (default 1)")
+    e.add_argument("--scheduler", default=None, metavar="ADDRESS", help="a dask.distributed scheduler address")
+    e.add_argument("--out-dir", type=Path, default=DEFAULT_OUT_DIR, help=f"default {DEFAULT_OUT_DIR}")
+    e.add_argument("--no-progress", action="store_true")
+    _add_learning_options(e)
+    e.set_defaults(func=run_experiment)
+
+
+# ====================================================================== learn
+def _learn_world(args):
+    from ..worlds import grid_task, grid_world
+
+    if args.world_file is not None:
+        for opt in ("grid", "goals", "agents", "world_seed", "desirable"):
+            if getattr(args, opt) is not None:
+                raise LearnCommandError(f"--{opt.replace('_', '-')} applies to the built-in grid, not to a world file")
+        from ..world_file import read_world_file
+
+        wf = read_world_file(args.world_file)
+        if not wf.tasks:
+            raise LearnCommandError(f"{args.world_file} stores no task to learn")
+        tasks = wf.tasks
+        task = tasks[0]
+        if args.task_name is not None:
+            named = [t for t in tasks if t.name == args.task_name]
+            if not named:
+                raise LearnCommandError(f"{args.world_file} has no task named {args.task_name!r}")
+            task = named[0]
+        return wf.world, task, tasks
+    if args.task_name is not None:
+        raise LearnCommandError("--task-name applies to a world file")
+    width, height = args.grid or (4, 4)
+    k = 4 if args.goals is None else args.goals
+    n = 2 if args.agents is None else args.agents
+    from ..world import check_size
+    from ..worlds import grid_joint_state_count
+
+    n_states = grid_joint_state_count(width, height, k, n, (), args.world_seed or 0)
+    check_size(n_states, 5**n, n, what=f"grid {width}x{height} with {n} agents")
+    world = grid_world(width=width, height=height, goals=k, n_agents=n, seed=args.world_seed or 0)
+    tasks = [grid_task(world, m) for m in range(2**k)] if k <= 12 else []
+    mask = (1 << k) - 1 if args.desirable is None else args.desirable
+    return world, grid_task(world, mask), tasks
+
+
+def run_learn(args) -> int:
+    from ..diameter import default_penalty
+    from .evaluation import Oracle, criterion_optimal, evaluation_starts, learn_until_optimal
+    from .learners import LearningConfig, check_count, init_cql, init_gol, init_iql
+    from .simulator import Simulator
+    from .validation import validate
+
+    steps = check_count(args.steps, "--steps")
+    cfg = LearningConfig(**{k: v for k, v in {
+        "alpha": args.alpha, "epsilon": args.epsilon, "q_init": args.q_init,
+        "max_episode_steps": args.max_episode_steps}.items() if v is not None})
+    world, task, tasks = _learn_world(args)
+    starts = evaluation_starts(world, count=args.eval_starts, seed=args.seed)
+    criterion = args.criterion or "reachable-goals"
+    if args.algorithm == "gol":
+        penalty = default_penalty(world, task, *tasks, reading=args.penalty_reading)
+        sim = Simulator.build(world, task, penalty)
+        state = init_gol(sim, cfg, seed=args.seed, termination=not args.no_termination,
+                         homogeneity=not args.no_homogeneity and world.homogeneous)
+        oracle = Oracle.build(world, task, penalty)
+    else:
+        sim = Simulator.build(world, task)
+        oracle = Oracle.build(world, task)
+        state = (init_cql(sim, cfg, seed=args.seed) if args.algorithm == "cql" else
+                 init_iql(sim, cfg, seed=args.seed, observation=args.iql_observation or "local",
+                          reward=args.iql_reward or "own"))
+    curve = learn_until_optimal(state, oracle, max_steps=steps, eval_every=args.eval_every or max(1, steps // 50),
+                                starts=starts, criterion=criterion, stop_at_optimal=False)
+    result = validate(state, oracle, starts, tasks=tasks if args.algorithm == "gol" else None)
+    record = result.as_record()
+    record["curve"] = curve.as_record()
+    record["criterion"] = criterion if args.algorithm == "gol" else "task"
+    if args.algorithm == "gol":
+        record["stored_values"] = state.plan.n_values
+        record["all_goals_optimal"] = bool(criterion_optimal(state, oracle, starts, "all-goals").all())
+    if args.format == "json":
+        json.dump(record, sys.stdout, indent=1)
+        print()
+    else:
+        print(result.render(world))
+        print()
+        first = curve.first_optimal_step
+        print(f"steps until optimal convergence ({record['criterion']}): "
+              f"{'not reached' if first is None else f'{first:,}'}; stays optimal from step "
+              f"{curve.converged_step if curve.converged_step is not None else '-'}")
+        if args.algorithm == "gol":
+            print(f"stored values: {state.plan.n_values:,} ({state.plan.label} symmetries)")
+    return 0
+
+
+# ====================================================================== experiment
+def _versions() -> dict[str, str]:
+    import numpy
+
+    out = {"python": sys.version.split()[0], "numpy": numpy.__version__}
+    for pkg in ("golemm-verify", "numba"):
+        try:
+            out[pkg] = version(pkg)
+        except PackageNotFoundError:
+            out[pkg] = "not installed"
+    return out
+
+
+def run_experiment(args) -> int:
+    from . import analysis, experiments
+    from .sweep import read_store, run_sweep
+
+    changes = {"runs": args.runs, "goal_counts": args.goal_counts, "quota": args.quota,
+               "max_steps": args.max_steps, "seed": args.seed, "alpha": args.alpha, "epsilon": args.epsilon,
+               "q_init": args.q_init, "max_episode_steps": args.max_episode_steps, "eval_every": args.eval_every,
+               "eval_starts": args.eval_starts, "criterion": args.criterion,
+               "iql_observation": args.iql_observation, "iql_reward": args.iql_reward}
+    if args.grid:
+        changes["width"], changes["height"] = args.grid
+    s = experiments.settings(args.name, full=args.full, **changes)
+    out_dir = args.out_dir
+    if not out_dir.is_dir():
+        raise LearnCommandError(f"output directory {out_dir} does not exist")
+    stem = args.name + ("-full" if args.full else "")
+    store = out_dir / f"{stem}.jsonl"
+    jobs = experiments.jobs(s)
+    sweep_id = f"golemm-verify/{args.name}"
+    records = run_sweep(jobs, experiments.run_job, store, sweep_id=sweep_id, sweep_params=s.as_params(),
+                        processes=args.processes, scheduler=args.scheduler, progress=not args.no_progress)
+    stored = read_store(store, sweep_id=sweep_id, sweep_params=s.as_params())
+    params = {j.id: j.params for j in jobs}
+    records = {k: v for k, v in stored.items() if k in params}
+    _, series = analysis.tables(s, analysis.group(records, params))
+    plot_name = f"{stem}.png" if analysis.plot(s, series, out_dir / f"{stem}.png") else None
+    text = analysis.report(s, records, params, _versions(), plot_name)
+    analysis.write_atomic(out_dir / f"{stem}.md", lambda f: f.write(text.encode()))
+    print(f"{len(records)} runs in {store}; report {out_dir / f'{stem}.md'}")
+    return 0

@@ -1,0 +1,324 @@
+"""The paper's experiments as data: Figure 3(a), Figure 3(b) and Figure 4 (Section 4, Appendix A.3).
+
+An experiment is its sweep (settings, goal counts, algorithms, runs per
+point) and one function, :func:`run_job`, that runs one setting and returns a
+record; :mod:`golemm_verify.learning.sweep` runs the jobs (resumable, parallel,
+distributed) and :mod:`golemm_verify.learning.analysis` reads the records.
+Job ids read ``fig3a/goals=4/algorithm=gol/run=17``.
+
+Choices the paper leaves open (each a setting, quoted in the report):
+
+* **Grid**: 4x4 in the quick mode, 6x6 in ``--full`` (Section 4 gives no size;
+  6x6 holds the 16 goals of the largest count with room to move).
+* **Goal counts**: quick 2, 3, 4; full 2, 4, ..., 16 (the text names 4, 6, 8
+  and "the rest"; eight counts).  Goal cells are drawn per run
+  (``grid_world(goals=k, seed=...)``); each run's world is shared by all
+  algorithms of that run (paired comparison).
+* **Tasks**: all ``2^k`` desirable/undesirable assignments (+-10, step -0.01),
+  taken in a random order per run (Figure 3(a)); Figure 3(b) learns one task
+  drawn per run; Figure 4 the all-desirable task.
+* **Penalty**: Definition 1's bound ``n((R_min - R_max) D + R_min)`` over
+  every task of the distribution, ``D`` under the ``diameter`` reading
+  (``def-1-bound-diameter`` finds no counterexample; the sound ``state-count``
+  reading makes the penalty, and so GOL's learning of unreachable joint goals,
+  an order of magnitude slower).  Every run also checks that zero-shot
+  inference from the *exact* WVF under this penalty is optimal for every task
+  (``exact_inference_ok`` in the record).
+* **Starts**: training episodes start at any placement with no agent done;
+  evaluation from ``eval_starts`` placements drawn per run.
+* **Quota** (Figure 3(a)): one shared step budget per run (quick 5 M, full
+  20 M); CQL and IQL learn tasks one after the other from fresh tables until
+  the budget runs out; GOL learns the first task's WVF until its convergence
+  criterion holds, then infers every task (Theorem 5).
+* **Convergence**: evaluated every ``eval_every`` steps by exact returns
+  (:mod:`golemm_verify.learning.evaluation`); GOL under ``criterion``
+  (default ``reachable-goals``, what path finding can judge).
+"""
+
+from __future__ import annotations
+
+import copy
+import dataclasses
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..diameter import default_penalty
+from ..errors import GolemmError
+from ..worlds import grid_task, grid_world
+from .evaluation import (
+    GOL_CRITERIA,
+    Oracle,
+    check_criterion,
+    criterion_optimal,
+    evaluation_starts,
+    goals_reachable_from,
+    greedy_optimal,
+    learn_until_optimal,
+    retrieved_task_optimal,
+)
+from .learners import LearningConfig, check_count, init_cql, init_gol, init_iql, train
+from .simulator import Simulator
+from .storage import symmetry_label
+from .sweep import Job
+from .validation import _goal_rollout_states, explain_failure, inferred_optimal
+
+EXPERIMENTS = ("fig3a", "fig3b", "fig4")
+#: Figure 4's variants: (termination, homogeneity).
+VARIANTS = {"none": (False, False), "termination": (True, False), "homogeneity": (False, True), "both": (True, True)}
+
+
+class ExperimentError(GolemmError):
+    """An experiment's setting is unknown or out of range."""
+
+
+@dataclass(frozen=True)
+class Settings:
+    """Every parameter of one experiment sweep (recorded in the results store and the report)."""
+
+    experiment: str
+    width: int = 4
+    height: int = 4
+    goal_counts: tuple[int, ...] = (2, 3, 4)
+    runs: int = 8
+    algorithms: tuple[str, ...] = ("gol", "cql", "iql")
+    quota: int = 5_000_000
+    max_steps: int = 5_000_000
+    eval_every: int = 2_000
+    eval_starts: int = 8
+    alpha: float = 1.0
+    epsilon: float = 0.1
+    q_init: float = 0.0
+    max_episode_steps: int = 100
+    penalty_reading: str = "diameter"
+    criterion: str = "reachable-goals"
+    iql_observation: str = "local"
+    iql_reward: str = "own"
+    seed: int = 0
+
+    def __post_init__(self) -> None:
+        if self.experiment not in EXPERIMENTS:
+            raise ExperimentError(f"unknown experiment {self.experiment!r}; choose one of {', '.join(EXPERIMENTS)}")
+        for name in ("width", "height", "runs", "quota", "max_steps", "eval_every", "eval_starts",
+                     "max_episode_steps"):
+            check_count(getattr(self, name), name, minimum=1)
+        check_count(self.seed, "seed")
+        if not self.goal_counts:
+            raise ExperimentError("goal_counts is empty")
+        for k in self.goal_counts:
+            check_count(k, "goal count", minimum=2)
+            if k > self.width * self.height - 2:
+                raise ExperimentError(f"{k} goals do not fit a {self.width}x{self.height} grid with two agents")
+        allowed = tuple(VARIANTS) if self.experiment == "fig4" else ("gol", "cql", "iql")
+        for a in self.algorithms:
+            if a not in allowed:
+                raise ExperimentError(f"{self.experiment} runs {', '.join(allowed)}; got {a!r}")
+        check_criterion(self.criterion)
+        self.learning_config()
+
+    def learning_config(self) -> LearningConfig:
+        return LearningConfig(alpha=self.alpha, epsilon=self.epsilon, q_init=self.q_init,
+                              max_episode_steps=self.max_episode_steps)
+
+    def as_params(self) -> dict:
+        out = dataclasses.asdict(self)
+        out["goal_counts"] = list(self.goal_counts)
+        out["algorithms"] = list(self.algorithms)
+        return out
+
+
+def settings(experiment: str, *, full: bool = False, **changes) -> Settings:
+    """The quick (default) or ``full`` settings of ``experiment``, with ``changes`` applied."""
+    base: dict = {"experiment": experiment}
+    if experiment == "fig4":
+        base["algorithms"] = tuple(VARIANTS)
+    if full:
+        base.update(width=6, height=6, goal_counts=(2, 4, 6, 8, 10, 12, 14, 16), runs=512, quota=20_000_000,
+                    max_steps=20_000_000, eval_starts=16)
+    base.update({k: v for k, v in changes.items() if v is not None})
+    for key in ("goal_counts", "algorithms"):
+        if key in base:
+            base[key] = tuple(base[key])
+    return Settings(**base)
+
+
+def jobs(s: Settings) -> list[Job]:
+    """One job per (goal count, algorithm, run)."""
+    params = s.as_params()
+    out = []
+    for k in s.goal_counts:
+        for a in s.algorithms:
+            for r in range(s.runs):
+                out.append(Job(f"{s.experiment}/goals={k}/algorithm={a}/run={r}",
+                               {**params, "goals": k, "algorithm": a, "run": r}))
+    return out
+
+
+def _seeds(params: dict) -> np.random.SeedSequence:
+    """The run's seed sequence: from the sweep seed, the goal count and the run (not the algorithm: paired runs)."""
+    return np.random.SeedSequence([int(params["seed"]), int(params["goals"]), int(params["run"])])
+
+
+@dataclass
+class RunSetup:
+    world: object
+    tasks: list
+    order: np.ndarray
+    penalty: object
+    starts: np.ndarray
+    learner_seed: int
+
+
+def setup(params: dict) -> RunSetup:
+    """The run's world, tasks (all ``2^k`` masks), task order, penalty and evaluation starts."""
+    world_seed, order_seed, start_seed, learner_seed = (int(x) for x in _seeds(params).generate_state(4))
+    k = int(params["goals"])
+    world = grid_world(width=int(params["width"]), height=int(params["height"]), goals=k, seed=world_seed % 2**31)
+    tasks = [grid_task(world, m) for m in range(2**k)]
+    order = np.random.default_rng(order_seed).permutation(2**k)
+    penalty = default_penalty(world, *tasks, reading=params["penalty_reading"])
+    starts = evaluation_starts(world, count=int(params["eval_starts"]), seed=start_seed)
+    return RunSetup(world, tasks, order, penalty, starts, learner_seed)
+
+
+def _config(params: dict) -> LearningConfig:
+    return LearningConfig(alpha=float(params["alpha"]), epsilon=float(params["epsilon"]),
+                          q_init=float(params["q_init"]), max_episode_steps=int(params["max_episode_steps"]))
+
+
+def _learner(algorithm: str, run: RunSetup, task, params: dict, seed: int):
+    cfg = _config(params)
+    if algorithm in VARIANTS or algorithm == "gol":
+        termination, homogeneity = VARIANTS.get(algorithm, (True, True))
+        sim = Simulator.build(run.world, task, run.penalty)
+        return init_gol(sim, cfg, seed=seed, termination=termination, homogeneity=homogeneity)
+    sim = Simulator.build(run.world, task)
+    if algorithm == "cql":
+        return init_cql(sim, cfg, seed=seed)
+    return init_iql(sim, cfg, seed=seed, observation=params["iql_observation"], reward=params["iql_reward"])
+
+
+@dataclass(frozen=True)
+class _TableView:
+    """A WVF stored per a plan (what the inference kernels read): the exact WVF seen as a learned table."""
+
+    plan: object
+    q: np.ndarray
+
+
+def exact_table(world, wvf) -> _TableView:
+    """The exact ``Q-bar*`` (float64 of exact rationals) in the no-symmetry storage plan."""
+    from .storage import storage_plan
+
+    plan = storage_plan(world, termination=False, homogeneity=False)
+    q = np.zeros((plan.n_rows, plan.n_actions))
+    s_idx, g_idx = np.nonzero(plan.row >= 0)
+    q[plan.row[s_idx, g_idx]] = wvf.q_float[s_idx, g_idx]
+    return _TableView(plan, q)
+
+
+def _exact_inference_ok(run: RunSetup, oracle: Oracle, solutions) -> bool:
+    """Zero-shot inference from the exact WVF is optimal for every task from every start (sanity of the penalty)."""
+    table = exact_table(run.world, oracle.wvf)
+    return all(bool(inferred_optimal(table, run.world, oracle.task, t, run.starts, sol)[0].all())
+               for t, sol in zip(run.tasks, solutions, strict=True))
+
+
+def _count_inferred(state, run: RunSetup, oracle: Oracle, solutions, explain: int = 0) -> tuple[int, list]:
+    ok_tasks = 0
+    failures: list = []
+    evaluated = None
+    for t, sol in zip(run.tasks, solutions, strict=True):
+        ok, _ = inferred_optimal(state, run.world, oracle.task, t, run.starts, sol)
+        if ok.all():
+            ok_tasks += 1
+        elif len(failures) < explain:
+            if evaluated is None:
+                evaluated = _goal_rollout_states(state, run.starts)
+            s0 = int(run.starts[~ok][0])
+            failures.append({"task": t.name, **explain_failure(state, oracle, t, sol, s0, evaluated)})
+    return ok_tasks, failures
+
+
+def run_fig3a_gol(params: dict, run: RunSetup) -> dict:
+    """GOL under one step quota: learn the first task's WVF, then infer every task (Theorem 5)."""
+    from ..solve import solve_task
+
+    first = run.tasks[int(run.order[0])]
+    oracle = Oracle.build(run.world, first, run.penalty)
+    solutions = [solve_task(run.world, t) for t in run.tasks]
+    state = _learner("gol", run, first, params, run.learner_seed)
+    quota, every, criterion = int(params["quota"]), int(params["eval_every"]), params["criterion"]
+    reachable = goals_reachable_from(run.world, run.starts)
+    record: dict = {"tasks_total": len(run.tasks), "exact_inference_ok": _exact_inference_ok(run, oracle, solutions)}
+    points = {}
+    while state.steps < quota and criterion not in points:
+        train(state, min(every, quota - state.steps))
+        ok = greedy_optimal(state, oracle, run.starts)
+        checks = {"task": bool(retrieved_task_optimal(state, oracle, run.starts).all()),
+                  "reachable-goals": bool(ok[reachable].all()), "all-goals": bool(ok.all())}
+        for name in GOL_CRITERIA:
+            if checks[name] and name not in points:
+                count, failures = _count_inferred(state, run, oracle, solutions, explain=2)
+                points[name] = {"step": state.steps, "tasks_inferred": count, "failures": failures}
+    record["checkpoints"] = points
+    if criterion in points:
+        record["tasks_optimal"] = points[criterion]["tasks_inferred"]
+        record["steps_used"] = points[criterion]["step"]
+        record["converged"] = True
+    else:
+        count, failures = _count_inferred(state, run, oracle, solutions, explain=2)
+        record.update(tasks_optimal=count, steps_used=state.steps, converged=False, failures_at_quota=failures)
+    return record
+
+
+def run_fig3a_baseline(params: dict, run: RunSetup) -> dict:
+    """CQL or IQL under one step quota: learn tasks one after another, each from a fresh table."""
+    quota, every = int(params["quota"]), int(params["eval_every"])
+    used, learnt = 0, 0
+    seeds = np.random.SeedSequence(run.learner_seed).generate_state(len(run.tasks))
+    for j, t_index in enumerate(run.order):
+        if used >= quota:
+            break
+        task = run.tasks[int(t_index)]
+        oracle = Oracle.build(run.world, task)
+        state = _learner(params["algorithm"], run, task, params, int(seeds[j]))
+        curve = learn_until_optimal(state, oracle, max_steps=quota - used, eval_every=every, starts=run.starts)
+        used += state.steps
+        if curve.first_optimal_step is None:
+            break
+        learnt += 1
+    return {"tasks_total": len(run.tasks), "tasks_optimal": learnt, "steps_used": used}
+
+
+def run_convergence(params: dict, run: RunSetup, task_index: int) -> dict:
+    """Steps until optimal convergence on one task (Figure 3(b), Figure 4)."""
+    task = run.tasks[task_index]
+    algorithm = params["algorithm"]
+    gol = algorithm == "gol" or algorithm in VARIANTS
+    oracle = Oracle.build(run.world, task, run.penalty if gol else None)
+    state = _learner(algorithm, run, task, params, run.learner_seed)
+    curve = learn_until_optimal(state, oracle, max_steps=int(params["max_steps"]), eval_every=int(params["eval_every"]),
+                                starts=run.starts, criterion=params["criterion"])
+    record = {"steps_to_optimal": curve.first_optimal_step, "converged": curve.first_optimal_step is not None,
+              "task": task.name, "steps_run": state.steps}
+    if gol:
+        record["stored_values"] = state.plan.n_values
+        record["symmetry"] = symmetry_label(state.plan.termination, state.plan.homogeneity)
+        record["all_goals_optimal_at_end"] = bool(criterion_optimal(state, oracle, run.starts, "all-goals").all())
+    return record
+
+
+def run_job(job: Job) -> dict:
+    """One run of an experiment: the record its analysis reads (module docstring for each experiment)."""
+    params = copy.deepcopy(job.params)
+    run = setup(params)
+    record = {"world": run.world.name, "penalty": str(run.penalty), "n_states": run.world.n_states}
+    if params["experiment"] == "fig3a":
+        body = run_fig3a_gol(params, run) if params["algorithm"] == "gol" else run_fig3a_baseline(params, run)
+    elif params["experiment"] == "fig3b":
+        body = run_convergence(params, run, int(run.order[0]))
+    else:
+        body = run_convergence(params, run, len(run.tasks) - 1)  # all goals desirable
+    record.update(body)
+    return record
