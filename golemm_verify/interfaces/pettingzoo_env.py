@@ -7,8 +7,10 @@ Agent ``i`` earns ``R^i_M(s, a, P(s, a))`` (or the extended ``R-bar^i`` of
 Definition 1 for ``joint_goal`` and ``penalty``).  Agent-level termination: an
 agent is ``terminated`` on the step that puts it on a goal and then leaves
 ``env.agents``, but it stays in the joint state and keeps blocking its cell (as
-in the paper's grid); its local action is then irrelevant (goals are
-absorbing) and index 0 is used.  ``state()`` is the joint state index.
+in the paper's grid).  Its local action is then index 0: goals are absorbing,
+so it never moves, though in a coupled world (``random_world``) a terminated
+agent's action may still change the others' transitions, and this view fixes
+it.  ``state()`` is the joint state index.
 
 >>> from golemm_verify import Task
 >>> from golemm_verify.worlds import ring_world
