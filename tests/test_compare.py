@@ -267,8 +267,8 @@ def _save(path, array, **kw):
 
 
 BAD_CASES = [
-    ("shape.npy", lambda p: _save(p, np.zeros((4, 2))), {"kind": "q"}, r"shape\.npy: array: has shape \(4, 2\), a 'q' answer has "
-     r"shape \(4, 3\)"),
+    ("shape.npy", lambda p: _save(p, np.zeros((4, 2))), {"kind": "q"},
+     r"shape\.npy: array: has shape \(4, 2\), a 'q' answer has shape \(4, 3\)"),
     ("ambiguous.npy", lambda p: _save(p, np.zeros(4)), {}, r"ambiguous\.npy: array: a table of shape \(4,\) does not "
      r"say what it is .*give --kind"),
     ("bool.npy", lambda p: _save(p, np.zeros((4, 3), dtype=bool)), {}, r"bool\.npy: array: has dtype bool"),
@@ -277,7 +277,8 @@ BAD_CASES = [
     ("text.npy", lambda p: _save(p, np.full((4, 3), "x")), {}, r"text\.npy: array: has dtype <U1"),
     ("nan.npy", lambda p: _save(p, np.where(np.eye(4, 3) > 0, np.nan, 0.0)), {},
      r"nan\.npy: array: the entry s=\(\(0, False\),\), a=\('LEFT',\) \(their index \(0, 0\)\) is NaN"),
-    ("inf.npz", lambda p: np.savez(p, q=np.full((4, 3), -np.inf)), {}, r"inf\.npz: array 'q': the entry .* is infinite"),
+    ("inf.npz", lambda p: np.savez(p, q=np.full((4, 3), -np.inf)), {},
+     r"inf\.npz: array 'q': the entry .* is infinite"),
     ("object.npy", lambda p: _save(p, np.array([[Fraction(1)] * 3] * 4, dtype=object), allow_pickle=True), {},
      r"object\.npy: holds an object array, which needs pickle; golemm-verify never unpickles"),
     ("pickle.npy", lambda p: p.write_bytes(pickle.dumps(np.zeros((4, 3)))), {},

@@ -64,8 +64,8 @@ def test_wvf_tables_and_world_policies():
     assert_matches_oracle(world, wvf.q, task=task, atol=1e-9)
     wrong = wvf.q.copy()
     wrong[0, 1, 0] += 1
-    with pytest.raises(AssertionError, match=r"Q-bar_M\(s, g, a\) of task '' differs from the oracle at s=\(\(0, False\), "
-                                             r"\(0, False\)\), g=\(\(2, True\), \(1, True\)\), a=\('LEFT', 'LEFT'\)"):
+    where = r"s=\(\(0, False\), \(0, False\)\), g=\(\(2, True\), \(1, True\)\), a=\('LEFT', 'LEFT'\)"
+    with pytest.raises(AssertionError, match=r"Q-bar_M\(s, g, a\) of task '' differs from the oracle at " + where):
         assert_matches_oracle(world, wrong, task=task, atol=1e-9)
     policy = np.argmax(wvf.optimal_action_mask, axis=2)
     assert_policy_optimal(world, policy, task=task)

@@ -450,7 +450,8 @@ def render_text(j: Judgement) -> str:
     for p in j.policies:
         lines += _policy_text(p)
     if j.zero_shot:
-        lines.append("  zero-shot inference (Theorem 5 as its proof uses it: + (R_hat_M2 - R_hat_M1) 1[s^i not in G^i])")
+        lines.append("  zero-shot inference (Theorem 5 as its proof uses it: "
+                     "+ (R_hat_M2 - R_hat_M1) 1[s^i not in G^i])")
         for z in j.zero_shot:
             lines.append(f"    task {z.task!r}: {'optimal' if z.ok else 'NOT optimal'}")
             lines += _values_text(z.values, indent="      ")

@@ -81,7 +81,8 @@ def named_world(name: str) -> SpecifiedWorld:
     return SpecifiedWorld(world, tasks, RewardBounds.of(world, *tasks), f"{NAMED_PREFIX}{name}")
 
 
-def builtin_world(kind: str, params: dict, task_rewards: Sequence = (), desirable: Sequence[int] = ()) -> SpecifiedWorld:
+def builtin_world(kind: str, params: dict, task_rewards: Sequence = (),
+                  desirable: Sequence[int] = ()) -> SpecifiedWorld:
     """``ring_world`` / ``grid_world`` / ``random_world`` with ``params`` and the given tasks.
 
     ``task_rewards`` holds one per-agent (or, for agents sharing their goals,

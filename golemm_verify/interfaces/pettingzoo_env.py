@@ -53,11 +53,11 @@ class GolemmParallelEnv(ParallelEnv):
         self.joint_state = int(self.dynamics.start_states[0])
         self.steps = 0
 
-    @functools.lru_cache(maxsize=None)  # noqa: B019 - one space object per agent, as the API test requires
+    @functools.cache  # noqa: B019 - one space object per agent, as the API test requires
     def observation_space(self, agent: str) -> spaces.Space:
         return spaces.Discrete(self.world.n_states)
 
-    @functools.lru_cache(maxsize=None)  # noqa: B019
+    @functools.cache  # noqa: B019
     def action_space(self, agent: str) -> spaces.Space:
         return spaces.Discrete(self._sizes[self.possible_agents.index(agent)])
 
