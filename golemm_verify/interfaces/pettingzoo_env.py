@@ -24,8 +24,6 @@ it.  ``state()`` is the joint state index.
 
 from __future__ import annotations
 
-import functools
-
 import numpy as np
 from gymnasium import spaces
 from pettingzoo import ParallelEnv
@@ -49,17 +47,19 @@ class GolemmParallelEnv(ParallelEnv):
         self.render_mode = render_mode
         self.state_space = spaces.Discrete(world.n_states)
         self._sizes = [len(acts) for acts in world.actions]
+        self._observation_spaces = {agent: spaces.Discrete(world.n_states) for agent in self.possible_agents}
+        self._action_spaces = {agent: spaces.Discrete(k) for agent, k in zip(self.possible_agents, self._sizes,
+                                                                                strict=True)}
         self._rng = np.random.default_rng()
         self.joint_state = int(self.dynamics.start_states[0])
         self.steps = 0
 
-    @functools.cache  # noqa: B019 - one space object per agent, as the API test requires
     def observation_space(self, agent: str) -> spaces.Space:
-        return spaces.Discrete(self.world.n_states)
+        """The same space object on every call, as ``parallel_api_test`` requires."""
+        return self._observation_spaces[agent]
 
-    @functools.cache  # noqa: B019
     def action_space(self, agent: str) -> spaces.Space:
-        return spaces.Discrete(self._sizes[self.possible_agents.index(agent)])
+        return self._action_spaces[agent]
 
     def state(self) -> int:
         return self.joint_state
