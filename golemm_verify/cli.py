@@ -371,6 +371,9 @@ def _register_extra_commands(subparsers) -> None:
     from .learning import cli as learning_cli  # learn, experiment
 
     learning_cli.add_parser(subparsers)
+    from .crosscheck import cli as crosscheck_cli  # crosscheck (Storm)
+
+    crosscheck_cli.add_parser(subparsers)
 
 
 # ====================================================================== main

@@ -125,6 +125,19 @@ _short.maxlist = 6
 _short.maxlevel = 3
 
 
+def world_schema() -> dict:
+    """The JSON Schema (draft 2020-12) of a version-1 world file, shipped as ``golemm_verify/world.schema.json``.
+
+    It states keys and types; shapes and the paper's assumptions are checked by :func:`world_from_dict`.
+
+    >>> world_schema()["properties"]["format"]
+    {'const': 'golemm-verify/world'}
+    """
+    from importlib import resources
+
+    return json.loads(resources.files("golemm_verify").joinpath("world.schema.json").read_text(encoding="utf-8"))
+
+
 # ====================================================================== errors
 def _fail(path, message: str) -> WorldFileError:
     where = f"{path}: " if path is not None else ""
