@@ -65,6 +65,11 @@ class Dynamics:
         fresh = np.flatnonzero(~self.world.terminated.any(axis=1))
         return fresh if len(fresh) else np.flatnonzero(~self.world.all_terminated)
 
+    def start(self, options: dict | None, rng: np.random.Generator) -> int:
+        """An episode's start: ``options["state"]`` (an index or a label), else uniform over :attr:`start_states`."""
+        state = (options or {}).get("state")
+        return int(rng.choice(self.start_states)) if state is None else self.state_of(state)
+
     def state_of(self, state) -> int:
         """A joint-state index from an index or a label."""
         if isinstance(state, (int, np.integer)) and not isinstance(state, bool):

@@ -53,11 +53,7 @@ class GolemmEnv(gym.Env):
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
-        options = options or {}
-        if options.get("state") is not None:
-            self.state = self.dynamics.state_of(options["state"])
-        else:
-            self.state = int(self.np_random.choice(self.dynamics.start_states))
+        self.state = self.dynamics.start(options, self.np_random)
         self.steps = 0
         return self.state, self._info(())
 

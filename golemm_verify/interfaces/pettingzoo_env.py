@@ -67,11 +67,7 @@ class GolemmParallelEnv(ParallelEnv):
     def reset(self, seed: int | None = None, options: dict | None = None):
         if seed is not None:
             self._rng = np.random.default_rng(seed)
-        options = options or {}
-        if options.get("state") is not None:
-            self.joint_state = self.dynamics.state_of(options["state"])
-        else:
-            self.joint_state = int(self._rng.choice(self.dynamics.start_states))
+        self.joint_state = self.dynamics.start(options, self._rng)
         self.steps = 0
         done = self.world.terminated[self.joint_state]
         self.agents = [agent for i, agent in enumerate(self.possible_agents) if not done[i]]
