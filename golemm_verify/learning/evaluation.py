@@ -131,6 +131,18 @@ def criterion_optimal(state, oracle: Oracle, starts: np.ndarray, criterion: str 
     return ok[reachable]
 
 
+def task_q_optimal(oracle: Oracle, q: np.ndarray, starts: np.ndarray) -> np.ndarray:
+    """(starts,) bool: the greedy policy of any (S, A) table ``q`` attains ``V*_M`` exactly (first action on ties)."""
+    world = oracle.world
+    returns, proper = _run_kernel(
+        kernels.gol_greedy_returns, world.next_state, world.all_terminated, oracle.task_reward_num[None, :, :, None],
+        np.zeros((1, 1), dtype=np.int64), np.where(world.all_terminated, -1, np.arange(world.n_states))[:, None],
+        np.zeros((world.n_states, 1), dtype=np.int64), np.arange(world.n_actions)[None, :],
+        np.ascontiguousarray(q, dtype=np.float64), starts, world.n_states + 1,
+    )
+    return proper[:, 0] & (returns[:, 0] == oracle.optimal_task_return(starts))
+
+
 def greedy_optimal(state, oracle: Oracle, starts: np.ndarray) -> np.ndarray:
     """Is the learner's greedy policy optimal from each start: (starts,) for CQL/IQL, (starts, G) for GOL."""
     world = oracle.world
@@ -146,14 +158,7 @@ def greedy_optimal(state, oracle: Oracle, starts: np.ndarray) -> np.ndarray:
         target = np.asarray(oracle.wvf.v_raw)[starts]
         return proper & (returns == target)
     if state.algorithm == "cql":
-        returns, proper = _run_kernel(
-            kernels.gol_greedy_returns, world.next_state, world.all_terminated,
-            oracle.task_reward_num[None, :, :, None],
-            np.zeros((1, 1), dtype=np.int64), np.where(world.all_terminated, -1, np.arange(world.n_states))[:, None],
-            np.zeros((world.n_states, 1), dtype=np.int64), np.arange(world.n_actions)[None, :], state.q, starts,
-            max_len,
-        )
-        return proper[:, 0] & (returns[:, 0] == oracle.optimal_task_return(starts))
+        return task_q_optimal(oracle, state.q, starts)
     returns, proper = _run_kernel(
         kernels.iql_greedy_returns, world.next_state, world.all_terminated, world.terminated, state.observation,
         state.strides, state.n_local_actions, oracle.task_reward_num, state.q, starts, max_len,

@@ -27,8 +27,13 @@ parameter of :class:`LearningConfig` or of the learner:
   one-step backup with ``alpha = 1`` is exact; with 0.5 the learned values of
   paths that differ by one step cost stay confused for long).  **Exploration**:
   epsilon-greedy with constant ``epsilon`` (default 0.1), greedy ties broken
-  uniformly at random.  **Initialisation**: every value ``q_init`` (default 0);
-  values past an all-terminated state are 0 and never learned.
+  uniformly at random.  **Initialisation**: every value ``q_init`` (default 0,
+  the usual choice); values past an all-terminated state are 0 and never
+  learned.  From 0 the values of unreachable joint goals (whose optimum pays
+  the penalty) fall only by the step cost per backup while the greedy policy
+  wanders, so they converge slowly; a ``q_init`` below every optimum turns
+  learning into asynchronous value iteration from below, which converges much
+  faster (the tests use it to reach the exact WVF).
 * **Truncation**: an episode ends when every agent has terminated or after
   ``max_episode_steps`` (default 100) steps; truncation is not termination: the
   last update bootstraps from ``s'`` like any other.
