@@ -39,7 +39,6 @@ from golemm_verify.solve import solve_task, solve_wvf
 from golemm_verify.testing import assert_matches_oracle
 from golemm_verify.worlds import grid_task, grid_world, ring_world
 
-
 #: Uniform exploration from values below every optimum: asynchronous value iteration from below, which
 #: reaches the exact fixed point (zero initial values approach the unreachable joint goals' penalties from
 #: above, one step cost per backup, far more slowly).
@@ -282,3 +281,78 @@ def test_world_too_large_is_refused_before_allocation(small_grid):
     world, _, _ = small_grid
     with pytest.raises(WorldTooLargeError, match="over the budget"):
         check_table_budget(world, 10**12, "goal-oriented learner")
+
+
+# ---------------------------------------------------------------------- experiments through the sweep
+def _tiny_fig4():
+    from golemm_verify.learning import experiments as E
+
+    s = E.settings("fig4", width=3, height=2, goal_counts=(2,), runs=2, max_steps=60_000, eval_every=2_000,
+                   eval_starts=2, algorithms=("none", "both"))
+    return E, s
+
+
+def test_experiment_sweep_resumes_and_matches_a_dask_cluster(tmp_path):
+    from golemm_verify.learning.sweep import read_store, run_sweep
+
+    E, s = _tiny_fig4()
+    jobs = E.jobs(s)
+    whole = run_sweep(jobs, E.run_job, tmp_path / "a.jsonl", sweep_id="t", sweep_params=s.as_params(),
+                      progress=False)
+    # an interrupted sweep: only the first two runs stored, then resumed in two processes
+    part = run_sweep(jobs[:2], E.run_job, tmp_path / "b.jsonl", sweep_id="t", sweep_params=s.as_params(),
+                     progress=False)
+    assert list(part) == [j.id for j in jobs[:2]]
+    resumed = run_sweep(jobs, E.run_job, tmp_path / "b.jsonl", sweep_id="t", sweep_params=s.as_params(),
+                        processes=2, progress=False)
+    assert resumed == whole == read_store(tmp_path / "b.jsonl", sweep_id="t")
+    distributed = pytest.importorskip("distributed")
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as c:
+        on_dask = run_sweep(jobs, E.run_job, tmp_path / "c.jsonl", sweep_id="t", sweep_params=s.as_params(),
+                            scheduler=c.scheduler_address, progress=False)
+    assert on_dask == whole
+
+
+def test_experiment_records_are_measured_against_the_oracle():
+    E, s = _tiny_fig4()
+    records = {j.id: E.run_job(j) for j in E.jobs(s)}
+    for job_id, rec in records.items():
+        variant = job_id.split("algorithm=")[1].split("/")[0]
+        termination, homogeneity = E.VARIANTS[variant]
+        run = E.setup(E.jobs(s)[0].params | {"run": int(job_id.rsplit("=", 1)[1])})
+        assert rec["stored_values"] == predicted_value_count(run.world, termination=termination,
+                                                             homogeneity=homogeneity)
+
+
+@pytest.mark.parametrize("changes,message", [
+    ({"goal_counts": (1,)}, "goal count must be an integer >= 2"),
+    ({"algorithms": ("dqn",)}, "got 'dqn'"),
+    ({"runs": 0}, "runs must be an integer >= 1"),
+    ({"alpha": 2.0}, "alpha must lie in"),
+    ({"criterion": "bogus"}, "unknown GOL convergence criterion"),
+])
+def test_experiment_settings_out_of_range(changes, message):
+    from golemm_verify.learning import experiments as E
+
+    with pytest.raises(Exception, match=message):
+        E.settings("fig3b", **changes)
+
+
+def test_learn_cli(capsys):
+    from golemm_verify.cli import main
+
+    assert main(["learn", "--grid", "3x2", "--goals", "2", "--algorithm", "cql", "--steps", "20000",
+                 "--eval-starts", "2", "--format", "json"]) == 0
+    import json
+
+    out = json.loads(capsys.readouterr().out)
+    assert out["algorithm"] == "cql" and out["steps"] == 20000
+    assert main(["learn", "--algorithm", "gol", "--steps", "-5"]) == 2
+    assert "steps must be an integer >= 0" in capsys.readouterr().err
+    assert main(["learn", "--algorithm", "gol", "--steps", "10", "--alpha", "0"]) == 2
+    assert "alpha must lie in (0, 1]" in capsys.readouterr().err
+    assert main(["learn", "--algorithm", "sarsa", "--steps", "10"]) == 2
+    assert main(["learn", "--algorithm", "gol", "--steps", "10", "--grid", "300x300"]) == 2
+    assert "joint states" in capsys.readouterr().err
+    assert main(["experiment", "fig4", "--out-dir", "/nonexistent/dir", "--runs", "1"]) == 2
+    assert "does not exist" in capsys.readouterr().err
