@@ -140,15 +140,15 @@ def test_killed_sweep_process_resumes(tmp_path, sig, processes, returncode):
     script, markers, store = tmp_path / "sweep_script.py", tmp_path / "markers", tmp_path / "s.jsonl"
     script.write_text(SCRIPT)
     markers.mkdir()
-    held = [markers / "hold-4", markers / "hold-5"][:processes]
+    held_runs = [4, 5][:processes]  # one per worker
+    held = [markers / f"hold-{run}" for run in held_runs]
     for hold in held:
         hold.touch()
     child = subprocess.Popen([sys.executable, str(script), str(store), str(processes), str(markers)])
     try:
         deadline = time.monotonic() + 20
         while time.monotonic() < deadline and not (
-            store.exists() and store.read_text().count("\n") == 5 and set(demo.calls_per_run(markers)) >= {4, 5}
-            if processes == 2 else store.exists() and store.read_text().count("\n") == 5
+            set(demo.calls_per_run(markers)) >= set(held_runs) and store.read_text().count("\n") == 5
         ):
             time.sleep(0.02)
         child.send_signal(sig)
@@ -162,7 +162,8 @@ def test_killed_sweep_process_resumes(tmp_path, sig, processes, returncode):
         hold.unlink()
     assert sweep(demo.demo_jobs(12, marker_dir=markers), store) == direct(12)
     calls = demo.calls_per_run(markers)
-    assert all(calls[k] == 1 for k in range(4)) and calls[4] == 2 and sorted(calls) == list(range(12))
+    assert all(calls[k] == 1 for k in range(4)) and all(calls[k] == 2 for k in held_runs)
+    assert sorted(calls) == list(range(12))
 
 
 # ====================================================================== a cut-short last line

@@ -356,6 +356,15 @@ def _stop_workers(executor: ProcessPoolExecutor) -> None:
     executor.shutdown(wait=True, cancel_futures=True)
 
 
+def _worker_died(in_flight: list[Job], exc: BrokenProcessPool) -> SweepStoreError:
+    names = ", ".join(repr(job.id) for job in in_flight)
+    return SweepStoreError(
+        f"a worker process died running one of {names} ({exc}); it was killed, ran out of memory, or could "
+        "not import the caller's main module (spawned workers re-import it: guard the sweep with "
+        "`if __name__ == '__main__':` and run it from a file)"
+    )
+
+
 def _in_processes(jobs: list[Job], run_job, processes: int) -> Iterator[tuple[Job, dict]]:
     """Run ``jobs`` in spawned worker processes, submitting a few at a time; yield as they finish."""
     executor = ProcessPoolExecutor(
@@ -366,20 +375,19 @@ def _in_processes(jobs: list[Job], run_job, processes: int) -> Iterator[tuple[Jo
     try:
         while running:
             finished, _ = wait(running, return_when=FIRST_COMPLETED)
-            for future in finished:
+            # successful runs first, so that a failure among them loses no finished record
+            for future in sorted(finished, key=lambda f: f.exception() is not None):
                 job = running.pop(future)
                 try:
                     record = future.result()
                 except BrokenProcessPool as exc:
-                    in_flight = ", ".join(repr(j.id) for j in [job, *running.values()])
-                    raise SweepStoreError(
-                        f"a worker process died running one of {in_flight} ({exc}); it was killed, ran out of "
-                        "memory, or could not import the caller's main module (spawned workers re-import it: "
-                        "guard the sweep with `if __name__ == '__main__':` and run it from a file)"
-                    ) from None
-                for following in islice(queue, 1):
-                    running[executor.submit(run_job, following)] = following
+                    raise _worker_died([job, *running.values()], exc) from None
                 yield job, record
+                for following in islice(queue, 1):
+                    try:
+                        running[executor.submit(run_job, following)] = following
+                    except BrokenProcessPool as exc:
+                        raise _worker_died(list(running.values()), exc) from None
     except BaseException:  # an interrupt, a failed run, or the caller closing us: stop everything
         for future in running:
             future.cancel()
