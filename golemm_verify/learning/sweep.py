@@ -489,9 +489,7 @@ def run_sweep(
 
         results = {job.id: contents.entries[job.id][2] for job in jobs if job.id in contents.entries}
         pending = [job for job in jobs if job.id not in contents.entries]
-        if not pending:
-            execution = _in_process(pending, run_job)
-        elif scheduler is not None:
+        if pending and scheduler is not None:
             execution = _on_dask(pending, run_job, scheduler)
         elif processes > 1 and len(pending) > 1:
             execution = _in_processes(pending, run_job, processes)
