@@ -387,7 +387,7 @@ def main(argv=None) -> int:
     if getattr(args, "func", None) is None:
         parser.print_help(sys.stderr)
         return 2
-    previous = _terminate_as_exception()
+    previous = _install_stop_handlers()
     try:
         status = int(args.func(args) or 0)
         sys.stdout.flush()  # a closed pipe shows here, inside the handler below, not at interpreter exit
@@ -399,38 +399,58 @@ def main(argv=None) -> int:
         print("interrupted; every file written is complete (old or new), no temporary file is left",
               file=sys.stderr)
         return 130
-    except _Terminated:
-        print("terminated (SIGTERM); every file written is complete (old or new)", file=sys.stderr)
-        return 143
+    except MemoryError:
+        print("error: out of memory; lower the world's size or --memory-budget", file=sys.stderr)
+        return 2
     except BrokenPipeError:  # e.g. `golemm-verify claims | head -1`: the reader left; stop quietly
         _silence_stdout()
         return 141
     finally:
-        _restore_terminate(previous)
+        _restore_handlers(previous)
 
 
-class _Terminated(BaseException):
-    """SIGTERM, raised so that ``finally`` blocks (temporary files, worker processes) run."""
+_STOP_MESSAGES = {"SIGINT": "interrupted", "SIGTERM": "terminated (SIGTERM)"}
 
 
-def _raise_terminated(signum, frame):
-    raise _Terminated()
+def _stop(signum, frame) -> None:
+    """Ctrl-C or SIGTERM: one line on stderr, our worker processes stopped, exit 128 + signal number.
+
+    Files are safe to leave at any moment: every write holds these signals back
+    until it is complete (:func:`golemm_verify.world_file.write_atomic`).  Exiting
+    here, instead of raising, cannot be swallowed by code that ignores exceptions
+    (garbage-collector callbacks, ``__del__``).
+    """
+    import multiprocessing
+    import os
+    import signal
+
+    try:
+        sys.stdout.flush()
+    except (OSError, ValueError):
+        pass
+    name = signal.Signals(signum).name
+    sys.stderr.write(f"{_STOP_MESSAGES.get(name, name)}; every file written is complete (old or new), "
+                     "no temporary file is left\n")
+    sys.stderr.flush()
+    for process in multiprocessing.active_children():  # our own workers only
+        process.terminate()
+    os._exit(128 + signum)
 
 
-def _terminate_as_exception():
+def _install_stop_handlers():
     import signal
     import threading
 
     if threading.current_thread() is not threading.main_thread():
         return None
-    return signal.signal(signal.SIGTERM, _raise_terminated)
+    return {s: signal.signal(s, _stop) for s in (signal.SIGINT, signal.SIGTERM)}
 
 
-def _restore_terminate(previous) -> None:
+def _restore_handlers(previous) -> None:
     import signal
 
-    if previous is not None:
-        signal.signal(signal.SIGTERM, previous)
+    for signum, handler in (previous or {}).items():
+        signal.signal(signum, handler)
 
 
 def _silence_stdout() -> None:

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import dataclasses
-import json
 import sys
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
@@ -105,10 +104,12 @@ def run_check(args) -> int:
 
 
 def _ignore_interrupts() -> None:
-    """Worker initializer: Ctrl-C reaches the parent, which stops the workers (no traceback per worker)."""
+    """Worker initializer: Ctrl-C reaches the parent, which stops the workers (no traceback per worker);
+    SIGTERM gets its default action again (a forked worker inherits the parent's handler)."""
     import signal
 
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
 
 
 def _stop_pool(pool: ProcessPoolExecutor) -> None:

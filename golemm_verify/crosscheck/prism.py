@@ -153,10 +153,10 @@ def prism_program(problem: StormProblem) -> str:
 
 
 def write_prism(path, problem: StormProblem, *, overwrite: bool = False):
-    """Write :func:`prism_program` to ``path`` atomically; an existing different file is refused unless ``overwrite``."""
+    """Write :func:`prism_program` to ``path`` atomically; a different existing file needs ``overwrite``."""
     from pathlib import Path
 
-    from ..world_file import _prepare_target, _fail, write_atomic
+    from ..world_file import _fail, _prepare_target, write_atomic
 
     path = _prepare_target(Path(path), "PRISM")
     data = prism_program(problem).encode("utf-8")

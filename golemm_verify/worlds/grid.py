@@ -41,7 +41,6 @@ from ._tables import (
     cell_world,
     check_int,
     check_seed,
-    exclusive_joint_state_count,
     negative_reward,
 )
 
