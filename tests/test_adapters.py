@@ -43,14 +43,15 @@ def test_pettingzoo_parallel_api_test(instance):
         parallel_api_test(env, num_cycles=200)
 
 
-def _exact_reward(sol, s, a, nxt):
+def _exact_reward(q, v, s, a, nxt):
     """The team reward of (s, a) implied by the Bellman equation of the exact solution: Q*(s, a) - V*(s')."""
-    return sol.q[s, a] - sol.v[nxt]
+    return q[s, a] - v[nxt]
 
 
 def test_both_adapters_agree_with_the_oracle_step_for_step(instance):
     world, task = instance.world, instance.tasks[0]
     sol = solve_task(world, task)
+    q, v = sol.q, sol.v  # Fractions, read once
     rng = np.random.default_rng(0)
     gym_env, raw_env = GolemmEnv(world, task), GolemmEnv(world, task)
     pz_env = GolemmParallelEnv(world, task)
@@ -64,7 +65,7 @@ def test_both_adapters_agree_with_the_oracle_step_for_step(instance):
             raw_env.reset(options={"state": s})
             raw_next, raw_reward, *_ = raw_env.step(drawn)  # any joint action, terminated agents' parts too
             assert raw_next == world.next_state[s, drawn]
-            assert Fraction(raw_reward).limit_denominator(10**6) == _exact_reward(sol, s, drawn, raw_next)
+            assert Fraction(raw_reward).limit_denominator(10**6) == _exact_reward(q, v, s, drawn, raw_next)
             # PettingZoo: terminated agents have left env.agents; their local action is fixed to 0.
             local = [0 if world.terminated[s, i] else int(b) for i, b in enumerate(np.unravel_index(drawn, sizes))]
             a = int(np.ravel_multi_index(local, sizes))
@@ -72,7 +73,7 @@ def test_both_adapters_agree_with_the_oracle_step_for_step(instance):
             live = list(pz_env.agents)
             _, pz_rewards, pz_terms, _, _ = pz_env.step({agent: int(local[int(agent[6:])]) for agent in live})
             assert nxt == world.next_state[s, a] == pz_env.state()
-            exact = _exact_reward(sol, s, a, nxt)
+            exact = _exact_reward(q, v, s, a, nxt)
             assert Fraction(reward).limit_denominator(10**6) == exact
             assert sum(pz_rewards.values()) == pytest.approx(float(exact), abs=1e-12)
             assert sum(info["agent_rewards"]) == pytest.approx(reward, abs=1e-12)
@@ -90,6 +91,7 @@ def test_extended_rewards_agree_with_the_world_value_function():
     world, task = spec.world, spec.tasks[0]
     penalty = spec.penalty()
     wvf = solve_wvf(world, task, penalty)
+    q, v = wvf.q, wvf.v
     rng = np.random.default_rng(1)
     for g in range(world.n_joint_goals):
         env = GolemmEnv(world, task, penalty=penalty, joint_goal=g)
@@ -97,7 +99,7 @@ def test_extended_rewards_agree_with_the_world_value_function():
         for _ in range(40):
             a = int(rng.integers(world.n_actions))
             nxt, reward, terminated, _, _ = env.step(a)
-            assert Fraction(reward).limit_denominator(10**6) == wvf.q[s, g, a] - wvf.v[nxt, g]
+            assert Fraction(reward).limit_denominator(10**6) == q[s, g, a] - v[nxt, g]
             s = nxt
             if terminated:
                 break
@@ -130,3 +132,37 @@ def test_bad_actions_and_starts_are_refused():
 
     with pytest.raises(GolemmError, match="is not a joint state"):
         env.reset(options={"state": [(9, False), (0, False)]})
+
+
+def _first_disagreement(env, world, q, v, rng, steps: int = 200):
+    """First step where ``env`` departs from the oracle's tables, as (s, a, what), or None."""
+    s, _ = env.reset(seed=0)
+    for _ in range(steps):
+        a = int(rng.integers(world.n_actions))
+        nxt, reward, terminated, _, _ = env.step(a)
+        if nxt != world.next_state[s, a]:
+            return s, a, "next state"
+        if Fraction(reward).limit_denominator(10**6) != q[s, a] - v[nxt]:
+            return s, a, "reward"
+        s = nxt
+        if terminated:
+            s, _ = env.reset()
+    return None
+
+
+def test_the_agreement_check_catches_a_planted_reward_bug():
+    spec = named_world("ring-2x3")
+    world, task = spec.world, spec.tasks[0]
+    sol = solve_task(world, task)
+    q, v = sol.q, sol.v
+
+    class LastStepForgotten(GolemmEnv):
+        """Planted bug: the step that terminates everyone pays 1 too little."""
+
+        def step(self, action):
+            nxt, reward, terminated, truncated, info = super().step(action)
+            return nxt, reward - (1 if terminated else 0), terminated, truncated, info
+
+    assert _first_disagreement(GolemmEnv(world, task), world, q, v, np.random.default_rng(2)) is None
+    found = _first_disagreement(LastStepForgotten(world, task), world, q, v, np.random.default_rng(2))
+    assert found is not None and found[2] == "reward" and world.all_terminated[world.next_state[found[0], found[1]]]
