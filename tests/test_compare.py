@@ -22,7 +22,7 @@ from golemm_verify.interfaces.compare import Tolerance, evaluate_task_policy, ju
 from golemm_verify.interfaces.export import named_world, world_from_spec
 from golemm_verify.solve import solve_task, solve_wvf
 from golemm_verify.world_file import load_world, save_solution, world_to_dict
-from golemm_verify.worlds import ring_world
+from golemm_verify.worlds import random_world, ring_world
 
 # ---------------------------------------------------------------------- hand-solved worlds
 # One agent on a 3-cell ring, goal cell 0 (terminate by WAIT, +5), step -1.  States in index order:
@@ -194,6 +194,17 @@ def test_every_format_reads_the_same_table(tmp_path):
     assert load_answer(tmp_path / "long.csv", world).exact and not load_answer(tmp_path / "q.npy", world).exact
 
 
+def test_policy_csv_with_labels(tmp_path):
+    world, task = ring1()
+    rows = [[json.dumps([list(world.state_label(s)[0])]), json.dumps([name])]
+            for s, name in enumerate(["WAIT", "LEFT", "RIGHT", "WAIT"])]
+    answer = load_answer(_write_csv(tmp_path / "pi.csv", ["s", "action"], rows), world)
+    assert answer.kind == "policy" and answer.values.tolist() == [2, 0, 1, 2] and judge(world, task, answer).ok
+    rows[1][1] = json.dumps(["WAIT"])  # (1,F) waits forever
+    bad = judge(world, task, load_answer(_write_csv(tmp_path / "bad.csv", ["s", "action"], rows), world))
+    assert [e["index"] for e in bad.policies[0].return_lost] == [1]
+
+
 def test_an_index_map_lines_up_their_order(tmp_path):
     world, task = ring1()
     order = [3, 1, 0, 2]  # their state k is our state order[k]
@@ -222,6 +233,10 @@ def test_world_file_and_solution_round_trips_through_export_and_compare(tmp_path
         assert world_to_dict(world, tasks) == world_to_dict(built.world, built.tasks)
     assert main(["export", "ring", "--agents", "2", "--ring-size", "4", "--goals", "0,2;1",
                  "--task-rewards", "1,3;2", "--task-rewards", "5,-5;2", "--out", str(tmp_path / "ring.json")]) == 0
+    assert main(["export", "random", "--agents", "2", "--local-states", "3", "--goals-per-agent", "2", "--seed", "1",
+                 "--uncoupled", "--out", str(tmp_path / "random.json")]) == 0
+    expected = random_world(n_agents=2, n_local_states=3, goals_per_agent=2, seed=1, coupled=False)
+    assert world_to_dict(load_world(tmp_path / "random.json")[0]) == world_to_dict(expected)
     world, tasks = load_world(tmp_path / "ring.json")
     ref = ring_world(n_agents=2, ring_size=4, goals=((0, 2), (1,)))
     assert world_to_dict(world) == world_to_dict(ref) and [t.goal_reward[0] for t in tasks] == [(1, 3), (5, -5)]
