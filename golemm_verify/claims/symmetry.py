@@ -331,7 +331,7 @@ def make_retrieval(claim_id: str, *, printed: bool):
             goal = tuple(int(k) for k in world.joint_goals[g])
             base = tuple(sorted(goal))
             g_b = world.joint_goal_index(base)
-            sigma = _permutation_taking(base, goal)
+            sigma = permutation_taking(base, goal)
             ps, pa, pg = tables[sigma]
             target_goal = int(pg[g]) if printed else g
             left = q[ps][:, target_goal][:, pa]  # Q(Perm s, ., Perm a) as (S, A)
@@ -350,7 +350,7 @@ def make_retrieval(claim_id: str, *, printed: bool):
     return check
 
 
-def _permutation_taking(base: tuple[int, ...], goal: tuple[int, ...]) -> tuple[int, ...]:
+def permutation_taking(base: tuple[int, ...], goal: tuple[int, ...]) -> tuple[int, ...]:
     """``sigma`` with ``(sigma g_b)^{sigma(i)} = g_b^i`` equal to ``goal``; lowest such."""
     n = len(base)
     for sigma in itertools.permutations(range(n)):

@@ -44,6 +44,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..claims.symmetry import permutation_taking
 from ..errors import NotHomogeneousError
 from ..world import World
 
@@ -179,22 +180,6 @@ def storage_plan(world: World, *, termination: bool = True, homogeneity: bool = 
         n_rows=len(keys),
         n_actions=n_a,
     )
-
-
-def permutation_taking(base: tuple[int, ...], goal: tuple[int, ...]) -> tuple[int, ...]:
-    """The lowest ``sigma`` (agent ``i`` moves to position ``sigma[i]``) with ``sigma(base) = goal``.
-
-    >>> permutation_taking((0, 1), (1, 0))
-    (1, 0)
-    """
-    n = len(base)
-    for sigma in itertools.permutations(range(n)):
-        image = [None] * n
-        for i in range(n):
-            image[sigma[i]] = base[i]
-        if tuple(image) == goal:
-            return tuple(sigma)
-    raise ValueError(f"{goal} is not a permutation of {base}")
 
 
 def _require_homogeneous_goals(world: World) -> None:
