@@ -52,6 +52,7 @@ archive never needs pickle.  See :func:`save_solution` and :func:`load_solution`
 
 from __future__ import annotations
 
+import contextlib
 import io
 import json
 import math
@@ -59,6 +60,7 @@ import os
 import reprlib
 import signal
 import tempfile
+import threading
 import zipfile
 import zlib
 from collections.abc import Hashable, Sequence
@@ -588,20 +590,55 @@ def _file_mode() -> int:
     return 0o666 & ~mask
 
 
+@contextlib.contextmanager
+def signals_held():
+    """Hold SIGINT, SIGTERM, SIGHUP and SIGQUIT back for the duration of the block, then deliver them.
+
+    In the main thread a deferring handler records any such signal (a handler,
+    unlike a thread's signal mask, also catches a signal the kernel hands to
+    another thread, such as a BLAS worker); when the block ends the previous
+    handlers come back and every recorded signal is raised again, so that the
+    process then reacts as it would have (default action, ``KeyboardInterrupt``
+    or the CLI's own handler).  Elsewhere the calling thread's mask is used.
+    """
+    if threading.current_thread() is not threading.main_thread():
+        previous_mask = signal.pthread_sigmask(signal.SIG_BLOCK, _HELD_SIGNALS) if hasattr(
+            signal, "pthread_sigmask") else None
+        try:
+            yield
+        finally:
+            if previous_mask is not None:
+                signal.pthread_sigmask(signal.SIG_SETMASK, previous_mask)
+        return
+    caught: list[int] = []
+
+    def defer(signum, frame):
+        caught.append(signum)
+
+    previous = {}
+    for signum in _HELD_SIGNALS:
+        previous[signum] = signal.signal(signum, defer)
+    try:
+        yield
+    finally:
+        for signum, handler in previous.items():
+            signal.signal(signum, signal.SIG_DFL if handler is None else handler)
+        for signum in dict.fromkeys(caught):
+            signal.raise_signal(signum)
+
+
 def write_atomic(path, data: bytes) -> None:
     """Write ``data`` to a temporary file next to ``path``, then ``os.replace`` it into place.
 
     Whatever happens, ``path`` holds either its old contents or ``data``, and the
     temporary file is removed: SIGINT, SIGTERM, SIGHUP and SIGQUIT are held back
-    (``pthread_sigmask``) until the replace is done, and any exception removes
+    (:func:`signals_held`) until the replace is done, and any exception removes
     the temporary file.  (SIGKILL cannot be held back; it can leave a hidden
     ``.<name>.*.tmp`` file, never a missing or partial ``path``.)  The new file
     gets the mode a plain ``open()`` would give it (0666 less the umask).
     """
     path = Path(path)
-    held = hasattr(signal, "pthread_sigmask") and bool(_HELD_SIGNALS)
-    previous = signal.pthread_sigmask(signal.SIG_BLOCK, _HELD_SIGNALS) if held else None
-    try:
+    with signals_held():
         fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
         try:
             with os.fdopen(fd, "wb") as fh:
@@ -616,9 +653,6 @@ def write_atomic(path, data: bytes) -> None:
             except FileNotFoundError:
                 pass
             raise
-    finally:
-        if held:
-            signal.pthread_sigmask(signal.SIG_SETMASK, previous)
 
 
 _write_atomic = write_atomic
