@@ -140,7 +140,7 @@ def prism_program(problem: StormProblem) -> str:
     terminal = [f"s={s}" for s in np.flatnonzero(done)]
     lines.append(f"label \"done\" = {' | '.join(terminal) if terminal else 'false'};")
     for k in range(problem.n_goals):
-        lines += ["", f"rewards \"cost_{k}\""]
+        lines += ["", f"rewards \"cost_{k}\"", "  true : 0;"]  # PRISM refuses an empty reward structure
         for s in range(n_states):
             if done[s]:
                 continue
