@@ -330,6 +330,7 @@ def test_experiment_records_are_measured_against_the_oracle():
     ({"runs": 0}, "runs must be an integer >= 1"),
     ({"alpha": 2.0}, "alpha must lie in"),
     ({"criterion": "bogus"}, "unknown GOL convergence criterion"),
+    ({"q_init": "optimistic"}, "q_init must be a number or 'pessimistic'"),
 ])
 def test_experiment_settings_out_of_range(changes, message):
     from golemm_verify.learning import experiments as E
@@ -347,6 +348,10 @@ def test_learn_cli(capsys):
 
     out = json.loads(capsys.readouterr().out)
     assert out["algorithm"] == "cql" and out["steps"] == 20000
+    assert out["errors"][0]["kind"] == "all"
+    assert main(["learn", "--grid", "3x2", "--goals", "2", "--algorithm", "gol", "--steps", "20000",
+                 "--q-init", "pessimistic", "--eval-starts", "2", "--format", "json"]) == 0
+    assert json.loads(capsys.readouterr().out)["stored_values"] > 0
     assert main(["learn", "--algorithm", "gol", "--steps", "-5"]) == 2
     assert "steps must be an integer >= 0" in capsys.readouterr().err
     assert main(["learn", "--algorithm", "gol", "--steps", "10", "--alpha", "0"]) == 2

@@ -33,11 +33,22 @@ def _grid(text: str) -> tuple[int, int]:
         raise argparse.ArgumentTypeError(f"expected WIDTHxHEIGHT such as 4x4, got {text!r}") from exc
 
 
+def _q_init(text: str):
+    if text == "pessimistic":
+        return text
+    try:
+        return float(text)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(f"expected a number or 'pessimistic', got {text!r}") from exc
+
+
 def _add_learning_options(p) -> None:
     h = p.add_argument_group("learning (Algorithm 1; decisions in golemm_verify.learning.learners)")
     h.add_argument("--alpha", type=float, default=None, help="learning rate in (0, 1] (default 1)")
     h.add_argument("--epsilon", type=float, default=None, help="exploration rate in [0, 1] (default 0.1)")
-    h.add_argument("--q-init", type=float, default=None, help="initial value of every entry (default 0)")
+    h.add_argument("--q-init", type=_q_init, default=None,
+                   help="initial value of every entry, or 'pessimistic' ((n + 2) R~_min; experiments' default; "
+                   "learn's default 0)")
     h.add_argument("--max-episode-steps", type=int, default=None, help="truncation (default 100)")
     h.add_argument("--eval-every", type=int, default=None, help="steps between evaluations")
     h.add_argument("--eval-starts", type=int, default=None, help="number of evaluation start placements")
@@ -140,14 +151,17 @@ def run_learn(args) -> int:
     from .validation import validate
 
     steps = check_count(args.steps, "--steps")
-    cfg = LearningConfig(**{k: v for k, v in {
-        "alpha": args.alpha, "epsilon": args.epsilon, "q_init": args.q_init,
-        "max_episode_steps": args.max_episode_steps}.items() if v is not None})
     world, task, tasks = _learn_world(args)
+    penalty = default_penalty(world, task, *tasks, reading=args.penalty_reading)
+    q_init = args.q_init
+    if q_init == "pessimistic":
+        q_init = float((world.n_agents + 2) * penalty)
+    cfg = LearningConfig(**{k: v for k, v in {
+        "alpha": args.alpha, "epsilon": args.epsilon, "q_init": q_init,
+        "max_episode_steps": args.max_episode_steps}.items() if v is not None})
     starts = evaluation_starts(world, count=args.eval_starts, seed=args.seed)
     criterion = args.criterion or "reachable-goals"
     if args.algorithm == "gol":
-        penalty = default_penalty(world, task, *tasks, reading=args.penalty_reading)
         sim = Simulator.build(world, task, penalty)
         state = init_gol(sim, cfg, seed=args.seed, termination=not args.no_termination,
                          homogeneity=not args.no_homogeneity and world.homogeneous)

@@ -30,6 +30,13 @@ Choices the paper leaves open (each a setting, quoted in the report):
   20 M); CQL and IQL learn tasks one after the other from fresh tables until
   the budget runs out; GOL learns the first task's WVF until its convergence
   criterion holds, then infers every task (Theorem 5).
+* **Initial values**: ``q_init="pessimistic"``, ``(n + 2) R~_min``, below every
+  optimal value, for every algorithm (Algorithm 1 is silent).  Learning then
+  approaches the optimum from below, as the exact solver does; from 0, the
+  unreachable joint goals' values (which pay the penalty) fall by one step cost
+  per backup and stay far too high for millions of steps, and zero-shot
+  inference, which maximises over every joint goal, picks them
+  (``reports/experiments/q-init-0/`` shows that sweep).
 * **Convergence**: evaluated every ``eval_every`` steps by exact returns
   (:mod:`golemm_verify.learning.evaluation`); GOL under ``criterion``
   (default ``reachable-goals``, what path finding can judge).
@@ -88,7 +95,7 @@ class Settings:
     eval_starts: int = 8
     alpha: float = 1.0
     epsilon: float = 0.1
-    q_init: float = 0.0
+    q_init: float | str = "pessimistic"
     max_episode_steps: int = 100
     penalty_reading: str = "diameter"
     criterion: str = "reachable-goals"
@@ -117,7 +124,11 @@ class Settings:
         self.learning_config()
 
     def learning_config(self) -> LearningConfig:
-        return LearningConfig(alpha=self.alpha, epsilon=self.epsilon, q_init=self.q_init,
+        """The learners' configuration (a pessimistic ``q_init`` is checked here with a stand-in value)."""
+        if self.q_init != "pessimistic" and (isinstance(self.q_init, str) or self.q_init is None):
+            raise ExperimentError(f"q_init must be a number or 'pessimistic', got {self.q_init!r}")
+        q_init = -1.0 if self.q_init == "pessimistic" else self.q_init
+        return LearningConfig(alpha=self.alpha, epsilon=self.epsilon, q_init=q_init,
                               max_episode_steps=self.max_episode_steps)
 
     def as_params(self) -> dict:
@@ -181,13 +192,20 @@ def setup(params: dict) -> RunSetup:
     return RunSetup(world, tasks, order, penalty, starts, learner_seed)
 
 
-def _config(params: dict) -> LearningConfig:
+def pessimistic_value(world, penalty) -> float:
+    """``(n + 2) R~_min``: below every optimal value of the grid's tasks and world value functions."""
+    return float((world.n_agents + 2) * penalty)
+
+
+def _config(params: dict, run: RunSetup) -> LearningConfig:
+    q_init = params["q_init"]
+    q_init = pessimistic_value(run.world, run.penalty) if q_init == "pessimistic" else float(q_init)
     return LearningConfig(alpha=float(params["alpha"]), epsilon=float(params["epsilon"]),
-                          q_init=float(params["q_init"]), max_episode_steps=int(params["max_episode_steps"]))
+                          q_init=q_init, max_episode_steps=int(params["max_episode_steps"]))
 
 
 def _learner(algorithm: str, run: RunSetup, task, params: dict, seed: int):
-    cfg = _config(params)
+    cfg = _config(params, run)
     if algorithm in VARIANTS or algorithm == "gol":
         termination, homogeneity = VARIANTS.get(algorithm, (True, True))
         sim = Simulator.build(run.world, task, run.penalty)
