@@ -304,7 +304,7 @@ _PROVENANCE = re.compile(rb"^\| version: [^|]*\|[^\n]*$", re.MULTILINE)
 
 
 def same_result(old: bytes, new: bytes) -> bool:
-    """True when two reports differ at most in their ``version:`` rows (the run's provenance).
+    r"""True when two reports differ at most in their ``version:`` rows (the run's provenance).
 
     >>> same_result(b"| version: hypothesis | 6.1 |\nholds", b"| version: hypothesis | 6.2 |\nholds")
     True
