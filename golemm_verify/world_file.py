@@ -767,14 +767,22 @@ def loads_world(text, path=None, *, max_joint_states: int = MAX_JOINT_STATES) ->
 def read_bounded(path, limit: int, what: str) -> bytes:
     """At most ``limit`` bytes of ``path`` (a regular file); a longer file is refused, never read whole."""
     path = Path(path)
+    chunks, size = [], 0
     try:
         with open(path, "rb") as fh:
-            data = fh.read(limit + 1)
+            if os.fstat(fh.fileno()).st_size > limit:
+                raise _fail(path, f"is larger than the limit of {limit:,} bytes for a {what}")
+            while size <= limit:  # in chunks: a device or a pipe has no size to check first
+                chunk = fh.read(min(2**20, limit + 1 - size))
+                if not chunk:
+                    break
+                chunks.append(chunk)
+                size += len(chunk)
     except OSError as exc:
         raise _fail(path, f"cannot read: {exc.strerror or exc}") from None
-    if len(data) > limit:
+    if size > limit:
         raise _fail(path, f"is larger than the limit of {limit:,} bytes for a {what}")
-    return data
+    return b"".join(chunks)
 
 
 def read_world_file(path, *, max_joint_states: int = MAX_JOINT_STATES,
