@@ -114,20 +114,28 @@ def gol_checkpoints(s: Settings, grouped) -> list[str]:
     return lines
 
 
-def failure_examples(grouped, limit: int = 3) -> list[str]:
+def failure_examples(s: Settings, grouped, limit: int = 4) -> list[str]:
+    """Inference failures recorded at the GOL checkpoints, each traced to its learned entries."""
+    from .validation import describe_failure
+
     out = []
-    for (k, a), recs in sorted(grouped.items()):
-        if a != "gol":
-            continue
-        for r in recs:
-            for f in r.get("checkpoints", {}).get("task", {}).get("failures", []):
-                if len(out) >= limit or f.get("s") is None:
-                    continue
-                e = f["entry"]
-                out.append(f"- {k} goals, task {f['task']}, from {f['start']}: at {f['s']} the inferred policy takes "
-                           f"{f['chosen_action']} (optimal {f['optimal_action']}): the max came from the learned "
-                           f"Q-bar(s, g={e['g']}, a={e['a']}) = {e['learned']:.4g}, exact {e['exact']:.6g}, after "
-                           f"{e['visits']} updates.")
+    for name in ("task", s.criterion):
+        for (k, a), recs in sorted(grouped.items()):
+            if a != "gol":
+                continue
+            for r in recs:
+                for f in r.get("checkpoints", {}).get(name, {}).get("failures", []):
+                    if sum(line.startswith(f"- at the `{name}`") for line in out) >= limit or f.get("s") is None:
+                        continue
+                    if "inferred_learned" in f.get("entry", {}):
+                        text = describe_failure(f)
+                    else:  # records written before the optimal action was traced too
+                        e = f["entry"]
+                        text = (f"from {f['start']}: at {f['s']} the inferred policy takes {f['chosen_action']} "
+                                f"(optimal {f['optimal_action']}); the max came from the learned Q-bar(s, "
+                                f"g={e['g']}, a={e['a']}) = {e['learned']:.4g}, exact {e['exact']:.6g}, after "
+                                f"{e['visits']} updates")
+                    out.append(f"- at the `{name}` check, {k} goals, task {f['task']}: {text}.")
     return out
 
 
@@ -199,9 +207,9 @@ def report(s: Settings, records: dict[str, dict], jobs_params: dict[str, dict], 
                 "GOL keeps learning until its criterion passes; on the way it records, when each check first "
                 "passes, how many of the 2^k tasks the policy inferred from the *learned* WVF solves optimally "
                 "from every evaluation start.", ""] + gol_checkpoints(s, grouped) + [""]
-        examples = failure_examples(grouped)
+        examples = failure_examples(s, grouped)
         if examples:
-            out += ["Inference failures at the `task` check, with the learned entry they came from:", ""] + examples
+            out += ["Inference failures, with the learned entries they came from:", ""] + examples
             out += [""]
         exact_ok = [r.get("exact_inference_ok") for (k, a), rs in grouped.items() if a == "gol" for r in rs]
         out += [f"Zero-shot inference from the *exact* WVF (same penalty) was optimal for every task from every "

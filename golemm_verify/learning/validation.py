@@ -186,39 +186,65 @@ def _goal_rollout_states(state: GOLState, starts: np.ndarray) -> set[tuple[int, 
 
 def explain_failure(state: GOLState, oracle: Oracle, new_task: Task, new_solution, start: int,
                     evaluated: set[tuple[int, int]]) -> dict:
-    """The learned entry an inference failure came from: the first non-optimal inferred action on the rollout."""
+    """The learned entries an inference failure came from, at the first non-optimal inferred action on the rollout.
+
+    ``chosen``: the action taken and the joint goal whose learned entry won the max, with the learned and
+    exact entry and inferred values; ``optimal``: the optimal action (the one the learned table rates highest)
+    and the joint goal of its *exact* max, with its learned entry, how often it was updated and whether the
+    goal-conditioned convergence check passed through that ``(s, g)``.  ``cause`` says which side is wrong:
+    the chosen action's inferred value too high, or the optimal action's too low.
+    """
     world = oracle.world
     dense = state.dense()
     visits = state.dense_visits()
-    shift = zero_shot_shift(world, oracle.task, new_task).astype(np.float64)
+    shift = zero_shot_shift(world, oracle.task, new_task)
     live = ~world.terminated
     mask = new_solution.optimal_action_mask
-    exact_q = oracle.wvf.q_float
+    exact_q = oracle.wvf.q  # Fractions
     s = int(start)
     for t in range(world.n_states + 1):
         if world.all_terminated[s]:
             break
-        values = dense[s] + (live[s].astype(np.float64) @ shift.T)[:, None]  # (G, A)
-        best_per_action = values.max(axis=0)
-        a = int(np.argmax(best_per_action))
+        corr = np.array([sum((shift[g, i] for i in range(world.n_agents) if live[s, i]), 0)
+                         for g in range(world.n_joint_goals)], dtype=object)
+        learned = dense[s] + corr.astype(np.float64)[:, None]  # (G, A)
+        exact = exact_q[s] + corr[:, None]
+        a = int(np.argmax(learned.max(axis=0)))
         if not mask[s, a]:
-            g = int(np.argmax(values[:, a]))
-            a_opt = int(np.flatnonzero(mask[s])[0])
-            g_opt = int(np.argmax(values[:, a_opt]))
+            g = int(np.argmax(learned[:, a]))
+            optimal = np.flatnonzero(mask[s])
+            a_opt = int(optimal[np.argmax(learned.max(axis=0)[optimal])])
+            g_opt = int(np.argmax(exact[:, a_opt]))
+            chosen_exact = max(exact[:, a])
+            too_high = float(learned[:, a].max()) > float(chosen_exact)
             return {
                 "start": str(world.state_label(int(start))), "step": t, "s": str(world.state_label(s)),
                 "chosen_action": str(world.action_label(a)), "optimal_action": str(world.action_label(a_opt)),
                 "entry": {"g": str(world.joint_goal_label(g)), "a": str(world.action_label(a)),
                           "learned": float(dense[s, g, a]), "exact": float(exact_q[s, g, a]),
-                          "visits": int(visits[s, g, a])},
+                          "inferred_learned": float(learned[g, a]), "inferred_exact": float(chosen_exact),
+                          "visits": int(visits[s, g, a]), "in_convergence_check": bool((s, g) in evaluated)},
                 "optimal_entry": {"g": str(world.joint_goal_label(g_opt)), "a": str(world.action_label(a_opt)),
                                   "learned": float(dense[s, g_opt, a_opt]), "exact": float(exact_q[s, g_opt, a_opt]),
-                                  "visits": int(visits[s, g_opt, a_opt])},
-                "state_in_convergence_check": bool(any((s, gg) in evaluated for gg in range(world.n_joint_goals))),
-                "entry_in_convergence_check": bool((s, g) in evaluated),
+                                  "inferred_learned": float(learned[:, a_opt].max()),
+                                  "inferred_exact": float(exact[g_opt, a_opt]),
+                                  "visits": int(visits[s, g_opt, a_opt]),
+                                  "in_convergence_check": bool((s, g_opt) in evaluated)},
+                "cause": "chosen action overestimated" if too_high else "optimal action underestimated",
             }
         s = int(world.next_state[s, a])
     return {"start": str(world.state_label(int(start))), "s": None, "note": "no non-optimal action found"}
+
+
+def describe_failure(f: dict) -> str:
+    """One line for a failure of :func:`explain_failure`."""
+    e, o = f["entry"], f["optimal_entry"]
+    return (f"from {f['start']}: at step {f['step']} in s={f['s']} the inferred policy takes {f['chosen_action']} "
+            f"(inferred {e['inferred_learned']:.6g}, exactly {e['inferred_exact']:.6g}; from Q-bar(s, g={e['g']}) "
+            f"learned {e['learned']:.6g}, exact {e['exact']:.6g}) instead of {f['optimal_action']} (inferred "
+            f"{o['inferred_learned']:.6g}, exactly {o['inferred_exact']:.6g}; Q-bar(s, g={o['g']}) learned "
+            f"{o['learned']:.6g}, exact {o['exact']:.6g}, {o['visits']} updates, "
+            f"{'on' if o['in_convergence_check'] else 'off'} the convergence check's paths): {f['cause']}")
 
 
 def zero_shot_report(state: GOLState, oracle: Oracle, tasks: list[Task], starts: np.ndarray, *,
@@ -281,12 +307,7 @@ class Validation:
                     for f in z.failures:
                         if f.get("s") is None:
                             continue
-                        e = f["entry"]
-                        lines.append(
-                            f"    from {f['start']}: at step {f['step']} in s={f['s']} it takes {f['chosen_action']} "
-                            f"(optimal: {f['optimal_action']}); the max came from Q-bar(s, g={e['g']}, a={e['a']}) "
-                            f"= {e['learned']:.6g} learned vs {e['exact']:.6g} exact ({e['visits']} updates); "
-                            f"convergence check visited this (s, g): {f['entry_in_convergence_check']}")
+                        lines.append("    " + describe_failure(f))
         return "\n".join(lines)
 
 
