@@ -170,7 +170,7 @@ def run_learn(args) -> int:
         sim = Simulator.build(world, task)
         oracle = Oracle.build(world, task)
         state = (init_cql(sim, cfg, seed=args.seed) if args.algorithm == "cql" else
-                 init_iql(sim, cfg, seed=args.seed, observation=args.iql_observation or "local",
+                 init_iql(sim, cfg, seed=args.seed, observation=args.iql_observation or "joint",
                           reward=args.iql_reward or "own"))
     curve = learn_until_optimal(state, oracle, max_steps=steps, eval_every=args.eval_every or max(1, steps // 50),
                                 starts=starts, criterion=criterion, stop_at_optimal=False)

@@ -99,7 +99,7 @@ class Settings:
     max_episode_steps: int = 100
     penalty_reading: str = "diameter"
     criterion: str = "reachable-goals"
-    iql_observation: str = "local"
+    iql_observation: str = "joint"
     iql_reward: str = "own"
     seed: int = 0
 

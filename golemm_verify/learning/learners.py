@@ -41,12 +41,15 @@ parameter of :class:`LearningConfig` or of the learner:
   placement with no agent done, Section 4's randomised placements).
 * **CQL** is Q-learning on joint states and joint actions with the team reward
   of one task (the same kernel with one goal).
-* **IQL**: each agent ``i`` runs Q-learning on ``Q_i(o_i, a^i)``.  The paper
-  does not say what an IQL agent observes or which reward it learns from:
-  ``observation="local"`` (default; its own local state ``s^i``, the usual
-  independent learner, and the reading under which IQL "requires less values to
-  learn", Section 4) or ``"joint"`` (the joint state); ``reward="own"``
-  (default; its own ``R^i_M``) or ``"team"`` (the team reward ``R_M``).  An
+* **IQL**: each agent ``i`` runs Q-learning on ``Q_i(o_i, a^i)`` over its own
+  actions.  The paper does not say what an IQL agent observes or which reward
+  it learns from: ``observation="joint"`` (default; the joint state, as the
+  grid of Section 4 is fully observable; ``n |S| |A^i|`` values, fewer than
+  CQL's ``|S| |A|``, as Section 4 says IQL "requires less values to learn") or
+  ``"local"`` (its own local state ``s^i`` only: blind to the other agent, it
+  almost never reaches an optimal joint policy on small grids);
+  ``reward="own"`` (default; its own ``R^i_M``) or ``"team"`` (the team reward
+  ``R_M``).  An
   agent that has terminated stops learning.  IQL's estimate of ``Q*(s, a)`` is
   ``sum_{i live} Q_i(o_i, a^i)`` with own rewards (the team return is the sum of
   the agents' returns) and the mean over live agents with the team reward.
@@ -287,7 +290,7 @@ class IQLState:
         return total
 
 
-def init_iql(sim: Simulator, config: LearningConfig = LearningConfig(), *, seed: int, observation: str = "local",
+def init_iql(sim: Simulator, config: LearningConfig = LearningConfig(), *, seed: int, observation: str = "joint",
              reward: str = "own") -> IQLState:
     """Fresh independent Q-learners on ``sim``'s task."""
     if observation not in IQL_OBSERVATIONS:
