@@ -1,0 +1,437 @@
+"""Exact world value functions at scale: the layered solver against what a user would pick instead.
+
+On the same instances (Section 4's grid world, all goals desirable, the default
+penalty) and side by side in one run, each method solves the world value
+function ``V-bar*(s, g)`` of every joint goal:
+
+* ``layered``   ours, exact (``fastsolve.solve_wvf_layered``: layers, Theorems 6-7, label setting, numba);
+* ``layered-f`` ours in float64;
+* ``plain``     our reference solver (``solve_wvf(method="plain")``, exact, full Q-bar);
+* ``numpy-vi``  plain numpy value iteration in float64 over the ``(S, G, A)`` reward table (twenty lines below);
+* ``storm-exact`` Storm's exact engine (stormpy, rationals), one MDP per joint goal;
+* ``storm-float`` Storm's fastest float min-max method on this instance (several are timed, the best kept);
+* ``mdptoolbox`` mdptoolbox-hiive's ``ValueIteration`` (gamma = 1, its stopping rule), one MDP per joint goal.
+
+Storm minimises a non-negative expected cost, and with mixed-sign costs it
+returns wrong values without an error; the rewards here mix signs (step costs
+< 0, terminal rewards > 0), so the script passes the *potential-shifted* cost
+``c(s, a) = -R-bar(s, g, a) + M * (number of agents terminating on (s, a))``
+with ``M`` the largest terminal reward, which is >= 0 on these worlds and gives
+``V-bar*(s, g) = M * (live agents in s) - C*(s, g)`` exactly (potential shaping).
+Building Storm's and mdptoolbox's models (from our tables) is not timed; for
+large instances they solve a sample of joint goals and the time is scaled to
+all of them (marked ``*``).
+
+Every method runs in its own subprocess (so that its peak resident memory is
+its own); times are in-process wall clock of the solve only (world building
+reported separately).  Each peer's values are compared with ours: exact
+methods must agree exactly, float ones within a relative 1e-6.  Each round
+runs all methods once, interleaved; the median of ``--repeat`` rounds is
+reported (the machine is shared).
+
+Usage::
+
+    python benchmarks/bench_scale.py                 # --quick: two small instances, 1 round
+    python benchmarks/bench_scale.py --full --repeat 3 --markdown benchmarks/RESULTS.md
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[1]
+#: name -> (n agents, width, height, goals)
+INSTANCES = {
+    "2x5x5/4": (2, 5, 5, 4),
+    "2x7x7/8": (2, 7, 7, 8),
+    "2x10x10/8": (2, 10, 10, 8),
+    "3x4x4/4": (3, 4, 4, 4),
+    "3x5x5/4": (3, 5, 5, 4),
+    "4x3x3/4": (4, 3, 3, 4),
+}
+#: run only when named (--instances): the world's own tables need several GiB
+LARGE = {"4x4x3/4": (4, 4, 3, 4)}
+INSTANCES.update(LARGE)
+#: goal-drawing seed per instance (0 unless the seed-0 goals leave some joint state unable to terminate)
+SEEDS = {"4x3x3/4": 1}
+QUICK = ("2x5x5/4", "2x7x7/8")
+METHODS = ("layered", "layered-f", "plain", "numpy-vi", "storm-exact", "storm-float", "mdptoolbox")
+EXACT = {"layered", "plain", "storm-exact"}
+#: largest |S| * |G| * |A| a full-table method is run on (beyond it the cell says "skipped")
+FULL_TABLE_LIMIT = 400_000_000
+#: joint goals the per-goal peers (Storm, mdptoolbox) solve at most; more are extrapolated
+PEER_GOALS = 8
+SEED = 0
+
+
+def _import_package():
+    try:
+        import golemm_verify  # noqa: F401
+    except ImportError:
+        sys.path.insert(0, str(REPO))
+
+
+def _rss_mib() -> float:
+    import resource
+
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+
+
+def build(name: str):
+    from golemm_verify.diameter import default_penalty
+    from golemm_verify.worlds import grid_task, grid_world
+
+    n, width, height, goals = INSTANCES[name]
+    world = grid_world(width=width, height=height, goals=goals, n_agents=n, seed=SEEDS.get(name, SEED))
+    task = grid_task(world, (1 << goals) - 1)
+    return world, task, default_penalty(world, task)
+
+
+# ====================================================================== peers
+def numpy_vi(reward, next_state, done):
+    """Plain value iteration in numpy, float64, from -inf until nothing changes (the naive reference)."""
+    import numpy as np
+
+    v = np.full(reward.shape[:2], -np.inf)
+    v[done] = 0.0
+    while True:
+        q = reward + v[next_state].transpose(0, 2, 1)  # (S, G, A)
+        new = q.max(axis=2)
+        new[done] = 0.0
+        if np.array_equal(new, v):
+            return v
+        v = new
+
+
+def _peer_goals(world) -> list[int]:
+    import numpy as np
+
+    k = min(PEER_GOALS, world.n_joint_goals)
+    return sorted(set(np.linspace(0, world.n_joint_goals - 1, k).round().astype(int).tolist()))
+
+
+def _goal_tables(world, task, penalty, g):
+    """(reward numerators (S, A), denominator, terminating agents (S, A)) of joint goal ``g``, from our tables."""
+    import numpy as np
+
+    from golemm_verify.fastsolve.solver import scaled_rewards
+
+    rw = scaled_rewards(world, task, penalty)
+    digits = world.joint_goals[g]
+    bg = np.asarray(world.reward_numerator, dtype=np.int64) * rw.scale
+    term_at = world.terminates_at
+    live = ~world.terminated
+    reward = np.zeros((world.n_states, world.n_actions), dtype=np.int64)
+    for i in range(world.n_agents):
+        k = term_at[:, :, i]
+        part = np.where(k >= 0, np.where(k == digits[i], rw.goal_reward[i, np.maximum(k, 0)], rw.penalty), bg[:, :, i])
+        reward += np.where(live[:, i][:, None], part, 0)
+    return reward, rw.denominator, (term_at >= 0).sum(axis=2)
+
+
+def storm_solve(world, task, penalty, goals, exact: bool):
+    """Storm on the potential-shifted non-negative cost, one DRN model per joint goal; returns (V, seconds, method)."""
+    import numpy as np
+    import stormpy
+    import stormpy.environments as envs
+
+    from golemm_verify.fastsolve.solver import scaled_rewards
+
+    rw = scaled_rewards(world, task, penalty)
+    shift = int(max(0, rw.goal_reward.max()))  # M, as a numerator over rw.denominator
+    live = (~world.terminated).sum(axis=1)
+    done = world.all_terminated
+    methods = [None] if exact else ["TOPOLOGICAL", "VALUE_ITERATION", "OPTIMISTIC_VALUE_ITERATION",
+                                    "POLICY_ITERATION"]
+    best = None
+    for method in methods:
+        values = np.empty((world.n_states, len(goals)), dtype=np.int64 if exact else np.float64)
+        total = 0.0
+        for j, g in enumerate(goals):
+            reward, den, n_term = _goal_tables(world, task, penalty, g)
+            cost = -reward + shift * n_term
+            if (cost[~done] < 0).any():
+                raise RuntimeError("the shifted cost is negative: Storm's minimisation would be wrong")
+            path = _write_drn(world, cost, den, exact)
+            model = stormpy.build_model_from_drn[stormpy.Rational if exact else float](path)
+            os.unlink(path)
+            prop = stormpy.parse_properties('R{"cost"}min=? [F "done"]')[0]
+            if exact:
+                env = envs.exact()
+            else:
+                env = envs.Environment()
+                env.solver().min_max().method = getattr(envs.MinMaxMethod, method)
+                env.solver().min_max().precision = stormpy.Rational("1/10000000000")
+            t0 = time.perf_counter()
+            result = stormpy.model_checking(model, prop, environment=env)
+            total += time.perf_counter() - t0
+            if exact:
+                values[:, j] = _exact_numerators(result, world, shift, live, den)
+            else:
+                c = np.array([float(result.get_value(s)) for s in range(world.n_states)])
+                values[:, j] = shift * live / den - c
+        if best is None or total < best[1]:
+            best = (values, total, method or "exact")
+    return best
+
+
+def _exact_numerators(result, world, shift, live, den):
+    """Numerators over ``den`` of ``M * live - C*`` from Storm's rationals (exact; refused if not integral)."""
+    from fractions import Fraction
+
+    import numpy as np
+
+    out = np.empty(world.n_states, dtype=np.int64)
+    for s in range(world.n_states):
+        v = (Fraction(int(shift * live[s]), den) - Fraction(str(result.get_value(s)))) * den
+        if v.denominator != 1:
+            raise RuntimeError(f"Storm's exact value at state {s} is not a multiple of 1/{den}: {v / den}")
+        out[s] = int(v)
+    return out
+
+
+def _write_drn(world, cost, den, exact: bool) -> str:
+    """A DRN file (Storm's explicit format) of the deterministic MDP with action costs ``cost / den``."""
+    done = world.all_terminated
+    lines = ["@type: MDP", "@parameters", "", "@reward_models", "cost", "@nr_states", str(world.n_states),
+             "@nr_choices", str(int(world.n_actions * (~done).sum() + done.sum())), "@model"]
+    nxt = world.next_state
+    for s in range(world.n_states):
+        lines.append(f"state {s} [0]" + (" done" if done[s] else ""))
+        if done[s]:
+            lines.append("\taction 0 [0]")
+            lines.append(f"\t\t{s} : 1")
+            continue
+        for a in range(world.n_actions):
+            c = int(cost[s, a])
+            value = (f"{c}/{den}" if den != 1 else str(c)) if exact else repr(c / den)
+            lines.append(f"\taction {a} [{value}]")
+            lines.append(f"\t\t{int(nxt[s, a])} : 1")
+    fd, path = tempfile.mkstemp(suffix=".drn")
+    with os.fdopen(fd, "w") as f:
+        f.write("\n".join(lines) + "\n")
+    return path
+
+
+def mdptoolbox_solve(world, task, penalty, goals):
+    """mdptoolbox-hiive value iteration (gamma = 1, its span stopping rule with epsilon 1e-12), per joint goal.
+
+    Started from 0 at the all-terminated states and -10**6 elsewhere (from 0 everywhere it stops at wrong
+    values: the span of V - V_prev can vanish before the values do), at most |S| + 2 iterations.
+    """
+    import warnings
+
+    import numpy as np
+    import scipy.sparse as sp
+    from hiive.mdptoolbox.mdp import ValueIteration
+
+    n_s = world.n_states
+    rows = np.arange(n_s)
+    transitions = [sp.csr_matrix((np.ones(n_s), (rows, world.next_state[:, a])), shape=(n_s, n_s))
+                   for a in range(world.n_actions)]
+    values, total = np.empty((n_s, len(goals))), 0.0
+    start = np.where(world.all_terminated, 0.0, -1e6)
+    for j, g in enumerate(goals):
+        reward, den, _ = _goal_tables(world, task, penalty, g)
+        r = reward / den
+        t0 = time.perf_counter()
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            vi = ValueIteration(transitions, r, 1.0, epsilon=1e-12, max_iter=n_s + 2, initial_value=start.tolist(),
+                                skip_check=True)
+            vi.run()
+        total += time.perf_counter() - t0
+        values[:, j] = np.asarray(vi.V)
+    return values, total
+
+
+# ====================================================================== worker
+def worker(name: str, method: str, dump: str) -> dict:
+    import numpy as np
+
+    _import_package()
+    from golemm_verify.fastsolve import solve_wvf_layered
+    from golemm_verify.rewards import extended_team_reward
+    from golemm_verify.solve import solve_wvf
+
+    t0 = time.perf_counter()
+    world, task, penalty = build(name)
+    build_s = time.perf_counter() - t0
+    size = world.n_states * world.n_joint_goals * world.n_actions
+    info = {"build_s": build_s, "n_states": world.n_states, "n_goals": world.n_joint_goals,
+            "n_actions": world.n_actions, "n_agents": world.n_agents}
+    goals = list(range(world.n_joint_goals))
+    note, den = "", 1
+    if method in ("plain", "numpy-vi") and size > FULL_TABLE_LIMIT:
+        return {**info, "skipped": f"|S||G||A| = {size:,} > {FULL_TABLE_LIMIT:,}"}
+    if method in ("storm-exact", "storm-float", "mdptoolbox") and world.n_states * world.n_actions > 3_000_000:
+        return {**info, "skipped": "model too large for the per-goal text export"}
+    if method.startswith("layered"):
+        arithmetic = "exact" if method == "layered" else "float"
+        solve_wvf_layered(world, task, penalty, arithmetic=arithmetic)  # compile / load numba's cache first
+    rss0 = _rss_mib()
+    if method in ("layered", "layered-f"):
+        t0 = time.perf_counter()
+        sol = solve_wvf_layered(world, task, penalty, arithmetic="exact" if method == "layered" else "float")
+        seconds = time.perf_counter() - t0
+        values, den = sol.v_raw(), sol.denominator
+        note = f"{sol.solved_columns} columns" + (", Thm 7" if sol.symmetry else "")
+    elif method == "plain":
+        t0 = time.perf_counter()
+        sol = solve_wvf(world, task, penalty, arithmetic="exact")
+        seconds = time.perf_counter() - t0
+        values, den = sol.v_raw, sol.denominator
+    elif method == "numpy-vi":
+        reward, reward_den = extended_team_reward(world, task, penalty)
+        reward = np.asarray(reward, dtype=np.float64) / reward_den
+        rss0 = _rss_mib()
+        t0 = time.perf_counter()
+        values = numpy_vi(reward, world.next_state, world.all_terminated)
+        seconds = time.perf_counter() - t0
+    else:
+        goals = goals if world.n_joint_goals <= PEER_GOALS else _peer_goals(world)
+        if method == "mdptoolbox":
+            values, seconds = mdptoolbox_solve(world, task, penalty, goals)
+        else:
+            values, seconds, chosen = storm_solve(world, task, penalty, goals, exact=method == "storm-exact")
+            note = chosen
+        if len(goals) < world.n_joint_goals:
+            seconds *= world.n_joint_goals / len(goals)
+            note = (note + ", " if note else "") + f"*{len(goals)} of {world.n_joint_goals} goals"
+    peak = _rss_mib()
+    np.save(dump, values)
+    if method == "storm-exact":
+        from golemm_verify.fastsolve.solver import scaled_rewards
+
+        den = scaled_rewards(world, task, penalty).denominator
+    info["den"] = den
+    return {**info, "seconds": seconds, "peak_mib": peak, "delta_mib": peak - rss0, "goals": goals, "note": note}
+
+
+def _run(name: str, method: str) -> tuple[dict, object]:
+    import numpy as np
+
+    with tempfile.TemporaryDirectory() as tmp:
+        dump = os.path.join(tmp, "v.npy")
+        proc = subprocess.run([sys.executable, __file__, "--worker", name, method, dump], capture_output=True,
+                              text=True, cwd=REPO)
+        if proc.returncode != 0:
+            return {"error": proc.stderr.strip().splitlines()[-1] if proc.stderr else "failed"}, None
+        out = json.loads(proc.stdout.strip().splitlines()[-1])
+        values = np.load(dump) if os.path.exists(dump) else None
+    return out, values
+
+
+def _agreement(method: str, out: dict, values, ours) -> str:
+    """Exact methods: equal numerators over a common denominator; float ones: largest relative difference."""
+    import numpy as np
+
+    if values is None or ours is None:
+        return "-"
+    ours_values, ours_den = ours
+    ref = ours_values[:, out["goals"]]
+    if method in EXACT:
+        same = np.array_equal(values.astype(object) * ours_den, ref.astype(object) * out["den"])
+        return "exact" if same else "DIFFERS"
+    ref = ref / ours_den
+    err = float(np.max(np.abs(values / out["den"] - ref) / np.maximum(1.0, np.abs(ref))))
+    return f"{err:.0e}" if err <= 1e-6 else f"DIFFERS ({err:.1e})"
+
+
+def machine() -> str:
+    def sh(cmd):
+        try:
+            return subprocess.run(cmd, shell=True, capture_output=True, text=True).stdout.strip()
+        except OSError:
+            return "?"
+
+    mem = sh("free -g | awk '/Mem:/ {print $2}'")
+    return (f"`nproc` = {sh('nproc')}, RAM {mem} GiB, Python {platform.python_version()}\n\n"
+            f"```\n{sh('lscpu | head -n 15')}\n```")
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--worker", nargs=3, help=argparse.SUPPRESS)
+    parser.add_argument("--full", action="store_true", help="every instance (default: --quick, two small ones)")
+    parser.add_argument("--quick", action="store_true", help="two small instances (the default)")
+    parser.add_argument("--instances", nargs="+", choices=sorted(INSTANCES))
+    parser.add_argument("--methods", nargs="+", choices=METHODS, default=list(METHODS))
+    parser.add_argument("--repeat", type=int, default=1)
+    parser.add_argument("--markdown", help="write the tables to this file (refused if it exists)")
+    args = parser.parse_args(argv)
+    if args.worker:
+        print(json.dumps(worker(*args.worker)))
+        return 0
+    if args.markdown and os.path.exists(args.markdown):
+        print(f"error: {args.markdown} exists; remove it first", file=sys.stderr)
+        return 2
+    names = args.instances or ([n for n in INSTANCES if n not in LARGE] if args.full else list(QUICK))
+    methods = ["layered"] + [m for m in args.methods if m != "layered"]
+    runs: dict = {(n, m): [] for n in names for m in methods}
+    info: dict = {}
+    for r in range(args.repeat):
+        for name in names:
+            ours = None
+            for method in methods:
+                out, values = _run(name, method)
+                if method == "layered" and values is not None:
+                    ours = (values, out["den"])
+                if "error" not in out and "skipped" not in out:
+                    out["agree"] = _agreement(method, out, values, ours) if method != "layered" else "-"
+                runs[(name, method)].append(out)
+                info.setdefault(name, out)
+                status = out.get("agree", out.get("error", out.get("skipped", "")))
+                print(f"round {r + 1} {name:10s} {method:12s} {out.get('seconds', float('nan')):9.3f} s  {status}",
+                      file=sys.stderr, flush=True)
+    text = render(names, methods, runs, args.repeat)
+    print(text)
+    if args.markdown:
+        tmp = args.markdown + ".tmp"
+        with open(tmp, "w") as f:
+            f.write(f"# bench_scale results\n\nMachine: {machine()}\n\nCommand: `python benchmarks/bench_scale.py "
+                    f"{' '.join(argv or sys.argv[1:])}`\n\n{text}\n")
+        os.replace(tmp, args.markdown)
+    return 0
+
+
+def render(names, methods, runs, repeat) -> str:
+    lines = [f"Median of {repeat} round(s); time = solve only (s); peak = peak RSS of the worker (MiB); "
+             "ratio = method time / layered (exact) time; agree = exact equality (exact methods) or largest "
+             "relative difference (float methods) against ours.", ""]
+    lines.append("| instance | n | S | G | A | build s | method | time s | ratio | peak MiB | agree | note |")
+    lines.append("|---|---|---|---|---|---|---|---|---|---|---|---|")
+    for name in names:
+        base = _median(runs[(name, "layered")], "seconds")
+        for method in methods:
+            rs = runs[(name, method)]
+            first = rs[0]
+            if "error" in first or "skipped" in first:
+                why = first.get("error") or first["skipped"]
+                lines.append(f"| {name} | | | | | | {method} | - | - | - | - | {why} |")
+                continue
+            t = _median(rs, "seconds")
+            lines.append(
+                f"| {name} | {first['n_agents']} | {first['n_states']:,} | {first['n_goals']} | {first['n_actions']} "
+                f"| {_median(rs, 'build_s'):.2f} | {method} | {t:.3f} | {t / base:.1f} | {_median(rs, 'peak_mib'):.0f} "
+                f"| {first.get('agree', '-')} | {first.get('note', '')} |"
+            )
+    return "\n".join(lines)
+
+
+def _median(rs, key) -> float:
+    vals = [r[key] for r in rs if key in r]
+    return statistics.median(vals) if vals else float("nan")
+
+
+if __name__ == "__main__":
+    sys.exit(main())
