@@ -197,11 +197,17 @@ def test_a_partial_run_does_not_shrink_the_summary(tmp_path, one_result):
 CHECK = ["check", "thm-1-i", "lem-5", "--examples", "2", "--no-penalty-study", "--no-progress"]
 
 
-def _check(directory: Path, *extra) -> subprocess.CompletedProcess:
-    """``check`` run in ``directory`` (reports in its ``reports/``, so that reproduce commands read the same)."""
+def _start_check(directory: Path, *extra) -> subprocess.Popen:
+    """``check`` started in ``directory`` (reports in its ``reports/``, so that reproduce commands read the same)."""
     directory.mkdir(exist_ok=True)
-    return subprocess.run([sys.executable, "-m", "golemm_verify", *CHECK, "--reports", "reports", *extra],
-                          capture_output=True, text=True, timeout=300, cwd=directory)
+    return subprocess.Popen([sys.executable, "-m", "golemm_verify", *CHECK, "--reports", "reports", *extra],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, cwd=directory)
+
+
+def _check(directory: Path, *extra) -> int:
+    proc = _start_check(directory, *extra)
+    proc.communicate(timeout=300)
+    return proc.returncode
 
 
 def _tree(directory: Path) -> dict[str, bytes]:
@@ -211,8 +217,8 @@ def _tree(directory: Path) -> dict[str, bytes]:
 
 def test_same_seed_same_bytes_across_processes_and_jobs(tmp_path):
     one, two = tmp_path / "one", tmp_path / "two"
-    assert _check(one, "--jobs", "1").returncode == 0
-    assert _check(two, "--jobs", "2").returncode == 0
+    runs = [_start_check(one, "--jobs", "1"), _start_check(two, "--jobs", "2")]  # two processes at once
+    assert [proc.communicate(timeout=300) and proc.returncode for proc in runs] == [0, 0]
     assert _tree(one) == _tree(two)
     assert json.loads((one / "reports" / "lem-5.case.json").read_text())["claim"] == "lem-5"
 
@@ -220,7 +226,7 @@ def test_same_seed_same_bytes_across_processes_and_jobs(tmp_path):
 @pytest.mark.slow
 def test_same_bytes_after_an_interrupted_and_restarted_run(tmp_path):
     one, restarted = tmp_path / "one", tmp_path / "restarted"
-    assert _check(one, "--jobs", "2").returncode == 0
+    assert _check(one, "--jobs", "2") == 0
     restarted.mkdir()
     proc = subprocess.Popen([sys.executable, "-m", "golemm_verify", *CHECK, "--reports", "reports",
                              "--jobs", "2"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, cwd=restarted)
@@ -230,15 +236,14 @@ def test_same_bytes_after_an_interrupted_and_restarted_run(tmp_path):
     assert proc.returncode in (0, 130)
     # whatever the interrupted run wrote is complete: no temporary file
     assert all(p.name.endswith((".md", ".json")) for p in (restarted / "reports").rglob("*") if p.is_file())
-    assert _check(restarted, "--jobs", "2").returncode == 0
+    assert _check(restarted, "--jobs", "2") == 0
     assert _tree(one) == _tree(restarted)
 
 
 def test_solution_files_are_byte_identical_across_processes(tmp_path):
     paths = [tmp_path / f"{k}.npz" for k in range(2)]
-    for path in paths:
-        proc = subprocess.run([sys.executable, "-m", "golemm_verify", "solve", "--world", "grid", "--width", "3",
-                               "--height", "3", "--goals", "2", "--seed", "5", "--out", str(path)],
-                              capture_output=True, text=True, timeout=120, cwd=ROOT)
-        assert proc.returncode == 0, proc.stderr
+    runs = [subprocess.Popen([sys.executable, "-m", "golemm_verify", "solve", "--world", "grid", "--width", "3",
+                              "--height", "3", "--goals", "2", "--seed", "5", "--out", str(path)],
+                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, cwd=ROOT) for path in paths]
+    assert [proc.communicate(timeout=120) and proc.returncode for proc in runs] == [0, 0]
     assert paths[0].read_bytes() == paths[1].read_bytes()

@@ -182,7 +182,7 @@ def _nothing_written(directory: Path, before: set) -> None:
 
 
 # ---------------------------------------------------------------------- quick (default test command)
-@settings(QUICK, max_examples=12)  # hypothesis-jsonschema generates slowly; the long sweep runs more
+@settings(QUICK, max_examples=8)  # hypothesis-jsonschema generates slowly; the long sweep runs more
 @given(st.data())
 def test_schema_generated_world_documents(data):
     _world_from_schema(data)

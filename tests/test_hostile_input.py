@@ -117,10 +117,9 @@ print(json.dumps(out))
 """
 
 
-@pytest.fixture(scope="module")
-def child_results(tmp_path_factory):
-    """Every :data:`CHILD_CASES` command, run in one child process (1.5 GiB address space, 120 s in all)."""
-    tmp = tmp_path_factory.mktemp("hostile")
+def test_no_hang_no_memory_bomb(tmp_path):
+    """Every :data:`CHILD_CASES` command, in one child process (1.5 GiB address space, 120 s in all)."""
+    tmp = tmp_path
     doc = ring_doc()
     doc["background_reward"][0][0][0] = "-1e100000000"
     write_doc(tmp / "exponent.json", doc)
@@ -130,21 +129,18 @@ def child_results(tmp_path_factory):
     proc = subprocess.run([sys.executable, "-c", _DRIVER.format(memory=CHILD_MEMORY), json.dumps(cases)],
                           capture_output=True, text=True, timeout=120, cwd=ROOT)
     assert proc.returncode == 0, proc.stderr[-3000:]
-    return json.loads(proc.stdout.strip().splitlines()[-1])
-
-
-@pytest.mark.parametrize("name, argv, status, phrases", CHILD_CASES, ids=[c[0] for c in CHILD_CASES])
-def test_no_hang_no_memory_bomb(child_results, name, argv, status, phrases):
-    code, err, out, seconds = child_results[name]
-    assert code == status, (code, err[-2000:])
-    assert seconds < 15, seconds
-    if status == 2:
+    results = json.loads(proc.stdout.strip().splitlines()[-1])
+    failures = []
+    for name, _, status, phrases in CHILD_CASES:
+        code, err, out, seconds = results[name]
         lines = err.strip().splitlines()
-        assert len(lines) == 1 or lines[0].startswith("usage:"), err
-    for phrase in phrases:
-        assert phrase in err, err
-    if name.endswith("task"):  # by hand: every agent goes to its first goal in one step, reward 1 each
-        assert f"V*(s) = {name.split()[0]}" in out
+        ok = code == status and seconds < 15 and all(phrase in err for phrase in phrases)
+        ok = ok and (status == 0 or len(lines) == 1 or lines[0].startswith("usage:"))
+        if name.endswith("task"):  # by hand: every agent goes to its first goal in one step, reward 1 each
+            ok = ok and f"V*(s) = {name.split()[0]}" in out
+        if not ok:
+            failures.append((name, code, round(seconds, 1), err[-500:]))
+    assert failures == []
 
 
 def test_exact_grid_count_without_listing_cells():
