@@ -191,8 +191,8 @@ def explain_failure(state: GOLState, oracle: Oracle, new_task: Task, new_solutio
     ``chosen``: the action taken and the joint goal whose learned entry won the max, with the learned and
     exact entry and inferred values; ``optimal``: the optimal action (the one the learned table rates highest)
     and the joint goal of its *exact* max, with its learned entry, how often it was updated and whether the
-    goal-conditioned convergence check passed through that ``(s, g)``.  ``cause`` says which side is wrong:
-    the chosen action's inferred value too high, or the optimal action's too low.
+    goal-conditioned convergence check passed through that ``(s, g)``; :func:`failure_cause` says which side
+    is wrong.
     """
     world = oracle.world
     dense = state.dense()
@@ -216,7 +216,6 @@ def explain_failure(state: GOLState, oracle: Oracle, new_task: Task, new_solutio
             a_opt = int(optimal[np.argmax(learned.max(axis=0)[optimal])])
             g_opt = int(np.argmax(exact[:, a_opt]))
             chosen_exact = max(exact[:, a])
-            too_high = float(learned[:, a].max()) > float(chosen_exact)
             return {
                 "start": str(world.state_label(int(start))), "step": t, "s": str(world.state_label(s)),
                 "chosen_action": str(world.action_label(a)), "optimal_action": str(world.action_label(a_opt)),
@@ -230,10 +229,23 @@ def explain_failure(state: GOLState, oracle: Oracle, new_task: Task, new_solutio
                                   "inferred_exact": float(exact[g_opt, a_opt]),
                                   "visits": int(visits[s, g_opt, a_opt]),
                                   "in_convergence_check": bool((s, g_opt) in evaluated)},
-                "cause": "chosen action overestimated" if too_high else "optimal action underestimated",
             }
         s = int(world.next_state[s, a])
     return {"start": str(world.state_label(int(start))), "s": None, "note": "no non-optimal action found"}
+
+
+#: Differences below this (float64 rounding of learned sums) do not count as over- or underestimates.
+ROUNDING = 1e-9
+
+
+def failure_cause(f: dict) -> str:
+    """Which side of a failure of :func:`explain_failure` is wrong, beyond float rounding."""
+    e, o = f["entry"], f["optimal_entry"]
+    if e["inferred_learned"] > e["inferred_exact"] + ROUNDING:
+        return "the chosen action is overestimated"
+    if o["inferred_learned"] < o["inferred_exact"] - ROUNDING:
+        return "the optimal action is underestimated"
+    return "an exact tie broken by float rounding"
 
 
 def describe_failure(f: dict) -> str:
@@ -244,7 +256,7 @@ def describe_failure(f: dict) -> str:
             f"learned {e['learned']:.6g}, exact {e['exact']:.6g}) instead of {f['optimal_action']} (inferred "
             f"{o['inferred_learned']:.6g}, exactly {o['inferred_exact']:.6g}; Q-bar(s, g={o['g']}) learned "
             f"{o['learned']:.6g}, exact {o['exact']:.6g}, {o['visits']} updates, "
-            f"{'on' if o['in_convergence_check'] else 'off'} the convergence check's paths): {f['cause']}")
+            f"{'on' if o['in_convergence_check'] else 'off'} the convergence check's paths): {failure_cause(f)}")
 
 
 def zero_shot_report(state: GOLState, oracle: Oracle, tasks: list[Task], starts: np.ndarray, *,
