@@ -569,11 +569,17 @@ def _bounds_from(value, world: World, tasks: list[Task], path) -> RewardBounds |
         return None
     if not isinstance(value, dict) or set(value) != {"r_min", "r_max"}:
         raise _bad(path, "reward_bounds", 'an object {"r_min": ..., "r_max": ...}', value)
-    bounds = RewardBounds(
-        _parse_rational(value["r_min"], path, "reward_bounds.r_min"),
-        _parse_rational(value["r_max"], path, "reward_bounds.r_max"),
-    )
-    bounds.check(world, *tasks)
+    try:
+        bounds = RewardBounds(
+            _parse_rational(value["r_min"], path, "reward_bounds.r_min"),
+            _parse_rational(value["r_max"], path, "reward_bounds.r_max"),
+        )
+        bounds.check(world, *tasks)
+    except WorldFileError:
+        raise
+    except GolemmError as exc:  # the same error class, with the file and the key named
+        where = f"{path}: " if path is not None else ""
+        raise type(exc)(f"{where}key 'reward_bounds': {exc}", witness=exc.witness) from None
     return bounds
 
 

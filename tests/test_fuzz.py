@@ -245,9 +245,10 @@ def test_schema_accepts_every_valid_world_file():
 
 # ---------------------------------------------------------------------- the long sweep
 @pytest.mark.slow
-@pytest.mark.parametrize("fuzz", [_world_from_schema, _mutated_world, _corrupted_world])
-def test_long_sweep_world_files(fuzz):
-    SLOW(given(st.data())(fuzz))()
+@pytest.mark.parametrize("fuzz, examples", [(_world_from_schema, 200), (_mutated_world, 1500),
+                                            (_corrupted_world, 1500)])
+def test_long_sweep_world_files(fuzz, examples):
+    settings(SLOW, max_examples=examples)(given(st.data())(fuzz))()
 
 
 @pytest.mark.slow

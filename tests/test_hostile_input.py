@@ -431,6 +431,10 @@ def test_validation_errors_name_the_file():
     doc["next_state"][2] = [0, 0, 0]  # the goal state moves: not absorbing
     with pytest.raises(InvalidWorldError, match="^w.json: "):
         loads_world(json.dumps(doc), "w.json")
+    doc = ring_doc()
+    doc["reward_bounds"] = {"r_min": "-1/2", "r_max": "5"}  # the step reward -1 lies below r_min
+    with pytest.raises(GolemmError, match="^w.json: key 'reward_bounds': background reward -1"):
+        loads_world(json.dumps(doc), "w.json")
 
 
 # ====================================================================== defect 6: smaller
