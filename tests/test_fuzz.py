@@ -1,7 +1,7 @@
 """Fuzzing the file readers (issue 7): every input loads and validates, or is refused with a named error.
 
 Inputs: documents generated from the shipped JSON Schema of the world format
-(hypothesis-jsonschema), valid world, case and solution files mutated field by
+(a small generator for the schema's keywords), valid world, case and solution files mutated field by
 field, and byte-level corruptions of their text.  Each input must either load
 (and then the world is valid: :class:`~golemm_verify.world.World` validates on
 construction) or raise a :class:`~golemm_verify.errors.GolemmError`, within a
@@ -127,12 +127,56 @@ def _refused_or_valid(text) -> None:
         assert result.world.n_states >= 1  # a loaded world passed World's validation on construction
 
 
+def from_schema(node: dict, root: dict, depth: int = 0):
+    """Documents of the JSON Schema subset the world schema uses ($ref, anyOf, const, type, properties,
+    required, additionalProperties false, items, min/maxItems, min/maximum, pattern, maxLength).
+
+    Written here because hypothesis-jsonschema 0.23.1 calls a Hypothesis internal (``cu.many``) that
+    current Hypothesis releases no longer have; :func:`test_schema_strategy_is_schema_valid` checks
+    this generator against the ``jsonschema`` validator.
+    """
+    if "$ref" in node:
+        name = node["$ref"].rsplit("/", 1)[1]
+        return from_schema(root["$defs"][name], root, depth)
+    if "anyOf" in node:
+        return st.one_of([from_schema(n, root, depth) for n in node["anyOf"]])
+    if "const" in node:
+        return st.just(node["const"])
+    kind = node.get("type")
+    if isinstance(kind, list):
+        return st.one_of([from_schema({**node, "type": k}, root, depth) for k in kind])
+    if kind == "object":
+        props = node.get("properties", {})
+        required = set(node.get("required", ()))
+        return st.fixed_dictionaries(
+            {k: from_schema(v, root, depth + 1) for k, v in props.items() if k in required},
+            optional={k: from_schema(v, root, depth + 1) for k, v in props.items() if k not in required},
+        )
+    if kind == "array":
+        low = node.get("minItems", 0)
+        high = min(node.get("maxItems", low + 3), low + 3)
+        return st.lists(from_schema(node.get("items", {}), root, depth + 1), min_size=low, max_size=high)
+    if kind == "string":
+        if "pattern" in node:
+            return st.from_regex(node["pattern"], fullmatch=True).filter(
+                lambda s: len(s) <= node.get("maxLength", 10**9))
+        return st.text(max_size=min(node.get("maxLength", 12), 12))
+    if kind == "integer":
+        return st.integers(node.get("minimum"), node.get("maximum"))
+    if kind == "number":
+        return st.floats(allow_nan=False, allow_infinity=False)
+    if kind == "boolean":
+        return st.booleans()
+    if kind == "null":
+        return st.none()
+    raise AssertionError(f"schema keyword set not handled by the test generator: {node}")
+
+
 @functools.cache
 def schema_documents():
-    """Documents of the shipped world schema (hypothesis-jsonschema), built once."""
-    from hypothesis_jsonschema import from_schema
-
-    return from_schema(world_schema())
+    """Documents of the shipped world schema, built once."""
+    schema = world_schema()
+    return from_schema(schema, schema)
 
 
 def _world_from_schema(data) -> None:
@@ -182,7 +226,7 @@ def _nothing_written(directory: Path, before: set) -> None:
 
 
 # ---------------------------------------------------------------------- quick (default test command)
-@settings(QUICK, max_examples=8)  # hypothesis-jsonschema generates slowly; the long sweep runs more
+@settings(QUICK, max_examples=25)
 @given(st.data())
 def test_schema_generated_world_documents(data):
     _world_from_schema(data)
@@ -242,6 +286,16 @@ def test_schema_accepts_every_valid_world_file():
     doc["discount"] = 0.9
     assert list(validator.iter_errors(doc))  # and it refuses an unknown key, as the reader does
 
+
+
+@settings(QUICK, max_examples=25)
+@given(st.data())
+def test_schema_strategy_is_schema_valid(data):
+    """The test's own schema generator yields documents the jsonschema validator accepts."""
+    import jsonschema
+
+    doc = data.draw(schema_documents())
+    assert list(jsonschema.Draft202012Validator(world_schema()).iter_errors(doc)) == []
 
 # ---------------------------------------------------------------------- the long sweep
 @pytest.mark.slow
