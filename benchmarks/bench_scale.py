@@ -9,7 +9,8 @@ function ``V-bar*(s, g)`` of every joint goal:
 * ``plain``     our reference solver (``solve_wvf(method="plain")``, exact, full Q-bar);
 * ``numpy-vi``  plain numpy value iteration in float64 over the ``(S, G, A)`` reward table (twenty lines below);
 * ``storm-exact`` Storm's exact engine (stormpy, rationals), one MDP per joint goal;
-* ``storm-float`` Storm's fastest float min-max method on this instance (several are timed, the best kept);
+* ``storm-float`` Storm's faster float min-max method on this instance (topological and value iteration
+  are timed, the best kept);
 * ``mdptoolbox`` mdptoolbox-hiive's ``ValueIteration`` (gamma = 1, its stopping rule), one MDP per joint goal.
 
 Storm minimises a non-negative expected cost, and with mixed-sign costs it
@@ -150,8 +151,8 @@ def storm_solve(world, task, penalty, goals, exact: bool):
     shift = int(max(0, rw.goal_reward.max()))  # M, as a numerator over rw.denominator
     live = (~world.terminated).sum(axis=1)
     done = world.all_terminated
-    methods = [None] if exact else ["TOPOLOGICAL", "VALUE_ITERATION", "OPTIMISTIC_VALUE_ITERATION",
-                                    "POLICY_ITERATION"]
+    methods = [None] if exact else ["TOPOLOGICAL", "VALUE_ITERATION"]  # with policy iteration and optimistic
+    # value iteration added, the float worker on 2x7x7/8 had not finished after 7 minutes
     best = None
     for method in methods:
         values = np.empty((world.n_states, len(goals)), dtype=np.int64 if exact else np.float64)
@@ -273,7 +274,7 @@ def worker(name: str, method: str, dump: str) -> dict:
     note, den = "", 1
     if method in ("plain", "numpy-vi") and size > FULL_TABLE_LIMIT:
         return {**info, "skipped": f"|S||G||A| = {size:,} > {FULL_TABLE_LIMIT:,}"}
-    if method in ("storm-exact", "storm-float", "mdptoolbox") and world.n_states * world.n_actions > 3_000_000:
+    if method in ("storm-exact", "storm-float", "mdptoolbox") and world.n_states * world.n_actions > 1_000_000:
         return {**info, "skipped": "model too large for the per-goal text export"}
     if method.startswith("layered"):
         arithmetic = "exact" if method == "layered" else "float"
