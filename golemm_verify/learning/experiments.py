@@ -20,8 +20,9 @@ Choices the paper leaves open (each a setting, quoted in the report):
 * **Penalty**: Definition 1's bound ``n((R_min - R_max) D + R_min)`` over
   every task of the distribution, ``D`` under the ``diameter`` reading
   (``def-1-bound-diameter`` finds no counterexample; the sound ``state-count``
-  reading makes the penalty, and so GOL's learning of unreachable joint goals,
-  an order of magnitude slower).  Every run also checks that zero-shot
+  reading makes the penalty about 100 times larger, e.g. -31,700 against -340
+  on a 5x5 grid with 4 goals, and from zero initial values GOL's learning of
+  unreachable joint goals correspondingly slower).  Every run also checks that zero-shot
   inference from the *exact* WVF under this penalty is optimal for every task
   (``exact_inference_ok`` in the record).
 * **Starts**: training episodes start at any placement with no agent done;
@@ -29,7 +30,9 @@ Choices the paper leaves open (each a setting, quoted in the report):
 * **Quota** (Figure 3(a)): one shared step budget per run (quick 5 M, full
   20 M); CQL and IQL learn tasks one after the other from fresh tables until
   the budget runs out; GOL learns the first task's WVF until its convergence
-  criterion holds, then infers every task (Theorem 5).
+  criterion holds, then infers every task (Theorem 5).  The quick quota is
+  about 15 times GOL's mean steps to converge on the 4x4 grid (~0.3 M), so that
+  GOL's upfront cost fits and each baseline can learn several tasks.
 * **Initial values**: ``q_init="pessimistic"``, ``(n + 2) R~_min``, below every
   optimal value, for every algorithm (Algorithm 1 is silent).  Learning then
   approaches the optimum from below, as the exact solver does; from 0, the
@@ -37,6 +40,9 @@ Choices the paper leaves open (each a setting, quoted in the report):
   per backup and stay far too high for millions of steps, and zero-shot
   inference, which maximises over every joint goal, picks them
   (``reports/experiments/q-init-0/`` shows that sweep).
+* **IQL** reads the joint state and learns from its own reward
+  (:mod:`golemm_verify.learning.learners`); ``iql_observation="local"`` is the
+  other reading.
 * **Convergence**: evaluated every ``eval_every`` steps by exact returns
   (:mod:`golemm_verify.learning.evaluation`); GOL under ``criterion``
   (default ``reachable-goals``, what path finding can judge).
