@@ -146,6 +146,7 @@ def plot(s: Settings, series: dict, path: Path) -> bool:
 
         matplotlib.use("Agg")
         import matplotlib.pyplot as plt
+        import matplotlib.ticker
     except ImportError:
         return False
     fig, ax = plt.subplots(figsize=(6, 4), dpi=100)
@@ -160,6 +161,7 @@ def plot(s: Settings, series: dict, path: Path) -> bool:
         ax.plot(k, m, marker="o", label=label)
         ax.fill_between(k, np.maximum(m - h, 1e-9), m + h, alpha=0.2)
     ax.set_xlabel("number of goals")
+    ax.xaxis.set_major_locator(matplotlib.ticker.MaxNLocator(integer=True))
     ax.set_yscale("log")
     ax.set_ylabel("tasks learnt or inferred" if s.experiment == "fig3a" else "steps until optimal convergence")
     ax.set_title({"fig3a": "Figure 3(a): tasks within the step quota", "fig3b": "Figure 3(b): one task",
