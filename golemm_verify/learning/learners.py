@@ -160,7 +160,7 @@ def init_gol(sim: Simulator, config: LearningConfig = LearningConfig(), *, seed:
     if sim.penalty is None:
         raise LearningConfigError("goal-oriented learning needs a simulator built with a penalty (R~_min)")
     world = sim.world
-    check_table_budget(world, world.n_states * world.n_joint_goals * 2 // 8, "goal-oriented learner's storage map")
+    check_table_budget(world, world.n_states * world.n_joint_goals, "goal-oriented learner's storage map")
     if homogeneity:
         check_equivariant(world, sim.agent_reward)
     plan = storage_plan(world, termination=termination, homogeneity=homogeneity)

@@ -150,9 +150,14 @@ def start_states(world: World, starts=None) -> np.ndarray:
     return arr
 
 
-def check_table_budget(world: World, n_entries: int, what: str, budget: int = DEFAULT_LEARNER_BUDGET) -> None:
-    """Refuse, before allocating, a learner whose ``n_entries`` values (and their counts) exceed ``budget``."""
-    needed = n_entries * (8 + 4) + world.n_states * world.n_actions * world.n_agents * 8 * 4
+def check_table_budget(world: World, n_entries: int, what: str, budget: int = DEFAULT_LEARNER_BUDGET, *,
+                       bytes_per_entry: int = 16) -> None:
+    """Refuse, before allocating, a learner whose ``n_entries`` entries exceed ``budget``.
+
+    An entry costs ``bytes_per_entry`` (a float64 value and an int64 update count by default); the
+    simulator's own tables (four (n, S, A) float64 and int64 tables) are added.
+    """
+    needed = n_entries * bytes_per_entry + world.n_states * world.n_actions * world.n_agents * 8 * 4
     if needed > budget:
         raise WorldTooLargeError(
             f"{world.name}: a tabular {what} would store {n_entries:,} values and need about "
