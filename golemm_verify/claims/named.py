@@ -181,9 +181,38 @@ NAMED: tuple[NamedInstance, ...] = (
 )
 
 
+def _ring_three() -> tuple[World, Task, Task]:
+    world = ring_world(n_agents=3, ring_size=3, goals=((0, 2),) * 3)
+    return (world, Task.from_rewards(world, [[5, -5]] * 3, name="M1"),
+            Task.from_rewards(world, [[-5, 5]] * 3, name="M2"))
+
+
+def _grid_three(goals) -> Callable[[], tuple[World, Task, Task]]:
+    def build():
+        world = grid_world(width=3, height=2, goals=goals, n_agents=3)
+        k = len(goals)
+        return (world, grid_task(world, [True] + [False] * (k - 1), name="M1"),
+                grid_task(world, [False] + [True] * (k - 1), name="M2"))
+    return build
+
+
+#: Three-agent instances, where Section 3.3.2's counts and Theorem 7's permutations say the most
+#: (permutations that are not involutions, ``|G^j| P n`` differing from the multiset count).  They are
+#: not in :data:`NAMED`, so ``golemm-verify check`` and its reports do not run on them (the exact claim
+#: checks over their ``(S, G, A)`` tables take minutes); ``tests/test_named_three_agents.py`` checks them.
+NAMED_THREE_AGENT: tuple[NamedInstance, ...] = (
+    NamedInstance("ring-3x3", "3 agents on separate 3-cell rings, all with goals {0, 2} (125 joint states)",
+                  _ring_three, kinds=("general", "homogeneous", "homogeneous-policy")),
+    NamedInstance("grid-3x2-3-agents", "Section 4's grid world, 3x2, 3 agents, goals (0,0), (1,0), (2,0)",
+                  _grid_three([(0, 0), (1, 0), (2, 0)]), kinds=("general", "homogeneous"), quick=False),
+    NamedInstance("grid-3x2-3-agents-4-goals", "Section 4's grid world, 3x2, 3 agents, goals at the four corners",
+                  _grid_three([(0, 0), (2, 0), (0, 1), (2, 1)]), kinds=("general", "homogeneous"), quick=False),
+)
+
+
 @cache
 def _built(name: str) -> tuple[World, Task, Task]:
-    for inst in NAMED:
+    for inst in NAMED + NAMED_THREE_AGENT:
         if inst.name == name:
             return inst.build()
     raise KeyError(name)
