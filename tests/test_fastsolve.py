@@ -9,6 +9,7 @@ plant a wrong reduction and check that the values then differ.
 
 from __future__ import annotations
 
+import math
 import os
 import subprocess
 import sys
@@ -203,10 +204,46 @@ def test_theorem_7_refused_on_heterogeneous_agents():
 def test_memory_budget_refused_before_allocation():
     world = grid_world(width=3, height=3, goals=3, n_agents=2)
     task = grid_task(world, 7)
-    with pytest.raises(WorldTooLargeError, match=r"needs about .* GiB, over the budget"):
+    with pytest.raises(WorldTooLargeError, match=r"needs about .* GiB \([\d,]+ bytes\), over the budget"):
         solve_wvf_layered(world, task, -1000, memory_budget=10_000)
     with pytest.raises(WorldTooLargeError, match="materialising Q-bar"):
         solve_wvf_layered(world, task, -1000).to_solution(memory_budget=10_000)
+
+
+def test_memory_refusal_names_the_budget_needed_and_the_largest_grid_that_fits():
+    """The largest fitting setting is checked against worlds actually built, not against the closed form."""
+    from golemm_verify.fastsolve.solver import exclusive_layer_sizes, layered_memory_estimate
+
+    fits = grid_world(width=3, height=3, goals=3, n_agents=2)  # 9 cells
+    too_big = grid_world(width=5, height=2, goals=3, n_agents=2)  # 10 cells
+    budget = layered_memory_estimate(fits, symmetry=True)
+    assert layered_memory_estimate(too_big, symmetry=True) > budget
+    world = grid_world(width=4, height=4, goals=3, n_agents=2)
+    needed = layered_memory_estimate(world, symmetry=True)
+    with pytest.raises(WorldTooLargeError) as info:
+        solve_wvf_layered(world, grid_task(world, 7), -1000, memory_budget=budget)
+    message = str(info.value)
+    assert f"({needed:,} bytes)" in message and f"memory_budget >= {needed:,}" in message
+    assert "with 2 agents and 3 goals at most 9 cells (e.g. a 3x3 grid)" in message
+    solve_wvf_layered(fits, grid_task(fits, 7), -1000, memory_budget=budget)  # and that one does fit
+    # fewer goals on the same 16 cells: 2 goals fit a budget between the 2- and 3-goal estimates
+    two = grid_world(width=4, height=4, goals=2, n_agents=2)
+    budget = layered_memory_estimate(two, symmetry=True)
+    with pytest.raises(WorldTooLargeError, match="on these 16 cells at most 2 goals"):
+        solve_wvf_layered(world, grid_task(world, 7), -1000, memory_budget=budget)
+    # the layer sizes behind the closed form, against the grid's own state count
+    from golemm_verify.worlds.grid import grid_joint_state_count
+
+    for n, f, k in ((2, 9, 3), (3, 6, 4), (4, 9, 4)):
+        total = sum(math.comb(n, t) * c for t, c in enumerate(exclusive_layer_sizes(f, k, n)))
+        assert total == grid_joint_state_count(f, 1, k, n)
+
+
+def test_memory_refusal_of_a_world_without_cells_names_the_budget_only():
+    world = random_world(n_agents=2, n_local_states=3, n_actions=2, goals_per_agent=2, seed=0)
+    task = Task.from_rewards(world, [[1, -1], [2, 0]])
+    with pytest.raises(WorldTooLargeError, match=r"needs memory_budget >= [\d,]+$"):
+        solve_wvf_layered(world, task, -100, memory_budget=100)
 
 
 def test_bad_options_refused():

@@ -8,6 +8,8 @@
 from .solver import (
     LayeredWVF,
     UnsupportedBySolverError,
+    exclusive_memory_estimate,
+    largest_fitting,
     layered_memory_estimate,
     layers_of,
     solve_wvf_layered,
@@ -17,6 +19,8 @@ from .symmetry import require_symmetry, symmetry_problem
 __all__ = [
     "LayeredWVF",
     "UnsupportedBySolverError",
+    "exclusive_memory_estimate",
+    "largest_fitting",
     "layered_memory_estimate",
     "layers_of",
     "require_symmetry",

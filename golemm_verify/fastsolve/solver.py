@@ -164,12 +164,82 @@ def layered_memory_estimate(world: World, *, symmetry: bool = False, full_q: boo
     return layers.size * 8 + per_layer + perms + full
 
 
-def _refuse(world: World, needed: int, budget: int, what: str) -> None:
+def exclusive_layer_sizes(n_cells: int, n_goals: int, n_agents: int) -> list[int]:
+    """States per layer with ``t`` terminated agents, ``t = 0..n``, of a world with exclusive cells.
+
+    In Section 4's grid (and the shared ring) no two agents share a cell and a
+    terminated agent stays on its goal cell: a layer with terminated set ``T``
+    (``|T| = t``) places its terminated agents on distinct goal cells
+    (``k P t`` ways) and the live ones on distinct other cells (``(f - t) P (n - t)``).
+    Summed over the ``C(n, t)`` sets this is :func:`~golemm_verify.worlds.grid.grid_joint_state_count`.
+    """
+    return [math.perm(n_goals, t) * math.perm(n_cells - t, n_agents - t) for t in range(n_agents + 1)]
+
+
+def exclusive_memory_estimate(n_cells: int, n_goals: int, n_agents: int, n_actions: int, *,
+                              symmetry: bool = False) -> int:
+    """:func:`layered_memory_estimate` of an exclusive-cell world from its sizes alone (nothing is built)."""
+    sizes = exclusive_layer_sizes(n_cells, n_goals, n_agents)
+    n = n_agents
+    store = sum(math.comb(n, t) * c * n_goals ** (n - t) for t, c in enumerate(sizes))
+    n_states = sum(math.comb(n, t) * c for t, c in enumerate(sizes))
+    perms = math.factorial(n) * n_states * 8 if symmetry else 0
+    return store * 8 + max(sizes) * n_actions * 8 * 6 + perms
+
+
+def _exclusive_sizes(world: World) -> tuple[int, int] | None:
+    """``(cells f, goals k)`` when ``world``'s layers are exactly those of an exclusive-cell world, else None."""
+    n, k = world.n_agents, len(world.goals[0])
+    if len(set(world.local_states)) != 1 or len(set(world.goals)) != 1:
+        return None
+    f = len(world.local_states[0]) - k  # every goal cell has a live and a terminated local state
+    lay = layers_of(world)
+    expected = exclusive_layer_sizes(f, k, n)
+    for m in range(2**n):
+        if len(lay.states.get(m, ())) != expected[bin(m).count("1")]:
+            return None
+    return f, k
+
+
+def largest_fitting(world: World, budget: int, *, symmetry: bool = False) -> str:
+    """The largest setting of ``world``'s kind whose layered solve fits in ``budget`` bytes (a sentence, or "").
+
+    For exclusive-cell worlds (grids, shared rings): the most cells with the same
+    agents and goals, and the most goals on the same cells.
+    """
+    sizes = _exclusive_sizes(world)
+    if sizes is None:
+        return ""
+    f, k = sizes
+    n, a = world.n_agents, world.n_actions
+
+    def fits(cells, goals):
+        return exclusive_memory_estimate(cells, goals, n, a, symmetry=symmetry) <= budget
+
+    parts = []
+    cells = max((c for c in range(max(n, k), f) if fits(c, k)), default=None)
+    if cells is not None:
+        parts.append(f"with {n} agents and {k} goals at most {cells} cells (e.g. a {_grid_shape(cells)} grid)")
+    goals = max((g for g in range(n if n <= f else 1, k) if fits(f, g)), default=None)
+    if goals is not None:
+        parts.append(f"on these {f} cells at most {goals} goals")
+    if not parts:
+        return f"; no smaller grid with {n} agents fits"
+    return "; it fits " + " or ".join(parts)
+
+
+def _grid_shape(cells: int) -> str:
+    """The squarest ``w x h`` grid with at most ``cells`` cells and ``w * h`` largest."""
+    best = max(((w, cells // w) for w in range(1, math.isqrt(cells) + 1)), key=lambda wh: (wh[0] * wh[1], wh[0]))
+    return f"{best[1]}x{best[0]}"
+
+
+def _refuse(world: World, needed: int, budget: int, what: str, hint: str = "") -> None:
     store = needed / 2**30
     raise WorldTooLargeError(
         f"{world.name}: {what} over |S|={world.n_states:,} joint states, |G|={world.n_joint_goals:,} joint goals "
-        f"and |A|={world.n_actions:,} joint actions needs about {store:.2f} GiB, over the budget of "
-        f"{budget / 2**30:.2f} GiB",
+        f"and |A|={world.n_actions:,} joint actions needs about {store:.2f} GiB ({needed:,} bytes), over the "
+        f"budget of {budget / 2**30:.2f} GiB; it needs memory_budget >= {needed:,}{hint}",
         witness=needed,
     )
 
@@ -275,7 +345,8 @@ def solve_wvf_layered(
     use_symmetry = symmetry is True or (symmetry == "auto" and symmetry_problem(world, task) is None)
     needed = layered_memory_estimate(world, symmetry=use_symmetry)
     if needed > memory_budget:
-        _refuse(world, needed, memory_budget, "the layered V-bar store")
+        _refuse(world, needed, memory_budget, "the layered V-bar store",
+                largest_fitting(world, memory_budget, symmetry=use_symmetry))
     rw = scaled_rewards(world, task, penalty)
     lay = layers_of(world)
     dtype = np.float64 if arithmetic == "float" else np.int64
