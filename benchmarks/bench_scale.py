@@ -33,7 +33,8 @@ reported (the machine is shared).
 Usage::
 
     python benchmarks/bench_scale.py                 # --quick: two small instances, 1 round
-    python benchmarks/bench_scale.py --full --repeat 3 --markdown benchmarks/RESULTS.md
+    python benchmarks/bench_scale.py --full --repeat 3 --markdown benchmarks/RESULTS.md [--overwrite]
+    python benchmarks/bench_scale.py --scaling --markdown benchmarks/RESULTS.md --overwrite  # its section only
 """
 
 from __future__ import annotations
@@ -59,9 +60,18 @@ INSTANCES = {
     "3x5x5/4": (3, 5, 5, 4),
     "4x3x3/4": (4, 3, 3, 4),
 }
-#: run only when named (--instances): the world's own tables need several GiB
+#: run only when named (--instances) or by --scaling: the world's own tables need several GiB
 LARGE = {"4x4x3/4": (4, 4, 3, 4)}
+#: the --scaling sweep: |S| grows with the grid, |G| with the goals, n from 2 to 4 (layered solver only)
+SCALING = {
+    "2x7x7/4": (2, 7, 7, 4), "2x7x7/6": (2, 7, 7, 6), "3x6x6/4": (3, 6, 6, 4), "3x5x5/5": (3, 5, 5, 5),
+}
+SCALING_NAMES = ("2x5x5/4", "2x7x7/4", "2x7x7/6", "2x7x7/8", "2x10x10/8", "3x4x4/4", "3x5x5/4", "3x5x5/5",
+                 "3x6x6/4", "4x3x3/4", "4x4x3/4")
+#: the memory the scaling section extrapolates to
+TARGET_GIB = 24
 INSTANCES.update(LARGE)
+INSTANCES.update(SCALING)
 #: goal-drawing seed per instance (0 unless the seed-0 goals leave some joint state unable to terminate)
 SEEDS = {"4x3x3/4": 1}
 QUICK = ("2x5x5/4", "2x7x7/8")
@@ -260,16 +270,18 @@ def worker(name: str, method: str, dump: str) -> dict:
     import numpy as np
 
     _import_package()
-    from golemm_verify.fastsolve import solve_wvf_layered
+    from golemm_verify.fastsolve import layered_memory_estimate, solve_wvf_layered
     from golemm_verify.rewards import extended_team_reward
     from golemm_verify.solve import solve_wvf
 
+    rss_start = _rss_mib()
     t0 = time.perf_counter()
     world, task, penalty = build(name)
     build_s = time.perf_counter() - t0
     size = world.n_states * world.n_joint_goals * world.n_actions
     info = {"build_s": build_s, "n_states": world.n_states, "n_goals": world.n_joint_goals,
-            "n_actions": world.n_actions, "n_agents": world.n_agents}
+            "n_actions": world.n_actions, "n_agents": world.n_agents, "start_mib": rss_start,
+            "build_peak_mib": _rss_mib(), "estimate_mib": layered_memory_estimate(world, symmetry=True) / 2**20}
     goals = list(range(world.n_joint_goals))
     note, den = "", 1
     if method in ("plain", "numpy-vi") and size > FULL_TABLE_LIMIT:
@@ -368,15 +380,24 @@ def main(argv=None) -> int:
     parser.add_argument("--instances", nargs="+", choices=sorted(INSTANCES))
     parser.add_argument("--methods", nargs="+", choices=METHODS, default=list(METHODS))
     parser.add_argument("--repeat", type=int, default=1)
-    parser.add_argument("--markdown", help="write the tables to this file (refused if it exists)")
+    parser.add_argument("--scaling", action="store_true",
+                        help="the layered solver alone on the scaling sweep (|S|, |G|, n = 2..4), with peak memory "
+                        f"and an extrapolation to {TARGET_GIB} GiB")
+    parser.add_argument("--markdown", help="write the tables to this file (refused if it exists, see --overwrite)")
+    parser.add_argument("--overwrite", action="store_true",
+                        help="replace an existing --markdown file atomically (with --scaling: only its "
+                        "'## Scaling' section, the rest is kept)")
     args = parser.parse_args(argv)
     if args.worker:
         print(json.dumps(worker(*args.worker)))
         return 0
-    if args.markdown and os.path.exists(args.markdown):
-        print(f"error: {args.markdown} exists; remove it first", file=sys.stderr)
+    if args.markdown and os.path.exists(args.markdown) and not args.overwrite:
+        print(f"error: {args.markdown} exists; pass --overwrite to replace it", file=sys.stderr)
         return 2
-    names = args.instances or ([n for n in INSTANCES if n not in LARGE] if args.full else list(QUICK))
+    if args.scaling:
+        return scaling(args.instances or list(SCALING_NAMES), args.markdown, argv)
+    names = args.instances or ([n for n in INSTANCES if n not in LARGE and n not in SCALING] if args.full
+                               else list(QUICK))
     methods = ["layered"] + [m for m in args.methods if m != "layered"]
     runs: dict = {(n, m): [] for n in names for m in methods}
     info: dict = {}
@@ -397,12 +418,101 @@ def main(argv=None) -> int:
     text = render(names, methods, runs, args.repeat)
     print(text)
     if args.markdown:
-        tmp = args.markdown + ".tmp"
-        with open(tmp, "w") as f:
-            f.write(f"# bench_scale results\n\nMachine: {machine()}\n\nCommand: `python benchmarks/bench_scale.py "
-                    f"{' '.join(argv or sys.argv[1:])}`\n\n{text}\n")
-        os.replace(tmp, args.markdown)
+        keep = ""
+        if os.path.exists(args.markdown):  # --overwrite: the scaling section of the old file is kept
+            old = Path(args.markdown).read_text()
+            keep = old[old.index(SCALING_HEADING):] if SCALING_HEADING in old else ""
+        _write_atomically(args.markdown, f"# bench_scale results\n\nMachine: {machine()}\n\nCommand: "
+                          f"`python benchmarks/bench_scale.py {' '.join(argv or sys.argv[1:])}`\n\n{text}\n"
+                          + (f"\n{keep}" if keep else ""))
     return 0
+
+
+SCALING_HEADING = "## Scaling"
+
+
+def _write_atomically(path: str, text: str) -> None:
+    """Write ``text`` to a new file beside ``path`` and rename it over ``path`` (never a half-written file)."""
+    fd, tmp = tempfile.mkstemp(dir=os.path.dirname(os.path.abspath(path)), suffix=".tmp")
+    try:
+        with os.fdopen(fd, "w") as f:
+            f.write(text)
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)  # mkstemp's 0600 would make the results private
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+def scaling(names, markdown, argv) -> int:
+    """One layered (exact) solve per instance, each in its own process; table, then the 24 GiB extrapolation."""
+    rows = []
+    for name in names:
+        out, _ = _run(name, "layered")
+        print(f"scaling {name:10s} {out.get('build_s', float('nan')):8.2f} s build  "
+              f"{out.get('seconds', float('nan')):8.3f} s solve  {out.get('peak_mib', float('nan')):8.0f} MiB "
+              f"{out.get('error', '')}", file=sys.stderr, flush=True)
+        rows.append((name, out))
+    text = render_scaling(rows)
+    print(text)
+    if markdown:
+        old = Path(markdown).read_text() if os.path.exists(markdown) else "# bench_scale results\n"
+        head = old[:old.index(SCALING_HEADING)].rstrip("\n") if SCALING_HEADING in old else old.rstrip("\n")
+        _write_atomically(markdown, f"{head}\n\n{SCALING_HEADING}\n\nCommand: `python benchmarks/bench_scale.py "
+                          f"{' '.join(argv or sys.argv[1:])}` (same machine)\n\n{text}\n")
+    return 0
+
+
+def render_scaling(rows) -> str:
+    """The measured table, then the largest grids within TARGET_GIB for 3 and 4 agents (extrapolated)."""
+    from golemm_verify.fastsolve import exclusive_memory_estimate
+    from golemm_verify.worlds.grid import grid_joint_state_count
+
+    lines = ["Measured, one round, layered exact solver (Theorem 7 on): build = world construction (s); "
+             "solve = layered solve (s); store = the solver's own memory estimate (V-bar store, one layer's edges, "
+             "permutation maps); after build / peak = peak RSS of the process after building the world / at the "
+             "end (MiB, the interpreter and numba included).", "",
+             "| instance | n | \\|S\\| | \\|G\\| | \\|A\\| | build s | solve s | store MiB | after build MiB "
+             "| peak MiB |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
+    measured = {}
+    for name, out in rows:
+        if "seconds" not in out:
+            lines.append(f"| {name} | | | | | | - | | | {out.get('error') or out.get('skipped')} |")
+            continue
+        measured[name] = out
+        lines.append(f"| {name} | {out['n_agents']} | {out['n_states']:,} | {out['n_goals']:,} | {out['n_actions']:,} "
+                     f"| {out['build_s']:.2f} | {out['seconds']:.3f} | {out['estimate_mib']:.0f} "
+                     f"| {out['build_peak_mib']:.0f} | {out['peak_mib']:.0f} |")
+    lines += ["", f"Within {TARGET_GIB} GiB (extrapolated, square-ish grids with 4 goals): the peak is modelled as "
+              "base + c * |S||A| (the world's tables, its construction's temporaries and the solver's edge tables "
+              "all grow with |S||A|) + the V-bar store estimate, with base and c fitted to the two largest "
+              "measured instances of each n; the joint-state counts are exact (closed form), the peaks are not "
+              "measured.", ""]
+    for n in (3, 4):
+        pts = sorted(((o["n_states"] * o["n_actions"], o["peak_mib"] - o["estimate_mib"]) for o in measured.values()
+                      if o["n_agents"] == n and o["n_goals"] == 4**n), key=lambda p: p[0])
+        if len(pts) < 2:
+            lines.append(f"* {n} agents: fewer than two measured instances, no extrapolation.")
+            continue
+        (x0, y0), (x1, y1) = pts[-2], pts[-1]
+        c = (y1 - y0) / (x1 - x0)
+        base = y1 - c * x1
+        best = None
+        for side in range(3, 40):
+            for w, h in ((side, side), (side + 1, side)):
+                s_count = grid_joint_state_count(w, h, 4, n)
+                peak = base + c * s_count * 5**n + exclusive_memory_estimate(w * h, 4, n, 5**n, symmetry=True) / 2**20
+                if peak <= TARGET_GIB * 1024:
+                    best = (w, h, s_count, peak)
+        if best:
+            w, h, s_count, peak = best
+            lines.append(f"* {n} agents, 4 goals: up to about a {w}x{h} grid ({s_count:,} joint states, predicted peak "
+                         f"{peak / 1024:.1f} GiB; fit c = {c * 2**20:.0f} bytes per (s, a), base {base:.0f} MiB).")
+    return "\n".join(lines)
 
 
 def render(names, methods, runs, repeat) -> str:
