@@ -37,6 +37,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .._jit import HAVE_NUMBA, njit
+
 
 def resolve_moves(cells, targets) -> np.ndarray:
     """Cells the agents end up in under the conflict rule of this module.
@@ -67,6 +69,45 @@ def resolve_moves(cells, targets) -> np.ndarray:
     >>> resolve_moves([0, 1], [1, 2]).tolist()      # following is allowed
     [1, 2]
     """
+    cells, targets = np.broadcast_arrays(
+        np.asarray(cells, dtype=np.int64), np.asarray(targets, dtype=np.int64)
+    )
+    if not HAVE_NUMBA or cells.ndim == 0 or cells.shape[-1] == 0:
+        return resolve_moves_numpy(cells, targets)
+    n = cells.shape[-1]
+    flat_cells = np.ascontiguousarray(cells).reshape(-1, n)
+    final = np.ascontiguousarray(targets).reshape(-1, n).copy()
+    _resolve_rows(flat_cells, final)
+    return final.reshape(cells.shape)
+
+
+@njit
+def _resolve_rows(cells, final):  # pragma: no cover - compiled (the numpy version is the reference)
+    """:func:`resolve_moves_numpy`'s rounds, one row (joint state and action) at a time, in place."""
+    n_rows, n = cells.shape
+    revert = np.zeros(n, dtype=np.bool_)
+    for r in range(n_rows):
+        while True:
+            changed = False
+            for i in range(n):
+                revert[i] = False
+                if final[r, i] == cells[r, i]:
+                    continue
+                for j in range(n):
+                    if j != i and (final[r, i] == final[r, j]
+                                   or (final[r, i] == cells[r, j] and final[r, j] == cells[r, i])):
+                        revert[i] = True
+                        changed = True
+                        break
+            if not changed:
+                break
+            for i in range(n):
+                if revert[i]:
+                    final[r, i] = cells[r, i]
+
+
+def resolve_moves_numpy(cells, targets) -> np.ndarray:
+    """The rule of :func:`resolve_moves` with numpy temporaries over all rows at once (the reference)."""
     cells, final = np.broadcast_arrays(
         np.asarray(cells, dtype=np.int64), np.asarray(targets, dtype=np.int64)
     )

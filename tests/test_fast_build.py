@@ -1,0 +1,79 @@
+"""World construction with the compiled conflict rule builds the same worlds as the numpy reference.
+
+``resolve_moves`` runs the rule of :mod:`golemm_verify.worlds._moves` row by row
+in a numba kernel; ``resolve_moves_numpy`` is the vectorised version it replaced
+(kept as the reference, and used when numba is missing).  Every table of every
+cell world built both ways must be identical, array for array.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import golemm_verify.worlds._tables as tables_module
+from golemm_verify.claims.named import NAMED, NAMED_THREE_AGENT
+from golemm_verify.worlds import grid_world, ring_world
+from golemm_verify.worlds._moves import resolve_moves, resolve_moves_numpy
+
+FIELDS = ("joint_states", "next_state", "reward_numerator", "terminated", "joint_actions", "joint_goals")
+
+
+def _tables(world) -> dict:
+    out = {f: np.asarray(getattr(world, f)) for f in FIELDS}
+    out["reward_denominator"] = world.reward_denominator
+    out["names"] = (world.name, world.local_states, world.actions, world.goals, world.homogeneous)
+    return out
+
+
+def _same(a: dict, b: dict) -> bool:
+    return all(
+        (np.array_equal(a[k], b[k]) and a[k].dtype == b[k].dtype) if isinstance(a[k], np.ndarray) else a[k] == b[k]
+        for k in a
+    )
+
+
+BUILDS = [
+    *[(inst.name, lambda inst=inst: inst.build()[0]) for inst in NAMED + NAMED_THREE_AGENT],
+    ("grid-5x5-2", lambda: grid_world(width=5, height=5, goals=4, n_agents=2)),
+    ("grid-4x3-3", lambda: grid_world(width=4, height=3, goals=4, n_agents=3)),
+    ("grid-3x2-4", lambda: grid_world(width=3, height=2, goals=[(0, 0), (2, 0), (0, 1), (2, 1)], n_agents=4)),
+    pytest.param("grid-4x2-4", lambda: grid_world(width=4, height=2, goals=[(0, 0), (1, 0), (2, 0), (3, 0)],
+                                                  n_agents=4), marks=pytest.mark.slow),
+    ("ring-shared-2x6", lambda: ring_world(n_agents=2, ring_size=6, goals=((0, 3),) * 2, shared_ring=True)),
+]
+
+
+@pytest.mark.parametrize("name,build", BUILDS, ids=[b.values[0] if hasattr(b, "values") else b[0] for b in BUILDS])
+def test_worlds_identical_with_compiled_and_numpy_conflict_rule(name, build, monkeypatch):
+    fast = _tables(build())
+    monkeypatch.setattr(tables_module, "resolve_moves", resolve_moves_numpy)
+    assert _same(fast, _tables(build())), name
+
+
+def test_comparison_fails_with_a_wrong_conflict_rule(monkeypatch):
+    """A rule that lets agents swap cells changes the grid's tables, and the comparison says so."""
+    build = lambda: grid_world(width=3, height=2, goals=[(0, 0), (2, 1)], n_agents=2)  # noqa: E731
+    reference = _tables(build())
+
+    def swaps_allowed(cells, targets):
+        cells, targets = np.broadcast_arrays(np.asarray(cells), np.asarray(targets))
+        out = resolve_moves_numpy(cells, targets)
+        swap = (targets[..., 0] == cells[..., 1]) & (targets[..., 1] == cells[..., 0])
+        out[swap] = targets[swap]
+        return out
+
+    monkeypatch.setattr(tables_module, "resolve_moves", swaps_allowed)
+    assert not _same(reference, _tables(build()))
+
+
+def test_compiled_rule_equals_numpy_rule_on_many_random_rows():
+    rng = np.random.default_rng(11)
+    for n in range(1, 6):
+        cells = np.argsort(rng.random((4000, 9)), axis=1)[:, :n]  # distinct cells per row
+        targets = np.where(rng.random((4000, n)) < 0.3, cells, rng.integers(9, size=(4000, n)))
+        assert np.array_equal(resolve_moves(cells, targets), resolve_moves_numpy(cells, targets)), n
+    # broadcasting (S, 1, n) against (S, A, n), as cell_world calls it
+    cells = np.argsort(rng.random((50, 9)), axis=1)[:, None, :3]
+    targets = rng.integers(9, size=(50, 7, 3))
+    assert np.array_equal(resolve_moves(cells, targets), resolve_moves_numpy(cells, targets))
