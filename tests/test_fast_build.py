@@ -46,6 +46,9 @@ BUILDS = [
 
 @pytest.mark.parametrize("name,build", BUILDS, ids=[b.values[0] if hasattr(b, "values") else b[0] for b in BUILDS])
 def test_worlds_identical_with_compiled_and_numpy_conflict_rule(name, build, monkeypatch):
+    import golemm_verify.worlds._moves as moves
+
+    monkeypatch.setattr(moves, "SMALL", 0)  # the compiled kernel even on small worlds
     fast = _tables(build())
     monkeypatch.setattr(tables_module, "resolve_moves", resolve_moves_numpy)
     assert _same(fast, _tables(build())), name
@@ -67,7 +70,10 @@ def test_comparison_fails_with_a_wrong_conflict_rule(monkeypatch):
     assert not _same(reference, _tables(build()))
 
 
-def test_compiled_rule_equals_numpy_rule_on_many_random_rows():
+def test_compiled_rule_equals_numpy_rule_on_many_random_rows(monkeypatch):
+    import golemm_verify.worlds._moves as moves
+
+    monkeypatch.setattr(moves, "SMALL", 0)  # the compiled kernel even on small inputs
     rng = np.random.default_rng(11)
     for n in range(1, 6):
         cells = np.argsort(rng.random((4000, 9)), axis=1)[:, :n]  # distinct cells per row

@@ -39,6 +39,10 @@ import numpy as np
 
 from .._jit import HAVE_NUMBA, njit
 
+#: below this many (row, agent) entries the numpy version is used: loading the compiled kernel costs
+#: about 0.3 s per process, more than the whole rule on a two-agent grid
+SMALL = 2**20
+
 
 def resolve_moves(cells, targets) -> np.ndarray:
     """Cells the agents end up in under the conflict rule of this module.
@@ -72,7 +76,7 @@ def resolve_moves(cells, targets) -> np.ndarray:
     cells, targets = np.broadcast_arrays(
         np.asarray(cells, dtype=np.int64), np.asarray(targets, dtype=np.int64)
     )
-    if not HAVE_NUMBA or cells.ndim == 0 or cells.shape[-1] == 0:
+    if not HAVE_NUMBA or cells.ndim == 0 or cells.size < SMALL:
         return resolve_moves_numpy(cells, targets)
     n = cells.shape[-1]
     flat_cells = np.ascontiguousarray(cells).reshape(-1, n)
