@@ -126,7 +126,7 @@ def add_parser(subparsers) -> None:
 
 
 def run_compare(args) -> int:
-    from ..world_file import _write_atomic
+    from ..world_file import write_atomic
     from .compare import Tolerance, dumps_judgement, judge, render_text
 
     if args.exact and (args.atol is not None or args.rtol is not None):
@@ -148,7 +148,7 @@ def run_compare(args) -> int:
     sys.stdout.write(text)
     if args.out is not None:
         _refuse_existing(args.out, args.overwrite)
-        _write_atomic(args.out, text.encode("utf-8"))
+        write_atomic(args.out, text.encode("utf-8"))
     return 0 if judgement.ok else 1
 
 

@@ -8,14 +8,14 @@ quoted beside ours; plots use a log scale where the paper's do (Figure 3(a)).
 
 from __future__ import annotations
 
+import io
 import math
-import os
-import tempfile
 from collections import defaultdict
 from pathlib import Path
 
 import numpy as np
 
+from ..world_file import write_atomic
 from .experiments import VARIANTS, Settings
 
 #: What Section 4 reports, quoted beside our numbers.
@@ -169,26 +169,11 @@ def plot(s: Settings, series: dict, path: Path) -> bool:
     ax.legend()
     ax.grid(True, which="both", alpha=0.3)
     fig.tight_layout()
-    write_atomic(path, lambda f: fig.savefig(f, format="png", metadata={"Software": None}))
+    buffer = io.BytesIO()
+    fig.savefig(buffer, format="png", metadata={"Software": None})
+    write_atomic(path, buffer.getvalue())
     plt.close(fig)
     return True
-
-
-def write_atomic(path: Path, write) -> None:
-    """Write ``path`` through a temporary file in its directory and an atomic rename."""
-    path = Path(path)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as f:
-            write(f)
-            f.flush()
-            os.fsync(f.fileno())
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
 
 
 def report(s: Settings, records: dict[str, dict], jobs_params: dict[str, dict], versions: dict[str, str],

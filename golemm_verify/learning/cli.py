@@ -210,6 +210,7 @@ def _versions() -> dict[str, str]:
 
 
 def run_experiment(args) -> int:
+    from ..world_file import write_atomic
     from . import analysis, experiments
     from .sweep import read_store, run_sweep
 
@@ -236,6 +237,6 @@ def run_experiment(args) -> int:
     _, series = analysis.tables(s, analysis.group(records, params))
     plot_name = f"{stem}.png" if analysis.plot(s, series, out_dir / f"{stem}.png") else None
     text = analysis.report(s, records, params, _versions(), plot_name)
-    analysis.write_atomic(out_dir / f"{stem}.md", lambda f: f.write(text.encode()))
+    write_atomic(out_dir / f"{stem}.md", text.encode())
     print(f"{len(records)} runs in {store}; report {out_dir / f'{stem}.md'}")
     return 0

@@ -59,7 +59,7 @@ from tqdm import tqdm
 
 from .. import __version__
 from ..errors import SweepStoreError
-from ..world_file import _write_atomic
+from ..world_file import write_atomic
 
 try:  # pragma: no cover - which branch runs depends on the platform
     import fcntl
@@ -290,7 +290,7 @@ class _StoreWriter:
     def replace(self, data: bytes) -> None:
         """Atomically make ``data`` the store's contents (write-then-rename) and keep the lock."""
         try:
-            _write_atomic(self.path, data)
+            write_atomic(self.path, data)
         except OSError as exc:
             raise SweepStoreError(f"{self.path}: cannot write the sweep store: {exc.strerror or exc}") from None
         old, self.file = self.file, self._open_locked()
