@@ -42,6 +42,7 @@ from ..world import Task, World
 from . import kernels
 from .learners import LearningConfigError, _run_kernel, check_count, train
 from .simulator import start_states
+from .storage import StoragePlan, task_plan
 
 GOL_CRITERIA = ("all-goals", "reachable-goals", "task")
 
@@ -131,13 +132,16 @@ def criterion_optimal(state, oracle: Oracle, starts: np.ndarray, criterion: str 
     return ok[reachable]
 
 
-def task_q_optimal(oracle: Oracle, q: np.ndarray, starts: np.ndarray) -> np.ndarray:
-    """(starts,) bool: the greedy policy of any (S, A) table ``q`` attains ``V*_M`` exactly (first action on ties)."""
+def task_q_optimal(oracle: Oracle, q: np.ndarray, starts: np.ndarray, plan: StoragePlan | None = None) -> np.ndarray:
+    """(starts,) bool: the greedy policy of any (S, A) table ``q`` attains ``V*_M`` exactly (first action on ties).
+
+    ``plan`` is :func:`~golemm_verify.learning.storage.task_plan` of the world, built when not given.
+    """
     world = oracle.world
+    plan = task_plan(world) if plan is None else plan
     returns, proper = _run_kernel(
         kernels.gol_greedy_returns, world.next_state, world.all_terminated, oracle.task_reward_num[None, :, :, None],
-        np.zeros((1, 1), dtype=np.int64), np.where(world.all_terminated, -1, np.arange(world.n_states))[:, None],
-        np.zeros((world.n_states, 1), dtype=np.int64), np.arange(world.n_actions)[None, :],
+        np.zeros((1, 1), dtype=np.int64), plan.row, plan.perm, plan.action_map,
         np.ascontiguousarray(q, dtype=np.float64), starts, world.n_states + 1,
     )
     return proper[:, 0] & (returns[:, 0] == oracle.optimal_task_return(starts))
@@ -158,7 +162,7 @@ def greedy_optimal(state, oracle: Oracle, starts: np.ndarray) -> np.ndarray:
         target = np.asarray(oracle.wvf.v_raw)[starts]
         return proper & (returns == target)
     if state.algorithm == "cql":
-        return task_q_optimal(oracle, state.q, starts)
+        return task_q_optimal(oracle, state.q, starts, state.plan)
     returns, proper = _run_kernel(
         kernels.iql_greedy_returns, world.next_state, world.all_terminated, world.terminated, state.observation,
         state.strides, state.n_local_actions, oracle.task_reward_num, state.q, starts, max_len,

@@ -66,7 +66,7 @@ from .._jit import HAVE_NUMBA
 from ..errors import GolemmError
 from . import kernels
 from .simulator import Simulator, check_table_budget
-from .storage import StoragePlan, check_equivariant, storage_plan
+from .storage import StoragePlan, check_equivariant, storage_plan, task_plan
 
 ALGORITHMS = ("gol", "cql", "iql")
 IQL_OBSERVATIONS = ("local", "joint")
@@ -190,9 +190,13 @@ def train_gol(state: GOLState, n_steps: int) -> GOLState:
 # ====================================================================== CQL
 @dataclass(eq=False)
 class CQLState:
-    """Centralised Q-learning: ``Q(s, a)`` over joint states and joint actions for one task."""
+    """Centralised Q-learning: ``Q(s, a)`` over joint states and joint actions for one task.
+
+    ``plan`` is :func:`~golemm_verify.learning.storage.task_plan`: the GOL kernel with one goal.
+    """
 
     sim: Simulator
+    plan: StoragePlan
     config: LearningConfig
     q: np.ndarray
     vmax: np.ndarray
@@ -210,30 +214,13 @@ class CQLState:
         return out
 
 
-def _single_goal_tables(sim: Simulator):
-    row = np.where(sim.done, -1, np.arange(sim.world.n_states))[:, None].astype(np.int64)
-    return (
-        np.ascontiguousarray(sim.task_reward[None, :, :, None]),
-        np.zeros((1, 1), dtype=np.int64),
-        row,
-        np.zeros_like(row),
-        np.arange(sim.world.n_actions, dtype=np.int64)[None, :],
-        _ptr(sim.done),
-        np.zeros(int((~sim.done).sum()), dtype=np.int64),
-    )
-
-
-def _ptr(done: np.ndarray) -> np.ndarray:
-    return np.concatenate([[0], np.cumsum(~done)]).astype(np.int64)
-
-
 def init_cql(sim: Simulator, config: LearningConfig = LearningConfig(), *, seed: int) -> CQLState:
     """A fresh centralised Q-learner on ``sim``'s task."""
     world = sim.world
     check_table_budget(world, world.n_states * world.n_actions, "centralised Q-learner")
     n_s, n_a = world.n_states, world.n_actions
     return CQLState(
-        sim=sim, config=config, q=np.full((n_s, n_a), float(config.q_init)),
+        sim=sim, plan=task_plan(world), config=config, q=np.full((n_s, n_a), float(config.q_init)),
         vmax=np.full(n_s, float(config.q_init)), visits=np.zeros((n_s, n_a), dtype=np.int64),
         rng=seed_state(seed), walker=np.array([-1, 0, 0], dtype=np.int64),
     )
@@ -242,12 +229,12 @@ def init_cql(sim: Simulator, config: LearningConfig = LearningConfig(), *, seed:
 def train_cql(state: CQLState, n_steps: int) -> CQLState:
     """Advance centralised Q-learning by ``n_steps`` steps (in place)."""
     n_steps = check_count(n_steps, "steps")
-    sim, cfg = state.sim, state.config
-    reward, goals, row, perm, amap, ptr, upd = _single_goal_tables(sim)
+    sim, plan, cfg = state.sim, state.plan, state.config
     state.episodes += _run_kernel(
-        kernels.gol_train, sim.next_state, sim.done, reward, goals, row, perm, amap, ptr, upd, state.q,
-        state.vmax, state.visits, sim.starts, float(cfg.alpha), float(cfg.epsilon), int(cfg.max_episode_steps),
-        n_steps, state.rng, state.walker,
+        kernels.gol_train, sim.next_state, sim.done, sim.task_reward[None, :, :, None], np.zeros((1, 1), np.int64),
+        plan.row, plan.perm, plan.action_map, plan.update_ptr, plan.update_goals, state.q, state.vmax, state.visits,
+        sim.starts, float(cfg.alpha), float(cfg.epsilon), int(cfg.max_episode_steps), n_steps, state.rng,
+        state.walker,
     )
     state.steps += n_steps
     return state

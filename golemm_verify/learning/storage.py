@@ -182,6 +182,22 @@ def storage_plan(world: World, *, termination: bool = True, homogeneity: bool = 
     )
 
 
+def task_plan(world: World) -> StoragePlan:
+    """The storage of a task's ``Q(s, a)`` (CQL): one goal, row ``s`` for every live state, no symmetry."""
+    live = ~world.all_terminated
+    return StoragePlan(
+        termination=False,
+        homogeneity=False,
+        row=np.where(live, np.arange(world.n_states), -1)[:, None].astype(np.int64),
+        perm=np.zeros((world.n_states, 1), dtype=np.int64),
+        action_map=np.arange(world.n_actions, dtype=np.int64)[None, :],
+        update_ptr=np.concatenate([[0], np.cumsum(live)]).astype(np.int64),
+        update_goals=np.zeros(int(live.sum()), dtype=np.int64),
+        n_rows=world.n_states,
+        n_actions=world.n_actions,
+    )
+
+
 def _require_homogeneous_goals(world: World) -> None:
     if len(set(world.local_states)) != 1 or len(set(world.actions)) != 1 or len(set(world.goals)) != 1:
         raise NotHomogeneousError(
