@@ -107,6 +107,15 @@ def extended_team_reward(world: World, task: Task, penalty) -> tuple[np.ndarray,
     return np.ascontiguousarray(np.moveaxis(total, 2, 1)), den
 
 
+def goal_reward_matrix(world: World, task: Task) -> np.ndarray:
+    """(G, n) Fractions ``R_hat^i(g^i)`` of every joint goal (joint goals as :attr:`World.joint_goals`)."""
+    task.check_matches(world)
+    out = np.empty((world.n_joint_goals, world.n_agents), dtype=object)
+    for i in range(world.n_agents):
+        out[:, i] = [task.goal_reward[i][int(k)] for k in world.joint_goals[:, i]]
+    return out
+
+
 def default_bounds(world: World, *tasks: Task, bounds: RewardBounds | None = None) -> RewardBounds:
     """``bounds`` checked against the world and tasks, or the tightest bounds derived from them."""
     if bounds is None:

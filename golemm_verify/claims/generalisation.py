@@ -13,6 +13,7 @@ import dataclasses
 import numpy as np
 
 from ..reachability import JOINT
+from ..rewards import goal_reward_matrix
 from ..world import Task
 from .base import Context, Verdict, compare_arrays
 
@@ -21,11 +22,7 @@ NEG_INF = float("-inf")
 
 def goal_reward_table(ctx: Context, task: Task) -> np.ndarray:
     """(G, n) Fractions ``R_hat^i(g^i)`` for every joint goal."""
-    world = ctx.world
-    out = np.empty((world.n_joint_goals, world.n_agents), dtype=object)
-    for i in range(world.n_agents):
-        out[:, i] = [task.goal_reward[i][int(k)] for k in world.joint_goals[:, i]]
-    return out
+    return goal_reward_matrix(ctx.world, task)
 
 
 def indicator(ctx: Context, *, at: str, live: bool) -> np.ndarray:

@@ -26,21 +26,12 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..reachability import JOINT, reachable_joint_goals
-from ..rewards import task_reward
+from ..rewards import goal_reward_matrix, task_reward
 from ..solve import solve_task
 from ..world import Task, World
 from . import kernels
 from .evaluation import Oracle, greedy_optimal
 from .learners import GOLState, _run_kernel
-
-
-def goal_reward_matrix(world: World, task: Task) -> np.ndarray:
-    """(G, n) Fractions ``R_hat^i(g^i)`` of every joint goal."""
-    task.check_matches(world)
-    out = np.empty((world.n_joint_goals, world.n_agents), dtype=object)
-    for i in range(world.n_agents):
-        out[:, i] = [task.goal_reward[i][int(k)] for k in world.joint_goals[:, i]]
-    return out
 
 
 def zero_shot_shift(world: World, learned_task: Task, new_task: Task) -> np.ndarray:
