@@ -297,18 +297,18 @@ def test_experiment_sweep_resumes_and_matches_a_dask_cluster(tmp_path):
 
     E, s = _tiny_fig4()
     jobs = E.jobs(s)
-    whole = run_sweep(jobs, E.run_job, tmp_path / "a.jsonl", sweep_id="t", sweep_params=s.as_params(),
+    whole = run_sweep(jobs, E.run_job, tmp_path / "a.jsonl", sweep_id="t", sweep_params=s.run_params(),
                       progress=False)
     # an interrupted sweep: only the first two runs stored, then resumed in two processes
-    part = run_sweep(jobs[:2], E.run_job, tmp_path / "b.jsonl", sweep_id="t", sweep_params=s.as_params(),
+    part = run_sweep(jobs[:2], E.run_job, tmp_path / "b.jsonl", sweep_id="t", sweep_params=s.run_params(),
                      progress=False)
     assert list(part) == [j.id for j in jobs[:2]]
-    resumed = run_sweep(jobs, E.run_job, tmp_path / "b.jsonl", sweep_id="t", sweep_params=s.as_params(),
+    resumed = run_sweep(jobs, E.run_job, tmp_path / "b.jsonl", sweep_id="t", sweep_params=s.run_params(),
                         processes=2, progress=False)
     assert resumed == whole == read_store(tmp_path / "b.jsonl", sweep_id="t")
     distributed = pytest.importorskip("distributed")
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as c:
-        on_dask = run_sweep(jobs, E.run_job, tmp_path / "c.jsonl", sweep_id="t", sweep_params=s.as_params(),
+        on_dask = run_sweep(jobs, E.run_job, tmp_path / "c.jsonl", sweep_id="t", sweep_params=s.run_params(),
                             scheduler=c.scheduler_address, progress=False)
     assert on_dask == whole
 

@@ -102,6 +102,16 @@ def add_parser(subparsers) -> None:
     e.add_argument("--scheduler", default=None, metavar="ADDRESS", help="a dask.distributed scheduler address")
     e.add_argument("--out-dir", type=Path, default=DEFAULT_OUT_DIR, help=f"default {DEFAULT_OUT_DIR}")
     e.add_argument("--no-progress", action="store_true")
+    a = e.add_argument_group("the paper's reading (default) or the authors' code's (golemm_verify.learning.experiments)")
+    a.add_argument("--joint-goals", choices=("product", "distinct-cells"), default=None,
+                   help="joint goals of the library, episode goals and inference: the paper's full product G "
+                   "(default) or, as the authors' grid, only those whose agents' goal cells differ")
+    a.add_argument("--library", choices=("prefilled", "growing"), default=None,
+                   help="GOL's goal library: every joint goal from the start (default) or grown as goals are found")
+    a.add_argument("--evaluation", choices=("exact", "authors"), default=None,
+                   help="optimality check: exact returns with exact ties (default) or the authors' rollouts")
+    a.add_argument("--penalty", type=float, default=None,
+                   help="a fixed R~_min (the authors' r_min, e.g. -100) instead of Definition 1's bound")
     _add_learning_options(e)
     e.set_defaults(func=run_experiment)
 
@@ -218,7 +228,9 @@ def run_experiment(args) -> int:
                "max_steps": args.max_steps, "seed": args.seed, "alpha": args.alpha, "epsilon": args.epsilon,
                "q_init": args.q_init, "max_episode_steps": args.max_episode_steps, "eval_every": args.eval_every,
                "eval_starts": args.eval_starts, "criterion": args.criterion,
-               "iql_observation": args.iql_observation, "iql_reward": args.iql_reward}
+               "iql_observation": args.iql_observation, "iql_reward": args.iql_reward,
+               "joint_goals": args.joint_goals, "library": args.library, "evaluation": args.evaluation,
+               "penalty": args.penalty}
     if args.grid:
         changes["width"], changes["height"] = args.grid
     s = experiments.settings(args.name, full=args.full, **changes)
@@ -229,9 +241,9 @@ def run_experiment(args) -> int:
     store = out_dir / f"{stem}.jsonl"
     jobs = experiments.jobs(s)
     sweep_id = f"golemm-verify/{args.name}"
-    records = run_sweep(jobs, experiments.run_job, store, sweep_id=sweep_id, sweep_params=s.as_params(),
+    records = run_sweep(jobs, experiments.run_job, store, sweep_id=sweep_id, sweep_params=s.run_params(),
                         processes=args.processes, scheduler=args.scheduler, progress=not args.no_progress)
-    stored = read_store(store, sweep_id=sweep_id, sweep_params=s.as_params())
+    stored = read_store(store, sweep_id=sweep_id, sweep_params=s.run_params())
     params = {j.id: j.params for j in jobs}
     records = {k: v for k, v in stored.items() if k in params}
     _, series = analysis.tables(s, analysis.group(records, params))

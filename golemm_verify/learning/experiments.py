@@ -81,6 +81,16 @@ EXPERIMENTS = ("fig3a", "fig3b", "fig4")
 VARIANTS = {"none": (False, False), "termination": (True, False), "homogeneity": (False, True), "both": (True, True)}
 
 
+#: Settings that choose which runs a sweep has, not what a run does (not part of a job's params).
+SHAPE_FIELDS = ("goal_counts", "runs", "algorithms")
+#: The paper's reading first (the default), then the authors' public code's (``SimonRosen173/golemm``).
+SETTING_CHOICES = {
+    "joint_goals": ("product", "distinct-cells"),
+    "library": ("prefilled", "growing"),
+    "evaluation": ("exact", "authors"),
+}
+
+
 class ExperimentError(GolemmError):
     """An experiment's setting is unknown or out of range."""
 
@@ -107,6 +117,10 @@ class Settings:
     criterion: str = "reachable-goals"
     iql_observation: str = "joint"
     iql_reward: str = "own"
+    joint_goals: str = "product"
+    library: str = "prefilled"
+    evaluation: str = "exact"
+    penalty: float | None = None
     seed: int = 0
 
     def __post_init__(self) -> None:
@@ -127,6 +141,12 @@ class Settings:
             if a not in allowed:
                 raise ExperimentError(f"{self.experiment} runs {', '.join(allowed)}; got {a!r}")
         check_criterion(self.criterion)
+        for name, allowed in SETTING_CHOICES.items():
+            if getattr(self, name) not in allowed:
+                raise ExperimentError(f"{name} must be one of {', '.join(allowed)}; got {getattr(self, name)!r}")
+        if self.penalty is not None and (isinstance(self.penalty, bool) or not isinstance(self.penalty, (int, float))
+                                         or not self.penalty < 0):
+            raise ExperimentError(f"penalty must be a negative number (R~_min) or None, got {self.penalty!r}")
         self.learning_config()
 
     def learning_config(self) -> LearningConfig:
@@ -142,6 +162,15 @@ class Settings:
         out["goal_counts"] = list(self.goal_counts)
         out["algorithms"] = list(self.algorithms)
         return out
+
+    def run_params(self) -> dict:
+        """The settings a run's record depends on: every field but the sweep's shape (:data:`SHAPE_FIELDS`).
+
+        These are the results store's ``sweep_params`` and the common part of every job's params, so
+        that a sweep grows (more runs, goal counts or algorithms) into the same store and keeps every
+        finished run.
+        """
+        return {k: v for k, v in self.as_params().items() if k not in SHAPE_FIELDS}
 
 
 def settings(experiment: str, *, full: bool = False, **changes) -> Settings:
@@ -161,7 +190,7 @@ def settings(experiment: str, *, full: bool = False, **changes) -> Settings:
 
 def jobs(s: Settings) -> list[Job]:
     """One job per (goal count, algorithm, run)."""
-    params = s.as_params()
+    params = s.run_params()
     out = []
     for k in s.goal_counts:
         for a in s.algorithms:
@@ -188,6 +217,11 @@ class RunSetup:
 
 def setup(params: dict) -> RunSetup:
     """The run's world, tasks (all ``2^k`` masks), task order, penalty and evaluation starts."""
+    for name, allowed in SETTING_CHOICES.items():
+        if params.get(name, allowed[0]) != allowed[0]:
+            raise ExperimentError(f"{name}={params[name]!r} is not implemented yet")
+    if params.get("penalty") is not None:
+        raise ExperimentError("a fixed penalty is not implemented yet")
     world_seed, order_seed, start_seed, learner_seed = (int(x) for x in _seeds(params).generate_state(4))
     k = int(params["goals"])
     world = grid_world(width=int(params["width"]), height=int(params["height"]), goals=k, seed=world_seed % 2**31)
