@@ -25,6 +25,9 @@ also loads the fixtures of :mod:`golemm_verify.pytest_plugin` (the paper's world
 
 from __future__ import annotations
 
+import math
+from fractions import Fraction
+
 import numpy as np
 
 from .diameter import default_penalty
@@ -56,6 +59,13 @@ def _penalty(world: World, task: Task, kind: str, penalty):
     if kind not in WVF_KINDS:
         return None
     return default_penalty(world, task) if penalty is None else penalty
+
+
+def _loss(value) -> Fraction | float:
+    """A reported loss (an int, a rational string, a float or ``"inf"``) as a number, exactly where it is exact."""
+    if value == "inf":
+        return math.inf
+    return Fraction(value) if isinstance(value, (int, str)) else float(value)
 
 
 def assert_matches_oracle(world: World, values, *, task: Task, penalty=None, atol=0, rtol=0,
@@ -101,7 +111,7 @@ def assert_policy_optimal(world: World, policy, *, task: Task, penalty=None, ato
     j = judge(world, task, answer, penalty=_penalty(world, task, kind, penalty), tolerance=_tolerance(atol, rtol))
     p = j.policies[0]
     if not p.ok:
-        worst = max(p.return_lost, key=lambda e: float(e["lost"]))
+        worst = max(p.return_lost, key=lambda e: _loss(e["lost"]))
         where = f"s={worst['s']}" + (f", g={worst['g']}" if "g" in worst else "")
         bad = next((e for e in p.not_optimal if e["index"] == worst["index"]), None)
         action = "" if bad is None else f"; its action there {bad['action']} is not optimal ({bad['optimal_actions']})"
