@@ -40,7 +40,7 @@ from pathlib import Path
 import numpy as np
 
 from .arithmetic import ARITHMETICS, FLOAT_ATOL, FLOAT_RTOL, as_fraction
-from .diameter import D_READINGS, STATE_COUNT, diameter
+from .diameter import D_READINGS, STATE_COUNT, diameter, penalty_warning
 from .errors import GolemmError, WorldTooLargeError
 from .rewards import default_bounds, penalty_bound
 from .solve import solve_task, solve_wvf, wvf_memory_estimate
@@ -571,8 +571,11 @@ def _refuse_wvf(sizes, needed: int, budget: int) -> None:
         )
 
 
-def load_world_and_task(args) -> tuple[World, Task, RewardBounds | None]:
-    """The world, the task and stored reward bounds (file worlds only) that ``args`` describe."""
+def load_world_and_task(args, *, with_file_tasks: bool = False):
+    """The world, the task and stored reward bounds (file worlds only) that ``args`` describe.
+
+    With ``with_file_tasks`` also every task stored in the world file (empty for builders).
+    """
     from .worlds import grid_world, ring_world
 
     check_options(args)
@@ -589,7 +592,8 @@ def load_world_and_task(args) -> tuple[World, Task, RewardBounds | None]:
         if kind == "grid":
             precheck_grid(kwargs, args)
         world = (grid_world if kind == "grid" else ring_world)(**kwargs)
-    return world, pick_task(args, world, kind, file_tasks), bounds
+    task = pick_task(args, world, kind, file_tasks)
+    return (world, task, bounds, file_tasks) if with_file_tasks else (world, task, bounds)
 
 
 def pick_task(args, world: World, kind: str, file_tasks: list[Task]) -> Task:
@@ -688,12 +692,14 @@ def run_solve(args) -> int:
     _refuse_existing(args.save_world, args.overwrite, "world file")
     if args.out is not None and args.save_world is not None and args.out.resolve() == args.save_world.resolve():
         raise CommandLineError(f"--out and --save-world both name {args.out}; give two different files")
-    world, task, stored_bounds = load_world_and_task(args)
+    world, task, stored_bounds, file_tasks = load_world_and_task(args, with_file_tasks=True)
     states = chosen_states(args, world)
-    bounds = default_bounds(world, task, bounds=stored_bounds)
+    # one rule with compare and export: the bounds over the world and every task of it (Definition 1)
+    bounds = default_bounds(world, task, *(t for t in file_tasks if t is not task), bounds=stored_bounds)
     d = diameter(world, args.d_reading)
     bound = penalty_bound(world.n_agents, bounds.r_min, bounds.r_max, d)
     penalty = bound if args.penalty is None else args.penalty
+    warning = None if args.kind != "wvf" else penalty_warning(penalty, bound)
     if args.kind == "wvf":
         _refuse_wvf(world, wvf_memory_estimate(world), _budget(args))
 
@@ -709,6 +715,8 @@ def run_solve(args) -> int:
         wvf_time = time.perf_counter() - t0
 
     print_header(out, world, task, bounds, stored_bounds is not None, d, args, penalty, bound)
+    if warning is not None:
+        print(f"warning: {warning}", file=sys.stderr)
     print(f"solve    arithmetic {args.arithmetic}", file=out)
     error = None
     if args.arithmetic == "float":
@@ -771,7 +779,7 @@ def print_header(out, world, task, bounds, stored, d, args, penalty, bound) -> N
         f"agent {i} [{', '.join(str(r) for r in row)}]" for i, row in enumerate(task.goal_reward)
     )
     print(f"task     {task.name or '(unnamed)'}   terminal rewards R_hat^i: {rewards}", file=out)
-    source = "stored in the world file" if stored else "derived from the world and the task"
+    source = "stored in the world file" if stored else "derived from the world and its tasks"
     print(
         f"rewards  r_min = {bounds.r_min}   r_max = {bounds.r_max}   ({source}; Section 2)",
         file=out,

@@ -205,3 +205,23 @@ def default_penalty(
     """
     b = default_bounds(world, *tasks, bounds=bounds)
     return penalty_bound(world.n_agents, b.r_min, b.r_max, diameter(world, reading))
+
+
+def penalty_warning(penalty, bound) -> str | None:
+    """Check a given penalty against Definition 1's bound ``R~_min <= n((R_min - R_max) D + R_min)``.
+
+    Returns None when the bound holds and a warning otherwise (a weaker penalty
+    gives a well-defined WVF, but Theorem 1's retrieval and Theorem 5's
+    zero-shot inference are then not guaranteed); refuses a positive penalty,
+    which is no penalty at all.
+    """
+    penalty, bound = Fraction(penalty), Fraction(bound)
+    if penalty > 0:
+        raise GolemmError(f"the penalty R~_min = {penalty} is positive; Definition 1's penalty is a reward "
+                          f"below every other one (at most the bound {bound})")
+    if penalty <= bound:
+        return None
+    return (f"the penalty R~_min = {penalty} is above Definition 1's bound {bound} (n((R_min - R_max) D + R_min)); "
+            "an optimal world policy may then prefer a wrong goal to a long way round, so neither Theorem 1's "
+            "retrieval nor Theorem 5's zero-shot inference is guaranteed")
+

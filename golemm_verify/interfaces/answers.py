@@ -206,6 +206,8 @@ class Answer:
     kind: str
     values: np.ndarray
     path: str = "<array>"
+    #: ``R~_min`` a golemm-verify solution file says its WVF was computed with (None: not stated).
+    penalty: Fraction | None = None
 
     @property
     def exact(self) -> bool:
@@ -308,7 +310,7 @@ def _read_solution_archive(path: Path, axes: Axes, kind) -> Answer:
     name = "q" if sol.kind == "task" else "wvf"
     if kind is not None and kind != name:
         raise _fail(path, "kind", f"the solution file holds a {sol.kind} solution ({name!r}), not {kind!r}")
-    return Answer(name, sol.q, str(path))
+    return Answer(name, sol.q, str(path), penalty=sol.penalty)
 
 
 def _world_doc(world: World) -> dict:

@@ -15,7 +15,7 @@ from pathlib import Path
 
 from ..cli import bitmask_arg, cells_arg, goals_arg, rational_arg, rewards_arg
 from ..errors import GolemmError
-from .answers import KINDS, load_answer, load_index_map
+from .answers import KINDS, WVF_KINDS, load_answer, load_index_map
 from .export import BUILDERS, NAMED_PREFIX, named_instances, world_from_spec
 
 #: Builder options: option dest -> (keyword of the builder, builders it applies to).
@@ -99,8 +99,10 @@ def add_parser(subparsers) -> None:
     c.add_argument("--map", type=Path, default=None, metavar="FILE",
                    help="index map: their state / joint-goal / joint-action order as our labels")
     c.add_argument("--penalty", type=rational_arg, default=None, metavar="R",
-                   help="R~_min their WVF was computed with (default: Definition 1's bound over every task "
-                   "of WORLD, D = number of live joint states)")
+                   help="R~_min their WVF was computed with (default: the penalty stored in their golemm-verify "
+                   "solution file, else Definition 1's bound over every task of WORLD, D = number of live joint "
+                   "states, as solve --world-file and export use it); a penalty above the bound is judged with a "
+                   "warning, a positive one is refused")
     c.add_argument("--exact", action="store_true", help="require rational equality (floats by decimal meaning)")
     c.add_argument("--atol", type=float, default=None, help="absolute tolerance (default 1e-9)")
     c.add_argument("--rtol", type=float, default=None, help="relative tolerance (default 1e-9)")
@@ -139,17 +141,37 @@ def run_compare(args) -> int:
     answer = load_answer(args.theirs, world, kind=args.kind, index_map=index_map)
     tolerance = Tolerance(exact=True, atol=0, rtol=0) if args.exact else Tolerance(
         **{k: v for k, v in (("atol", args.atol), ("rtol", args.rtol)) if v is not None})
-    penalty = None
-    if answer.kind.startswith("wvf"):
-        penalty = args.penalty if args.penalty is not None else specified.penalty()
+    penalty, source, bound = None, None, None
+    if answer.kind in WVF_KINDS:
+        penalty, source, bound = _penalty_of(args, answer, specified)
     others = [t for t in specified.tasks if t is not task]
-    judgement = judge(world, task, answer, penalty=penalty, other_tasks=others, tolerance=tolerance)
+    judgement = judge(world, task, answer, penalty=penalty, other_tasks=others, tolerance=tolerance,
+                      penalty_bound=bound, penalty_source=source)
+    for warning in judgement.warnings:
+        print(f"warning: {warning}", file=sys.stderr)
     text = dumps_judgement(judgement) if args.format == "json" else render_text(judgement)
     sys.stdout.write(text)
     if args.out is not None:
         _refuse_existing(args.out, args.overwrite)
         write_atomic(args.out, text.encode("utf-8"))
     return 0 if judgement.ok else 1
+
+
+def _penalty_of(args, answer, specified):
+    """``(R~_min, where it came from, Definition 1's bound)`` for a WVF answer.
+
+    ``--penalty``, else the penalty stored in their solution file, else the bound
+    over the world and every task (the rule of ``solve --world-file`` and ``export``).
+    """
+    bound = specified.penalty()
+    if args.penalty is not None:
+        if answer.penalty is not None and answer.penalty != args.penalty:
+            raise GolemmError(f"--penalty {args.penalty} differs from the penalty {answer.penalty} stored in "
+                              f"{answer.path}")
+        return args.penalty, "--penalty", bound
+    if answer.penalty is not None:
+        return answer.penalty, "stored in their solution file", bound
+    return bound, "Definition 1's bound over the world and every task (default)", bound
 
 
 def _refuse_existing(path: Path | None, overwrite: bool) -> None:

@@ -36,6 +36,7 @@ import numpy as np
 from ..arithmetic import FLOAT_ATOL, FLOAT_RTOL, as_fraction
 from ..claims.base import Context
 from ..claims.generalisation import inferred_wvf
+from ..diameter import default_penalty, penalty_warning
 from ..errors import GolemmError
 from ..policies import task_policy_from_wvf
 from ..rewards import task_reward
@@ -157,6 +158,10 @@ class Judgement:
     values: ValueComparison | None
     policies: list
     zero_shot: list
+    #: Definition 1's bound the penalty is checked against, where the penalty came from, and warnings.
+    penalty_bound: Fraction | None = None
+    penalty_source: str | None = None
+    warnings: tuple = ()
 
     @property
     def ok(self) -> bool:
@@ -306,14 +311,27 @@ def zero_shot_values(world: World, learnt: Task, other: Task, wvf_values: np.nda
 
 
 def judge(world: World, task: Task, answer: Answer, *, penalty=None, other_tasks=(),
-          tolerance: Tolerance = Tolerance()) -> Judgement:
-    """Judge ``answer`` (for ``task``) against the exact solution; ``other_tasks`` get zero-shot checks."""
+          tolerance: Tolerance = Tolerance(), penalty_bound=None, penalty_source: str | None = None) -> Judgement:
+    """Judge ``answer`` (for ``task``) against the exact solution; ``other_tasks`` get zero-shot checks.
+
+    A WVF answer's ``penalty`` is checked against ``penalty_bound`` (default:
+    Definition 1's bound over the world, ``task`` and ``other_tasks``): a
+    positive penalty is refused, a weaker one than the bound gives a warning.
+    """
     kind = answer.kind
     expected = Axes(world).shape(kind)
     if answer.values.shape != expected:
         raise GolemmError(f"{answer.path}: a {kind!r} answer for {world.name} has shape {expected}, "
                           f"got {answer.values.shape}")
     penalty = None if kind not in WVF_KINDS else as_fraction(penalty) if penalty is not None else None
+    warnings = []
+    if penalty is not None:
+        penalty_bound = default_penalty(world, task, *other_tasks) if penalty_bound is None \
+            else as_fraction(penalty_bound)
+        warning = penalty_warning(penalty, penalty_bound)
+        warnings += [] if warning is None else [warning]
+    else:
+        penalty_bound = None
     solution = exact_table(world, task, kind, penalty=penalty)
     values, policies, zero_shot = None, [], []
     if kind in ("q", "wvf"):
@@ -341,7 +359,8 @@ def judge(world: World, task: Task, answer: Answer, *, penalty=None, other_tasks
                 judge_task_policy(other_solution, greedy(inferred), tolerance,
                                   source="greedy policy of the zero-shot Q~ (Theorem 5, proof's form)"),
             ))
-    return Judgement(world.name, task.name, kind, answer.path, tolerance, penalty, values, policies, zero_shot)
+    return Judgement(world.name, task.name, kind, answer.path, tolerance, penalty, values, policies, zero_shot,
+                     penalty_bound, penalty_source if penalty is not None else None, tuple(warnings))
 
 
 # ====================================================================== reports
@@ -385,6 +404,9 @@ def judgement_to_dict(j: Judgement) -> dict:
         "kind": j.kind,
         "answer": j.answer,
         "penalty": None if j.penalty is None else _num(j.penalty),
+        "penalty_bound": None if j.penalty_bound is None else _num(j.penalty_bound),
+        "penalty_source": j.penalty_source,
+        "warnings": list(j.warnings),
         "tolerance": {"atol": float(j.tolerance.atol), "rtol": float(j.tolerance.rtol), "exact": j.tolerance.exact},
         "values": value_dict(j.values),
         "policies": [policy_dict(p) for p in j.policies],
@@ -444,7 +466,11 @@ def render_text(j: Judgement) -> str:
     lines = [f"golemm-verify compare: {j.answer}", f"world      {j.world}",
              f"task       {j.task!r} (answer kind {j.kind!r}"
              + (f", penalty R~_min = {j.penalty})" if j.penalty is not None else ")"),
-             f"tolerance  {j.tolerance.describe()}", ""]
+             f"tolerance  {j.tolerance.describe()}"]
+    if j.penalty is not None:
+        lines.append(f"penalty    R~_min = {j.penalty} ({j.penalty_source or 'given'}); Definition 1's bound "
+                     f"{j.penalty_bound}")
+    lines += [f"warning: {w}" for w in j.warnings] + [""]
     if j.values is not None:
         lines += _values_text(j.values)
     for p in j.policies:
