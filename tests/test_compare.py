@@ -307,7 +307,7 @@ BAD_CASES = [
     ("binary.csv", lambda p: _save(p.with_suffix(".x.npy"), np.zeros(3)).rename(p), {},
      r"binary\.csv: has the extension \.csv but is a NumPy binary file"),
     ("missing.csv", lambda p: _write_csv(p, ["s", "a", "value"], [[0, 0, 1]]), {},
-     r"missing\.csv: has 1 of the 12 entries of a 'q' answer; missing for example s=\(\(0, False\),\), a=\('RIGHT',\)"),
+     r"missing\.csv: has 1 of the 9 entries of a 'q' answer; missing for example s=\(\(0, False\),\), a=\('RIGHT',\)"),
     ("repeat.csv", lambda p: _write_csv(p, ["s", "a", "value"], [[0, 0, 1], ["[[0, false]]", '["LEFT"]', 2]]), {},
      r"repeat\.csv: line 3: repeats the entry s=\(\(0, False\),\), a=\('LEFT',\) of line 2"),
     ("label.csv", lambda p: _write_csv(p, ["s", "a", "value"], [["[[7, false]]", 0, 1]]), {},
@@ -346,8 +346,8 @@ def test_bad_answers_are_named_errors(tmp_path, name, make, options, message):
 
 
 MAP_CASES = [
-    ({"states": [0, 1, 2]}, r"map\.json: states: names 3 of the world's 4 joint states; missing for example "
-     r"\(\(0, True\),\) \(index 3\)"),
+    ({"states": [0, 1, 3]}, r"map\.json: states: names 3 of the world's 4 joint states; missing for example "
+     r"\(\(2, False\),\) \(index 2\); a map must name all live joint states"),  # all-terminated ones may go
     ({"states": [0, 1, 2, 2]}, r"map\.json: states: entries 2 and 3 both name \(\(2, False\),\) \(index 2\)"),
     ({"states": [0, 1, 2, [[0, False]]]}, r"map\.json: states: entries 0 and 3 both name"),
     ({"actions": [0, 1, 5]}, r"map\.json: actions\[2\]: index 5 is outside 0\.\.2"),

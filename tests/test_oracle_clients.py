@@ -97,3 +97,97 @@ def test_a_penalty_above_the_bound_is_warned_and_a_positive_one_refused(tmp_path
     for command in (["compare", path, tmp_path / "weak.npy"], ["solve", "--world-file", path, "--kind", "wvf"]):
         status, out, err = run_cli(capsys, *command, "--penalty", "3")
         assert status == 2 and err.startswith("error: ") and "positive" in err and out == ""
+
+
+# ---------------------------------------------------------------------- point 2 (and 11: all-terminated states)
+def authors_grid():
+    """Two agents, two shared goal cells: 4 joint goals, 2 of which put both agents on one cell."""
+    world = grid_world(width=3, height=2, goals=[(0, 0), (2, 1)], n_agents=2)
+    m1 = grid_task(world, 0b01, name="M1")
+    m2 = grid_task(world, 0b10, name="M2")
+    return world, [m1, m2]
+
+
+def index_map_file(tmp_path, world, goals, states=None, name="map.json"):
+    doc = {"format": "golemm-verify/index-map", "version": 1,
+           "goals": [[list(label) for label in world.joint_goal_label(g)] for g in goals]}
+    if states is not None:
+        doc["states"] = [int(s) for s in states]
+    path = tmp_path / name
+    path.write_text(json.dumps(doc))
+    return path
+
+
+def distinct_cell_goals(world):
+    """The authors' joint goals: the two agents' goal cells differ."""
+    return [g for g in range(world.n_joint_goals) if len(set(world.joint_goals[g])) == world.n_agents]
+
+
+def test_a_goal_subset_is_judged_on_itself_and_unreachable_left_out_goals_are_stated(tmp_path):
+    from golemm_verify.diameter import default_penalty
+    from golemm_verify.interfaces.answers import answer_from_array, load_answer, load_index_map
+    from golemm_verify.interfaces.compare import judge, judgement_to_dict, render_text
+    from golemm_verify.solve import solve_wvf
+
+    world, (m1, m2) = authors_grid()
+    kept = distinct_cell_goals(world)
+    assert len(kept) == 2 and world.n_joint_goals == 4
+    exact = solve_wvf(world, m1, default_penalty(world, m1, m2), arithmetic="float").q
+    theirs = exact[:, kept, :][:, ::-1, :]  # their goal order: reversed
+    np.save(tmp_path / "theirs.npy", theirs)
+    index_map = load_index_map(index_map_file(tmp_path, world, kept[::-1]), world)
+    answer = load_answer(tmp_path / "theirs.npy", world, index_map=index_map)
+    assert answer.kind == "wvf" and list(answer.goals) == kept
+    j = judge(world, m1, answer, penalty=default_penalty(world, m1, m2), other_tasks=[m2])
+    assert j.ok and j.values.compared == world.n_states * 2 * world.n_actions
+    report = judgement_to_dict(j)
+    # Two agents cannot end on one cell: jointly unreachable, individually reachable; "joint-at-next" does not
+    # constrain an agent terminating on the step (agent 1 STAYs on (2, 1) while agent 0 can still reach (0, 0)).
+    left = report["goal_subset"]["left_out"]
+    assert report["goal_subset"]["reachable_left_out"] == {"joint": [], "individual": left, "joint-at-next": left}
+    assert len(report["goal_subset"]["left_out"]) == 2 and report["warnings"] == []
+    assert "a subset: 2 of 4 joint goals" in render_text(j)
+    # A wrong entry of a kept goal is the worst entry; the same table with a filler for the left-out goals
+    # given as a full answer makes the filler the worst entry instead.
+    theirs[5, 0, 3] -= 0.5
+    j = judge(world, m1, answer_from_array(world, theirs, index_map=index_map), penalty=j.penalty, other_tasks=[m2])
+    assert j.values.beyond == 1 and j.values.worst["indices"] == [5, kept[1], 3]
+
+
+def test_a_goal_subset_leaving_out_a_reachable_goal_is_warned(tmp_path, capsys):
+    """Theorem 7's base-goal storage (homogeneous agents: one joint goal per multiset) drops permutations."""
+    from golemm_verify.diameter import default_penalty
+    from golemm_verify.solve import solve_wvf
+    from golemm_verify.world_file import save_world
+
+    world, (m1, m2) = authors_grid()
+    base = [g for g in range(world.n_joint_goals) if list(world.joint_goals[g]) == sorted(world.joint_goals[g])]
+    assert len(base) == 3
+    save_world(tmp_path / "world.json", world, [m1, m2])
+    exact = solve_wvf(world, m1, default_penalty(world, m1, m2), arithmetic="float").q
+    np.save(tmp_path / "theirs.npy", exact[:, base, :])
+    status, out, err = run_cli(capsys, "compare", tmp_path / "world.json", tmp_path / "theirs.npy",
+                               "--map", index_map_file(tmp_path, world, base), "--format", "json")
+    report = json.loads(out)
+    left = report["goal_subset"]["left_out"]
+    assert len(left) == 1 and report["goal_subset"]["reachable_left_out"]["joint"] == left
+    assert "Theorem 5's maximum" in report["warnings"][0] and "Theorem 5's maximum" in err
+    assert report["values"]["beyond_tolerance"] == 0
+
+
+def test_an_index_map_may_leave_out_all_terminated_states_but_not_live_ones(tmp_path):
+    from golemm_verify.interfaces.answers import AnswerFileError, load_answer, load_index_map
+    from golemm_verify.interfaces.compare import judge
+
+    world, task = small_grid()
+    live = np.flatnonzero(~world.all_terminated)
+    assert len(live) < world.n_states
+    q = solve_task(world, task, arithmetic="float").q
+    np.save(tmp_path / "q.npy", q[live])
+    path = tmp_path / "map.json"
+    path.write_text(json.dumps({"format": "golemm-verify/index-map", "version": 1, "states": live.tolist()}))
+    answer = load_answer(tmp_path / "q.npy", world, kind="q", index_map=load_index_map(path, world))
+    assert judge(world, task, answer).ok
+    path.write_text(json.dumps({"format": "golemm-verify/index-map", "version": 1, "states": live[1:].tolist()}))
+    with pytest.raises(AnswerFileError, match="a map must name all live joint states"):
+        load_index_map(path, world)

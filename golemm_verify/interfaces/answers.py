@@ -112,8 +112,11 @@ class IndexMap:
     """Their index -> our index, per axis (``None``: same order as ours).
 
     ``states[k]`` is our joint-state index of their state ``k``; likewise
-    ``goals`` (joint goals) and ``actions`` (joint actions).  Each is a
-    permutation of ``0 .. size - 1``.
+    ``goals`` (joint goals) and ``actions`` (joint actions).  ``actions`` is a
+    permutation of ``0 .. A - 1``; ``states`` may leave out all-terminated
+    joint states (their values are 0 by definition); ``goals`` may list only
+    some of our joint goals, declaring the subset their answer represents
+    (values are judged on it, retrieval and inference take the maximum over it).
     """
 
     states: np.ndarray | None = None
@@ -124,6 +127,18 @@ class IndexMap:
     def axis(self, axis: str) -> np.ndarray | None:
         return {"s": self.states, "g": self.goals, "a": self.actions}[axis]
 
+    def their_size(self, axis: str, ours: int) -> int:
+        """Length of their axis: the map's length, or ``ours`` where the map does not reorder it."""
+        perm = self.axis(axis)
+        return ours if perm is None else len(perm)
+
+
+def goal_subset(index_map: IndexMap | None, n_joint_goals: int) -> np.ndarray | None:
+    """Our joint-goal indices (ascending) an index map declares represented, or None for all of them."""
+    if index_map is None or index_map.goals is None or len(index_map.goals) == n_joint_goals:
+        return None
+    return np.sort(index_map.goals)
+
 
 _MAP_KEYS = {"states": "s", "goals": "g", "actions": "a"}
 
@@ -132,7 +147,9 @@ def load_index_map(path, world: World) -> IndexMap:
     """Read an index-map file: JSON ``{"format", "version", "states"?, "goals"?, "actions"?}``.
 
     Each list holds, for their index ``k``, our label (or our integer index) of
-    that state, joint goal or joint action; it must name every one of ours exactly once.
+    that state, joint goal or joint action, each at most once; ``actions`` must
+    name every joint action, ``states`` every joint state where some agent is
+    live, ``goals`` at least one joint goal (a subset: see :class:`IndexMap`).
     """
     path = Path(path)
     doc = _read_json(path)
@@ -163,22 +180,34 @@ def _permutation(entries, axes: Axes, axis: str, path, key: str) -> np.ndarray:
             raise _fail(path, key, f"entries {seen[o]} and {k} both name {axes.label(axis, o)} (index {o}); "
                                    "a map must name each one once")
         seen[o] = k
-    if len(ours) != n:
-        missing = next(o for o in range(n) if o not in seen)
-        raise _fail(path, key, f"names {len(ours)} of the world's {n} {_AXIS_NAMES[axis]}; "
-                               f"missing for example {axes.label(axis, missing)} (index {missing})")
+    _check_coverage(seen, axes, axis, path, key)
     return np.array(ours, dtype=np.int64)
+
+
+def _check_coverage(seen, axes: Axes, axis: str, path, key: str) -> None:
+    """Which of ours a map may leave out: all-terminated states (value 0), joint goals (a declared subset)."""
+    n = axes.size(axis)
+    if axis == "g":
+        if not seen:
+            raise _fail(path, key, "names no joint goal; a goal subset needs at least one")
+        return
+    may_omit = axes.world.all_terminated if axis == "s" else np.zeros(n, dtype=bool)
+    missing = next((o for o in range(n) if o not in seen and not may_omit[o]), None)
+    if missing is not None:
+        what = "live joint states (only all-terminated ones may be left out)" if axis == "s" else _AXIS_NAMES[axis]
+        raise _fail(path, key, f"names {len(seen)} of the world's {n} {_AXIS_NAMES[axis]}; missing for example "
+                               f"{axes.label(axis, missing)} (index {missing}); a map must name all {what}")
 
 
 def _resolve(value, axes: Axes, axis: str, path, field: str, index_map: IndexMap | None) -> int:
     """Our index of ``value``: an integer (their index, mapped by ``index_map``) or a label (a JSON list)."""
-    n = axes.size(axis)
+    perm = None if index_map is None else index_map.axis(axis)
+    n = axes.size(axis) if perm is None else len(perm)
     if isinstance(value, bool):
         raise _fail(path, field, f"{value!r} is neither an index nor a label")
     if isinstance(value, int):
         if not 0 <= value < n:
             raise _fail(path, field, f"index {value} is outside 0..{n - 1} ({n} {_AXIS_NAMES[axis]})")
-        perm = None if index_map is None else index_map.axis(axis)
         return int(value) if perm is None else int(perm[value])
     if isinstance(value, list):
         label = tuple(decode_label(x) for x in value)
@@ -208,6 +237,9 @@ class Answer:
     path: str = "<array>"
     #: ``R~_min`` a golemm-verify solution file says its WVF was computed with (None: not stated).
     penalty: Fraction | None = None
+    #: Our joint goals the answer represents (ascending; None: all).  Entries of the other goals hold 0 and
+    #: are never judged.
+    goals: np.ndarray | None = None
 
     @property
     def exact(self) -> bool:
@@ -219,8 +251,14 @@ def answer_from_array(world: World, values, *, kind: str | None = None, index_ma
     """An :class:`Answer` from an in-memory table (floats, ints or Fractions) in their index order."""
     axes = Axes(world)
     arr = np.asarray(values)
-    kind = _infer_kind(arr.shape, axes, kind, path, field)
-    return Answer(kind, _checked_dense(arr, kind, axes, index_map, path, field), str(path))
+    kind = _infer_kind(arr.shape, axes, kind, path, field, index_map)
+    return _answer(kind, _checked_dense(arr, kind, axes, index_map, path, field), path, axes, index_map)
+
+
+def _answer(kind: str, values: np.ndarray, path, axes: Axes, index_map) -> Answer:
+    """An Answer in our order, with the goal subset the index map declares (for the kinds with a goal axis)."""
+    goals = goal_subset(index_map, axes.size("g")) if "g" in KINDS[kind] else None
+    return Answer(kind, values, str(path), goals=goals)
 
 
 def load_answer(path, world: World, *, kind: str | None = None, index_map: IndexMap | None = None) -> Answer:
@@ -265,8 +303,8 @@ def _read_npy(path: Path, head: bytes, axes: Axes, kind, index_map) -> Answer:
                                 f"({exc})") from None
     except (OSError, EOFError) as exc:
         raise _fail(path, None, f"is not a readable .npy file: {exc}") from None
-    kind = _infer_kind(arr.shape, axes, kind, path, "array")
-    return Answer(kind, _checked_dense(arr, kind, axes, index_map, path, "array"), str(path))
+    kind = _infer_kind(arr.shape, axes, kind, path, "array", index_map)
+    return _answer(kind, _checked_dense(arr, kind, axes, index_map, path, "array"), path, axes, index_map)
 
 
 def _read_npz(path: Path, head: bytes, axes: Axes, kind, index_map) -> Answer:
@@ -296,7 +334,7 @@ def _read_npz(path: Path, head: bytes, axes: Axes, kind, index_map) -> Answer:
         except ValueError as exc:
             raise _fail(path, name, f"is an object array, which needs pickle; golemm-verify never unpickles "
                                     f"({exc})") from None
-    return Answer(name, _checked_dense(arr, name, axes, index_map, path, f"array {name!r}"), str(path))
+    return _answer(name, _checked_dense(arr, name, axes, index_map, path, f"array {name!r}"), path, axes, index_map)
 
 
 def _read_solution_archive(path: Path, axes: Axes, kind) -> Answer:
@@ -340,7 +378,7 @@ def _read_csv(path: Path, head: bytes, axes: Axes, kind, index_map) -> Answer:
                 raise _fail(path, f"line {line}", f"has {len(row)} cells, the header has {len(header)}")
             records.append((f"line {line}", [_csv_cell(c, path, f"line {line}, column {h!r}")
                                              for c, h in zip(row, header, strict=True)]))
-        return Answer(long_kind, _from_entries(records, long_kind, axes, index_map, path), str(path))
+        return _answer(long_kind, _from_entries(records, long_kind, axes, index_map, path), path, axes, index_map)
     if any(not _looks_numeric(c) for c in rows[0]):
         layouts_text = "; ".join(",".join(h) for h in layouts)
         raise _fail(path, "header", f"{','.join(header)!r} is not a known layout ({layouts_text}) and the "
@@ -354,10 +392,10 @@ def _read_csv(path: Path, head: bytes, axes: Axes, kind, index_map) -> Answer:
             table[i, j] = _number(cell.strip(), path, f"row {i + 1}, column {j + 1}", policy=False)
     if table.shape[1] == 1:
         table = table[:, 0]
-    kind = _infer_kind(table.shape, axes, kind, path, "table")
+    kind = _infer_kind(table.shape, axes, kind, path, "table", index_map)
     if kind in POLICY_KINDS:
         table = _policy_cells(table, path)
-    return Answer(kind, _checked_dense(table, kind, axes, index_map, path, "table"), str(path))
+    return _answer(kind, _checked_dense(table, kind, axes, index_map, path, "table"), path, axes, index_map)
 
 
 def _layout_kind(found: str, kind, path) -> str:
@@ -422,7 +460,8 @@ def _read_answer_json(path: Path, head: bytes, axes: Axes, kind, index_map) -> A
         policy = doc_kind in POLICY_KINDS
         parsed = [_number(x, path, f"values entry {k}", policy=policy) for k, x in enumerate(table.ravel())]
         table = _table_of(parsed, table.shape, policy)
-        return Answer(doc_kind, _checked_dense(table, doc_kind, axes, index_map, path, "values"), str(path))
+        return _answer(doc_kind, _checked_dense(table, doc_kind, axes, index_map, path, "values"), path, axes,
+                       index_map)
     entries = doc["entries"]
     if not isinstance(entries, list):
         raise _fail(path, "entries", "must be a list of objects")
@@ -434,7 +473,7 @@ def _read_answer_json(path: Path, head: bytes, axes: Axes, kind, index_map) -> A
             raise _fail(path, field, f"must be an object with exactly the keys {list(columns)}, got "
                                      f"{sorted(entry) if isinstance(entry, dict) else entry!r}")
         records.append((field, [entry[c] for c in columns]))
-    return Answer(doc_kind, _from_entries(records, doc_kind, axes, index_map, path), str(path))
+    return _answer(doc_kind, _from_entries(records, doc_kind, axes, index_map, path), path, axes, index_map)
 
 
 def _read_text(path: Path, what: str) -> str:
@@ -486,15 +525,47 @@ def _from_entries(records, kind: str, axes: Axes, index_map, path) -> np.ndarray
             value = _number(row[-1], path, f"{field} value", policy=False)
             _refuse_non_finite(value, path, field, axes.describe(kind, key))
             cells[key] = value
-    expected = math.prod(shape)
-    if len(cells) != expected:
-        missing = next(ix for ix in np.ndindex(*shape) if ix not in cells)
-        raise _fail(path, None, f"has {len(cells)} of the {expected} entries of a {kind!r} answer; missing for "
+    _check_entry_goals(cells, first_field, names, axes, index_map, path)
+    required = _required_entries(names, axes, index_map)
+    missing = next((ix for ix in required if ix not in cells), None)
+    if missing is not None:
+        present = sum(1 for ix in required if ix in cells)
+        raise _fail(path, None, f"has {present} of the {len(required)} entries of a {kind!r} answer; missing for "
                                 f"example {axes.describe(kind, missing)}")
-    ordered = [cells[ix] for ix in np.ndindex(*shape)]
+    filler = 0 if policy else Fraction(0)  # all-terminated states (value 0) and goals outside a declared subset
+    ordered = [cells.get(ix, filler) for ix in np.ndindex(*shape)]
     if policy:
         return np.array(ordered, dtype=np.int64).reshape(shape)
     return _table_of(ordered, shape, False)
+
+
+def _required_entries(names, axes: Axes, index_map) -> list[tuple[int, ...]]:
+    """Entries a long answer must give: every live joint state (all-terminated ones may be left out, their
+    values are 0), every joint goal of the declared subset, every joint action."""
+    per_axis = []
+    for ax in names:
+        if ax == "s":
+            per_axis.append(np.flatnonzero(~axes.world.all_terminated))
+        elif ax == "g":
+            subset = goal_subset(index_map, axes.size("g"))
+            per_axis.append(np.arange(axes.size("g")) if subset is None else subset)
+        else:
+            per_axis.append(np.arange(axes.size(ax)))
+    return [tuple(int(i) for i in ix) for ix in np.array(np.meshgrid(*per_axis, indexing="ij")).reshape(
+        len(names), -1).T]
+
+
+def _check_entry_goals(cells: dict, first_field: dict, names, axes: Axes, index_map, path) -> None:
+    """A long answer may not give entries of a joint goal its index map leaves out."""
+    subset = goal_subset(index_map, axes.size("g")) if "g" in names else None
+    if subset is None:
+        return
+    k = names.index("g")
+    inside = set(int(g) for g in subset)
+    bad = next((key for key in cells if key[k] not in inside), None)
+    if bad is not None:
+        raise _fail(path, first_field[bad], f"names the joint goal {axes.label('g', bad[k])}, which the index map "
+                                            f"{index_map.path or ''} leaves out of its goal subset".replace("  ", " "))
 
 
 def _number(x, path, field: str, *, policy: bool):
@@ -542,12 +613,19 @@ def _table_of(values: list, shape, policy: bool) -> np.ndarray:
 
 
 # ---------------------------------------------------------------------- dense tables
-def _infer_kind(shape: tuple, axes: Axes, kind, path, field: str) -> str:
+def _their_shape(kind: str, axes: Axes, index_map) -> tuple[int, ...]:
+    """The shape of a dense answer in their indices (an index map may leave states or goals out)."""
+    if index_map is None:
+        return axes.shape(kind)
+    return tuple(index_map.their_size(ax, axes.size(ax)) for ax in KINDS[kind])
+
+
+def _infer_kind(shape: tuple, axes: Axes, kind, path, field: str, index_map=None) -> str:
     if kind is not None:
         if kind not in KINDS:
             raise _fail(path, "kind", f"{kind!r} is not one of {', '.join(KINDS)}")
         return kind
-    candidates = [k for k in ("q", "wvf", "wvf_v") if axes.shape(k) == tuple(shape)]
+    candidates = [k for k in ("q", "wvf", "wvf_v") if _their_shape(k, axes, index_map) == tuple(shape)]
     if len(candidates) == 1 and candidates[0] != "wvf_v":
         return candidates[0]
     sizes = f"S={axes.size('s')}, G={axes.size('g')}, A={axes.size('a')}"
@@ -557,7 +635,7 @@ def _infer_kind(shape: tuple, axes: Axes, kind, path, field: str) -> str:
 
 def _checked_dense(arr: np.ndarray, kind: str, axes: Axes, index_map, path, field: str) -> np.ndarray:
     """Shape, dtype and finiteness checked; reordered from their indices to ours."""
-    expected = axes.shape(kind)
+    expected = _their_shape(kind, axes, index_map)
     names = KINDS[kind]
     if arr.shape != expected:
         dims = ", ".join(f"{ax.upper()}={n}" for ax, n in zip(names, expected, strict=True))
@@ -595,7 +673,7 @@ def _checked_dense(arr: np.ndarray, kind: str, axes: Axes, index_map, path, fiel
                                      f"0..{n_a - 1}")
         if index_map is not None and index_map.actions is not None:
             values = index_map.actions[values]
-    return _reorder(values, names, index_map)
+    return _reorder(values, names, index_map, axes)
 
 
 def _object_values(arr: np.ndarray, policy: bool, path, field: str) -> np.ndarray:
@@ -632,12 +710,18 @@ def _ours(theirs: tuple[int, ...], names, index_map) -> tuple[int, ...]:
     return tuple(out)
 
 
-def _reorder(values: np.ndarray, names, index_map) -> np.ndarray:
-    """``ours[map_s[i], map_g[j], ...] = theirs[i, j, ...]``."""
+def _reorder(values: np.ndarray, names, index_map, axes: Axes) -> np.ndarray:
+    """``ours[map_s[i], map_g[j], ...] = theirs[i, j, ...]``; entries they leave out hold 0.
+
+    Left out can be all-terminated states (value 0 by definition) and joint
+    goals outside a declared subset (never judged).
+    """
     if index_map is None or all(index_map.axis(ax) is None for ax in names):
         return values
     perms = [index_map.axis(ax) if index_map.axis(ax) is not None else np.arange(n)
              for ax, n in zip(names, values.shape, strict=True)]
-    out = np.empty_like(values)
+    out = np.zeros(tuple(axes.size(ax) for ax in names), dtype=values.dtype)
+    if values.dtype == object:
+        out[...] = Fraction(0)
     out[np.ix_(*perms)] = values
     return out

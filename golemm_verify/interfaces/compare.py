@@ -39,6 +39,7 @@ from ..claims.generalisation import inferred_wvf
 from ..diameter import default_penalty, penalty_warning
 from ..errors import GolemmError
 from ..policies import task_policy_from_wvf
+from ..reachability import JOINT, REACHABILITY_READINGS, reachable_joint_goals
 from ..rewards import task_reward
 from ..solve import TaskSolution, WVFSolution, evaluate_wvf_policy, solve_task, solve_wvf
 from ..world import Task, World
@@ -162,6 +163,8 @@ class Judgement:
     penalty_bound: Fraction | None = None
     penalty_source: str | None = None
     warnings: tuple = ()
+    #: The declared goal subset (:func:`goal_subset_report`), None when the answer holds every joint goal.
+    goal_subset: dict | None = None
 
     @property
     def ok(self) -> bool:
@@ -209,9 +212,22 @@ def exact_table(world: World, task: Task, kind: str, *, penalty=None):
     return solve_task(world, task, arithmetic="exact")
 
 
+def goal_entries(world: World, kind: str, goals: np.ndarray | None) -> np.ndarray | None:
+    """Bool mask of the entries of a ``kind`` table whose joint goal lies in ``goals`` (None: every entry)."""
+    if goals is None or "g" not in KINDS[kind]:
+        return None
+    shape = Axes(world).shape(kind)
+    inside = np.zeros(world.n_joint_goals, dtype=bool)
+    inside[goals] = True
+    return np.broadcast_to(inside[None, :, None] if len(shape) == 3 else inside[None, :], shape)
+
+
 def compare_values(world: World, kind: str, theirs: np.ndarray, exact: np.ndarray,
-                   tolerance: Tolerance) -> ValueComparison:
-    """Maximum and mean absolute error of ``theirs`` against the exact Fractions ``exact`` (same shape)."""
+                   tolerance: Tolerance, *, judged: np.ndarray | None = None) -> ValueComparison:
+    """Maximum and mean absolute error of ``theirs`` against the exact Fractions ``exact`` (same shape).
+
+    ``judged`` (bool, same shape) restricts the comparison to some entries (a declared goal subset).
+    """
     axes = Axes(world)
     if theirs.shape != exact.shape:
         raise GolemmError(f"a {kind!r} answer has shape {exact.shape}, got {theirs.shape}")
@@ -222,13 +238,16 @@ def compare_values(world: World, kind: str, theirs: np.ndarray, exact: np.ndarra
     else:
         error = np.abs(theirs.astype(np.float64) - _floats(exact))
         beyond = error > tolerance.allowed(exact)
-    if error.size == 0:
+    if judged is not None:
+        error, beyond = np.where(judged, error, 0.0), beyond & judged
+    n_judged = int(error.size if judged is None else np.count_nonzero(judged))
+    if n_judged == 0:
         return ValueComparison(kind, 0, 0, 0.0, 0.0, {})
+    mean = float(error.sum() / n_judged)
     worst = np.unravel_index(int(np.argmax(error)), error.shape)
     worst_entry = {ax: _label_json(axes.label(ax, i)) for ax, i in zip(KINDS[kind], worst, strict=True)}
     worst_entry.update(indices=[int(i) for i in worst], theirs=_num(theirs[worst]), exact=_num(exact[worst]))
-    return ValueComparison(kind, int(error.size), int(np.count_nonzero(beyond)), float(error.max()),
-                           float(error.mean()), worst_entry)
+    return ValueComparison(kind, n_judged, int(np.count_nonzero(beyond)), float(error.max()), mean, worst_entry)
 
 
 def greedy(q: np.ndarray) -> np.ndarray:
@@ -261,12 +280,18 @@ def judge_task_policy(solution: TaskSolution, policy: np.ndarray, tolerance: Tol
     return PolicyJudgement(solution.task.name, source, int(len(live)), not_optimal, return_lost)
 
 
-def judge_wvf_policy(solution: WVFSolution, policy: np.ndarray, tolerance: Tolerance) -> PolicyJudgement:
-    """A joint world policy ``policy[s, g]`` judged per live start ``(s, g)`` against ``V-bar*`` (Definition 3)."""
+def judge_wvf_policy(solution: WVFSolution, policy: np.ndarray, tolerance: Tolerance, *,
+                     goals: np.ndarray | None = None) -> PolicyJudgement:
+    """A joint world policy ``policy[s, g]`` judged per live start ``(s, g)`` against ``V-bar*`` (Definition 3).
+
+    ``goals`` restricts the starts to a declared goal subset.
+    """
     world = solution.world
     axes = Axes(world)
     q_pi = evaluate_wvf_policy(world, solution.task, solution.penalty, policy)
-    s_idx, g_idx = np.nonzero(np.broadcast_to(~world.all_terminated[:, None], policy.shape))
+    starts = np.broadcast_to(~world.all_terminated[:, None], policy.shape)
+    judged = goal_entries(world, "wvf_policy", goals)
+    s_idx, g_idx = np.nonzero(starts if judged is None else starts & judged)
     v_pi = q_pi[s_idx, g_idx, policy[s_idx, g_idx]]
     v_star, q_star, mask = solution.v, solution.q, solution.optimal_action_mask
     not_optimal = []
@@ -299,15 +324,53 @@ def _losses(v_star: np.ndarray, v_pi: np.ndarray, tolerance: Tolerance) -> list:
     return out
 
 
-def zero_shot_values(world: World, learnt: Task, other: Task, wvf_values: np.ndarray) -> np.ndarray:
+def zero_shot_values(world: World, learnt: Task, other: Task, wvf_values: np.ndarray,
+                     goals: np.ndarray | None = None) -> np.ndarray:
     """``Q~_M2(s, a) = max_g {Q-bar_M1(s, g, a) + sum_i (R_hat_M2^i - R_hat_M1^i)(g^i) 1[s^i not in G^i]}``.
 
     Theorem 5 in the form its proof uses (``thm-5-proof``), applied to any
-    (S, G, A) table; floats stay floats, Fractions stay exact.
+    (S, G, A) table, the maximum over ``goals`` when a subset is declared;
+    floats stay floats, Fractions stay exact.
     """
     ctx = Context(world, learnt, other).with_override(wvf=SimpleNamespace(q=wvf_values))
-    inferred = inferred_wvf(ctx, sign=+1, at="s", live=True).max(axis=1)
+    inferred = inferred_wvf(ctx, sign=+1, at="s", live=True)
+    inferred = (inferred if goals is None else inferred[:, goals, :]).max(axis=1)
     return inferred if wvf_values.dtype == object else _floats(inferred)
+
+
+def goal_subset_report(world: World, goals: np.ndarray) -> dict:
+    """What leaving out the joint goals outside ``goals`` means, under every reading of reachability.
+
+    A left-out joint goal ``g`` counts as reachable when ``g in G_R(s, a)``
+    (Lemma 1) under the named reading (:mod:`golemm_verify.reachability`) for
+    some live joint state ``s``, action ``a``, where no kept joint goal assigns
+    the agents live in ``s`` the same goals (``Q-bar(s, g, a)`` depends on ``g``
+    only through them: terminated agents earn 0 under every goal, Definition 1).
+    Theorem 1's retrieval and Theorem 5's inference take a maximum over *all*
+    joint goals; over a subset they are guaranteed only when no left-out goal
+    is reachable in this sense.
+    """
+    axes = Axes(world)
+    left_out = np.setdiff1d(np.arange(world.n_joint_goals), goals)
+    live = ~world.all_terminated
+    agents_live = ~world.terminated  # (S, n)
+    covered = np.zeros((world.n_states, world.n_joint_goals), dtype=bool)
+    for mask in np.unique(agents_live[live], axis=0):
+        same = (world.joint_goals[:, None, mask] == world.joint_goals[None, goals][:, :, mask]).all(axis=2)
+        covered[(agents_live == mask).all(axis=1)] = same.any(axis=1)
+    reachable = {}
+    for reading in REACHABILITY_READINGS:
+        hit = (reachable_joint_goals(world, reading).any(axis=1) & ~covered)[live].any(axis=0)[left_out]
+        reachable[reading] = [_label_json(axes.label("g", g)) for g in left_out[hit]]
+    joint = reachable[JOINT]
+    warning = None
+    if joint:
+        warning = (f"the goal subset leaves out {len(joint)} joint goal(s) reachable from a live state under the "
+                   f"joint reading (e.g. g={_show(joint[0])}); Theorem 1's retrieval and Theorem 5's maximum over "
+                   "the subset are then not guaranteed to equal the maximum over every joint goal")
+    return {"given": int(len(goals)), "of": int(world.n_joint_goals),
+            "left_out": [_label_json(axes.label("g", g)) for g in left_out],
+            "reachable_left_out": reachable, "warning": warning}
 
 
 def judge(world: World, task: Task, answer: Answer, *, penalty=None, other_tasks=(),
@@ -333,25 +396,31 @@ def judge(world: World, task: Task, answer: Answer, *, penalty=None, other_tasks
     else:
         penalty_bound = None
     solution = exact_table(world, task, kind, penalty=penalty)
+    goals = answer.goals
+    subset = None if goals is None else goal_subset_report(world, goals)
+    if subset is not None and subset["warning"]:
+        warnings.append(subset["warning"])
+    judged = goal_entries(world, kind, goals)
     values, policies, zero_shot = None, [], []
     if kind in ("q", "wvf"):
-        values = compare_values(world, kind, answer.values, solution.q, tolerance)
+        values = compare_values(world, kind, answer.values, solution.q, tolerance, judged=judged)
     elif kind in ("v", "wvf_v"):
-        values = compare_values(world, kind, answer.values, solution.v, tolerance)
+        values = compare_values(world, kind, answer.values, solution.v, tolerance, judged=judged)
     if kind == "q":
         policies.append(judge_task_policy(solution, greedy(answer.values), tolerance,
                                           source="greedy policy of their Q (argmax_a Q(s, a))"))
     elif kind == "policy":
         policies.append(judge_task_policy(solution, answer.values, tolerance, source="their policy pi(s)"))
     elif kind == "wvf_policy":
-        policies.append(judge_wvf_policy(solution, answer.values, tolerance))
+        policies.append(judge_wvf_policy(solution, answer.values, tolerance, goals=goals))
     elif kind == "wvf":
-        retrieved = np.argmax(task_policy_from_wvf(SimpleNamespace(q_raw=answer.values)), axis=1)
+        held = answer.values if goals is None else answer.values[:, goals, :]
+        retrieved = np.argmax(task_policy_from_wvf(SimpleNamespace(q_raw=held)), axis=1)
         task_solution = solve_task(world, task, arithmetic="exact")
         policies.append(judge_task_policy(task_solution, retrieved, tolerance,
                                           source="task policy retrieved from their WVF (argmax_a max_g Q-bar)"))
         for other in other_tasks:
-            inferred = zero_shot_values(world, task, other, answer.values)
+            inferred = zero_shot_values(world, task, other, answer.values, goals)
             other_solution = solve_task(world, other, arithmetic="exact")
             zero_shot.append(ZeroShot(
                 other.name,
@@ -360,7 +429,7 @@ def judge(world: World, task: Task, answer: Answer, *, penalty=None, other_tasks
                                   source="greedy policy of the zero-shot Q~ (Theorem 5, proof's form)"),
             ))
     return Judgement(world.name, task.name, kind, answer.path, tolerance, penalty, values, policies, zero_shot,
-                     penalty_bound, penalty_source if penalty is not None else None, tuple(warnings))
+                     penalty_bound, penalty_source if penalty is not None else None, tuple(warnings), subset)
 
 
 # ====================================================================== reports
@@ -407,6 +476,7 @@ def judgement_to_dict(j: Judgement) -> dict:
         "penalty_bound": None if j.penalty_bound is None else _num(j.penalty_bound),
         "penalty_source": j.penalty_source,
         "warnings": list(j.warnings),
+        "goal_subset": None if j.goal_subset is None else {k: v for k, v in j.goal_subset.items() if k != "warning"},
         "tolerance": {"atol": float(j.tolerance.atol), "rtol": float(j.tolerance.rtol), "exact": j.tolerance.exact},
         "values": value_dict(j.values),
         "policies": [policy_dict(p) for p in j.policies],
@@ -461,6 +531,16 @@ def _policy_text(p: PolicyJudgement, indent: str = "  ") -> list[str]:
     return lines
 
 
+def _subset_text(subset: dict) -> list[str]:
+    left = len(subset["left_out"])
+    lines = [f"goals      a subset: {subset['given']} of {subset['of']} joint goals (index map); values are judged "
+             f"on it, retrieval and zero-shot inference take the maximum over it"]
+    counts = ", ".join(f"{len(found)} under the {reading!r} reading" for reading, found in
+                       subset["reachable_left_out"].items())
+    lines.append(f"           of the {left} left out, reachable where no kept goal stands in for it: {counts}")
+    return lines
+
+
 def render_text(j: Judgement) -> str:
     """The readable report (default of ``golemm-verify compare``)."""
     lines = [f"golemm-verify compare: {j.answer}", f"world      {j.world}",
@@ -470,6 +550,8 @@ def render_text(j: Judgement) -> str:
     if j.penalty is not None:
         lines.append(f"penalty    R~_min = {j.penalty} ({j.penalty_source or 'given'}); Definition 1's bound "
                      f"{j.penalty_bound}")
+    if j.goal_subset is not None:
+        lines += _subset_text(j.goal_subset)
     lines += [f"warning: {w}" for w in j.warnings] + [""]
     if j.values is not None:
         lines += _values_text(j.values)
