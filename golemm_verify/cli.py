@@ -44,7 +44,7 @@ from .diameter import D_READINGS, STATE_COUNT, diameter, penalty_warning
 from .errors import GolemmError, WorldTooLargeError
 from .rewards import default_bounds, penalty_bound
 from .solve import solve_task, solve_wvf, wvf_memory_estimate
-from .world import DEFAULT_MEMORY_BUDGET, MAX_JOINT_STATES, RewardBounds, Task, World, check_size
+from .world import DEFAULT_MEMORY_BUDGET, MAX_JOINT_STATES, Task, World, check_size
 
 WORLD_KINDS = ("ring", "grid", "file")
 #: Number of joint states summarised when no ``--state`` is given.

@@ -5,9 +5,6 @@ from __future__ import annotations
 
 import json
 import re
-import subprocess
-import sys
-from fractions import Fraction
 
 import numpy as np
 import pytest

@@ -170,7 +170,6 @@ def load_index_map(path, world: World) -> IndexMap:
 
 
 def _permutation(entries, axes: Axes, axis: str, path, key: str) -> np.ndarray:
-    n = axes.size(axis)
     if not isinstance(entries, list):
         raise _fail(path, key, f"must be a list of our labels or indices, one per {_AXIS_NAMES[axis][:-1]}")
     ours = [_resolve(x, axes, axis, path, f"{key}[{k}]", None) for k, x in enumerate(entries)]
