@@ -114,3 +114,38 @@ def best_goal_matches(world: World) -> np.ndarray:
 def goal_matches_of_outcome(world: World, outcome_state: int, g: int) -> int:
     """Number of agents whose goal in the all-terminated state ``outcome_state`` is their goal in ``g``."""
     return int((world.goal_index[outcome_state] == world.joint_goals[g]).sum())
+
+
+def entry_kinds(world: World, axes: tuple[str, ...], *, optimal: np.ndarray | None = None,
+                visits: np.ndarray | None = None, readings: tuple[str, ...] = (JOINT,)) -> list[tuple[str, np.ndarray]]:
+    """Kinds of entry of a table over ``axes`` (``("s", "a")``, ``("s", "g", "a")``, ``("s",)``, ``("s", "g")``).
+
+    Returns ``(kind, mask)`` pairs over the live joint states (all-terminated
+    ones are left out: their values are 0 by definition): ``all``; with a goal
+    axis ``reachable joint goal`` / ``unreachable joint goal`` (``g in G_R(s, a)``,
+    Lemma 1, per reading; with an action axis per ``(s, a)``, else for some
+    ``a``), named with the reading when several are asked for; ``no agent
+    terminated`` / ``some agent terminated``; with ``optimal`` (bool, the
+    table's shape) ``optimal action`` / ``non-optimal action``; with
+    ``visits`` (the table's shape) ``never updated`` / ``updated``.
+    """
+    shape = tuple({"s": world.n_states, "g": world.n_joint_goals, "a": world.n_actions}[ax] for ax in axes)
+    expand = (slice(None),) + (None,) * (len(axes) - 1)
+    live = ~world.all_terminated
+    some_done = world.terminated.any(axis=1) & live
+    base = np.broadcast_to(live[expand], shape)
+    kinds = [("all", base)]
+    if "g" in axes:
+        for reading in readings:
+            reach = reachable_joint_goals(world, reading)  # (S, A, G)
+            reach = reach.transpose(0, 2, 1) if "a" in axes else reach.any(axis=1)
+            suffix = "" if len(readings) == 1 else f" ({reading} reading)"
+            kinds += [(f"reachable joint goal{suffix}", base & reach),
+                      (f"unreachable joint goal{suffix}", base & ~reach)]
+    kinds += [("no agent terminated", base & ~some_done[expand]), ("some agent terminated", base & some_done[expand])]
+    if optimal is not None:
+        kinds += [("optimal action", base & optimal), ("non-optimal action", base & ~optimal)]
+    if visits is not None:
+        kinds += [("never updated", base & (visits == 0)), ("updated", base & (visits > 0))]
+    return kinds
+

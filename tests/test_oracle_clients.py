@@ -188,3 +188,65 @@ def test_an_index_map_may_leave_out_all_terminated_states_but_not_live_ones(tmp_
     path.write_text(json.dumps({"format": "golemm-verify/index-map", "version": 1, "states": live[1:].tolist()}))
     with pytest.raises(AnswerFileError, match="a map must name all live joint states"):
         load_index_map(path, world)
+
+
+# ---------------------------------------------------------------------- point 3 (and 11: the penalty as a cause)
+def test_value_errors_are_broken_down_by_kind_of_entry_and_listed(tmp_path, capsys, monkeypatch):
+    from golemm_verify.diameter import default_penalty
+    from golemm_verify.interfaces import compare
+    from golemm_verify.solve import solve_wvf
+    from golemm_verify.world_file import save_world
+
+    world, (m1, m2) = authors_grid()
+    save_world(tmp_path / "world.json", world, [m1, m2])
+    penalty = default_penalty(world, m1, m2)
+    theirs = solve_wvf(world, m1, penalty, arithmetic="float").q
+    some_done = world.terminated.any(axis=1) & ~world.all_terminated
+    theirs[some_done] += 0.25  # wrong only where a finished agent sits on its goal
+    np.save(tmp_path / "theirs.npy", theirs)
+    visits = np.where(some_done[:, None, None], 0, 7) * np.ones(theirs.shape, dtype=np.int64)
+    np.save(tmp_path / "visits.npy", visits)
+    monkeypatch.setattr(compare, "BEYOND_LIMIT", 5)
+    status, out, _ = run_cli(capsys, "compare", tmp_path / "world.json", tmp_path / "theirs.npy",
+                             "--visits", tmp_path / "visits.npy", "--format", "json")
+    values = json.loads(out)["values"]
+    rows = {row["kind"]: row for row in values["by_kind_of_entry"]}
+    wrong = int(some_done.sum()) * world.n_joint_goals * world.n_actions
+    assert status == 1 and values["beyond_tolerance"] == wrong
+    assert rows["some agent terminated"]["beyond_tolerance"] == rows["some agent terminated"]["count"] == wrong
+    assert rows["no agent terminated"]["beyond_tolerance"] == 0 and rows["no agent terminated"]["max_abs_error"] < 1e-9
+    assert rows["never updated"]["count"] == wrong and rows["updated"]["beyond_tolerance"] == 0
+    assert rows["some agent terminated"]["mean_abs_error"] == pytest.approx(0.25)
+    live = int((~world.all_terminated).sum()) * world.n_joint_goals * world.n_actions
+    assert rows["all"]["count"] == live and rows["all-terminated state (value 0)"]["beyond_tolerance"] == 0
+    for reading in ("joint", "individual", "joint-at-next"):
+        pair = rows[f"reachable joint goal ({reading} reading)"], rows[f"unreachable joint goal ({reading} reading)"]
+        assert pair[0]["count"] + pair[1]["count"] == live
+    assert values["beyond_listed_cap"] == 5 and len(values["beyond_listed"]) == 5
+    first = values["beyond_listed"][0]
+    assert first["abs_error"] == pytest.approx(0.25) and world.terminated[first["indices"][0]].any()
+    status, out, _ = run_cli(capsys, "compare", tmp_path / "world.json", tmp_path / "theirs.npy")
+    assert re.search(r"some agent terminated\s+\d+\s+" + str(wrong), out)
+
+
+def test_the_penalty_paying_entries_are_those_a_penalty_moves_and_are_named_as_the_cause(tmp_path, capsys):
+    from golemm_verify.diameter import default_penalty
+    from golemm_verify.interfaces.compare import PENALTY_KIND
+    from golemm_verify.reachability import REACHABILITY_READINGS, entry_kinds
+    from golemm_verify.solve import solve_wvf
+    from golemm_verify.world_file import save_world
+
+    world, (m1, m2) = authors_grid()
+    penalty = default_penalty(world, m1, m2)
+    ours, stronger = (solve_wvf(world, m1, p).q for p in (penalty, penalty - 1000))
+    moved = ours != stronger  # below the bound, a value moves with the penalty exactly where it pays it
+    kinds = dict(entry_kinds(world, ("s", "g", "a"), readings=REACHABILITY_READINGS))
+    assert (moved == kinds[PENALTY_KIND]).all() and moved.any()
+    save_world(tmp_path / "world.json", world, [m1, m2])
+    np.save(tmp_path / "theirs.npy", solve_wvf(world, m1, penalty - 1000, arithmetic="float").q)
+    status, out, _ = run_cli(capsys, "compare", tmp_path / "world.json", tmp_path / "theirs.npy")
+    assert status == 1 and "the likely cause is that their WVF was computed with another penalty" in out
+    off_by_one = solve_wvf(world, m1, penalty, arithmetic="float").q - 0.01
+    np.save(tmp_path / "theirs.npy", np.where(world.all_terminated[:, None, None], 0, off_by_one))
+    status, out, _ = run_cli(capsys, "compare", tmp_path / "world.json", tmp_path / "theirs.npy")
+    assert status == 1 and "likely cause" not in out

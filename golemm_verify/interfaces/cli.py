@@ -13,6 +13,8 @@ import argparse
 import sys
 from pathlib import Path
 
+import numpy as np
+
 from ..cli import bitmask_arg, cells_arg, goals_arg, rational_arg, rewards_arg
 from ..errors import GolemmError
 from .answers import KINDS, WVF_KINDS, load_answer, load_index_map
@@ -103,6 +105,9 @@ def add_parser(subparsers) -> None:
                    "solution file, else Definition 1's bound over every task of WORLD, D = number of live joint "
                    "states, as solve --world-file and export use it); a penalty above the bound is judged with a "
                    "warning, a positive one is refused")
+    c.add_argument("--visits", type=Path, default=None, metavar="FILE",
+                   help="a learner's update counts per entry (same layout and index map as THEIRS): the value "
+                   "errors are also broken down into never-updated and updated entries")
     c.add_argument("--exact", action="store_true", help="require rational equality (floats by decimal meaning)")
     c.add_argument("--atol", type=float, default=None, help="absolute tolerance (default 1e-9)")
     c.add_argument("--rtol", type=float, default=None, help="relative tolerance (default 1e-9)")
@@ -145,8 +150,9 @@ def run_compare(args) -> int:
     if answer.kind in WVF_KINDS:
         penalty, source, bound = _penalty_of(args, answer, specified)
     others = [t for t in specified.tasks if t is not task]
+    visits = None if args.visits is None else _visit_counts(args.visits, world, answer, index_map)
     judgement = judge(world, task, answer, penalty=penalty, other_tasks=others, tolerance=tolerance,
-                      penalty_bound=bound, penalty_source=source)
+                      penalty_bound=bound, penalty_source=source, visits=visits)
     for warning in judgement.warnings:
         print(f"warning: {warning}", file=sys.stderr)
     text = dumps_judgement(judgement) if args.format == "json" else render_text(judgement)
@@ -155,6 +161,22 @@ def run_compare(args) -> int:
         _refuse_existing(args.out, args.overwrite)
         write_atomic(args.out, text.encode("utf-8"))
     return 0 if judgement.ok else 1
+
+
+def _visit_counts(path: Path, world, answer, index_map):
+    """Update counts read like an answer of the same kind; non-negative integers."""
+    from fractions import Fraction
+
+    from .answers import AnswerFileError
+
+    if answer.kind not in ("q", "v", "wvf", "wvf_v"):
+        raise GolemmError(f"--visits goes with a value answer (q, v, wvf, wvf_v), not {answer.kind!r}")
+    counts = load_answer(path, world, kind=answer.kind, index_map=index_map).values
+    flat = counts.ravel().tolist()
+    bad = next((x for x in flat if not (isinstance(x, Fraction) and x.denominator == 1 and x >= 0)), None)
+    if bad is not None:
+        raise AnswerFileError(f"{path}: visit counts are integers >= 0, got {bad}", witness=str(path))
+    return np.array([int(x) for x in flat], dtype=np.int64).reshape(counts.shape)
 
 
 def _penalty_of(args, answer, specified):

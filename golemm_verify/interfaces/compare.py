@@ -39,7 +39,7 @@ from ..claims.generalisation import inferred_wvf
 from ..diameter import default_penalty, penalty_warning
 from ..errors import GolemmError
 from ..policies import task_policy_from_wvf
-from ..reachability import JOINT, REACHABILITY_READINGS, reachable_joint_goals
+from ..reachability import JOINT, REACHABILITY_READINGS, entry_kinds, reachable_joint_goals
 from ..rewards import task_reward
 from ..solve import TaskSolution, WVFSolution, evaluate_wvf_policy, solve_task, solve_wvf
 from ..world import Task, World
@@ -48,6 +48,10 @@ from .answers import KINDS, POLICY_KINDS, WVF_KINDS, Answer, Axes
 NEG_INF = float("-inf")
 #: Entries listed per section in the text report (the JSON report lists all).
 TEXT_LIMIT = 10
+#: Value entries beyond the tolerance listed in the JSON report (largest errors first; the count is always given).
+BEYOND_LIMIT = 1000
+#: The kind of entry whose exact value pays the penalty R~_min: ``g not in G_R(s, a)`` under the joint reading.
+PENALTY_KIND = f"unreachable joint goal ({JOINT} reading)"
 
 
 # ====================================================================== tolerance
@@ -109,6 +113,12 @@ class ValueComparison:
     max_error: float
     mean_error: float
     worst: dict
+    #: Per kind of entry (:func:`golemm_verify.reachability.entry_kinds`): count, beyond, max and mean |error|.
+    breakdown: tuple = ()
+    #: The entries beyond the tolerance, largest error first, at most :data:`BEYOND_LIMIT` of them.
+    beyond_entries: tuple = ()
+    #: A likely cause, when every entry beyond the tolerance is of one telling kind.
+    note: str | None = None
 
     @property
     def ok(self) -> bool:
@@ -223,10 +233,14 @@ def goal_entries(world: World, kind: str, goals: np.ndarray | None) -> np.ndarra
 
 
 def compare_values(world: World, kind: str, theirs: np.ndarray, exact: np.ndarray,
-                   tolerance: Tolerance, *, judged: np.ndarray | None = None) -> ValueComparison:
+                   tolerance: Tolerance, *, judged: np.ndarray | None = None, optimal: np.ndarray | None = None,
+                   visits: np.ndarray | None = None) -> ValueComparison:
     """Maximum and mean absolute error of ``theirs`` against the exact Fractions ``exact`` (same shape).
 
-    ``judged`` (bool, same shape) restricts the comparison to some entries (a declared goal subset).
+    ``judged`` (bool, same shape) restricts the comparison to some entries (a
+    declared goal subset).  The errors are also broken down by kind of entry
+    (reachable joint goal under each reading, some agent terminated, optimal
+    action where ``optimal`` is given, updated where their ``visits`` are given).
     """
     axes = Axes(world)
     if theirs.shape != exact.shape:
@@ -245,9 +259,39 @@ def compare_values(world: World, kind: str, theirs: np.ndarray, exact: np.ndarra
         return ValueComparison(kind, 0, 0, 0.0, 0.0, {})
     mean = float(error.sum() / n_judged)
     worst = np.unravel_index(int(np.argmax(error)), error.shape)
-    worst_entry = {ax: _label_json(axes.label(ax, i)) for ax, i in zip(KINDS[kind], worst, strict=True)}
-    worst_entry.update(indices=[int(i) for i in worst], theirs=_num(theirs[worst]), exact=_num(exact[worst]))
-    return ValueComparison(kind, n_judged, int(np.count_nonzero(beyond)), float(error.max()), mean, worst_entry)
+    worst_entry = _entry(axes, kind, worst, theirs, exact)
+    kinds = entry_kinds(world, KINDS[kind], optimal=optimal, visits=visits, readings=REACHABILITY_READINGS)
+    kinds.append(("all-terminated state (value 0)", np.broadcast_to(
+        world.all_terminated[(slice(None),) + (None,) * (len(KINDS[kind]) - 1)], error.shape)))
+    breakdown = []
+    for name, mask in kinds:
+        mask = mask if judged is None else mask & judged
+        n = int(np.count_nonzero(mask))
+        breakdown.append({"kind": name, "count": n, "beyond_tolerance": int(np.count_nonzero(beyond & mask)),
+                          "max_abs_error": float(error[mask].max()) if n else 0.0,
+                          "mean_abs_error": float(error[mask].mean()) if n else 0.0})
+    where = np.argwhere(beyond)
+    order = np.argsort(-error[beyond], kind="stable")[:BEYOND_LIMIT]
+    listed = tuple(_entry(axes, kind, tuple(where[k]), theirs, exact, error) for k in order)
+    note = None
+    if kind in ("wvf", "wvf_v") and len(where):
+        paying = dict(kinds)[PENALTY_KIND]
+        if not (beyond & ~paying).any():
+            note = ("every entry beyond the tolerance is one whose exact value pays the penalty R~_min "
+                    "(g not in G_R(s, a) under the joint reading: some live agent must end at another goal than "
+                    "its g^i, Definition 2); the likely cause is that their WVF was computed with another penalty")
+    return ValueComparison(kind, n_judged, int(np.count_nonzero(beyond)), float(error.max()), mean, worst_entry,
+                           tuple(breakdown), listed, note)
+
+
+def _entry(axes: Axes, kind: str, index, theirs, exact, error=None) -> dict:
+    """An entry of a value table named by its labels and indices, with both values (and its |error|)."""
+    index = tuple(int(i) for i in index)
+    out = {ax: _label_json(axes.label(ax, i)) for ax, i in zip(KINDS[kind], index, strict=True)}
+    out.update(indices=list(index), theirs=_num(theirs[index]), exact=_num(exact[index]))
+    if error is not None:
+        out["abs_error"] = float(error[index])
+    return out
 
 
 def greedy(q: np.ndarray) -> np.ndarray:
@@ -374,8 +418,12 @@ def goal_subset_report(world: World, goals: np.ndarray) -> dict:
 
 
 def judge(world: World, task: Task, answer: Answer, *, penalty=None, other_tasks=(),
-          tolerance: Tolerance = Tolerance(), penalty_bound=None, penalty_source: str | None = None) -> Judgement:
+          tolerance: Tolerance = Tolerance(), penalty_bound=None, penalty_source: str | None = None,
+          visits: np.ndarray | None = None) -> Judgement:
     """Judge ``answer`` (for ``task``) against the exact solution; ``other_tasks`` get zero-shot checks.
+
+    ``visits`` (a learner's update counts per entry, the answer's shape in our
+    order) adds the kinds "never updated" / "updated" to the value breakdown.
 
     A WVF answer's ``penalty`` is checked against ``penalty_bound`` (default:
     Definition 1's bound over the world, ``task`` and ``other_tasks``): a
@@ -386,6 +434,11 @@ def judge(world: World, task: Task, answer: Answer, *, penalty=None, other_tasks
     if answer.values.shape != expected:
         raise GolemmError(f"{answer.path}: a {kind!r} answer for {world.name} has shape {expected}, "
                           f"got {answer.values.shape}")
+    if visits is not None:
+        visits = np.asarray(visits)
+        if kind in POLICY_KINDS or visits.shape != expected:
+            raise GolemmError(f"visit counts go with a value answer of shape {expected}, got {visits.shape} for "
+                              f"a {kind!r} answer")
     penalty = None if kind not in WVF_KINDS else as_fraction(penalty) if penalty is not None else None
     warnings = []
     if penalty is not None:
@@ -403,9 +456,10 @@ def judge(world: World, task: Task, answer: Answer, *, penalty=None, other_tasks
     judged = goal_entries(world, kind, goals)
     values, policies, zero_shot = None, [], []
     if kind in ("q", "wvf"):
-        values = compare_values(world, kind, answer.values, solution.q, tolerance, judged=judged)
+        values = compare_values(world, kind, answer.values, solution.q, tolerance, judged=judged,
+                                optimal=solution.optimal_action_mask, visits=visits)
     elif kind in ("v", "wvf_v"):
-        values = compare_values(world, kind, answer.values, solution.v, tolerance, judged=judged)
+        values = compare_values(world, kind, answer.values, solution.v, tolerance, judged=judged, visits=visits)
     if kind == "q":
         policies.append(judge_task_policy(solution, greedy(answer.values), tolerance,
                                           source="greedy policy of their Q (argmax_a Q(s, a))"))
@@ -424,7 +478,8 @@ def judge(world: World, task: Task, answer: Answer, *, penalty=None, other_tasks
             other_solution = solve_task(world, other, arithmetic="exact")
             zero_shot.append(ZeroShot(
                 other.name,
-                compare_values(world, "q", inferred, other_solution.q, tolerance),
+                compare_values(world, "q", inferred, other_solution.q, tolerance,
+                               optimal=other_solution.optimal_action_mask),
                 judge_task_policy(other_solution, greedy(inferred), tolerance,
                                   source="greedy policy of the zero-shot Q~ (Theorem 5, proof's form)"),
             ))
@@ -459,7 +514,9 @@ def judgement_to_dict(j: Judgement) -> dict:
         if v is None:
             return None
         return {"kind": v.kind, "compared": v.compared, "beyond_tolerance": v.beyond, "max_abs_error": v.max_error,
-                "mean_abs_error": v.mean_error, "worst": v.worst, "ok": v.ok}
+                "mean_abs_error": v.mean_error, "worst": v.worst, "by_kind_of_entry": list(v.breakdown),
+                "beyond_listed": list(v.beyond_entries), "beyond_listed_cap": BEYOND_LIMIT, "note": v.note,
+                "ok": v.ok}
 
     def policy_dict(p: PolicyJudgement):
         return {"task": p.task, "source": p.source, "live_starts": p.starts, "not_optimal": p.not_optimal,
@@ -510,6 +567,14 @@ def _values_text(v: ValueComparison, indent: str = "  ") -> list[str]:
         lines.append(f"{indent}  max |error| {v.max_error:.6g} at {_entry_text(w, KINDS[v.kind])} "
                      f"(theirs {w['theirs']}, exact {w['exact']})")
         lines.append(f"{indent}  mean |error| {v.mean_error:.6g}")
+    if not v.ok:
+        lines.append(f"{indent}  by kind of entry: count, beyond the tolerance, max |error|, mean |error|")
+        for row in v.breakdown:
+            if row["count"]:
+                lines.append(f"{indent}    {row['kind']:<44} {row['count']:>8} {row['beyond_tolerance']:>8} "
+                             f"{row['max_abs_error']:>10.4g} {row['mean_abs_error']:>10.4g}")
+    if v.note:
+        lines.append(f"{indent}  note: {v.note}")
     return lines
 
 

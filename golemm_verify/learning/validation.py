@@ -25,7 +25,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..reachability import JOINT, reachable_joint_goals
+from ..reachability import entry_kinds
 from ..rewards import goal_reward_matrix, task_reward
 from ..solve import solve_task
 from ..world import Task, World
@@ -104,10 +104,6 @@ def entry_errors(world: World, learned: np.ndarray, exact_raw: np.ndarray, denom
     exact_float = exact_raw.astype(np.float64) / denominator
     err = np.abs(np.asarray(learned, dtype=np.float64) - exact_float)
     wvf = learned.ndim == 3
-    live = ~world.all_terminated
-    some_done = world.terminated.any(axis=1) & live
-    expand = (slice(None), None, None) if wvf else (slice(None), None)
-    base = np.broadcast_to(live[expand], err.shape)
     optimal = exact_raw == exact_raw.max(axis=-1, keepdims=True)
 
     def locate(idx):
@@ -116,14 +112,7 @@ def entry_errors(world: World, learned: np.ndarray, exact_raw: np.ndarray, denom
             out["g"] = world.joint_goal_label(int(idx[1]))
         return {k: str(v) for k, v in out.items()}
 
-    kinds = [("all", base)]
-    if wvf:
-        reach = reachable_joint_goals(world, JOINT).transpose(0, 2, 1)  # (S, G, A)
-        kinds += [("reachable joint goal", base & reach), ("unreachable joint goal", base & ~reach)]
-    kinds += [("no agent terminated", base & ~some_done[expand]), ("some agent terminated", base & some_done[expand]),
-              ("optimal action", base & optimal), ("non-optimal action", base & ~optimal)]
-    if visits is not None:
-        kinds += [("never updated", base & (visits == 0)), ("updated", base & (visits > 0))]
+    kinds = entry_kinds(world, ("s", "g", "a") if wvf else ("s", "a"), optimal=optimal, visits=visits)
     return [_error_of(kind, err, np.asarray(mask), learned, exact_float, locate) for kind, mask in kinds]
 
 
