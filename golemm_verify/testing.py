@@ -33,13 +33,14 @@ import numpy as np
 from .diameter import default_penalty
 from .errors import GolemmError
 from .interfaces.answers import WVF_KINDS, Axes, IndexMap, answer_from_array
-from .interfaces.compare import Judgement, Tolerance, judge
+from .interfaces.compare import Judgement, Tolerance, describe_origin, judge
 from .strategies import grid_worlds, instances, ring_worlds, task_pairs, tasks, worlds
 from .world import Task, World
 
 __all__ = [
     "assert_matches_oracle",
     "assert_policy_optimal",
+    "assert_zero_shot_optimal",
     "grid_worlds",
     "instances",
     "ring_worlds",
@@ -94,6 +95,39 @@ def assert_matches_oracle(world: World, values, *, task: Task, penalty=None, ato
             f"{_NAMES[answer.kind]} of task {task.name!r} differs from the oracle at {where}: yours {w['theirs']}, "
             f"exact {w['exact']} (|error| {v.max_error:.6g}); {v.beyond} of {v.compared} entries beyond "
             f"atol={atol}, rtol={rtol}"
+        )
+    return j
+
+
+def assert_zero_shot_optimal(world: World, wvf, *, task: Task, other_tasks, penalty=None, atol=0, rtol=0,
+                             index_map: IndexMap | None = None) -> Judgement:
+    """Assert that the policy inferred by Theorem 5 from the WVF ``wvf`` of ``task`` is optimal for every other task.
+
+    ``wvf`` is ``Q-bar_M1(s, g, a)`` (S, G, A) (or fewer goals with an
+    ``index_map`` declaring a goal subset); for each task ``M2`` of
+    ``other_tasks`` the greedy policy of ``Q~_M2(s, a) = max_g {Q-bar_M1(s, g, a) +
+    sum_i (R_hat_M2^i - R_hat_M1^i)(g^i) 1[s^i not in G^i]}`` must lose no
+    return from any live start.  ``penalty`` defaults to Definition 1's bound
+    over ``world``, ``task`` and ``other_tasks``.  The failure names the task,
+    the start and the entries of ``wvf`` it came from.
+    """
+    other_tasks = list(other_tasks)
+    if not other_tasks:
+        raise GolemmError("assert_zero_shot_optimal needs at least one other task")
+    answer = answer_from_array(world, np.asarray(wvf), kind="wvf", index_map=index_map, path="wvf", field="wvf")
+    penalty = default_penalty(world, task, *other_tasks) if penalty is None else penalty
+    j = judge(world, task, answer, penalty=penalty, other_tasks=other_tasks, tolerance=_tolerance(atol, rtol))
+    failed = [z for z in j.zero_shot if not z.policy.ok]
+    if failed:
+        z = failed[0]
+        worst = max(z.policy.return_lost, key=lambda e: _loss(e["lost"]))
+        origin = next((o for o in z.origins if o["start"] == worst["s"]), z.origins[0])
+        names = ", ".join(repr(f.task) for f in failed)
+        raise AssertionError(
+            f"zero-shot inference (Theorem 5) from the WVF of task {task.name!r} is not optimal for {names}; "
+            f"task {z.task!r} loses return from {len(z.policy.return_lost)} of {z.policy.starts} live starts, "
+            f"worst from s={worst['s']}: return {worst['v_pi']} instead of V* = {worst['v_star']} "
+            f"(lost {worst['lost']}); {describe_origin(origin)}"
         )
     return j
 

@@ -250,3 +250,28 @@ def test_the_penalty_paying_entries_are_those_a_penalty_moves_and_are_named_as_t
     np.save(tmp_path / "theirs.npy", np.where(world.all_terminated[:, None, None], 0, off_by_one))
     status, out, _ = run_cli(capsys, "compare", tmp_path / "world.json", tmp_path / "theirs.npy")
     assert status == 1 and "likely cause" not in out
+
+
+# ---------------------------------------------------------------------- point 4
+def test_the_kit_checks_zero_shot_inference_and_names_task_start_and_entries():
+    from golemm_verify.diameter import default_penalty
+    from golemm_verify.solve import solve_wvf
+    from golemm_verify.testing import assert_zero_shot_optimal
+    from golemm_verify.worlds import ring_world
+
+    world = ring_world(n_agents=2, ring_size=4, goals=((0, 2), (1,)))  # the README's ring
+    m1, m2 = Task.from_rewards(world, [[0, 0], [0]], name="M1"), Task.from_rewards(world, [[4, -4], [0]], name="M2")
+    exact = solve_wvf(world, m1, default_penalty(world, m1, m2), arithmetic="float").q
+    assert assert_zero_shot_optimal(world, exact, task=m1, other_tasks=[m2], atol=1e-9).ok
+    weak = solve_wvf(world, m1, 0, arithmetic="float").q  # penalty 0: ending at the -4 goal looks free in M1
+    with pytest.raises(AssertionError) as failure:
+        assert_zero_shot_optimal(world, weak, task=m1, other_tasks=[m2], atol=1e-9)
+    message = str(failure.value)
+    assert "not optimal for 'M2'; task 'M2' loses return from 10 of" in message
+    # From (3, F), (0, F), M2: V* = (-1 + 4) + (-1 + 0) = 2 (agent 0 RIGHT to cell 0 and WAIT, agent 1 RIGHT
+    # to cell 1 and WAIT); the inferred policy sends agent 0 LEFT to cell 2 and into -4: -5 - 1 = -6, lost 8.
+    assert "worst from s=[[3, False], [0, False]]: return -6 instead of V* = 2 (lost 8)" in message
+    # It came from Q-bar_M1(s, g = ((0, T), (1, T)), LEFT): with penalty 0 ending at cell 2 costs nothing, so
+    # theirs is -1 - 1 = -2; exactly, agent 0 must walk back from cell 2 to cell 0: (-1 - 2) + (-1) = -4.
+    assert ("at s=((3, False), (0, False)) the inferred policy takes a=('LEFT', 'RIGHT') (Q~ = 2.0, won by "
+            "g=((0, True), (1, True)): their Q-bar_M1 -2.0, exact -4)") in message

@@ -147,11 +147,16 @@ class PolicyJudgement:
 
 @dataclass(frozen=True)
 class ZeroShot:
-    """Theorem 5's inference of task ``task`` from their WVF: its value errors and its greedy policy."""
+    """Theorem 5's inference of task ``task`` from their WVF: its value errors and its greedy policy.
+
+    ``origins``: for the first :data:`TEXT_LIMIT` starts that lose return, the
+    entries of their WVF the failure came from (:func:`zero_shot_origin`).
+    """
 
     task: str
     values: ValueComparison
     policy: PolicyJudgement
+    origins: tuple = ()
 
     @property
     def ok(self) -> bool:
@@ -376,10 +381,55 @@ def zero_shot_values(world: World, learnt: Task, other: Task, wvf_values: np.nda
     (S, G, A) table, the maximum over ``goals`` when a subset is declared;
     floats stay floats, Fractions stay exact.
     """
-    ctx = Context(world, learnt, other).with_override(wvf=SimpleNamespace(q=wvf_values))
-    inferred = inferred_wvf(ctx, sign=+1, at="s", live=True)
+    inferred = zero_shot_table(world, learnt, other, wvf_values)
     inferred = (inferred if goals is None else inferred[:, goals, :]).max(axis=1)
     return inferred if wvf_values.dtype == object else _floats(inferred)
+
+
+def zero_shot_table(world: World, learnt: Task, other: Task, wvf_values: np.ndarray) -> np.ndarray:
+    """``Q-bar_M1(s, g, a) + sum_i (R_hat_M2^i - R_hat_M1^i)(g^i) 1[s^i not in G^i]`` (S, G, A), before the max."""
+    ctx = Context(world, learnt, other).with_override(wvf=SimpleNamespace(q=wvf_values))
+    return inferred_wvf(ctx, sign=+1, at="s", live=True)
+
+
+def _won_by(axes: Axes, table_s, held, theirs_s, exact_s, s: int, action: int) -> dict:
+    """The joint goal whose corrected value wins ``max_g`` for ``action`` at ``s``, with both ``Q-bar_M1`` there."""
+    k = int(np.argmax(table_s[:, action]))
+    g = int(held[k])
+    return {"a": _label_json(axes.label("a", action)), "g": _label_json(axes.label("g", g)),
+            "index": [s, g, action], "theirs": _num(theirs_s[g, action]), "exact": _num(exact_s[g, action]),
+            "inferred": _num(table_s[k, action])}
+
+
+def zero_shot_origin(exact_wvf: WVFSolution, other_solution: TaskSolution, wvf_values: np.ndarray,
+                     goals: np.ndarray | None, start: int) -> dict:
+    """The entries a failing zero-shot start came from (Theorem 5).
+
+    Follows the greedy policy of the inferred ``Q~_M2`` from ``start`` to the
+    first state where its action is not optimal for ``M2`` (one exists: optimal
+    actions terminate), and names there the joint goal whose corrected value
+    won the max for their action and for the best optimal action, with their
+    ``Q-bar_M1`` and the exact ``Q-bar*_M1`` at both entries.
+    """
+    world = exact_wvf.world
+    axes = Axes(world)
+    table = zero_shot_table(world, exact_wvf.task, other_solution.task, wvf_values)
+    held = np.arange(world.n_joint_goals) if goals is None else np.asarray(goals)
+    table = table[:, held, :]
+    mask = other_solution.optimal_action_mask
+    s = int(start)
+    for _ in range(world.n_states):
+        q = table[s].max(axis=0)
+        a = int(np.argmax(q))
+        if not mask[s, a]:
+            b = int(max(np.flatnonzero(mask[s]), key=lambda x: q[x]))
+            won = [_won_by(axes, table[s], held, wvf_values[s], exact_wvf.q[s], s, action) for action in (a, b)]
+            return {"start": _label_json(axes.label("s", start)), "s": _label_json(axes.label("s", s)),
+                    "state_index": s, "their_action": won[0], "optimal_action": won[1]}
+        s = int(world.next_state[s, a])
+        if world.all_terminated[s]:
+            break
+    return {"start": _label_json(axes.label("s", start)), "s": None}
 
 
 def goal_subset_report(world: World, goals: np.ndarray) -> dict:
@@ -476,12 +526,15 @@ def judge(world: World, task: Task, answer: Answer, *, penalty=None, other_tasks
         for other in other_tasks:
             inferred = zero_shot_values(world, task, other, answer.values, goals)
             other_solution = solve_task(world, other, arithmetic="exact")
+            policy = judge_task_policy(other_solution, greedy(inferred), tolerance,
+                                       source="greedy policy of the zero-shot Q~ (Theorem 5, proof's form)")
+            origins = tuple(zero_shot_origin(solution, other_solution, answer.values, goals, e["index"])
+                            for e in policy.return_lost[:TEXT_LIMIT])
             zero_shot.append(ZeroShot(
                 other.name,
                 compare_values(world, "q", inferred, other_solution.q, tolerance,
                                optimal=other_solution.optimal_action_mask),
-                judge_task_policy(other_solution, greedy(inferred), tolerance,
-                                  source="greedy policy of the zero-shot Q~ (Theorem 5, proof's form)"),
+                policy, origins,
             ))
     return Judgement(world.name, task.name, kind, answer.path, tolerance, penalty, values, policies, zero_shot,
                      penalty_bound, penalty_source if penalty is not None else None, tuple(warnings), subset)
@@ -537,8 +590,8 @@ def judgement_to_dict(j: Judgement) -> dict:
         "tolerance": {"atol": float(j.tolerance.atol), "rtol": float(j.tolerance.rtol), "exact": j.tolerance.exact},
         "values": value_dict(j.values),
         "policies": [policy_dict(p) for p in j.policies],
-        "zero_shot": [{"task": z.task, "values": value_dict(z.values), "policy": policy_dict(z.policy), "ok": z.ok}
-                      for z in j.zero_shot],
+        "zero_shot": [{"task": z.task, "values": value_dict(z.values), "policy": policy_dict(z.policy),
+                       "origins": list(z.origins), "ok": z.ok} for z in j.zero_shot],
         "verdict": "pass" if j.ok else "fail",
     }
 
@@ -606,6 +659,17 @@ def _subset_text(subset: dict) -> list[str]:
     return lines
 
 
+def describe_origin(origin: dict) -> str:
+    """One line naming the entries of their WVF a failing zero-shot start came from."""
+    if origin["s"] is None:
+        return f"start s={_show(origin['start'])}: no non-optimal action on the inferred rollout"
+    mine, best = origin["their_action"], origin["optimal_action"]
+    return (f"start s={_show(origin['start'])}: at s={_show(origin['s'])} the inferred policy takes "
+            f"a={_show(mine['a'])} (Q~ = {mine['inferred']}, won by g={_show(mine['g'])}: their Q-bar_M1 "
+            f"{mine['theirs']}, exact {mine['exact']}) over the optimal a={_show(best['a'])} (Q~ = {best['inferred']}, "
+            f"from g={_show(best['g'])}: their Q-bar_M1 {best['theirs']}, exact {best['exact']})")
+
+
 def render_text(j: Judgement) -> str:
     """The readable report (default of ``golemm-verify compare``)."""
     lines = [f"golemm-verify compare: {j.answer}", f"world      {j.world}",
@@ -629,6 +693,7 @@ def render_text(j: Judgement) -> str:
             lines.append(f"    task {z.task!r}: {'optimal' if z.ok else 'NOT optimal'}")
             lines += _values_text(z.values, indent="      ")
             lines += _policy_text(z.policy, indent="      ")
+            lines += [f"      came from: {describe_origin(o)}" for o in z.origins]
     lines += ["", f"verdict: {'PASS' if j.ok else 'FAIL'}"]
     return "\n".join(lines) + "\n"
 
