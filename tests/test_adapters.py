@@ -166,3 +166,16 @@ def test_the_agreement_check_catches_a_planted_reward_bug():
     assert _first_disagreement(GolemmEnv(world, task), world, q, v, np.random.default_rng(2)) is None
     found = _first_disagreement(LastStepForgotten(world, task), world, q, v, np.random.default_rng(2))
     assert found is not None and found[2] == "reward" and world.all_terminated[world.next_state[found[0], found[1]]]
+
+
+def test_pettingzoo_aec_api_test(instance):
+    """The AEC view of the parallel env passes PettingZoo's api_test (observations numpy values of the space's dtype)."""
+    from pettingzoo.test import api_test
+    from pettingzoo.utils.conversions import parallel_to_aec
+
+    env = GolemmParallelEnv(instance.world, instance.tasks[0], max_cycles=50)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        api_test(parallel_to_aec(env), num_cycles=200)
+    observations, _ = env.reset(seed=0)
+    assert all(obs.dtype == env.observation_space(agent).dtype for agent, obs in observations.items())

@@ -1,7 +1,7 @@
 """A PettingZoo ``ParallelEnv`` on exactly our world: one agent per agent of the world (extra ``adapters``).
 
 Agents are ``"agent_0" .. "agent_{n-1}"``.  Every agent observes the joint
-state index ``s`` (``Discrete(S)``: the CM-MDP of Section 2 is fully observed)
+state index ``s`` (``Discrete(S)``, a ``numpy.int64``: the CM-MDP of Section 2 is fully observed)
 and picks its local action (``Discrete(|A^i|)``, names in ``World.actions[i]``).
 Agent ``i`` earns ``R^i_M(s, a, P(s, a))`` (or the extended ``R-bar^i`` of
 Definition 1 for ``joint_goal`` and ``penalty``).  Agent-level termination: an
@@ -71,7 +71,7 @@ class GolemmParallelEnv(ParallelEnv):
         self.steps = 0
         done = self.world.terminated[self.joint_state]
         self.agents = [agent for i, agent in enumerate(self.possible_agents) if not done[i]]
-        return ({agent: self.joint_state for agent in self.agents}, {agent: {} for agent in self.agents})
+        return ({agent: self._observation() for agent in self.agents}, {agent: {} for agent in self.agents})
 
     def step(self, actions: dict):
         missing = [agent for agent in self.agents if agent not in actions]
@@ -95,9 +95,13 @@ class GolemmParallelEnv(ParallelEnv):
         terminations = {agent: bool(done[index[agent]]) for agent in live}
         truncations = {agent: bool(out_of_time and not terminations[agent]) for agent in live}
         self.agents = [agent for agent in live if not (terminations[agent] or truncations[agent])]
-        observations = {agent: self.joint_state for agent in live}
+        observations = {agent: self._observation() for agent in live}
         infos = {agent: {"joint_action": a} for agent in live}
         return observations, rewards, terminations, truncations, infos
+
+    def _observation(self) -> np.int64:
+        """The joint state index as a numpy value of the observation space's dtype (``api_test`` checks it)."""
+        return np.int64(self.joint_state)
 
     def render(self):
         if self.render_mode == "ansi":
