@@ -179,3 +179,33 @@ def test_pettingzoo_aec_api_test(instance):
         api_test(parallel_to_aec(env), num_cycles=200)
     observations, _ = env.reset(seed=0)
     assert all(obs.dtype == env.observation_space(agent).dtype for agent, obs in observations.items())
+
+
+def test_gymnasium_make_in_a_fresh_process():
+    """Gymnasium >= 1.0 has no plugin entry points (1.4's registry reads none), so a fresh process names the
+    module in the id (``module:env-id``, imported by ``gymnasium.make``) or registers it with ``register_envs``."""
+    import subprocess
+    import sys
+
+    script = """
+import warnings
+import gymnasium
+from gymnasium.utils.env_checker import check_env
+from golemm_verify import Task
+from golemm_verify.worlds import ring_world
+world = ring_world(n_agents=1, ring_size=3, goals=((0,),))
+task = Task.from_rewards(world, [[5]])
+try:
+    gymnasium.make("golemm-verify/World-v0", world=world, task=task)
+    raise SystemExit("the bare id resolved before the module was imported")
+except gymnasium.error.NamespaceNotFound:
+    pass
+env = gymnasium.make("golemm_verify.interfaces.gym_env:golemm-verify/World-v0", world=world, task=task)
+assert env.spec.id == "golemm-verify/World-v0" and env.unwrapped.spec is not None
+with warnings.catch_warnings():
+    warnings.simplefilter("error")
+    check_env(env.unwrapped)
+print("ok")
+"""
+    done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0 and done.stdout.strip() == "ok", done.stderr
