@@ -276,14 +276,16 @@ def _add_solve_parser(subparsers) -> None:
         default=None,
         metavar="R,R,...",
         help="terminal reward of each goal, e.g. '10,-10,10,-10' for all agents of a "
-        "homogeneous world (Section 4's +-10), or one row per agent '1;1,2'",
+        "homogeneous world (Section 4's +-10), or one row per agent '1;1,2'; a leading minus sign works with "
+        "or without '=' (--task-rewards -50,50)",
     )
     t.add_argument(
         "--desirable",
         type=bitmask_arg,
         default=None,
         metavar="BITMASK",
-        help="grid: bit k set = goal k is desirable (+10), else -10 (Section 4)",
+        help="grid: bit k set = goal k is desirable (+10), else -10 (Section 4; other magnitudes: "
+        "--task-rewards)",
     )
     t.add_argument(
         "--task-name",
@@ -377,9 +379,36 @@ def _register_extra_commands(subparsers) -> None:
 
 
 # ====================================================================== main
+#: Options whose value may start with a minus sign (``--task-rewards -50,50``, ``--step-reward -1/100``).
+NEGATIVE_VALUE_OPTIONS = ("--task-rewards", "--step-reward", "--penalty")
+_NEGATIVE_VALUE = re.compile(r"-[\d.]")
+
+
+def attach_negative_values(argv: list[str]) -> list[str]:
+    """``--task-rewards -50,50`` as ``--task-rewards=-50,50`` (argparse reads a token that starts with a minus
+    sign and is not a single number as an option); only for :data:`NEGATIVE_VALUE_OPTIONS`, before ``--``.
+
+    >>> attach_negative_values(["solve", "--task-rewards", "-50,50", "--penalty", "-1/2", "--state", "1,1,0"])
+    ['solve', '--task-rewards=-50,50', '--penalty=-1/2', '--state', '1,1,0']
+    """
+    out, k = [], 0
+    while k < len(argv):
+        token = argv[k]
+        if token == "--":
+            return out + argv[k:]
+        if token in NEGATIVE_VALUE_OPTIONS and k + 1 < len(argv) and _NEGATIVE_VALUE.match(argv[k + 1]):
+            out.append(f"{token}={argv[k + 1]}")
+            k += 2
+            continue
+        out.append(token)
+        k += 1
+    return out
+
+
 def main(argv=None) -> int:
     """Entry point; returns the exit status (0 ok, 2 for errors and bad usage)."""
     parser = build_parser()
+    argv = attach_negative_values([str(x) for x in (sys.argv[1:] if argv is None else argv)])
     try:
         args = parser.parse_args(argv)
     except SystemExit as exc:  # --help, or a usage error already printed by argparse

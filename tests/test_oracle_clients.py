@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import re
+from fractions import Fraction
 
 import numpy as np
 import pytest
@@ -275,3 +276,49 @@ def test_the_kit_checks_zero_shot_inference_and_names_task_start_and_entries():
     # theirs is -1 - 1 = -2; exactly, agent 0 must walk back from cell 2 to cell 0: (-1 - 2) + (-1) = -4.
     assert ("at s=((3, False), (0, False)) the inferred policy takes a=('LEFT', 'RIGHT') (Q~ = 2.0, won by "
             "g=((0, True), (1, True)): their Q-bar_M1 -2.0, exact -4)") in message
+
+
+# ---------------------------------------------------------------------- point 8
+@pytest.mark.parametrize("form", ["separate", "attached"])
+def test_negative_values_work_with_and_without_an_equals_sign(tmp_path, capsys, form):
+    def option(name, value):
+        return [name, value] if form == "separate" else [f"{name}={value}"]
+
+    status, out, err = run_cli(capsys, "export", "grid", "--width", 3, "--height", 2, "--goals", "0,0;2,1",
+                               "--agents", 1, *option("--task-rewards", "-50,50"), *option("--step-reward", "-1/50"),
+                               "--out", tmp_path / "w.json")
+    assert status == 0, err
+    doc = json.loads((tmp_path / "w.json").read_text())
+    assert doc["tasks"][0]["goal_reward"] == [["-50", "50"]]
+    assert doc["reward_bounds"] == {"r_min": "-50", "r_max": "50"}
+    status, out, err = run_cli(capsys, "solve", "--world-file", tmp_path / "w.json", "--kind", "wvf",
+                               *option("--penalty", "-100001/2"))
+    assert status == 0, err
+    assert "R~min    = -100001/2" in out
+
+
+# ---------------------------------------------------------------------- point 11: the WVF paper's goal convention
+def test_the_stay_then_step_convention_pays_every_goal_one_step_later(tmp_path, capsys):
+    """Every episode of the 2020 convention is ours with one more step (STAY into the last state) before the
+    goal pays: V_2020(s) = V_ours(s) + step reward on every free-cell state, and V_2020 = R_hat(g) on (g, last)."""
+    from golemm_verify.worlds.grid import grid_joint_state_count
+
+    kwargs = dict(width=4, height=3, goals=[(0, 0), (3, 2)], n_agents=1, walls=[(1, 1)])
+    ours, theirs = grid_world(**kwargs), grid_world(**kwargs, goal_convention="stay-then-step")
+    assert theirs.n_states == ours.n_states + 2 == grid_joint_state_count(4, 3, [(0, 0), (3, 2)], 1, [(1, 1)],
+                                                                           goal_convention="stay-then-step")
+    v_ours = solve_task(ours, grid_task(ours, 0b01)).v
+    v_theirs = solve_task(theirs, grid_task(theirs, 0b01)).v
+    for s in range(ours.n_states):
+        label = ours.state_label(s)
+        if not ours.all_terminated[s]:
+            assert v_theirs[theirs.state_index(label)] == v_ours[s] + Fraction(-1, 100)
+    assert v_theirs[theirs.state_index([(0, 0, "last")])] == 10
+    assert v_theirs[theirs.state_index([(3, 2, "last")])] == -10
+    two = grid_world(width=3, height=3, goals=[(0, 0), (2, 2)], n_agents=2, goal_convention="stay-then-step")
+    assert two.n_states == grid_joint_state_count(3, 3, [(0, 0), (2, 2)], 2, goal_convention="stay-then-step")
+    status, out, err = run_cli(capsys, "export", "grid", "--width", 3, "--height", 2, "--goals", "0,0;2,1",
+                               "--agents", 1, "--goal-convention", "stay-then-step", "--out", tmp_path / "w.json")
+    assert status == 0 and "goal_convention='stay-then-step'" in out
+    with pytest.raises(Exception, match="goal_convention must be one of"):
+        grid_world(goal_convention="later")

@@ -17,6 +17,7 @@ import numpy as np
 
 from ..cli import bitmask_arg, cells_arg, goals_arg, rational_arg, rewards_arg
 from ..errors import GolemmError
+from ..worlds.grid import GOAL_CONVENTIONS
 from .answers import KINDS, WVF_KINDS, load_answer, load_index_map
 from .export import BUILDERS, NAMED_PREFIX, named_instances, world_from_spec
 
@@ -35,6 +36,7 @@ BUILDER_OPTIONS = {
     "actions": ("n_actions", ("random",)),
     "goals_per_agent": ("goals_per_agent", ("random",)),
     "uncoupled": ("coupled", ("random",)),
+    "goal_convention": ("goal_convention", ("grid",)),
 }
 
 
@@ -56,16 +58,22 @@ def _add_world_options(p: argparse.ArgumentParser) -> None:
     b.add_argument("--seed", type=int, default=None, help="grid: seed of random goal cells; random: world seed")
     b.add_argument("--step-reward", type=rational_arg, default=None, metavar="R",
                    help="ring, grid: background reward per step, exact (< 0)")
+    b.add_argument("--goal-convention", choices=GOAL_CONVENTIONS, default=None,
+                   help="grid: 'stay' (Section 4, default): STAY on a goal cell terminates and pays the goal; "
+                   "'stay-then-step' (the single-agent WVF paper's code, Nangue Tasse et al. 2020): STAY enters a "
+                   "last state (x, y, 'last'), the next step terminates and pays the goal (one step later)")
     b.add_argument("--local-states", type=int, default=None, metavar="K", help="random: |S^i|")
     b.add_argument("--actions", type=int, default=None, metavar="K", help="random: |A^i|")
     b.add_argument("--goals-per-agent", type=int, default=None, metavar="K", help="random: |G^i|")
     b.add_argument("--uncoupled", action="store_false", default=None,
                    help="random: agents do not interact (coupled=False)")
     b.add_argument("--task-rewards", type=rewards_arg, action="append", default=None, metavar="R,R,...",
-                   help="a task's terminal rewards, '1,3;2' (one row per agent) or '10,-10' (all agents); "
+                   help="a task's terminal rewards, '1,3;2' (one row per agent) or '10,-10' (all agents), in the "
+                   "order of the goals; a leading minus sign works with or without '=' (--task-rewards -50,50); "
                    "repeat for several tasks M1, M2, ...")
     b.add_argument("--desirable", type=bitmask_arg, action="append", default=None, metavar="BITMASK",
-                   help="grid: a Section 4 task, bit k set = goal k desirable (+10); repeatable")
+                   help="grid: a Section 4 task, bit k set = goal k desirable (+10, else -10; other magnitudes: "
+                   "--task-rewards); repeatable")
 
 
 def _specified(args):

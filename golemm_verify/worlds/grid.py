@@ -46,6 +46,14 @@ from ._tables import (
 
 #: Local actions of every grid agent, in index order.
 GRID_ACTIONS = ("N", "E", "S", "W", "STAY")
+#: Goal conventions of :func:`grid_world`: Section 4's (``STAY`` on a goal cell terminates and pays the goal)
+#: and that of the single-agent WVF paper's code (Nangue Tasse et al. 2020: ``STAY`` on a goal cell enters a
+#: last state ``(gx, gy, "last")`` at the step reward; the next step, any action, terminates and pays the goal).
+STAY_TERMINATES = "stay"
+STAY_THEN_STEP = "stay-then-step"
+GOAL_CONVENTIONS = (STAY_TERMINATES, STAY_THEN_STEP)
+#: The third label entry of the last state of the ``"stay-then-step"`` convention.
+LAST = "last"
 #: Displacement ``(dx, dy)`` of each action (``y`` grows southwards).
 GRID_MOVES = {"N": (0, -1), "E": (1, 0), "S": (0, 1), "W": (-1, 0), "STAY": (0, 0)}
 
@@ -136,44 +144,61 @@ def _goal_cells(goals, width, height, walls, seed) -> tuple[Cell, ...]:
 
 
 # ====================================================================== local model
-def grid_local_states(cells: Sequence[Cell], goals: Sequence[Cell]) -> tuple[tuple, ...]:
+def _check_convention(goal_convention) -> str:
+    if goal_convention not in GOAL_CONVENTIONS:
+        raise MalformedWorldError(f"goal_convention must be one of {GOAL_CONVENTIONS}, got {goal_convention!r}")
+    return goal_convention
+
+
+def grid_local_states(cells: Sequence[Cell], goals: Sequence[Cell],
+                      goal_convention: str = STAY_TERMINATES) -> tuple[tuple, ...]:
     """``(x, y, False)`` for every free cell (row-major), then ``(gx, gy, True)`` per goal in order.
 
     Because the terminal states follow the order of ``goals``, agent ``i``'s
-    ``k``-th goal ``world.goals[i][k]`` is ``goals[k]``.
+    ``k``-th goal ``world.goals[i][k]`` is ``goals[k]``.  With the
+    ``"stay-then-step"`` convention the last states ``(gx, gy, "last")`` per
+    goal come between the two.
 
     >>> grid_local_states([(0, 0), (1, 0)], [(1, 0)])
     ((0, 0, False), (1, 0, False), (1, 0, True))
+    >>> grid_local_states([(0, 0), (1, 0)], [(1, 0)], "stay-then-step")
+    ((0, 0, False), (1, 0, False), (1, 0, 'last'), (1, 0, True))
     """
-    return tuple((x, y, False) for x, y in cells) + tuple((x, y, True) for x, y in goals)
+    last = () if _check_convention(goal_convention) == STAY_TERMINATES else tuple((x, y, LAST) for x, y in goals)
+    return tuple((x, y, False) for x, y in cells) + last + tuple((x, y, True) for x, y in goals)
 
 
-def grid_proposals(cells: Sequence[Cell], goals: Sequence[Cell]) -> np.ndarray:
+def grid_proposals(cells: Sequence[Cell], goals: Sequence[Cell],
+                   goal_convention: str = STAY_TERMINATES) -> np.ndarray:
     """(L, 5) local state reached with each of :data:`GRID_ACTIONS` if no agent is in the way.
 
     Walls and edges block (stay in place); ``STAY`` at a goal cell enters its
-    terminal state; terminal states never move.
+    terminal state (``"stay-then-step"``: its last state, from which every
+    action enters the terminal state); terminal states never move.
     """
-    states = grid_local_states(cells, goals)
+    states = grid_local_states(cells, goals, goal_convention)
     index = {s: k for k, s in enumerate(states)}
     table = np.empty((len(states), len(GRID_ACTIONS)), dtype=np.int64)
     for k, (x, y, done) in enumerate(states):
         for b, action in enumerate(GRID_ACTIONS):
-            if done:
+            if done is True:
                 table[k, b] = k
+            elif done == LAST:
+                table[k, b] = index[(x, y, True)]
             elif action == "STAY":
-                table[k, b] = index.get((x, y, True), k)
+                table[k, b] = index.get((x, y, LAST), index.get((x, y, True), k))
             else:
                 dx, dy = GRID_MOVES[action]
                 table[k, b] = index.get((x + dx, y + dy, False), k)
     return table
 
 
-def grid_joint_state_count(width: int, height: int, goals, n_agents: int = 2, walls=(), seed=0):
+def grid_joint_state_count(width: int, height: int, goals, n_agents: int = 2, walls=(), seed=0,
+                           goal_convention: str = STAY_TERMINATES):
     """Exact number of joint states of :func:`grid_world` with these arguments, without building it.
 
-    With ``m(c) = 2`` local states on a goal cell and 1 on other free cells it
-    is ``n! e_n(m)``; for two agents ``(sum m)^2 - sum m^2``.
+    With ``m(c) = 2`` local states on a goal cell (3 with ``"stay-then-step"``)
+    and 1 on other free cells it is ``n! e_n(m)``; for two agents ``(sum m)^2 - sum m^2``.
 
     >>> grid_joint_state_count(3, 3, [(0, 0), (2, 2)])   # (9 + 2)^2 - (7 + 2 * 4)
     106
@@ -193,14 +218,15 @@ def grid_joint_state_count(width: int, height: int, goals, n_agents: int = 2, wa
             )
     else:
         n_goals = len(_goal_cells(goals, width, height, blocked, seed))
-    return _exclusive_count(n_free, n_goals, n_agents)
+    per_goal = 2 if _check_convention(goal_convention) == STAY_TERMINATES else 3
+    return _exclusive_count(n_free, n_goals, n_agents, per_goal)
 
 
-def _exclusive_count(n_free: int, n_goals: int, n_agents: int) -> int:
-    """``n! e_n(m)`` with ``m(c) = 2`` on ``n_goals`` cells and 1 on the other free cells, in O(n).
+def _exclusive_count(n_free: int, n_goals: int, n_agents: int, per_goal: int = 2) -> int:
+    """``n! e_n(m)`` with ``m(c) = per_goal`` on ``n_goals`` cells and 1 on the other free cells, in O(n).
 
-    ``e_n`` of (``n_free - n_goals`` ones, ``n_goals`` twos) is
-    ``sum_j C(n_goals, j) 2^j C(n_free - n_goals, n - j)``; no cell is listed.
+    ``e_n`` of (``n_free - n_goals`` ones, ``n_goals`` times ``m``) is
+    ``sum_j C(n_goals, j) m^j C(n_free - n_goals, n - j)``; no cell is listed.
 
     >>> _exclusive_count(9, 2, 2)   # (9 + 2)^2 - (7 + 2 * 4), as in grid_joint_state_count's example
     106
@@ -208,14 +234,14 @@ def _exclusive_count(n_free: int, n_goals: int, n_agents: int) -> int:
     if n_agents > n_free:
         return 0
     plain = n_free - n_goals
-    e_n = sum(math.comb(n_goals, j) * 2**j * math.comb(plain, n_agents - j)
+    e_n = sum(math.comb(n_goals, j) * per_goal**j * math.comb(plain, n_agents - j)
               for j in range(min(n_agents, n_goals) + 1))
     return math.factorial(n_agents) * e_n
 
 
-def _local_cells(cells: Sequence[Cell], goals: Sequence[Cell]) -> np.ndarray:
+def _local_cells(cells: Sequence[Cell], goals: Sequence[Cell], goal_convention: str = STAY_TERMINATES) -> np.ndarray:
     cell_id = {c: k for k, c in enumerate(cells)}
-    states = grid_local_states(cells, goals)
+    states = grid_local_states(cells, goals, goal_convention)
     return np.array([cell_id[(x, y)] for x, y, _ in states], dtype=np.int64)
 
 
@@ -230,6 +256,7 @@ def grid_world(
     step_reward="-0.01",
     seed: int = 0,
     max_joint_states: int = MAX_JOINT_STATES,
+    goal_convention: str = STAY_TERMINATES,
 ) -> World:
     """Section 4's grid world (dynamics and conflict rule in the module docstring).
 
@@ -256,6 +283,14 @@ def grid_world(
         Seed of the random goal cells (ignored when ``goals`` lists cells).
     max_joint_states : int
         Refuse worlds with more joint states, before enumerating them.
+    goal_convention : ``"stay"`` or ``"stay-then-step"``
+        ``"stay"`` (Section 4, default): ``STAY`` on a goal cell enters
+        ``(gx, gy, True)``, terminating the agent and paying the goal's terminal
+        reward on that step.  ``"stay-then-step"`` (the code of the
+        single-agent WVF paper, Nangue Tasse et al. 2020): ``STAY`` on a goal
+        cell enters a last state ``(gx, gy, "last")`` at the step reward, and
+        the next step (any action) enters ``(gx, gy, True)`` and pays the goal:
+        every return is one step reward lower than under ``"stay"``.
 
     Returns
     -------
@@ -288,9 +323,10 @@ def grid_world(
     max_joint_states = check_int(max_joint_states, "max_joint_states", minimum=1)
     seed = check_seed(seed)
     reward = negative_reward(step_reward, "step_reward")
+    convention = _check_convention(goal_convention)
     walls_set = _walls(walls, width, height)
     if n_agents <= width * height - len(walls_set):  # refuse a too-large grid before listing its cells
-        check_size(grid_joint_state_count(width, height, goals, n_agents, walls_set, seed),
+        check_size(grid_joint_state_count(width, height, goals, n_agents, walls_set, seed, convention),
                    len(GRID_ACTIONS) ** n_agents, n_agents, max_joint_states=max_joint_states,
                    what=f"grid {width}x{height} with {n_agents} agents")
     cells = free_cells(width, height, walls_set)
@@ -307,15 +343,18 @@ def grid_world(
             "keeps blocking its goal cell, so every agent needs a goal cell of its own",
             witness=(len(goal_cells), n_agents),
         )
-    local_states = grid_local_states(cells, goal_cells)
-    first_goal = len(cells)
+    local_states = grid_local_states(cells, goal_cells, convention)
+    first_goal = len(local_states) - len(goal_cells)
     name = f"grid({width}x{height}, n={n_agents}, goals={list(goal_cells)}"
-    name += f", walls={sorted(walls_set)})" if walls_set else ")"
+    name += f", walls={sorted(walls_set)}" if walls_set else ""
+    name += ")" if convention == STAY_TERMINATES else f", goal_convention={convention!r})"
+    how = "terminate by STAY" if convention == STAY_TERMINATES else \
+        "STAY enters a last state, the next step terminates"
     return cell_world(
         name=name,
         local_states=[local_states] * n_agents,
-        local_cells=[_local_cells(cells, goal_cells)] * n_agents,
-        proposals=[grid_proposals(cells, goal_cells)] * n_agents,
+        local_cells=[_local_cells(cells, goal_cells, convention)] * n_agents,
+        proposals=[grid_proposals(cells, goal_cells, convention)] * n_agents,
         actions=[GRID_ACTIONS] * n_agents,
         goals=[tuple(range(first_goal, first_goal + len(goal_cells)))] * n_agents,
         step_reward=reward,
@@ -323,7 +362,7 @@ def grid_world(
         homogeneous=True,
         description=(
             f"Section 4 grid world: {width}x{height}, {n_agents} homogeneous agents, goals "
-            f"{list(goal_cells)} (terminate by STAY), step reward {reward}"
+            f"{list(goal_cells)} ({how}), step reward {reward}"
         ),
         max_joint_states=max_joint_states,
     )
