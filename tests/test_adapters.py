@@ -169,7 +169,7 @@ def test_the_agreement_check_catches_a_planted_reward_bug():
 
 
 def test_pettingzoo_aec_api_test(instance):
-    """The AEC view of the parallel env passes PettingZoo's api_test (observations numpy values of the space's dtype)."""
+    """The AEC view of the parallel env passes api_test (observations numpy values of the space's dtype)."""
     from pettingzoo.test import api_test
     from pettingzoo.utils.conversions import parallel_to_aec
 
