@@ -322,3 +322,10 @@ def test_the_stay_then_step_convention_pays_every_goal_one_step_later(tmp_path, 
     assert status == 0 and "goal_convention='stay-then-step'" in out
     with pytest.raises(Exception, match="goal_convention must be one of"):
         grid_world(goal_convention="later")
+
+
+def test_export_numbers_several_desirable_tasks(tmp_path, capsys):
+    status, out, _ = run_cli(capsys, "export", "grid", "--width", 3, "--height", 2, "--goals", "0,0;2,1",
+                             "--task-rewards", "1,1", "--desirable", 1, "--desirable", 2, "--out", tmp_path / "w.json")
+    assert status == 0 and [t["name"] for t in json.loads((tmp_path / "w.json").read_text())["tasks"]] == \
+        ["M1", "M2", "M3"]

@@ -677,8 +677,8 @@ def render_text(j: Judgement) -> str:
              + (f", penalty R~_min = {j.penalty})" if j.penalty is not None else ")"),
              f"tolerance  {j.tolerance.describe()}"]
     if j.penalty is not None:
-        lines.append(f"penalty    R~_min = {j.penalty} ({j.penalty_source or 'given'}); Definition 1's bound "
-                     f"{j.penalty_bound}")
+        bound = "" if j.penalty == j.penalty_bound else f"; Definition 1's bound {j.penalty_bound}"
+        lines.append(f"penalty    R~_min = {j.penalty} ({j.penalty_source or 'given'}){bound}")
     if j.goal_subset is not None:
         lines += _subset_text(j.goal_subset)
     lines += [f"warning: {w}" for w in j.warnings] + [""]

@@ -103,7 +103,7 @@ def builtin_world(kind: str, params: dict, task_rewards: Sequence = (),
     if desirable and kind != "grid":
         raise WorldSpecError("--desirable applies to the grid world (Section 4's tasks)")
     tasks = [Task.from_rewards(world, rows, name=f"M{k + 1}") for k, rows in enumerate(task_rewards)]
-    tasks += [grid_task(world, mask, name=f"M{len(tasks) + 1}") for mask in desirable]
+    tasks += [grid_task(world, mask, name=f"M{len(tasks) + k + 1}") for k, mask in enumerate(desirable)]
     if not tasks:
         if kind == "grid":
             tasks = [grid_task(world, (1 << len(world.goals[0])) - 1, name="M1")]
