@@ -329,3 +329,13 @@ def test_export_numbers_several_desirable_tasks(tmp_path, capsys):
                              "--task-rewards", "1,1", "--desirable", 1, "--desirable", 2, "--out", tmp_path / "w.json")
     assert status == 0 and [t["name"] for t in json.loads((tmp_path / "w.json").read_text())["tasks"]] == \
         ["M1", "M2", "M3"]
+
+
+def test_the_file_format_examples_run():
+    """docs/file-format.md's one-agent examples (labels, conventions, a step function) run as written."""
+    import doctest
+    from pathlib import Path
+
+    doc = Path(__file__).resolve().parents[1] / "docs" / "file-format.md"
+    result = doctest.testfile(str(doc), module_relative=False, optionflags=doctest.NORMALIZE_WHITESPACE)
+    assert result.attempted >= 10 and result.failed == 0
