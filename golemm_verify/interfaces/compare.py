@@ -374,14 +374,14 @@ def _losses(v_star: np.ndarray, v_pi: np.ndarray, tolerance: Tolerance) -> list:
 
 
 def zero_shot_values(world: World, learnt: Task, other: Task, wvf_values: np.ndarray,
-                     goals: np.ndarray | None = None) -> np.ndarray:
+                     goals: np.ndarray | None = None, *, table: np.ndarray | None = None) -> np.ndarray:
     """``Q~_M2(s, a) = max_g {Q-bar_M1(s, g, a) + sum_i (R_hat_M2^i - R_hat_M1^i)(g^i) 1[s^i not in G^i]}``.
 
     Theorem 5 in the form its proof uses (``thm-5-proof``), applied to any
     (S, G, A) table, the maximum over ``goals`` when a subset is declared;
-    floats stay floats, Fractions stay exact.
+    floats stay floats, Fractions stay exact.  ``table``: :func:`zero_shot_table`, when already computed.
     """
-    inferred = zero_shot_table(world, learnt, other, wvf_values)
+    inferred = zero_shot_table(world, learnt, other, wvf_values) if table is None else table
     inferred = (inferred if goals is None else inferred[:, goals, :]).max(axis=1)
     return inferred if wvf_values.dtype == object else _floats(inferred)
 
@@ -402,18 +402,20 @@ def _won_by(axes: Axes, table_s, held, theirs_s, exact_s, s: int, action: int) -
 
 
 def zero_shot_origin(exact_wvf: WVFSolution, other_solution: TaskSolution, wvf_values: np.ndarray,
-                     goals: np.ndarray | None, start: int) -> dict:
+                     goals: np.ndarray | None, start: int, *, table: np.ndarray | None = None) -> dict:
     """The entries a failing zero-shot start came from (Theorem 5).
 
     Follows the greedy policy of the inferred ``Q~_M2`` from ``start`` to the
     first state where its action is not optimal for ``M2`` (one exists: optimal
     actions terminate), and names there the joint goal whose corrected value
     won the max for their action and for the best optimal action, with their
-    ``Q-bar_M1`` and the exact ``Q-bar*_M1`` at both entries.
+    ``Q-bar_M1`` and the exact ``Q-bar*_M1`` at both entries.  ``table`` is
+    :func:`zero_shot_table` of ``wvf_values`` when already computed.
     """
     world = exact_wvf.world
     axes = Axes(world)
-    table = zero_shot_table(world, exact_wvf.task, other_solution.task, wvf_values)
+    if table is None:
+        table = zero_shot_table(world, exact_wvf.task, other_solution.task, wvf_values)
     held = np.arange(world.n_joint_goals) if goals is None else np.asarray(goals)
     table = table[:, held, :]
     mask = other_solution.optimal_action_mask
@@ -524,11 +526,12 @@ def judge(world: World, task: Task, answer: Answer, *, penalty=None, other_tasks
         policies.append(judge_task_policy(task_solution, retrieved, tolerance,
                                           source="task policy retrieved from their WVF (argmax_a max_g Q-bar)"))
         for other in other_tasks:
-            inferred = zero_shot_values(world, task, other, answer.values, goals)
+            table = zero_shot_table(world, task, other, answer.values)
+            inferred = zero_shot_values(world, task, other, answer.values, goals, table=table)
             other_solution = solve_task(world, other, arithmetic="exact")
             policy = judge_task_policy(other_solution, greedy(inferred), tolerance,
                                        source="greedy policy of the zero-shot Q~ (Theorem 5, proof's form)")
-            origins = tuple(zero_shot_origin(solution, other_solution, answer.values, goals, e["index"])
+            origins = tuple(zero_shot_origin(solution, other_solution, answer.values, goals, e["index"], table=table)
                             for e in policy.return_lost[:TEXT_LIMIT])
             zero_shot.append(ZeroShot(
                 other.name,
