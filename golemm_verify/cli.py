@@ -379,6 +379,14 @@ def _register_extra_commands(subparsers) -> None:
 
 
 # ====================================================================== main
+def progress_bar(total: int, *, desc: str, unit: str, disable: bool = False, leave: bool = True):
+    """A tqdm bar on stderr, shown only when stderr is a terminal (reports on stdout stay clean)."""
+    from tqdm import tqdm
+
+    return tqdm(total=total, desc=desc, unit=unit, disable=disable or not sys.stderr.isatty(), file=sys.stderr,
+                leave=leave)
+
+
 #: Options whose value may start with a minus sign (``--task-rewards -50,50``, ``--step-reward -1/100``).
 NEGATIVE_VALUE_OPTIONS = ("--task-rewards", "--step-reward", "--penalty")
 _NEGATIVE_VALUE = re.compile(r"-[\d.]")

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import re
+import sys
 from fractions import Fraction
 
 import numpy as np
@@ -339,3 +340,42 @@ def test_the_file_format_examples_run():
     doc = Path(__file__).resolve().parents[1] / "docs" / "file-format.md"
     result = doctest.testfile(str(doc), module_relative=False, optionflags=doctest.NORMALIZE_WHITESPACE)
     assert result.attempted >= 10 and result.failed == 0
+
+
+# ---------------------------------------------------------------------- progress of long runs
+class _Terminal:
+    """A stderr that says it is a terminal, so that the progress bar is shown."""
+
+    def __init__(self):
+        self.text = []
+
+    def isatty(self):
+        return True
+
+    def write(self, text):
+        self.text.append(text)
+
+    def flush(self):
+        pass
+
+
+def test_compare_shows_progress_on_a_terminal_only(tmp_path, capsys, monkeypatch):
+    from golemm_verify.cli import main
+    from golemm_verify.diameter import default_penalty
+    from golemm_verify.solve import solve_wvf
+    from golemm_verify.world_file import save_world
+
+    world, (m1, m2) = authors_grid()
+    save_world(tmp_path / "world.json", world, [m1, m2])
+    np.save(tmp_path / "theirs.npy", solve_wvf(world, m1, default_penalty(world, m1, m2), arithmetic="float").q)
+    argv = ["compare", str(tmp_path / "world.json"), str(tmp_path / "theirs.npy")]
+    terminal = _Terminal()
+    monkeypatch.setattr(sys, "stderr", terminal)
+    assert main(argv) == 0
+    shown = "".join(terminal.text)
+    assert "compare" in shown and "2/2" in shown and "zero-shot 'M2'" in shown
+    terminal.text.clear()
+    assert main([*argv, "--no-progress"]) == 0 and "".join(terminal.text) == ""
+    monkeypatch.undo()
+    capsys.readouterr()
+    assert main(argv) == 0 and capsys.readouterr().err == ""

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import dataclasses
-import sys
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 
@@ -122,10 +121,9 @@ def _stop_pool(pool: ProcessPoolExecutor) -> None:
 
 
 def _progress(total: int, *, disable: bool):
-    from tqdm import tqdm
+    from ..cli import progress_bar
 
-    return tqdm(total=total, desc="claims", unit="claim", disable=disable or not sys.stderr.isatty(),
-                file=sys.stderr)
+    return progress_bar(total, desc="claims", unit="claim", disable=disable)
 
 
 CASE_FORMAT = "golemm-verify/case"

@@ -26,6 +26,8 @@ def add_parser(subparsers) -> None:
                    help="write the (shifted) problem as a PRISM program; with --kind both, the WVF's")
     p.add_argument("--overwrite", action="store_true", help="allow --prism-out to replace a different file")
     p.add_argument("--task", default=None, metavar="NAME", help="the task (default: the world's first)")
+    p.add_argument("--no-progress", action="store_true",
+                   help="no progress bar (shown on stderr only when it is a terminal)")
     p.add_argument("--kind", choices=("task", "wvf", "both"), default="both",
                    help="task: V*(s); wvf: V-bar*(s, g) for every joint goal; both (default)")
     p.add_argument("--penalty", type=rational_arg, default=None, metavar="R",
@@ -35,6 +37,7 @@ def add_parser(subparsers) -> None:
 
 
 def run_crosscheck(args) -> int:
+    from ..cli import progress_bar
     from ..interfaces.cli import _specified
     from ..solve import solve_task, solve_wvf
     from .prism import storm_problem, write_prism
@@ -57,7 +60,10 @@ def run_crosscheck(args) -> int:
     print(f"world    {world.summary()}")
     print(f"task     {task.name or '(unnamed)'}" + (f"   penalty R~_min = {penalty}" if penalty is not None else ""))
     status = 0
+    bar = progress_bar(len(kinds), desc="crosscheck", unit="solve", disable=args.no_progress,
+                       leave=False)
     for kind in kinds:
+        bar.set_postfix_str(f"{kind}: oracle and Storm")
         if args.prism_out is not None and kind == kinds[-1]:
             ours = (solve_task(world, task).v if kind == "task" else solve_wvf(world, task, penalty).v)
             problem = storm_problem(world, task, kind=kind, penalty=penalty, oracle_values=ours)
@@ -74,4 +80,6 @@ def run_crosscheck(args) -> int:
                 print(f"{kind:<8} Storm DISAGREES on {len(result.mismatches)}+ of {result.compared} values {what}:")
                 for s, k, ours_v, storm_v in result.mismatches:
                     print(f"  s = {world.state_label(s)}, k = {k}: oracle {ours_v}, Storm {storm_v}")
+        bar.update(1)
+    bar.close()
     return status

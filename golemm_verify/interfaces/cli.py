@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..cli import bitmask_arg, cells_arg, goals_arg, rational_arg, rewards_arg
+from ..cli import bitmask_arg, cells_arg, goals_arg, progress_bar, rational_arg, rewards_arg
 from ..errors import GolemmError
 from ..worlds.grid import GOAL_CONVENTIONS
 from .answers import KINDS, WVF_KINDS, load_answer, load_index_map
@@ -122,6 +122,8 @@ def add_parser(subparsers) -> None:
     c.add_argument("--format", choices=("text", "json"), default="text", help="report format (default text)")
     c.add_argument("--out", type=Path, default=None, metavar="PATH", help="also write the report to PATH")
     c.add_argument("--overwrite", action="store_true", help="allow --out to replace an existing file")
+    c.add_argument("--no-progress", action="store_true",
+                   help="no progress bar (shown on stderr only when it is a terminal)")
     _add_world_options(c)
     c.set_defaults(func=run_compare)
 
@@ -159,8 +161,14 @@ def run_compare(args) -> int:
         penalty, source, bound = _penalty_of(args, answer, specified)
     others = [t for t in specified.tasks if t is not task]
     visits = None if args.visits is None else _visit_counts(args.visits, world, answer, index_map)
-    judgement = judge(world, task, answer, penalty=penalty, other_tasks=others, tolerance=tolerance,
-                      penalty_bound=bound, penalty_source=source, visits=visits)
+    steps = 1 + (len(others) if answer.kind == "wvf" else 0)
+    with progress_bar(steps, desc="compare", unit="step", disable=args.no_progress, leave=False) as bar:
+        def advance(step: str) -> None:
+            bar.set_postfix_str(step)
+            bar.update(1)
+
+        judgement = judge(world, task, answer, penalty=penalty, other_tasks=others, tolerance=tolerance,
+                          penalty_bound=bound, penalty_source=source, visits=visits, progress=advance)
     for warning in judgement.warnings:
         print(f"warning: {warning}", file=sys.stderr)
     text = dumps_judgement(judgement) if args.format == "json" else render_text(judgement)

@@ -471,11 +471,13 @@ def goal_subset_report(world: World, goals: np.ndarray) -> dict:
 
 def judge(world: World, task: Task, answer: Answer, *, penalty=None, other_tasks=(),
           tolerance: Tolerance = Tolerance(), penalty_bound=None, penalty_source: str | None = None,
-          visits: np.ndarray | None = None) -> Judgement:
+          visits: np.ndarray | None = None, progress=None) -> Judgement:
     """Judge ``answer`` (for ``task``) against the exact solution; ``other_tasks`` get zero-shot checks.
 
     ``visits`` (a learner's update counts per entry, the answer's shape in our
     order) adds the kinds "never updated" / "updated" to the value breakdown.
+    ``progress(step)`` is called after the exact solution and after each
+    zero-shot task (``1 + len(other_tasks)`` calls for a WVF, 1 otherwise).
 
     A WVF answer's ``penalty`` is checked against ``penalty_bound`` (default:
     Definition 1's bound over the world, ``task`` and ``other_tasks``): a
@@ -500,6 +502,7 @@ def judge(world: World, task: Task, answer: Answer, *, penalty=None, other_tasks
         warnings += [] if warning is None else [warning]
     else:
         penalty_bound = None
+    tick = progress or (lambda step: None)
     solution = exact_table(world, task, kind, penalty=penalty)
     goals = answer.goals
     subset = None if goals is None else goal_subset_report(world, goals)
@@ -525,6 +528,7 @@ def judge(world: World, task: Task, answer: Answer, *, penalty=None, other_tasks
         task_solution = solve_task(world, task, arithmetic="exact")
         policies.append(judge_task_policy(task_solution, retrieved, tolerance,
                                           source="task policy retrieved from their WVF (argmax_a max_g Q-bar)"))
+        tick(f"solved and judged {task.name!r}")
         for other in other_tasks:
             table = zero_shot_table(world, task, other, answer.values)
             inferred = zero_shot_values(world, task, other, answer.values, goals, table=table)
@@ -539,6 +543,9 @@ def judge(world: World, task: Task, answer: Answer, *, penalty=None, other_tasks
                                optimal=other_solution.optimal_action_mask),
                 policy, origins,
             ))
+            tick(f"zero-shot {other.name!r}")
+    else:
+        tick(f"solved and judged {task.name!r}")
     return Judgement(world.name, task.name, kind, answer.path, tolerance, penalty, values, policies, zero_shot,
                      penalty_bound, penalty_source if penalty is not None else None, tuple(warnings), subset)
 
