@@ -379,3 +379,27 @@ def test_compare_shows_progress_on_a_terminal_only(tmp_path, capsys, monkeypatch
     monkeypatch.undo()
     capsys.readouterr()
     assert main(argv) == 0 and capsys.readouterr().err == ""
+
+
+def test_goal_subsets_of_v_tables_and_world_policies():
+    from golemm_verify.diameter import default_penalty
+    from golemm_verify.interfaces.answers import IndexMap, answer_from_array
+    from golemm_verify.interfaces.compare import judge
+    from golemm_verify.solve import solve_wvf
+
+    world, (m1, m2) = authors_grid()
+    kept = np.array(distinct_cell_goals(world))
+    penalty = default_penalty(world, m1, m2)
+    exact = solve_wvf(world, m1, penalty)
+    subset = IndexMap(goals=kept)
+    v = answer_from_array(world, exact.v[:, kept], kind="wvf_v", index_map=subset)
+    j = judge(world, m1, v, penalty=penalty)
+    assert j.ok and j.values.compared == world.n_states * len(kept)
+    policy = np.argmax(exact.q_raw, axis=2)[:, kept]
+    answer = answer_from_array(world, policy, kind="wvf_policy", index_map=subset)
+    j = judge(world, m1, answer, penalty=penalty)
+    live = int((~world.all_terminated).sum())
+    assert j.ok and j.policies[0].starts == live * len(kept)
+    policy[:, 0] = world.action_index(["N", "N"])  # never terminates from most starts
+    j = judge(world, m1, answer_from_array(world, policy, kind="wvf_policy", index_map=subset), penalty=penalty)
+    assert not j.ok and {e["index"][1] for e in j.policies[0].return_lost} == {int(kept[0])}
