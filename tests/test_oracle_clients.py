@@ -403,3 +403,17 @@ def test_goal_subsets_of_v_tables_and_world_policies():
     policy[:, 0] = world.action_index(["N", "N"])  # never terminates from most starts
     j = judge(world, m1, answer_from_array(world, policy, kind="wvf_policy", index_map=subset), penalty=penalty)
     assert not j.ok and {e["index"][1] for e in j.policies[0].return_lost} == {int(kept[0])}
+
+
+def test_a_long_answer_with_a_goal_outside_the_subset_is_refused(tmp_path):
+    from golemm_verify.interfaces.answers import AnswerFileError, load_answer, load_index_map
+
+    world, _ = authors_grid()
+    kept = distinct_cell_goals(world)
+    index_map = load_index_map(index_map_file(tmp_path, world, kept), world)
+    left_out = next(g for g in range(world.n_joint_goals) if g not in kept)
+    entries = [{"s": 0, "g": [list(x) for x in world.joint_goal_label(left_out)], "a": 0, "value": 0}]
+    (tmp_path / "a.json").write_text(json.dumps({"kind": "wvf", "entries": entries}))
+    with pytest.raises(AnswerFileError, match=r"entries\[0\]: names the joint goal .* which the index map .*map\.json "
+                                              r"leaves out of its goal subset"):
+        load_answer(tmp_path / "a.json", world, index_map=index_map)

@@ -563,8 +563,9 @@ def _check_entry_goals(cells: dict, first_field: dict, names, axes: Axes, index_
     inside = set(int(g) for g in subset)
     bad = next((key for key in cells if key[k] not in inside), None)
     if bad is not None:
-        raise _fail(path, first_field[bad], f"names the joint goal {axes.label('g', bad[k])}, which the index map "
-                                            f"{index_map.path or ''} leaves out of its goal subset".replace("  ", " "))
+        which = f"the index map {index_map.path}" if index_map.path else "the index map"
+        raise _fail(path, first_field[bad], f"names the joint goal {axes.label('g', bad[k])}, which {which} "
+                                            "leaves out of its goal subset")
 
 
 def _number(x, path, field: str, *, policy: bool):
