@@ -417,3 +417,49 @@ def test_a_long_answer_with_a_goal_outside_the_subset_is_refused(tmp_path):
     with pytest.raises(AnswerFileError, match=r"entries\[0\]: names the joint goal .* which the index map .*map\.json "
                                               r"leaves out of its goal subset"):
         load_answer(tmp_path / "a.json", world, index_map=index_map)
+
+
+# ---------------------------------------------------------------------- the subset statement, as a property
+def harmless_subset(world):
+    """Drop joint goals one by one while the report finds none left out reachable under the joint reading."""
+    from golemm_verify.interfaces.compare import goal_subset_report
+
+    kept = list(range(world.n_joint_goals))
+    for g in range(world.n_joint_goals):
+        trial = [k for k in kept if k != g]
+        if trial and not goal_subset_report(world, np.array(trial))["reachable_left_out"]["joint"]:
+            kept = trial
+    return np.array(kept)
+
+
+def test_a_subset_stated_harmless_keeps_theorems_1_and_5_on_the_exact_wvf():
+    """Over a subset the report calls harmless, the exact WVF's retrieval and zero-shot inference stay optimal
+    (exactly); dropping one more kept goal breaks them in generated worlds (the statement is not vacuous)."""
+    from hypothesis import given, settings
+
+    from golemm_verify.diameter import default_penalty
+    from golemm_verify.interfaces.answers import IndexMap, answer_from_array
+    from golemm_verify.interfaces.compare import judge
+    from golemm_verify.solve import solve_wvf
+    from golemm_verify.strategies import instances
+
+    seen = {"left_out": 0, "broken": 0}
+
+    def verdict(inst, exact, kept, penalty):
+        answer = answer_from_array(inst.world, exact[:, kept, :], kind="wvf", index_map=IndexMap(goals=kept))
+        return judge(inst.world, inst.task, answer, penalty=penalty, other_tasks=[inst.other_task])
+
+    @settings(max_examples=60, database=None, deadline=None, derandomize=True)
+    @given(instances(max_agents=2))
+    def check(inst):
+        kept = harmless_subset(inst.world)
+        penalty = default_penalty(inst.world, inst.task, inst.other_task)
+        exact = solve_wvf(inst.world, inst.task, penalty).q
+        j = verdict(inst, exact, kept, penalty)
+        assert j.ok, (kept, [p.return_lost for p in j.policies], [z.policy.return_lost for z in j.zero_shot])
+        seen["left_out"] += len(kept) < inst.world.n_joint_goals
+        if len(kept) > 1:
+            seen["broken"] += not verdict(inst, exact, kept[1:], penalty).ok
+
+    check()
+    assert seen["left_out"] >= 5 and seen["broken"] >= 1, seen
