@@ -93,6 +93,8 @@ def test_a_penalty_above_the_bound_is_warned_and_a_positive_one_refused(tmp_path
     assert report["warnings"] and "Theorem 5" in report["warnings"][0]  # ... which is too weak for zero-shot
     status, out, err = run_cli(capsys, "compare", path, tmp_path / "weak.npy", "--penalty", "-1")
     assert "warning: " in out and "above Definition 1's bound" in out
+    status, out, err = run_cli(capsys, "solve", "--world-file", path, "--kind", "wvf", "--penalty", "-1")
+    assert status == 0 and "VIOLATES" in out and err.startswith("warning: ") and "above Definition 1's bound" in err
     for command in (["compare", path, tmp_path / "weak.npy"], ["solve", "--world-file", path, "--kind", "wvf"]):
         status, out, err = run_cli(capsys, *command, "--penalty", "3")
         assert status == 2 and err.startswith("error: ") and "positive" in err and out == ""
