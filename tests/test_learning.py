@@ -178,10 +178,13 @@ def test_no_update_of_the_other_goals_is_caught(small_grid):
     assert errors["never updated"].count > 0 and errors["never updated"].max_abs > 1
 
 
-def test_cql_learning_the_wrong_task_is_caught(small_grid):
-    world, tasks, _ = small_grid
-    state = train(init_cql(Simulator.build(world, tasks[0]), LearningConfig(epsilon=1.0), seed=1), 200_000)
-    oracle = Oracle.build(world, tasks[3])
+def test_cql_learning_the_wrong_task_is_caught():
+    # three goals: with goal 0 desirable or goals 1, 2 desirable the optimal policies differ (with two goals on
+    # this grid every task's agents take one goal each, so all four tasks share their optimal policies)
+    world = grid_world(width=3, height=2, goals=[(0, 0), (2, 1), (1, 0)])
+    state = train(init_cql(Simulator.build(world, grid_task(world, 0b001)), LearningConfig(epsilon=1.0), seed=1),
+                  200_000)
+    oracle = Oracle.build(world, grid_task(world, 0b110))
     assert not greedy_optimal(state, oracle, evaluation_starts(world)).all()
 
 
@@ -342,16 +345,18 @@ def test_experiment_settings_out_of_range(changes, message):
 def test_learn_cli(capsys):
     from golemm_verify.cli import main
 
-    assert main(["learn", "--grid", "3x2", "--goals", "2", "--algorithm", "cql", "--steps", "20000",
-                 "--eval-starts", "2", "--format", "json"]) == 0
+    status = main(["learn", "--grid", "3x2", "--goals", "2", "--algorithm", "cql", "--steps", "20000",
+                   "--eval-starts", "2", "--format", "json"])
     import json
 
     out = json.loads(capsys.readouterr().out)
+    assert status == (0 if out["validated"] else 1)
     assert out["algorithm"] == "cql" and out["steps"] == 20000
     assert out["errors"][0]["kind"] == "all"
-    assert main(["learn", "--grid", "3x2", "--goals", "2", "--algorithm", "gol", "--steps", "20000",
-                 "--q-init", "pessimistic", "--eval-starts", "2", "--format", "json"]) == 0
-    assert json.loads(capsys.readouterr().out)["stored_values"] > 0
+    status = main(["learn", "--grid", "3x2", "--goals", "2", "--algorithm", "gol", "--steps", "20000",
+                   "--q-init", "pessimistic", "--eval-starts", "2", "--format", "json"])
+    out = json.loads(capsys.readouterr().out)
+    assert out["stored_values"] > 0 and status == (0 if out["validated"] else 1)
     assert main(["learn", "--algorithm", "gol", "--steps", "-5"]) == 2
     assert "steps must be an integer >= 0" in capsys.readouterr().err
     assert main(["learn", "--algorithm", "gol", "--steps", "10", "--alpha", "0"]) == 2

@@ -4,10 +4,12 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
 from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
 
+from ..cli import goals_arg
 from ..errors import GolemmError
 from .learners import ALGORITHMS, IQL_OBSERVATIONS, IQL_REWARDS
 
@@ -42,13 +44,24 @@ def _q_init(text: str):
         raise argparse.ArgumentTypeError(f"expected a number or 'pessimistic', got {text!r}") from exc
 
 
+def _finite(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from exc
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"expected a finite number, got {text!r}")
+    return value
+
+
 def _add_learning_options(p) -> None:
     h = p.add_argument_group("learning (Algorithm 1; decisions in golemm_verify.learning.learners)")
     h.add_argument("--alpha", type=float, default=None, help="learning rate in (0, 1] (default 1)")
     h.add_argument("--epsilon", type=float, default=None, help="exploration rate in [0, 1] (default 0.1)")
     h.add_argument("--q-init", type=_q_init, default=None,
-                   help="initial value of every entry, or 'pessimistic' ((n + 2) R~_min; experiments' default; "
-                   "learn's default 0)")
+                   help="initial value of every entry, or 'pessimistic' (the default: below every optimal value; "
+                   "learn: golemm_verify.learning.learners.optimal_value_floor, experiments: (n + 2) R~_min); "
+                   "0 is the authors' choice and can make zero-shot inference fail")
     h.add_argument("--max-episode-steps", type=int, default=None, help="truncation (default 100)")
     h.add_argument("--eval-every", type=int, default=None, help="steps between evaluations")
     h.add_argument("--eval-starts", type=int, default=None, help="number of evaluation start placements")
@@ -65,11 +78,15 @@ def add_parser(subparsers) -> None:
         description="Train a tabular learner on the oracle's own tables of a world and task, then report the "
         "entry-wise error against the exact Q-bar* (GOL) or Q* (CQL, IQL) by kind of entry, whether the "
         "greedy policy is optimal from each evaluation start (exact returns), and for GOL the zero-shot "
-        "inference (Theorem 5) of every task of the grid's distribution from the learned table.")
+        "inference (Theorem 5) of every task of the grid's distribution from the learned table.",
+        epilog="exit status: 0 the learned table is validated (its greedy policy is optimal from every "
+        "evaluation start, for GOL under --criterion, and for GOL every task is inferred optimally from every "
+        "start); 1 it is not (the report says where); 2 bad input (one 'error:' line).")
     p.add_argument("world_file", nargs="?", type=Path, default=None, metavar="WORLD",
                    help="a golemm-verify/world JSON file; default: Section 4's grid (--grid, --goals)")
     p.add_argument("--grid", type=_grid, default=None, metavar="WxH", help="grid size (default 4x4)")
-    p.add_argument("--goals", type=int, default=None, metavar="K", help="grid: number of random goal cells (4)")
+    p.add_argument("--goals", type=goals_arg, default=None, metavar="SPEC",
+                   help="grid: K random goal cells (default 4) or the cells 'x,y;x,y'")
     p.add_argument("--agents", type=int, default=None, metavar="N", help="grid: number of agents (2)")
     p.add_argument("--world-seed", type=int, default=None, help="grid: seed of the goal cells (0)")
     p.add_argument("--desirable", type=int, default=None, metavar="BITMASK",
@@ -110,7 +127,7 @@ def add_parser(subparsers) -> None:
                    help="GOL's goal library: every joint goal from the start (default) or grown as goals are found")
     a.add_argument("--evaluation", choices=("exact", "authors"), default=None,
                    help="optimality check: exact returns with exact ties (default) or the authors' rollouts")
-    a.add_argument("--penalty", type=float, default=None,
+    a.add_argument("--penalty", type=_finite, default=None,
                    help="a fixed R~_min (the authors' r_min, e.g. -100) instead of Definition 1's bound")
     _add_learning_options(e)
     e.set_defaults(func=run_experiment)
@@ -140,32 +157,63 @@ def _learn_world(args):
     if args.task_name is not None:
         raise LearnCommandError("--task-name applies to a world file")
     width, height = args.grid or (4, 4)
-    k = 4 if args.goals is None else args.goals
+    goals = 4 if args.goals is None else args.goals
+    k = goals if isinstance(goals, int) else len(goals)
     n = 2 if args.agents is None else args.agents
     from ..world import check_size
     from ..worlds import grid_joint_state_count
+    from .learners import check_learner_size
 
-    n_states = grid_joint_state_count(width, height, k, n, (), args.world_seed or 0)
+    n_states = grid_joint_state_count(width, height, goals, n, (), args.world_seed or 0)
     check_size(n_states, 5**n, n, what=f"grid {width}x{height} with {n} agents")
-    world = grid_world(width=width, height=height, goals=k, n_agents=n, seed=args.world_seed or 0)
+    check_learner_size(n_states, k**n if args.algorithm == "gol" else 1, 5**n,
+                       what=f"--grid {width}x{height} --goals {k} --agents {n}: a tabular {args.algorithm.upper()} "
+                       "learner and its exact oracle")
+    world = grid_world(width=width, height=height, goals=goals, n_agents=n, seed=args.world_seed or 0)
     tasks = [grid_task(world, m) for m in range(2**k)] if k <= 12 else []
     mask = (1 << k) - 1 if args.desirable is None else args.desirable
     return world, grid_task(world, mask), tasks
 
 
+def _check_learn_options(args) -> None:
+    """Refuse, before building anything, options out of range or that do not apply to the algorithm."""
+    from .learners import MAX_COUNT, check_count
+
+    check_count(args.steps, "--steps", maximum=MAX_COUNT)
+    for opt in ("max_episode_steps", "eval_every", "eval_starts"):
+        value = getattr(args, opt)
+        if value is not None:
+            check_count(value, f"--{opt.replace('_', '-')}", minimum=1, maximum=MAX_COUNT)
+    if args.algorithm != "iql":
+        for opt in ("iql_observation", "iql_reward"):
+            if getattr(args, opt) is not None:
+                raise LearnCommandError(f"--{opt.replace('_', '-')} applies to --algorithm iql, not {args.algorithm}")
+    if args.algorithm != "gol":
+        for opt, flag in (("no_termination", "--no-termination"), ("no_homogeneity", "--no-homogeneity"),
+                          ("criterion", "--criterion")):
+            if getattr(args, opt):
+                raise LearnCommandError(f"{flag} applies to --algorithm gol, not {args.algorithm}")
+
+
+def _warn(message: str) -> None:
+    print(f"warning: {message}", file=sys.stderr)
+
+
 def run_learn(args) -> int:
     from ..diameter import default_penalty
     from .evaluation import Oracle, criterion_optimal, evaluation_starts, learn_until_optimal
-    from .learners import LearningConfig, check_count, init_cql, init_gol, init_iql
+    from .learners import PESSIMISTIC, LearningConfig, check_learner_size, init_cql, init_gol, init_iql
     from .simulator import Simulator
     from .validation import validate
 
-    steps = check_count(args.steps, "--steps")
+    _check_learn_options(args)
+    steps = args.steps
     world, task, tasks = _learn_world(args)
+    if args.world_file is not None:
+        check_learner_size(world.n_states, world.n_joint_goals if args.algorithm == "gol" else 1, world.n_actions,
+                           what=f"{world.name}: a tabular {args.algorithm.upper()} learner and its exact oracle")
     penalty = default_penalty(world, task, *tasks, reading=args.penalty_reading)
-    q_init = args.q_init
-    if q_init == "pessimistic":
-        q_init = float((world.n_agents + 2) * penalty)
+    q_init = PESSIMISTIC if args.q_init is None else args.q_init
     cfg = LearningConfig(**{k: v for k, v in {
         "alpha": args.alpha, "epsilon": args.epsilon, "q_init": q_init,
         "max_episode_steps": args.max_episode_steps}.items() if v is not None})
@@ -188,6 +236,10 @@ def run_learn(args) -> int:
     record = result.as_record()
     record["curve"] = curve.as_record()
     record["criterion"] = criterion if args.algorithm == "gol" else "task"
+    record["q_init"] = q_init if q_init == PESSIMISTIC else float(q_init)
+    judged = criterion_optimal(state, oracle, starts, criterion)
+    validated = bool(judged.all()) and all(z.all_optimal for z in result.zero_shot)
+    record["validated"] = validated
     if args.algorithm == "gol":
         record["stored_values"] = state.plan.n_values
         record["all_goals_optimal"] = bool(criterion_optimal(state, oracle, starts, "all-goals").all())
@@ -203,7 +255,13 @@ def run_learn(args) -> int:
               f"{curve.converged_step if curve.converged_step is not None else '-'}")
         if args.algorithm == "gol":
             print(f"stored values: {state.plan.n_values:,} ({state.plan.label} symmetries)")
-    return 0
+        print(f"validated: {'yes' if validated else 'no'} (greedy policy optimal under {record['criterion']!r}"
+              + (" and every task inferred optimally" if args.algorithm == "gol" else "") + ")")
+    if not validated and q_init != PESSIMISTIC:
+        _warn(f"the table was learned from --q-init {float(q_init):g}, not from below every optimal value "
+              "('pessimistic', the default); values that should fall to the penalty approach it from above, "
+              "one step cost per backup, and the inferred policies pick them")
+    return 0 if validated else 1
 
 
 # ====================================================================== experiment

@@ -27,13 +27,17 @@ parameter of :class:`LearningConfig` or of the learner:
   one-step backup with ``alpha = 1`` is exact; with 0.5 the learned values of
   paths that differ by one step cost stay confused for long).  **Exploration**:
   epsilon-greedy with constant ``epsilon`` (default 0.1), greedy ties broken
-  uniformly at random.  **Initialisation**: every value ``q_init`` (default 0,
-  the usual choice); values past an all-terminated state are 0 and never
-  learned.  From 0 the values of unreachable joint goals (whose optimum pays
-  the penalty) fall only by the step cost per backup while the greedy policy
-  wanders, so they converge slowly; a ``q_init`` below every optimum turns
-  learning into asynchronous value iteration from below, which converges much
-  faster (the tests use it to reach the exact WVF).
+  uniformly at random.  **Initialisation**: every value ``q_init``; the
+  default ``"pessimistic"`` is :func:`optimal_value_floor`, a value below every
+  optimal value of the learner's task (CQL, IQL) or world value function
+  (GOL, with the simulator's penalty), so that learning approaches the optimum
+  from below, as asynchronous value iteration does.  From 0 (``q_init=0``,
+  the usual choice elsewhere and the authors' ``q_init_mode="zero"``) the
+  values of unreachable joint goals (whose optimum pays the penalty) fall only
+  by the step cost per backup while the greedy policy wanders, and zero-shot
+  inference, which maximises over every joint goal, picks them for millions of
+  steps (``reports/experiments/q-init-0/``).  Values past an all-terminated
+  state are 0 and never learned.
 * **Truncation**: an episode ends when every agent has terminated or after
   ``max_episode_steps`` (default 100) steps; truncation is not termination: the
   last update bootstraps from ``s'`` like any other.
@@ -63,12 +67,16 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .._jit import HAVE_NUMBA
-from ..errors import GolemmError
+from ..errors import GolemmError, WorldTooLargeError
 from . import kernels
-from .simulator import Simulator, check_table_budget
+from .simulator import DEFAULT_LEARNER_BUDGET, Simulator, check_table_budget
 from .storage import StoragePlan, check_equivariant, storage_plan, task_plan
 
 ALGORITHMS = ("gol", "cql", "iql")
+#: ``q_init`` value resolved by :func:`optimal_value_floor` (the default).
+PESSIMISTIC = "pessimistic"
+#: Largest step count the compiled kernels accept (they count in int64): 2^62, far beyond any run.
+MAX_COUNT = 2**62
 IQL_OBSERVATIONS = ("local", "joint")
 IQL_REWARDS = ("own", "team")
 
@@ -83,26 +91,80 @@ class LearningConfig:
 
     alpha: float = 1.0
     epsilon: float = 0.1
-    q_init: float = 0.0
+    q_init: float | str = PESSIMISTIC
     max_episode_steps: int = 100
 
     def __post_init__(self) -> None:
         for name in ("alpha", "epsilon", "q_init"):
             value = getattr(self, name)
+            if name == "q_init" and value == PESSIMISTIC:
+                continue
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-                raise LearningConfigError(f"{name} must be a finite number, got {value!r}")
+                extra = f" or {PESSIMISTIC!r}" if name == "q_init" else ""
+                raise LearningConfigError(f"{name} must be a finite number{extra}, got {value!r}")
         if not 0 < self.alpha <= 1:
             raise LearningConfigError(f"the learning rate alpha must lie in (0, 1], got {self.alpha!r}")
         if not 0 <= self.epsilon <= 1:
             raise LearningConfigError(f"the exploration rate epsilon must lie in [0, 1], got {self.epsilon!r}")
-        check_count(self.max_episode_steps, "max_episode_steps", minimum=1)
+        check_count(self.max_episode_steps, "max_episode_steps", minimum=1, maximum=MAX_COUNT)
+
+    def initial_value(self, sim: Simulator, *, extended: bool) -> float:
+        """``q_init`` as a number: :func:`optimal_value_floor` of ``sim`` when it is ``"pessimistic"``."""
+        if self.q_init == PESSIMISTIC:
+            return optimal_value_floor(sim, extended=extended)
+        return float(self.q_init)
 
 
-def check_count(value, name: str, *, minimum: int = 0) -> int:
-    """``value`` as an int ``>= minimum``, else :class:`LearningConfigError` naming it."""
+def optimal_value_floor(sim: Simulator, *, extended: bool) -> float:
+    """A value strictly below every optimal ``Q*_M(s, a)`` (or, ``extended``, every ``Q-bar*_M(s, g, a)``).
+
+    The world is deterministic and an optimal joint policy is proper (Section 2's assumption), so the
+    optimal trajectory after ``(s, a)`` visits distinct live joint states: at most ``L`` transitions, ``L``
+    the number of joint states in which some agent is live.  On it agent ``i`` terminates at most once
+    and earns 0 afterwards, so its return is at least ``L min(0, step_i) + min(0, term_i)``, with
+    ``step_i`` the least reward agent ``i`` earns on a transition that does not terminate it and
+    ``term_i`` the least on one that does (``R~_min`` included for the extended rewards of Definition 1).
+    The floor is the sum over agents, less 1 (strictly below, whatever float rounding).
+    """
+    world = sim.world
+    live = ~world.all_terminated
+    reward = sim.agent_reward if extended else sim.agent_task_reward[..., None]  # (n, S, A, K)
+    n_live = int(live.sum())
+    total = 0.0
+    for i in range(world.n_agents):
+        r = reward[i].min(axis=2)  # (S, A): worst goal slot (unused slots hold 0)
+        ends = world.terminated[world.next_state, i] & ~world.terminated[:, i][:, None]  # (S, A)
+        ordinary = live[:, None] & ~ends
+        step = float(r[ordinary].min()) if ordinary.any() else 0.0
+        term = float(r[ends].min()) if ends.any() else 0.0
+        total += n_live * min(0.0, step) + min(0.0, term)
+    return total - 1.0
+
+
+def check_count(value, name: str, *, minimum: int = 0, maximum: int | None = None) -> int:
+    """``value`` as an int ``>= minimum`` (and ``<= maximum``), else :class:`LearningConfigError` naming it."""
     if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < minimum:
         raise LearningConfigError(f"{name} must be an integer >= {minimum}, got {value!r}")
+    if maximum is not None and value > maximum:
+        raise LearningConfigError(f"{name} must be at most {maximum:,} (the compiled learners count in int64), "
+                                  f"got {value:,}")
     return int(value)
+
+
+def check_learner_size(n_states: int, n_goals: int, n_actions: int, *, what: str,
+                       budget: int = DEFAULT_LEARNER_BUDGET) -> None:
+    """Refuse, from sizes alone and before any table is built, a learner of ``n_states x n_goals x n_actions``.
+
+    The learner's table and its exact oracle (``Q-bar*`` or ``Q*`` as exact rationals, about 100 bytes
+    a value) hold that many values each; with more than ``budget`` bytes the run cannot finish.
+    """
+    values = n_states * n_goals * n_actions
+    needed = values * (16 + 100)
+    if needed > budget:
+        raise WorldTooLargeError(
+            f"{what} would hold {values:,} values ({n_states:,} joint states x {n_goals:,} joint goals x "
+            f"{n_actions:,} joint actions) and need about {needed / 2**30:.1f} GiB, over the budget of "
+            f"{budget / 2**30:.1f} GiB; use a smaller grid or fewer goals", witness=needed)
 
 
 def seed_state(seed) -> np.ndarray:
@@ -165,10 +227,11 @@ def init_gol(sim: Simulator, config: LearningConfig = LearningConfig(), *, seed:
         check_equivariant(world, sim.agent_reward)
     plan = storage_plan(world, termination=termination, homogeneity=homogeneity)
     check_table_budget(world, plan.n_values, "goal-oriented learner")
+    q_init = config.initial_value(sim, extended=True)
     return GOLState(
         sim=sim, plan=plan, config=config,
-        q=np.full((plan.n_rows, plan.n_actions), float(config.q_init)),
-        vmax=np.full(plan.n_rows, float(config.q_init)),
+        q=np.full((plan.n_rows, plan.n_actions), q_init),
+        vmax=np.full(plan.n_rows, q_init),
         visits=np.zeros((plan.n_rows, plan.n_actions), dtype=np.int64),
         rng=seed_state(seed), walker=np.array([-1, 0, 0], dtype=np.int64),
     )
@@ -176,7 +239,7 @@ def init_gol(sim: Simulator, config: LearningConfig = LearningConfig(), *, seed:
 
 def train_gol(state: GOLState, n_steps: int) -> GOLState:
     """Advance Algorithm 1 by ``n_steps`` environment steps (in place; returns ``state``)."""
-    n_steps = check_count(n_steps, "steps")
+    n_steps = check_count(n_steps, "steps", maximum=MAX_COUNT)
     sim, plan, cfg = state.sim, state.plan, state.config
     state.episodes += _run_kernel(
         kernels.gol_train, sim.next_state, sim.done, sim.agent_reward, sim.world.joint_goals, plan.row, plan.perm,
@@ -219,16 +282,17 @@ def init_cql(sim: Simulator, config: LearningConfig = LearningConfig(), *, seed:
     world = sim.world
     check_table_budget(world, world.n_states * world.n_actions, "centralised Q-learner")
     n_s, n_a = world.n_states, world.n_actions
+    q_init = config.initial_value(sim, extended=False)
     return CQLState(
-        sim=sim, plan=task_plan(world), config=config, q=np.full((n_s, n_a), float(config.q_init)),
-        vmax=np.full(n_s, float(config.q_init)), visits=np.zeros((n_s, n_a), dtype=np.int64),
+        sim=sim, plan=task_plan(world), config=config, q=np.full((n_s, n_a), q_init),
+        vmax=np.full(n_s, q_init), visits=np.zeros((n_s, n_a), dtype=np.int64),
         rng=seed_state(seed), walker=np.array([-1, 0, 0], dtype=np.int64),
     )
 
 
 def train_cql(state: CQLState, n_steps: int) -> CQLState:
     """Advance centralised Q-learning by ``n_steps`` steps (in place)."""
-    n_steps = check_count(n_steps, "steps")
+    n_steps = check_count(n_steps, "steps", maximum=MAX_COUNT)
     sim, plan, cfg = state.sim, state.plan, state.config
     state.episodes += _run_kernel(
         kernels.gol_train, sim.next_state, sim.done, sim.task_reward[None, :, :, None], np.zeros((1, 1), np.int64),
@@ -303,7 +367,7 @@ def init_iql(sim: Simulator, config: LearningConfig = LearningConfig(), *, seed:
         sim=sim, config=config, observation_kind=observation, reward_kind=reward, observation=obs,
         strides=strides, n_local_actions=np.array(sizes, dtype=np.int64),
         agent_reward=np.ascontiguousarray(learn_from),
-        q=np.full((n, n_obs, max(sizes)), float(config.q_init)),
+        q=np.full((n, n_obs, max(sizes)), config.initial_value(sim, extended=False)),
         visits=np.zeros((n, n_obs, max(sizes)), dtype=np.int64),
         rng=seed_state(seed), walker=np.array([-1, 0, 0], dtype=np.int64),
     )
@@ -311,7 +375,7 @@ def init_iql(sim: Simulator, config: LearningConfig = LearningConfig(), *, seed:
 
 def train_iql(state: IQLState, n_steps: int) -> IQLState:
     """Advance independent Q-learning by ``n_steps`` steps (in place)."""
-    n_steps = check_count(n_steps, "steps")
+    n_steps = check_count(n_steps, "steps", maximum=MAX_COUNT)
     sim, cfg = state.sim, state.config
     state.episodes += _run_kernel(
         kernels.iql_train, sim.next_state, sim.done, sim.world.terminated, state.observation, state.strides,
