@@ -99,6 +99,13 @@ def add_parser(subparsers) -> None:
     p.add_argument("--no-homogeneity", action="store_true", help="GOL: do not use Theorem 7's symmetry")
     p.add_argument("--penalty-reading", default="diameter",
                    help="reading of D in Definition 1's penalty bound (default diameter)")
+    p.add_argument("--penalty", type=_finite, default=None,
+                   help="GOL: a fixed negative R~_min (the authors' r_min, -100) instead of Definition 1's bound")
+    p.add_argument("--joint-goals", choices=("product", "distinct-cells"), default=None,
+                   help="GOL: the joint goals learned, sampled and maximised over: the paper's product G (default) "
+                   "or only those whose agents' goal cells differ (the authors' grid; docs/reproduction.md)")
+    p.add_argument("--library", choices=("prefilled", "growing"), default=None,
+                   help="GOL: the goal library pre-filled (default) or grown as agents find goals (the authors')")
     p.add_argument("--format", choices=("text", "json"), default="text")
     _add_learning_options(p)
     p.set_defaults(func=run_learn)
@@ -190,7 +197,8 @@ def _check_learn_options(args) -> None:
                 raise LearnCommandError(f"--{opt.replace('_', '-')} applies to --algorithm iql, not {args.algorithm}")
     if args.algorithm != "gol":
         for opt, flag in (("no_termination", "--no-termination"), ("no_homogeneity", "--no-homogeneity"),
-                          ("criterion", "--criterion")):
+                          ("criterion", "--criterion"), ("penalty", "--penalty"), ("joint_goals", "--joint-goals"),
+                          ("library", "--library")):
             if getattr(args, opt):
                 raise LearnCommandError(f"{flag} applies to --algorithm gol, not {args.algorithm}")
 
@@ -204,7 +212,8 @@ def run_learn(args) -> int:
     from .evaluation import Oracle, criterion_optimal, evaluation_starts, learn_until_optimal
     from .learners import PESSIMISTIC, LearningConfig, check_learner_size, init_cql, init_gol, init_iql
     from .simulator import Simulator
-    from .validation import validate
+    from ..arithmetic import as_fraction
+    from .validation import goal_subset_covers_reachable, validate
 
     _check_learn_options(args)
     steps = args.steps
@@ -212,7 +221,10 @@ def run_learn(args) -> int:
     if args.world_file is not None:
         check_learner_size(world.n_states, world.n_joint_goals if args.algorithm == "gol" else 1, world.n_actions,
                            what=f"{world.name}: a tabular {args.algorithm.upper()} learner and its exact oracle")
-    penalty = default_penalty(world, task, *tasks, reading=args.penalty_reading)
+    if args.penalty is not None and not args.penalty < 0:
+        raise LearnCommandError(f"--penalty must be negative (an R~_min), got {args.penalty:g}")
+    penalty = (default_penalty(world, task, *tasks, reading=args.penalty_reading) if args.penalty is None
+               else as_fraction(args.penalty))
     q_init = PESSIMISTIC if args.q_init is None else args.q_init
     cfg = LearningConfig(**{k: v for k, v in {
         "alpha": args.alpha, "epsilon": args.epsilon, "q_init": q_init,
@@ -222,8 +234,13 @@ def run_learn(args) -> int:
     if args.algorithm == "gol":
         sim = Simulator.build(world, task, penalty)
         state = init_gol(sim, cfg, seed=args.seed, termination=not args.no_termination,
-                         homogeneity=not args.no_homogeneity and world.homogeneous)
+                         homogeneity=not args.no_homogeneity and world.homogeneous,
+                         joint_goals=args.joint_goals or "product", library=args.library or "prefilled")
         oracle = Oracle.build(world, task, penalty)
+        if not goal_subset_covers_reachable(world, state.goal_set):
+            _warn(f"--joint-goals {args.joint_goals} leaves out joint goals reachable from some state (and no "
+                  "kept joint goal agrees with them on the live agents' goals): zero-shot inference over the "
+                  "subset can be suboptimal even from the exact world value function")
     else:
         sim = Simulator.build(world, task)
         oracle = Oracle.build(world, task)
@@ -241,6 +258,10 @@ def run_learn(args) -> int:
     validated = bool(judged.all()) and all(z.all_optimal for z in result.zero_shot)
     record["validated"] = validated
     if args.algorithm == "gol":
+        record["joint_goals"] = args.joint_goals or "product"
+        record["library"] = args.library or "prefilled"
+        record["library_goals_at_end"] = int(state.library.size[0])
+        record["goal_subset_covers_reachable"] = goal_subset_covers_reachable(world, state.goal_set)
         record["stored_values"] = state.plan.n_values
         record["all_goals_optimal"] = bool(criterion_optimal(state, oracle, starts, "all-goals").all())
     if args.format == "json":

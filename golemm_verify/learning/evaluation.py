@@ -45,6 +45,11 @@ from .simulator import start_states
 from .storage import StoragePlan, task_plan
 
 GOL_CRITERIA = ("all-goals", "reachable-goals", "task")
+#: How optimality is judged: exact returns with ties to the smallest action (default), or as the authors' code
+#: does (random ties, float returns, ``abs(optimal - return) <= AUTHORS_TOLERANCE``; docs/reproduction.md).
+EVALUATIONS = ("exact", "authors")
+#: The authors' ``eval_conv_tol`` (``golem/learning/learner.py:56``).
+AUTHORS_TOLERANCE = 1e-4
 
 
 @dataclass(frozen=True, eq=False)
@@ -111,25 +116,92 @@ def retrieved_task_optimal(state, oracle: Oracle, starts: np.ndarray) -> np.ndar
     returns, proper = _run_kernel(
         kernels.inferred_greedy_returns, world.next_state, world.all_terminated, ~world.terminated,
         oracle.task_reward_num, np.zeros((world.n_joint_goals, world.n_agents)), plan.row, plan.perm,
-        plan.action_map, state.q, starts, world.n_states + 1,
+        plan.action_map, state.q, starts, world.n_states + 1, goal_indices(state),
     )
     return proper & (returns == oracle.optimal_task_return(starts))
 
 
+def goal_indices(state) -> np.ndarray:
+    """The joint goals a GOL table ranges over (the zero-shot max, the judged goals): every one of ``G`` unless
+    the learner was built with ``joint_goals="distinct-cells"``."""
+    goal_set = getattr(state, "goal_set", None)
+    if goal_set is None:
+        return np.arange(state.plan.row.shape[1], dtype=np.int64)
+    return np.flatnonzero(goal_set).astype(np.int64)
+
+
+def authors_greedy_optimal(state, oracle: Oracle, starts: np.ndarray, rng: np.ndarray) -> np.ndarray:
+    """The authors' check of a greedy policy: (starts, G) for GOL (False off the learner's goal set), else (starts,).
+
+    Rollouts break ties at random (``rng``, a kernel random state, advanced), sum the task reward in
+    float64 and pass when within :data:`AUTHORS_TOLERANCE` of the exact optimum (``V-bar*(s, g)``
+    for GOL, ``V*(s)`` otherwise), as ``comp_eval_starts_conv`` does (``golearner.py:881-1027``).
+    """
+    world = oracle.world
+    max_len = world.n_states + 1
+    team = oracle.task_reward_num / oracle.task_solution.denominator
+    if state.algorithm == "iql":
+        returns, proper = _run_kernel(
+            kernels.iql_returns_random_ties, world.next_state, world.all_terminated, state.observation,
+            state.strides, state.n_local_actions, team, state.q, starts, max_len, rng)
+        target = oracle.optimal_task_return(starts) / oracle.task_solution.denominator
+        return proper & (np.abs(returns - target.astype(np.float64)) <= AUTHORS_TOLERANCE)
+    plan = state.plan
+    goals = goal_indices(state) if state.algorithm == "gol" else np.zeros(1, dtype=np.int64)
+    returns, proper = _run_kernel(
+        kernels.greedy_returns_random_ties, world.next_state, world.all_terminated, team, plan.row, plan.perm,
+        plan.action_map, state.q, starts, goals, max_len, rng)
+    if state.algorithm != "gol":
+        target = (oracle.optimal_task_return(starts) / oracle.task_solution.denominator).astype(np.float64)
+        return proper[:, 0] & (np.abs(returns[:, 0] - target) <= AUTHORS_TOLERANCE)
+    v = np.asarray(oracle.wvf.v_raw)[starts][:, goals] / oracle.wvf.denominator
+    out = np.zeros((len(starts), world.n_joint_goals), dtype=bool)
+    out[:, goals] = proper & (np.abs(returns - v.astype(np.float64)) <= AUTHORS_TOLERANCE)
+    return out
+
+
+def judged_pairs(state, oracle: Oracle, starts: np.ndarray, criterion: str,
+                 reachable: np.ndarray | None = None) -> np.ndarray:
+    """(starts, G) bool: the (start, joint goal) pairs a GOL ``criterion`` judges (within the learner's set)."""
+    mask = np.broadcast_to(state.goal_set[None, :], (len(starts), len(state.goal_set)))
+    if criterion == "reachable-goals":
+        if reachable is None:
+            reachable = goals_reachable_from(oracle.world, starts)
+        mask = mask & reachable
+    return np.array(mask)
+
+
+def per_start_rates(ok: np.ndarray, judged: np.ndarray | None = None) -> list[float]:
+    """Per start, the fraction of judged pairs that passed (1.0 for a start with nothing judged)."""
+    if ok.ndim == 1:
+        return [float(x) for x in ok]
+    hits = (ok & judged).sum(axis=1)
+    n = judged.sum(axis=1)
+    return [float(h / m) if m else 1.0 for h, m in zip(hits, n, strict=True)]
+
+
 def criterion_optimal(state, oracle: Oracle, starts: np.ndarray, criterion: str = "all-goals",
-                      reachable: np.ndarray | None = None) -> np.ndarray:
-    """The flat bool array of judged pairs under ``criterion`` (GOL) or per start (CQL, IQL)."""
+                      reachable: np.ndarray | None = None, *, evaluation: str = "exact",
+                      rng: np.ndarray | None = None) -> np.ndarray:
+    """The flat bool array of judged pairs under ``criterion`` (GOL) or per start (CQL, IQL).
+
+    For GOL only the joint goals of the learner's set (:func:`goal_indices`) are judged.
+    ``evaluation="authors"`` judges by :func:`authors_greedy_optimal` (with the kernel random state ``rng``).
+    """
+    if evaluation == "authors":
+        if state.algorithm != "gol":
+            return authors_greedy_optimal(state, oracle, starts, rng)
+        if criterion == "task":
+            raise LearningConfigError("the authors' evaluation judges goal-conditioned policies, not criterion 'task'")
+        ok = authors_greedy_optimal(state, oracle, starts, rng)
+        return ok[judged_pairs(state, oracle, starts, criterion, reachable)]
     if state.algorithm != "gol":
         return greedy_optimal(state, oracle, starts)
     check_criterion(criterion)
     if criterion == "task":
         return retrieved_task_optimal(state, oracle, starts)
     ok = greedy_optimal(state, oracle, starts)
-    if criterion == "all-goals":
-        return ok.ravel()
-    if reachable is None:
-        reachable = goals_reachable_from(oracle.world, starts)
-    return ok[reachable]
+    return ok[judged_pairs(state, oracle, starts, criterion, reachable)]
 
 
 def task_q_optimal(oracle: Oracle, q: np.ndarray, starts: np.ndarray, plan: StoragePlan | None = None) -> np.ndarray:
@@ -172,11 +244,16 @@ def greedy_optimal(state, oracle: Oracle, starts: np.ndarray) -> np.ndarray:
 
 @dataclass
 class LearningCurve:
-    """Evaluation points of one training run: steps and the fraction of (start[, goal]) pairs optimal."""
+    """Evaluation points of one training run: steps and the fraction of (start[, goal]) pairs optimal.
+
+    ``per_start`` (the authors' evaluation only): at the last point, per start, the fraction of judged
+    pairs that passed.
+    """
 
     steps: list[int] = field(default_factory=list)
     fraction_optimal: list[float] = field(default_factory=list)
     first_optimal_step: int | None = None
+    per_start: list[float] | None = None
 
     @property
     def converged_step(self) -> int | None:
@@ -194,13 +271,22 @@ class LearningCurve:
 
 
 def learn_until_optimal(state, oracle: Oracle, *, max_steps: int, eval_every: int, starts: np.ndarray,
-                        criterion: str = "all-goals", stop_at_optimal: bool = True, progress=None) -> LearningCurve:
+                        criterion: str = "all-goals", stop_at_optimal: bool = True, progress=None,
+                        evaluation: str = "exact", eval_seed: int = 0) -> LearningCurve:
     """Train ``state`` in chunks of ``eval_every`` steps up to ``max_steps``, judging after each chunk.
 
     Stops at the first evaluation point where the greedy policy is optimal from
     every start (for GOL: under ``criterion``) when ``stop_at_optimal``.
-    ``progress(steps_done)`` is called after each chunk if given.
+    ``progress(steps_done)`` is called after each chunk if given.  ``evaluation="authors"`` judges as the
+    authors' code does (:func:`authors_greedy_optimal`, random ties drawn from ``eval_seed``, apart from
+    the learner's random state) and records the per-start success rates of the last point.
     """
+    if evaluation not in EVALUATIONS:
+        raise LearningConfigError(f"evaluation must be one of {', '.join(EVALUATIONS)}, got {evaluation!r}")
+    if evaluation == "authors":
+        return _learn_until_authors(state, oracle, max_steps=max_steps, eval_every=eval_every, starts=starts,
+                                    criterion=criterion, stop_at_optimal=stop_at_optimal, progress=progress,
+                                    eval_seed=eval_seed)
     max_steps = check_count(max_steps, "steps")
     eval_every = check_count(eval_every, "eval_every", minimum=1)
     curve = LearningCurve()
@@ -213,6 +299,37 @@ def learn_until_optimal(state, oracle: Oracle, *, max_steps: int, eval_every: in
         frac = float(ok.mean())
         curve.steps.append(state.steps)
         curve.fraction_optimal.append(frac)
+        if progress is not None:
+            progress(state.steps)
+        if frac == 1.0 and curve.first_optimal_step is None:
+            curve.first_optimal_step = state.steps
+            if stop_at_optimal:
+                break
+    return curve
+
+
+def _learn_until_authors(state, oracle: Oracle, *, max_steps, eval_every, starts, criterion, stop_at_optimal,
+                         progress, eval_seed) -> LearningCurve:
+    from .learners import seed_state
+
+    max_steps = check_count(max_steps, "steps")
+    eval_every = check_count(eval_every, "eval_every", minimum=1)
+    rng = seed_state(eval_seed)
+    curve = LearningCurve()
+    judged = None
+    if state.algorithm == "gol":
+        check_criterion(criterion)
+        if criterion == "task":
+            raise LearningConfigError("the authors' evaluation judges goal-conditioned policies, not criterion 'task'")
+        judged = judged_pairs(state, oracle, starts, criterion)
+    while state.steps < max_steps:
+        train(state, min(eval_every, max_steps - state.steps))
+        ok = authors_greedy_optimal(state, oracle, starts, rng)
+        flat = ok[judged] if judged is not None else ok
+        frac = float(flat.mean())
+        curve.steps.append(state.steps)
+        curve.fraction_optimal.append(frac)
+        curve.per_start = per_start_rates(ok, judged)
         if progress is not None:
             progress(state.steps)
         if frac == 1.0 and curve.first_optimal_step is None:

@@ -56,12 +56,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..arithmetic import as_fraction
 from ..diameter import default_penalty
 from ..errors import GolemmError
-from ..worlds import grid_task, grid_world
+from ..worlds import grid_joint_state_count, grid_task, grid_world
 from .evaluation import (
     GOL_CRITERIA,
     Oracle,
+    authors_greedy_optimal,
     check_criterion,
     criterion_optimal,
     evaluation_starts,
@@ -70,17 +72,29 @@ from .evaluation import (
     learn_until_optimal,
     retrieved_task_optimal,
 )
-from .learners import LearningConfig, check_count, init_cql, init_gol, init_iql, train
+from .learners import (
+    MAX_COUNT,
+    LearningConfig,
+    check_count,
+    check_learner_size,
+    init_cql,
+    init_gol,
+    init_iql,
+    seed_state,
+    train,
+)
 from .simulator import Simulator
 from .storage import symmetry_label
 from .sweep import Job
-from .validation import _goal_rollout_states, explain_failure, inferred_optimal
+from .validation import _goal_rollout_states, explain_failure, goal_subset_covers_reachable, inferred_optimal
 
 EXPERIMENTS = ("fig3a", "fig3b", "fig4")
 #: Figure 4's variants: (termination, homogeneity).
 VARIANTS = {"none": (False, False), "termination": (True, False), "homogeneity": (False, True), "both": (True, True)}
 
 
+#: Largest goal count: a run builds (and Figure 3(a) solves) every one of the ``2^k`` tasks.
+MAX_GOALS = 16
 #: Settings that choose which runs a sweep has, not what a run does (not part of a job's params).
 SHAPE_FIELDS = ("goal_counts", "runs", "algorithms")
 #: The paper's reading first (the default), then the authors' public code's (``SimonRosen173/golemm``).
@@ -128,7 +142,7 @@ class Settings:
             raise ExperimentError(f"unknown experiment {self.experiment!r}; choose one of {', '.join(EXPERIMENTS)}")
         for name in ("width", "height", "runs", "quota", "max_steps", "eval_every", "eval_starts",
                      "max_episode_steps"):
-            check_count(getattr(self, name), name, minimum=1)
+            check_count(getattr(self, name), name, minimum=1, maximum=MAX_COUNT)
         check_count(self.seed, "seed")
         if not self.goal_counts:
             raise ExperimentError("goal_counts is empty")
@@ -136,11 +150,19 @@ class Settings:
             check_count(k, "goal count", minimum=2)
             if k > self.width * self.height - 2:
                 raise ExperimentError(f"{k} goals do not fit a {self.width}x{self.height} grid with two agents")
+            if k > MAX_GOALS:
+                raise ExperimentError(f"goal count {k}: a run builds and solves all 2^{k} = {2**k:,} tasks; "
+                                      f"the experiments allow at most {MAX_GOALS} goals (the paper's largest count)")
+            check_learner_size(grid_joint_state_count(self.width, self.height, k), k**2, 25,
+                               what=f"--grid {self.width}x{self.height} with {k} goals: a GOL learner and its exact oracle")
         allowed = tuple(VARIANTS) if self.experiment == "fig4" else ("gol", "cql", "iql")
         for a in self.algorithms:
             if a not in allowed:
                 raise ExperimentError(f"{self.experiment} runs {', '.join(allowed)}; got {a!r}")
         check_criterion(self.criterion)
+        if self.evaluation == "authors" and self.criterion == "task":
+            raise ExperimentError("evaluation 'authors' judges goal-conditioned policies; use criterion "
+                                  "'reachable-goals' or 'all-goals', not 'task'")
         for name, allowed in SETTING_CHOICES.items():
             if getattr(self, name) not in allowed:
                 raise ExperimentError(f"{name} must be one of {', '.join(allowed)}; got {getattr(self, name)!r}")
@@ -217,17 +239,15 @@ class RunSetup:
 
 def setup(params: dict) -> RunSetup:
     """The run's world, tasks (all ``2^k`` masks), task order, penalty and evaluation starts."""
-    for name, allowed in SETTING_CHOICES.items():
-        if params.get(name, allowed[0]) != allowed[0]:
-            raise ExperimentError(f"{name}={params[name]!r} is not implemented yet")
-    if params.get("penalty") is not None:
-        raise ExperimentError("a fixed penalty is not implemented yet")
     world_seed, order_seed, start_seed, learner_seed = (int(x) for x in _seeds(params).generate_state(4))
     k = int(params["goals"])
     world = grid_world(width=int(params["width"]), height=int(params["height"]), goals=k, seed=world_seed % 2**31)
     tasks = [grid_task(world, m) for m in range(2**k)]
     order = np.random.default_rng(order_seed).permutation(2**k)
-    penalty = default_penalty(world, *tasks, reading=params["penalty_reading"])
+    if params.get("penalty") is None:
+        penalty = default_penalty(world, *tasks, reading=params["penalty_reading"])
+    else:
+        penalty = as_fraction(params["penalty"])
     starts = evaluation_starts(world, count=int(params["eval_starts"]), seed=start_seed)
     return RunSetup(world, tasks, order, penalty, starts, learner_seed)
 
@@ -249,7 +269,8 @@ def _learner(algorithm: str, run: RunSetup, task, params: dict, seed: int):
     if algorithm in VARIANTS or algorithm == "gol":
         termination, homogeneity = VARIANTS.get(algorithm, (True, True))
         sim = Simulator.build(run.world, task, run.penalty)
-        return init_gol(sim, cfg, seed=seed, termination=termination, homogeneity=homogeneity)
+        return init_gol(sim, cfg, seed=seed, termination=termination, homogeneity=homogeneity,
+                        joint_goals=params.get("joint_goals", "product"), library=params.get("library", "prefilled"))
     sim = Simulator.build(run.world, task)
     if algorithm == "cql":
         return init_cql(sim, cfg, seed=seed)
@@ -262,22 +283,23 @@ class _TableView:
 
     plan: object
     q: np.ndarray
+    goal_set: np.ndarray | None = None
 
 
-def exact_table(world, wvf) -> _TableView:
-    """The exact ``Q-bar*`` (float64 of exact rationals) in the no-symmetry storage plan."""
+def exact_table(world, wvf, goal_set: np.ndarray | None = None) -> _TableView:
+    """The exact ``Q-bar*`` (float64 of exact rationals) in the no-symmetry storage plan (over ``goal_set``)."""
     from .storage import storage_plan
 
     plan = storage_plan(world, termination=False, homogeneity=False)
     q = np.zeros((plan.n_rows, plan.n_actions))
     s_idx, g_idx = np.nonzero(plan.row >= 0)
     q[plan.row[s_idx, g_idx]] = wvf.q_float[s_idx, g_idx]
-    return _TableView(plan, q)
+    return _TableView(plan, q, goal_set)
 
 
-def _exact_inference_ok(run: RunSetup, oracle: Oracle, solutions) -> bool:
+def _exact_inference_ok(run: RunSetup, oracle: Oracle, solutions, goal_set: np.ndarray | None = None) -> bool:
     """Zero-shot inference from the exact WVF is optimal for every task from every start (sanity of the penalty)."""
-    table = exact_table(run.world, oracle.wvf)
+    table = exact_table(run.world, oracle.wvf, goal_set)
     return all(bool(inferred_optimal(table, run.world, oracle.task, t, run.starts, sol)[0].all())
                for t, sol in zip(run.tasks, solutions, strict=True))
 
@@ -298,6 +320,21 @@ def _count_inferred(state, run: RunSetup, oracle: Oracle, solutions, explain: in
     return ok_tasks, failures
 
 
+def _eval_seed(run: RunSetup) -> int:
+    """The seed of the authors' evaluation's random ties (apart from the learner's random state)."""
+    return int(np.random.SeedSequence([run.learner_seed, 1]).generate_state(1)[0])
+
+
+def _setting_fields(params: dict, run: RunSetup, state) -> dict:
+    """Record fields of the non-default settings (none with the defaults, so default records do not change)."""
+    out: dict = {}
+    if params.get("joint_goals", "product") != "product":
+        out["goal_subset_covers_reachable"] = goal_subset_covers_reachable(run.world, state.goal_set)
+    if params.get("library", "prefilled") != "prefilled":
+        out["library_goals_at_end"] = int(state.library.size[0])
+    return out
+
+
 def run_fig3a_gol(params: dict, run: RunSetup) -> dict:
     """GOL under one step quota: learn the first task's WVF, then infer every task (Theorem 5)."""
     from ..solve import solve_task
@@ -307,14 +344,20 @@ def run_fig3a_gol(params: dict, run: RunSetup) -> dict:
     solutions = [solve_task(run.world, t) for t in run.tasks]
     state = _learner("gol", run, first, params, run.learner_seed)
     quota, every, criterion = int(params["quota"]), int(params["eval_every"]), params["criterion"]
-    reachable = goals_reachable_from(run.world, run.starts)
-    record: dict = {"tasks_total": len(run.tasks), "exact_inference_ok": _exact_inference_ok(run, oracle, solutions)}
+    reachable = goals_reachable_from(run.world, run.starts) & state.goal_set[None, :]
+    goal_set = state.goal_set
+    record: dict = {"tasks_total": len(run.tasks),
+                    "exact_inference_ok": _exact_inference_ok(run, oracle, solutions,
+                                                              None if goal_set.all() else goal_set)}
+    authors = params.get("evaluation", "exact") == "authors"
+    eval_rng = seed_state(_eval_seed(run)) if authors else None
     points = {}
     while state.steps < quota and criterion not in points:
         train(state, min(every, quota - state.steps))
-        ok = greedy_optimal(state, oracle, run.starts)
+        ok = authors_greedy_optimal(state, oracle, run.starts, eval_rng) if authors else \
+            greedy_optimal(state, oracle, run.starts)
         checks = {"task": bool(retrieved_task_optimal(state, oracle, run.starts).all()),
-                  "reachable-goals": bool(ok[reachable].all()), "all-goals": bool(ok.all())}
+                  "reachable-goals": bool(ok[reachable].all()), "all-goals": bool(ok[:, goal_set].all())}
         for name in GOL_CRITERIA:
             if checks[name] and name not in points:
                 count, failures = _count_inferred(state, run, oracle, solutions, explain=2)
@@ -327,6 +370,7 @@ def run_fig3a_gol(params: dict, run: RunSetup) -> dict:
     else:
         count, failures = _count_inferred(state, run, oracle, solutions, explain=2)
         record.update(tasks_optimal=count, steps_used=state.steps, converged=False, failures_at_quota=failures)
+    record.update(_setting_fields(params, run, state))
     return record
 
 
@@ -341,7 +385,8 @@ def run_fig3a_baseline(params: dict, run: RunSetup) -> dict:
         task = run.tasks[int(t_index)]
         oracle = Oracle.build(run.world, task)
         state = _learner(params["algorithm"], run, task, params, int(seeds[j]))
-        curve = learn_until_optimal(state, oracle, max_steps=quota - used, eval_every=every, starts=run.starts)
+        curve = learn_until_optimal(state, oracle, max_steps=quota - used, eval_every=every, starts=run.starts,
+                                    evaluation=params.get("evaluation", "exact"), eval_seed=_eval_seed(run) + j)
         used += state.steps
         if curve.first_optimal_step is None:
             break
@@ -356,14 +401,27 @@ def run_convergence(params: dict, run: RunSetup, task_index: int) -> dict:
     gol = algorithm == "gol" or algorithm in VARIANTS
     oracle = Oracle.build(run.world, task, run.penalty if gol else None)
     state = _learner(algorithm, run, task, params, run.learner_seed)
+    evaluation = params.get("evaluation", "exact")
     curve = learn_until_optimal(state, oracle, max_steps=int(params["max_steps"]), eval_every=int(params["eval_every"]),
-                                starts=run.starts, criterion=params["criterion"])
+                                starts=run.starts, criterion=params["criterion"], evaluation=evaluation,
+                                eval_seed=_eval_seed(run))
     record = {"steps_to_optimal": curve.first_optimal_step, "converged": curve.first_optimal_step is not None,
               "task": task.name, "steps_run": state.steps}
     if gol:
         record["stored_values"] = state.plan.n_values
         record["symmetry"] = symmetry_label(state.plan.termination, state.plan.homogeneity)
         record["all_goals_optimal_at_end"] = bool(criterion_optimal(state, oracle, run.starts, "all-goals").all())
+        record.update(_setting_fields(params, run, state))
+        if params.get("penalty") is not None:
+            from ..solve import solve_task
+
+            solutions = [solve_task(run.world, t) for t in run.tasks]
+            goal_set = state.goal_set
+            record["exact_inference_ok"] = _exact_inference_ok(run, oracle, solutions,
+                                                               None if goal_set.all() else goal_set)
+    if evaluation == "authors":
+        record["per_start_success"] = curve.per_start
+        record["exact_optimal_at_stop"] = bool(criterion_optimal(state, oracle, run.starts, params["criterion"]).all())
     return record
 
 

@@ -79,20 +79,55 @@ def _row_max(q, r):
 
 
 @njit
+def _rebuild_library(found, joint_goals, goal_ok, slot_of, members, library, slot_active):
+    """Joint library = joint goals of the set whose every agent's goal is found; the update slots they use."""
+    n_goals = joint_goals.shape[0]
+    n_agents = joint_goals.shape[1]
+    m = 0
+    for g in range(n_goals):
+        if not goal_ok[g]:
+            continue
+        ok = True
+        for i in range(n_agents):
+            if not found[i, joint_goals[g, i]]:
+                ok = False
+                break
+        if ok:
+            members[m] = g
+            m += 1
+    library[0] = m
+    slot_active[:] = False
+    for s in range(slot_of.shape[0]):
+        for j in range(m):
+            k = slot_of[s, members[j]]
+            if k >= 0:
+                slot_active[k] = True
+
+
+@njit
 def gol_train(next_state, done, agent_reward, joint_goals, row, perm, action_map, update_ptr, update_goals,
-              q, vmax, visits, starts, alpha, epsilon, max_episode_steps, n_steps, rng, walker):
+              q, vmax, visits, starts, alpha, epsilon, max_episode_steps, n_steps, rng, walker,
+              members, library, slot_active, growing, terminated, goal_index, found, goal_ok, slot_of):
     """Algorithm 1 (goal-oriented learning) for ``n_steps`` environment steps; returns episodes finished.
 
     Per episode: a start from ``starts`` and a joint goal ``g`` uniformly from
-    all joint goals.  Per step: epsilon-greedy on ``Q-bar(s, g, .)`` (random
-    ties), then for every joint goal of the state's update list the Q-learning
-    update with the extended reward ``R-bar(s, g', a, s')`` and target 0 past an
-    all-terminated ``s'``.  An episode ends when every agent is done or after
-    ``max_episode_steps`` steps (truncation: no special update).
+    the library ``members[:library[0]]`` (every joint goal when pre-filled; an
+    empty library means uniformly random joint actions for the episode).  Per
+    step: epsilon-greedy on ``Q-bar(s, g, .)`` (random ties), then for every
+    joint goal of the state's update list whose slot is active (used by a
+    library goal) the Q-learning update with the extended reward ``R-bar(s, g',
+    a, s')`` and target 0 past an all-terminated ``s'``.  An episode ends when
+    every agent is done or after ``max_episode_steps`` steps (truncation: no
+    special update).
+
+    ``growing``: agent ``i`` finds goal ``k`` when it first terminates there
+    (``found[i, k]``, before the step's updates, as the authors' ``add_goal``);
+    the library is then every joint goal with ``goal_ok`` whose agents' goals
+    are all found, and ``slot_active`` the update slots (``slot_of[s, g]``) its
+    goals use.
     """
     n_agents = agent_reward.shape[0]
     n_actions = next_state.shape[1]
-    n_goals = joint_goals.shape[0]
     episodes = 0
     s = walker[0]
     g = walker[1]
@@ -100,15 +135,30 @@ def gol_train(next_state, done, agent_reward, joint_goals, row, perm, action_map
     for _ in range(n_steps):
         if s < 0:
             s = starts[next_index(rng, starts.shape[0])]
-            g = next_index(rng, n_goals)
+            m = library[0]
+            g = members[next_index(rng, m)] if m > 0 else -1
             t = 0
-        if next_uniform(rng) < epsilon:
+        if g < 0:
+            a = next_index(rng, n_actions)
+        elif next_uniform(rng) < epsilon:
             a = next_index(rng, n_actions)
         else:
             a = _greedy_random(q, row[s, g], action_map[perm[s, g]], n_actions, rng)
         s2 = next_state[s, a]
         terminal = done[s2]
+        if growing:
+            changed = False
+            for i in range(n_agents):
+                if terminated[s2, i] and not terminated[s, i]:
+                    k = goal_index[s2, i]
+                    if not found[i, k]:
+                        found[i, k] = True
+                        changed = True
+            if changed:
+                _rebuild_library(found, joint_goals, goal_ok, slot_of, members, library, slot_active)
         for j in range(update_ptr[s], update_ptr[s + 1]):
+            if not slot_active[j]:
+                continue
             gg = update_goals[j]
             r = 0.0
             for i in range(n_agents):
@@ -180,14 +230,13 @@ def gol_greedy_returns(next_state, done, reward_num, joint_goals, row, perm, act
 
 
 @njit
-def _inferred_action(q, row, perm, action_map, live, shift, s, n_actions):
-    """argmax_a max_g {Q-bar(s, g, a) + sum_i shift[g, i] 1[s^i live]} (Theorem 5, proof form); first on ties."""
-    n_goals = row.shape[1]
+def _inferred_action(q, row, perm, action_map, live, shift, s, n_actions, goals):
+    """argmax_a max_{g in goals} {Q-bar(s, g, a) + sum_i shift[g, i] 1[s^i live]} (Theorem 5, proof form); first on ties."""
     n_agents = live.shape[1]
     best = -np.inf
     choice = 0
     for a in range(n_actions):
-        for g in range(n_goals):
+        for g in goals:
             v = q[row[s, g], action_map[perm[s, g], a]]
             for i in range(n_agents):
                 if live[s, i]:
@@ -200,8 +249,11 @@ def _inferred_action(q, row, perm, action_map, live, shift, s, n_actions):
 
 @njit
 def inferred_greedy_returns(next_state, done, live, team_reward_num, shift, row, perm, action_map, q, starts,
-                            max_len):
-    """Exact returns under task ``M2`` of the policy inferred zero-shot from a learned WVF, per start."""
+                            max_len, goals):
+    """Exact returns under task ``M2`` of the policy inferred zero-shot from a learned WVF, per start.
+
+    The max runs over the joint goals ``goals`` (indices; every joint goal for the paper's ``G``).
+    """
     n_actions = next_state.shape[1]
     out = np.zeros(starts.shape[0], dtype=np.int64)
     proper = np.zeros(starts.shape[0], dtype=np.bool_)
@@ -211,7 +263,7 @@ def inferred_greedy_returns(next_state, done, live, team_reward_num, shift, row,
         for _ in range(max_len):
             if done[s]:
                 break
-            a = _inferred_action(q, row, perm, action_map, live, shift, s, n_actions)
+            a = _inferred_action(q, row, perm, action_map, live, shift, s, n_actions, goals)
             total += team_reward_num[s, a]
             s = next_state[s, a]
         out[j] = total
@@ -309,6 +361,71 @@ def iql_greedy_returns(next_state, done, terminated, observation, strides, n_loc
                         choice = b
                 a += choice * strides[i]
             total += team_reward_num[s, a]
+            s = next_state[s, a]
+        out[j] = total
+        proper[j] = done[s]
+    return out, proper
+
+
+@njit
+def greedy_returns_random_ties(next_state, done, team_reward, row, perm, action_map, q, starts, goals, max_len,
+                               rng):
+    """Float returns (task reward) of goal-conditioned greedy rollouts with random ties, per (start, goal).
+
+    The authors' convergence check (``golearner.py:660-690``, ``:347``): ``np.random.choice`` over the
+    maximising actions at every step, returns summed in floating point.  ``goals`` are joint goal indices
+    (``[0]`` with a task plan: CQL).  ``proper[j, k]`` is False when ``max_len`` steps did not end it.
+    """
+    n_actions = next_state.shape[1]
+    out = np.zeros((starts.shape[0], goals.shape[0]))
+    proper = np.zeros((starts.shape[0], goals.shape[0]), dtype=np.bool_)
+    for j in range(starts.shape[0]):
+        for k in range(goals.shape[0]):
+            g = goals[k]
+            s = starts[j]
+            total = 0.0
+            for _ in range(max_len):
+                if done[s]:
+                    break
+                a = _greedy_random(q, row[s, g], action_map[perm[s, g]], n_actions, rng)
+                total += team_reward[s, a]
+                s = next_state[s, a]
+            out[j, k] = total
+            proper[j, k] = done[s]
+    return out, proper
+
+
+@njit
+def iql_returns_random_ties(next_state, done, observation, strides, n_local_actions, team_reward, q, starts,
+                            max_len, rng):
+    """Float team returns of the independent agents' greedy joint policy with random ties, per start."""
+    n_agents = observation.shape[0]
+    out = np.zeros(starts.shape[0])
+    proper = np.zeros(starts.shape[0], dtype=np.bool_)
+    for j in range(starts.shape[0]):
+        s = starts[j]
+        total = 0.0
+        for _ in range(max_len):
+            if done[s]:
+                break
+            a = 0
+            for i in range(n_agents):
+                o = observation[i, s]
+                best = -np.inf
+                choice = 0
+                ties = 0
+                for b in range(n_local_actions[i]):
+                    v = q[i, o, b]
+                    if v > best:
+                        best = v
+                        choice = b
+                        ties = 1
+                    elif v == best:
+                        ties += 1
+                        if next_index(rng, ties) == 0:
+                            choice = b
+                a += choice * strides[i]
+            total += team_reward[s, a]
             s = next_state[s, a]
         out[j] = total
         proper[j] = done[s]

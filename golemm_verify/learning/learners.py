@@ -15,13 +15,21 @@ parameter of :class:`LearningConfig` or of the learner:
   the one the exact solver uses.
 * **The goal library** (Algorithm 1's input ``D_G``) is pre-filled with every
   joint goal ``G = G^1 x ... x G^n`` (the goal sets are part of the world,
-  Section 2); it does not grow as goals are found.  With the symmetries on,
+  Section 2) by default; ``library="growing"`` starts it empty and adds, when
+  agent ``i`` first terminates at goal ``k``, every joint goal whose agents'
+  goals have all been found (the rule the authors' ``add_goal`` is written
+  for, ``golearner.py:381-391``; docs/reproduction.md), and only library goals
+  are sampled and updated.  ``joint_goals="distinct-cells"`` restricts the set
+  to joint goals whose agents' goal cells differ (the authors' grid,
+  ``gridworld.py:84-88``) for the library, episode goals, updates and the
+  zero-shot max.  With the symmetries on,
   "augment according to Theorem 6 and Theorem 7" updates every stored entry
   the transition informs: every joint goal's row at ``s``
   (:mod:`golemm_verify.learning.storage`), so Theorem 7 learns each base joint
   goal from all permuted copies of the experience.
-* **Episode goal**: sampled uniformly from all of ``G`` per episode
-  (Algorithm 1, "Sample a joint goal"); acting reads retrieved values when
+* **Episode goal**: sampled uniformly from the library per episode
+  (Algorithm 1, "Sample a joint goal"; uniformly random joint actions for an
+  episode that starts with an empty library); acting reads retrieved values when
   Theorem 7 stores only base goals.
 * **Learning rate** ``alpha``: constant, default 1 (the dynamics are deterministic, so a
   one-step backup with ``alpha = 1`` is exact; with 0.5 the learned values of
@@ -182,6 +190,65 @@ def _run_kernel(function, *args):
 
 
 # ====================================================================== GOL
+LIBRARIES = ("prefilled", "growing")
+
+
+@dataclass(eq=False)
+class GoalLibrary:
+    """Algorithm 1's joint goal library ``D_G`` as the kernel's arrays (module docstring, "goal library").
+
+    ``members[:size[0]]`` are the library's joint goals (episode goals are drawn from them);
+    ``slot_active[j]`` says whether update slot ``j`` of the storage plan serves a library goal;
+    ``growing``: ``found[i, k]`` marks the goals agent ``i`` has terminated at, and the library is every
+    joint goal of ``goal_ok`` whose agents' goals are all found (``slot_of`` maps ``(s, g)`` to its slot).
+    """
+
+    kind: str
+    goal_ok: np.ndarray  # (G,) bool: the joint goal set
+    members: np.ndarray  # (G,) int64
+    size: np.ndarray  # (1,) int64
+    slot_active: np.ndarray  # (len(update_goals),) bool
+    found: np.ndarray  # (n, K) bool
+    slot_of: np.ndarray  # (S, G) int64 when growing, else (0, G)
+
+    @property
+    def growing(self) -> bool:
+        return self.kind == "growing"
+
+    def goals(self) -> np.ndarray:
+        """The library's joint goals now (indices)."""
+        return self.members[: int(self.size[0])].copy()
+
+
+def goal_library(world, plan: StoragePlan, *, joint_goals: str = "product", library: str = "prefilled") -> GoalLibrary:
+    """The library of a fresh learner: pre-filled with the joint goal set, or empty and growing."""
+    from .storage import active_slots, joint_goal_set, update_slots
+
+    if library not in LIBRARIES:
+        raise LearningConfigError(f"goal library must be one of {', '.join(LIBRARIES)}, got {library!r}")
+    try:
+        goal_ok = joint_goal_set(world, joint_goals)
+    except ValueError as exc:
+        raise LearningConfigError(str(exc)) from exc
+    n_goals = max(len(g) for g in world.goals)
+    found = np.zeros((world.n_agents, n_goals), dtype=bool)
+    members = np.zeros(world.n_joint_goals, dtype=np.int64)
+    if library == "prefilled":
+        chosen = np.flatnonzero(goal_ok)
+        members[: len(chosen)] = chosen
+        size = len(chosen)
+        slot_of = np.zeros((0, world.n_joint_goals), dtype=np.int64)
+        if goal_ok.all():
+            slot_active = np.ones(len(plan.update_goals), dtype=bool)
+        else:
+            slot_active = active_slots(plan, update_slots(plan), goal_ok)
+    else:
+        size = 0
+        slot_of = update_slots(plan)
+        slot_active = np.zeros(len(plan.update_goals), dtype=bool)
+    return GoalLibrary(library, goal_ok, members, np.array([size], dtype=np.int64), slot_active, found, slot_of)
+
+
 @dataclass(eq=False)
 class GOLState:
     """A goal-oriented learner: the learned ``Q-bar`` in the storage of ``plan`` (Theorems 6, 7)."""
@@ -194,9 +261,15 @@ class GOLState:
     visits: np.ndarray
     rng: np.ndarray
     walker: np.ndarray
+    library: GoalLibrary
     steps: int = 0
     episodes: int = 0
     algorithm: str = field(default="gol", init=False)
+
+    @property
+    def goal_set(self) -> np.ndarray:
+        """(G,) bool: the joint goals this learner ranges over (:func:`~.storage.joint_goal_set`)."""
+        return self.library.goal_ok
 
     def dense(self) -> np.ndarray:
         """``Q-bar(s, g, a)`` as a float64 (S, G, A) array; 0 at all-terminated states."""
@@ -217,8 +290,12 @@ def dense_wvf(plan: StoragePlan, table: np.ndarray) -> np.ndarray:
 
 
 def init_gol(sim: Simulator, config: LearningConfig = LearningConfig(), *, seed: int, termination: bool = True,
-             homogeneity: bool = True) -> GOLState:
-    """A fresh GOL learner on ``sim`` (built with a penalty) with the chosen symmetries."""
+             homogeneity: bool = True, joint_goals: str = "product", library: str = "prefilled") -> GOLState:
+    """A fresh GOL learner on ``sim`` (built with a penalty) with the chosen symmetries.
+
+    ``joint_goals``: the paper's product ``G`` or ``"distinct-cells"`` (the authors' grid);
+    ``library``: ``"prefilled"`` with that set or ``"growing"`` as goals are found (:class:`GoalLibrary`).
+    """
     if sim.penalty is None:
         raise LearningConfigError("goal-oriented learning needs a simulator built with a penalty (R~_min)")
     world = sim.world
@@ -234,17 +311,21 @@ def init_gol(sim: Simulator, config: LearningConfig = LearningConfig(), *, seed:
         vmax=np.full(plan.n_rows, q_init),
         visits=np.zeros((plan.n_rows, plan.n_actions), dtype=np.int64),
         rng=seed_state(seed), walker=np.array([-1, 0, 0], dtype=np.int64),
+        library=goal_library(world, plan, joint_goals=joint_goals, library=library),
     )
 
 
 def train_gol(state: GOLState, n_steps: int) -> GOLState:
     """Advance Algorithm 1 by ``n_steps`` environment steps (in place; returns ``state``)."""
     n_steps = check_count(n_steps, "steps", maximum=MAX_COUNT)
-    sim, plan, cfg = state.sim, state.plan, state.config
+    sim, plan, cfg, lib = state.sim, state.plan, state.config, state.library
+    world = sim.world
     state.episodes += _run_kernel(
-        kernels.gol_train, sim.next_state, sim.done, sim.agent_reward, sim.world.joint_goals, plan.row, plan.perm,
+        kernels.gol_train, sim.next_state, sim.done, sim.agent_reward, world.joint_goals, plan.row, plan.perm,
         plan.action_map, plan.update_ptr, plan.update_goals, state.q, state.vmax, state.visits, sim.starts,
         float(cfg.alpha), float(cfg.epsilon), int(cfg.max_episode_steps), n_steps, state.rng, state.walker,
+        lib.members, lib.size, lib.slot_active, lib.growing, world.terminated, world.goal_index, lib.found,
+        lib.goal_ok, lib.slot_of,
     )
     state.steps += n_steps
     return state
@@ -294,11 +375,14 @@ def train_cql(state: CQLState, n_steps: int) -> CQLState:
     """Advance centralised Q-learning by ``n_steps`` steps (in place)."""
     n_steps = check_count(n_steps, "steps", maximum=MAX_COUNT)
     sim, plan, cfg = state.sim, state.plan, state.config
+    world = sim.world
     state.episodes += _run_kernel(
         kernels.gol_train, sim.next_state, sim.done, sim.task_reward[None, :, :, None], np.zeros((1, 1), np.int64),
         plan.row, plan.perm, plan.action_map, plan.update_ptr, plan.update_goals, state.q, state.vmax, state.visits,
         sim.starts, float(cfg.alpha), float(cfg.epsilon), int(cfg.max_episode_steps), n_steps, state.rng,
-        state.walker,
+        state.walker, np.zeros(1, np.int64), np.ones(1, np.int64), np.ones(len(plan.update_goals), dtype=bool),
+        False, world.terminated, world.goal_index, np.zeros((world.n_agents, 1), dtype=bool), np.ones(1, dtype=bool),
+        np.zeros((0, 1), np.int64),
     )
     state.steps += n_steps
     return state

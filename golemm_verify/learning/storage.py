@@ -182,6 +182,56 @@ def storage_plan(world: World, *, termination: bool = True, homogeneity: bool = 
     )
 
 
+#: The joint goal sets a goal-oriented learner can range over: the paper's product ``G`` (default) or, as the
+#: authors' grid does (``gridworld.py:84-88``), only joint goals whose agents' goal cells all differ.
+JOINT_GOAL_SETS = ("product", "distinct-cells")
+
+
+def joint_goal_set(world: World, kind: str = "product") -> np.ndarray:
+    """(G,) bool: the joint goals of ``kind`` (:data:`JOINT_GOAL_SETS`).
+
+    ``"distinct-cells"``: no two agents' goals are the same local state (by label: the same grid cell).
+    """
+    if kind not in JOINT_GOAL_SETS:
+        raise ValueError(f"joint goal set must be one of {', '.join(JOINT_GOAL_SETS)}, got {kind!r}")
+    out = np.ones(world.n_joint_goals, dtype=bool)
+    if kind == "product":
+        return out
+    labels = [[world.local_states[i][k] for k in world.goals[i]] for i in range(world.n_agents)]
+    for g, ks in enumerate(world.joint_goals):
+        cells = [labels[i][int(k)] for i, k in enumerate(ks)]
+        out[g] = len(set(cells)) == len(cells)
+    return out
+
+
+def update_slots(plan: StoragePlan) -> np.ndarray:
+    """(S, G) int64: the index into ``plan.update_goals`` of the slot that updates ``(s, g)``'s stored entry.
+
+    Two joint goals share a slot at ``s`` when they share ``(row, perm)``; -1 at all-terminated states.
+    """
+    n_s, n_g = plan.row.shape
+    out = np.full((n_s, n_g), -1, dtype=np.int64)
+    n_perm = plan.action_map.shape[0]
+    for s in range(n_s):
+        lo, hi = int(plan.update_ptr[s]), int(plan.update_ptr[s + 1])
+        if lo == hi:
+            continue
+        reps = plan.update_goals[lo:hi]
+        rep_keys = plan.row[s, reps] * n_perm + plan.perm[s, reps]
+        order = np.argsort(rep_keys)
+        keys = plan.row[s] * n_perm + plan.perm[s]
+        out[s] = lo + order[np.searchsorted(rep_keys[order], keys)]
+    return out
+
+
+def active_slots(plan: StoragePlan, slots: np.ndarray, library: np.ndarray) -> np.ndarray:
+    """(len(update_goals),) bool: the slots some joint goal of ``library`` ((G,) bool) uses."""
+    out = np.zeros(len(plan.update_goals), dtype=bool)
+    used = slots[:, library]
+    out[used[used >= 0]] = True
+    return out
+
+
 def task_plan(world: World) -> StoragePlan:
     """The storage of a task's ``Q(s, a)`` (CQL): one goal, row ``s`` for every live state, no symmetry."""
     live = ~world.all_terminated

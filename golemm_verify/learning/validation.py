@@ -30,8 +30,33 @@ from ..rewards import goal_reward_matrix, task_reward
 from ..solve import solve_task
 from ..world import Task, World
 from . import kernels
-from .evaluation import Oracle, greedy_optimal
+from .evaluation import Oracle, goal_indices, greedy_optimal
 from .learners import GOLState, _run_kernel
+
+
+def goal_subset_covers_reachable(world: World, goal_set: np.ndarray) -> bool:
+    """Is zero-shot inference over the joint goals of ``goal_set`` ((G,) bool) as good as over all of ``G``?
+
+    Yes when for every live ``s`` and action ``a`` every joint goal of ``G_R(s, a)`` (``joint`` reading,
+    :func:`golemm_verify.reachability.reachable_joint_goals`) agrees on the live agents' goals with a
+    member of the subset: Theorem 6 makes their values (and Theorem 5's shifts) equal, so the max over the
+    subset lies between ``max_{G_R}`` and ``max_G``, which are equal (Lemma 1).  A sufficient condition over
+    every live state, hence over every start.
+    """
+    from .storage import storage_plan
+
+    goal_set = np.asarray(goal_set, dtype=bool)
+    if goal_set.all():
+        return True
+    if not goal_set.any():
+        return False
+    needed = reachable_joint_goals(world, JOINT).any(axis=1)  # (S, G): in G_R(s, a) for some a
+    row = storage_plan(world, termination=True, homogeneity=False).row  # (s, live agents' goals) -> row
+    for s in np.flatnonzero(~world.all_terminated):
+        covered = set(row[s, goal_set].tolist())
+        if any(int(r) not in covered for r in row[s, needed[s]]):
+            return False
+    return True
 
 
 def zero_shot_shift(world: World, learned_task: Task, new_task: Task) -> np.ndarray:
@@ -154,7 +179,7 @@ def inferred_optimal(state: GOLState, world: World, learned_task: Task, new_task
     returns, proper = _run_kernel(
         kernels.inferred_greedy_returns, world.next_state, world.all_terminated, ~world.terminated,
         np.ascontiguousarray(reward, dtype=np.int64), shift, plan.row, plan.perm, plan.action_map, state.q, starts,
-        world.n_states + 1,
+        world.n_states + 1, goal_indices(state),
     )
     return proper & (returns == np.asarray(sol.v_raw)[starts]), sol
 
