@@ -46,6 +46,39 @@ Choices the paper leaves open (each a setting, quoted in the report):
 * **Convergence**: evaluated every ``eval_every`` steps by exact returns
   (:mod:`golemm_verify.learning.evaluation`); GOL under ``criterion``
   (default ``reachable-goals``, what path finding can judge).
+
+The paper's reading (default) or the authors' public code's (``SimonRosen173/golemm``
+at ``5802e47``; file and line of each in ``docs/reproduction.md``; the code of
+Figures 3 and 4 themselves is not in that repository).  With the defaults a
+record carries none of the fields below, so default stores do not change:
+
+* ``joint_goals``: ``"product"``, the paper's ``G = G^1 x ... x G^n``
+  (Algorithm 1: "Sample a joint goal ``g in G``"), or ``"distinct-cells"``, the
+  authors' grid (``gridworld.py:84-88`` drops every joint goal in which two
+  agents share a goal cell) for the library, episode goals, updates, judged
+  goals and the zero-shot max.  The record's ``goal_subset_covers_reachable``
+  says whether inference over the subset is exact (every joint goal reachable
+  from a live state agrees on the live agents' goals with a kept one).
+* ``library``: ``"prefilled"`` (Algorithm 1's input ``D_G`` holds every joint
+  goal of the set from the start; the authors' ``exp1.py:84``) or
+  ``"growing"`` (empty at first; agent ``i``'s goal ``k`` joins when it first
+  terminates there, and the joint library is every joint goal whose agents'
+  goals have all been found: the rule of the authors' ``add_goal``,
+  ``golearner.py:381-391``, used with ``pre_init_goal_library: false`` in
+  their template; an empty library means random actions).  Record field
+  ``library_goals_at_end``.
+* ``evaluation``: ``"exact"`` (exact returns, ties to the smallest action) or
+  ``"authors"`` (``comp_eval_starts_conv``, ``golearner.py:881-1027``: greedy
+  rollouts with random ties, float returns of the task reward,
+  ``abs(optimal - return) <= 1e-4``, from the run's ``eval_starts`` starts).
+  Record fields ``per_start_success`` (at the last evaluation) and
+  ``exact_optimal_at_stop`` (whether the exact check agrees there).
+* ``penalty``: ``None`` (Definition 1's bound, ``n((R_min - R_max) D + R_min)``)
+  or a fixed negative ``R~_min`` (the authors' ``r_min = -100`` with goal rewards
+  +-50, ``configs/4x4.json``); Figures 3(b) and 4 then also record
+  ``exact_inference_ok``.
+* ``epsilon`` (authors: 0.25 in ``exp1.py``, 0.5 in ``template.json``) and
+  ``max_episode_steps`` (authors: 5,000) are the learners' settings above.
 """
 
 from __future__ import annotations
@@ -307,7 +340,7 @@ def _exact_inference_ok(run: RunSetup, oracle: Oracle, solutions, goal_set: np.n
 def _count_inferred(state, run: RunSetup, oracle: Oracle, solutions, explain: int = 0) -> tuple[int, list]:
     ok_tasks = 0
     failures: list = []
-    evaluated = None
+    evaluated = dense = visits = None
     for t, sol in zip(run.tasks, solutions, strict=True):
         ok, _ = inferred_optimal(state, run.world, oracle.task, t, run.starts, sol)
         if ok.all():
@@ -315,8 +348,10 @@ def _count_inferred(state, run: RunSetup, oracle: Oracle, solutions, explain: in
         elif len(failures) < explain:
             if evaluated is None:
                 evaluated = _goal_rollout_states(state, run.starts)
+                dense, visits = state.dense(), state.dense_visits()
             s0 = int(run.starts[~ok][0])
-            failures.append({"task": t.name, **explain_failure(state, oracle, t, sol, s0, evaluated)})
+            failures.append({"task": t.name, **explain_failure(state, oracle, t, sol, s0, evaluated, dense=dense,
+                                                               visits=visits)})
     return ok_tasks, failures
 
 

@@ -22,6 +22,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from fractions import Fraction
 
 import numpy as np
 
@@ -201,22 +202,27 @@ def _goal_rollout_states(state: GOLState, starts: np.ndarray) -> set[tuple[int, 
 
 
 def explain_failure(state: GOLState, oracle: Oracle, new_task: Task, new_solution, start: int,
-                    evaluated: set[tuple[int, int]]) -> dict:
+                    evaluated: set[tuple[int, int]], *, dense: np.ndarray | None = None,
+                    visits: np.ndarray | None = None) -> dict:
     """The learned entries an inference failure came from, at the first non-optimal inferred action on the rollout.
 
     ``chosen``: the action taken and the joint goal whose learned entry won the max, with the learned and
     exact entry and inferred values; ``optimal``: the optimal action (the one the learned table rates highest)
     and the joint goal of its *exact* max, with its learned entry, how often it was updated and whether the
     goal-conditioned convergence check passed through that ``(s, g)``; :func:`failure_cause` says which side
-    is wrong.
+    is wrong.  ``dense`` and ``visits`` (:meth:`GOLState.dense`, :meth:`GOLState.dense_visits`) may be
+    passed when several failures of one table are explained; only the rollout's states are read exactly.
+    Joint goals outside the learner's set (:func:`~.evaluation.goal_indices`) take no part in the max.
     """
     world = oracle.world
-    dense = state.dense()
-    visits = state.dense_visits()
+    dense = state.dense() if dense is None else dense
+    visits = state.dense_visits() if visits is None else visits
     shift = zero_shot_shift(world, oracle.task, new_task)
     live = ~world.terminated
     mask = new_solution.optimal_action_mask
     exact_q = oracle.wvf.q  # Fractions
+    outside = np.ones(world.n_joint_goals, dtype=bool)
+    outside[goal_indices(state)] = False
     s = int(start)
     for t in range(world.n_states + 1):
         if world.all_terminated[s]:
@@ -225,6 +231,9 @@ def explain_failure(state: GOLState, oracle: Oracle, new_task: Task, new_solutio
                          for g in range(world.n_joint_goals)], dtype=object)
         learned = dense[s] + corr.astype(np.float64)[:, None]  # (G, A)
         exact = exact_q[s] + corr[:, None]
+        if outside.any():
+            learned[outside] = -np.inf
+            exact = np.where(outside[:, None], Fraction(-(10**30)), exact)
         a = int(np.argmax(learned.max(axis=0)))
         if not mask[s, a]:
             g = int(np.argmax(learned[:, a]))
@@ -275,22 +284,39 @@ def describe_failure(f: dict) -> str:
             f"{'on' if o['in_convergence_check'] else 'off'} the convergence check's paths): {failure_cause(f)}")
 
 
+#: Failing tasks whose failures :func:`zero_shot_report` explains (each explanation reads exact values along
+#: one rollout; judging a task costs one exact solve, so explaining every failure would cost more than the
+#: validation itself on worlds with thousands of tasks).
+EXPLAINED_TASKS = 8
+
+
 def zero_shot_report(state: GOLState, oracle: Oracle, tasks: list[Task], starts: np.ndarray, *,
-                     explain: bool = True, solutions: list | None = None) -> list[ZeroShotResult]:
-    """Zero-shot inference of every task in ``tasks`` from the learned WVF, judged exactly from ``starts``."""
+                     explain: bool = True, solutions: list | None = None,
+                     max_explained: int = EXPLAINED_TASKS) -> list[ZeroShotResult]:
+    """Zero-shot inference of every task in ``tasks`` from the learned WVF, judged exactly from ``starts``.
+
+    The failures of the first ``max_explained`` failing tasks are explained (three starts each).
+    """
     out = []
-    evaluated = None
+    evaluated = dense = visits = None
+    explained = 0
     for j, task in enumerate(tasks):
         ok, sol = inferred_optimal(state, oracle.world, oracle.task, task, starts,
                                    None if solutions is None else solutions[j])
         result = ZeroShotResult(task.name, ok)
-        if explain and not ok.all():
+        if explain and not ok.all() and explained < max_explained:
             if evaluated is None:
                 evaluated = _goal_rollout_states(state, starts)
-            result.failures = [explain_failure(state, oracle, task, sol, int(s0), evaluated)
-                               for s0 in starts[~ok][:3]]
+                dense, visits = state.dense(), state.dense_visits()
+            result.failures = [explain_failure(state, oracle, task, sol, int(s0), evaluated, dense=dense,
+                                               visits=visits) for s0 in starts[~ok][:3]]
+            explained += 1
         out.append(result)
     return out
+
+
+#: Failing tasks :meth:`Validation.render` lists.
+LISTED_TASKS = 20
 
 
 @dataclass
@@ -329,13 +355,16 @@ class Validation:
             n_ok = sum(z.all_optimal for z in self.zero_shot)
             lines += ["", f"zero-shot inference (Theorem 5, proof form): {n_ok} of {len(self.zero_shot)} tasks "
                           "optimal from every start"]
-            for z in self.zero_shot:
-                if not z.all_optimal:
-                    lines.append(f"  task {z.task}: optimal from {int(z.optimal.sum())} of {len(z.optimal)} starts")
-                    for f in z.failures:
-                        if f.get("s") is None:
-                            continue
-                        lines.append("    " + describe_failure(f))
+            failing = [z for z in self.zero_shot if not z.all_optimal]
+            for z in failing[:LISTED_TASKS]:
+                lines.append(f"  task {z.task}: optimal from {int(z.optimal.sum())} of {len(z.optimal)} starts")
+                for f in z.failures:
+                    if f.get("s") is None:
+                        continue
+                    lines.append("    " + describe_failure(f))
+            if len(failing) > LISTED_TASKS:
+                lines.append(f"  ... and {len(failing) - LISTED_TASKS:,} more failing tasks (the first "
+                             f"{EXPLAINED_TASKS} failing tasks are explained; --format json lists them all)")
         return "\n".join(lines)
 
 
