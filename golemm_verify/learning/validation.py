@@ -378,7 +378,10 @@ def validate(state, oracle: Oracle, starts: np.ndarray, *, tasks: list[Task] | N
         exact = oracle.task_solution
         visits = state.visits if state.algorithm == "cql" else None
         errors = entry_errors(world, state.dense(), exact.q_raw, exact.denominator, visits=visits)
-    result = Validation(state.algorithm, state.steps, errors, greedy_optimal(state, oracle, starts))
+    greedy = greedy_optimal(state, oracle, starts)
+    if state.algorithm == "gol" and not state.goal_set.all():
+        greedy = greedy[:, state.goal_set]  # joint goals outside the learner's set are never learned
+    result = Validation(state.algorithm, state.steps, errors, greedy)
     if state.algorithm == "gol" and tasks:
         result.zero_shot = zero_shot_report(state, oracle, tasks, starts)
     return result
