@@ -19,9 +19,11 @@ def _error_line(capsys) -> str:
 
 @pytest.mark.parametrize("argv,message", [
     (["learn", "--algorithm", "gol", "--steps", HUGE], "--steps must be at most"),
-    (["learn", "--algorithm", "gol", "--steps", "10", "--max-episode-steps", HUGE], "--max-episode-steps must be at most"),
+    (["learn", "--algorithm", "gol", "--steps", "10", "--max-episode-steps", HUGE],
+     "--max-episode-steps must be at most"),
     (["learn", "--algorithm", "gol", "--steps", "10", "--eval-every", "0"], "--eval-every must be an integer >= 1"),
-    (["learn", "--algorithm", "cql", "--steps", "10", "--iql-reward", "team"], "--iql-reward applies to --algorithm iql"),
+    (["learn", "--algorithm", "cql", "--steps", "10", "--iql-reward", "team"],
+     "--iql-reward applies to --algorithm iql"),
     (["learn", "--algorithm", "gol", "--steps", "10", "--iql-observation", "local"],
      "--iql-observation applies to --algorithm iql"),
     (["learn", "--algorithm", "iql", "--steps", "10", "--library", "growing"], "--library applies to --algorithm gol"),

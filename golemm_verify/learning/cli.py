@@ -126,7 +126,8 @@ def add_parser(subparsers) -> None:
     e.add_argument("--scheduler", default=None, metavar="ADDRESS", help="a dask.distributed scheduler address")
     e.add_argument("--out-dir", type=Path, default=DEFAULT_OUT_DIR, help=f"default {DEFAULT_OUT_DIR}")
     e.add_argument("--no-progress", action="store_true")
-    a = e.add_argument_group("the paper's reading (default) or the authors' code's (golemm_verify.learning.experiments)")
+    a = e.add_argument_group(
+        "the paper's reading (default) or the authors' code's (docs/reproduction.md, learning/experiments.py)")
     a.add_argument("--joint-goals", choices=("product", "distinct-cells"), default=None,
                    help="joint goals of the library, episode goals and inference: the paper's full product G "
                    "(default) or, as the authors' grid, only those whose agents' goal cells differ")
@@ -208,11 +209,11 @@ def _warn(message: str) -> None:
 
 
 def run_learn(args) -> int:
+    from ..arithmetic import as_fraction
     from ..diameter import default_penalty
     from .evaluation import Oracle, criterion_optimal, evaluation_starts, learn_until_optimal
     from .learners import PESSIMISTIC, LearningConfig, check_learner_size, init_cql, init_gol, init_iql
     from .simulator import Simulator
-    from ..arithmetic import as_fraction
     from .validation import goal_subset_covers_reachable, validate
 
     _check_learn_options(args)

@@ -187,7 +187,7 @@ class Settings:
                 raise ExperimentError(f"goal count {k}: a run builds and solves all 2^{k} = {2**k:,} tasks; "
                                       f"the experiments allow at most {MAX_GOALS} goals (the paper's largest count)")
             check_learner_size(grid_joint_state_count(self.width, self.height, k), k**2, 25,
-                               what=f"--grid {self.width}x{self.height} with {k} goals: a GOL learner and its exact oracle")
+                               what=f"--grid {self.width}x{self.height} with {k} goals: a GOL learner and its oracle")
         allowed = tuple(VARIANTS) if self.experiment == "fig4" else ("gol", "cql", "iql")
         for a in self.algorithms:
             if a not in allowed:

@@ -231,7 +231,10 @@ def gol_greedy_returns(next_state, done, reward_num, joint_goals, row, perm, act
 
 @njit
 def _inferred_action(q, row, perm, action_map, live, shift, s, n_actions, goals):
-    """argmax_a max_{g in goals} {Q-bar(s, g, a) + sum_i shift[g, i] 1[s^i live]} (Theorem 5, proof form); first on ties."""
+    """argmax_a max_{g in goals} {Q-bar(s, g, a) + sum_i shift[g, i] 1[s^i live]} (Theorem 5, proof form).
+
+    First on ties.
+    """
     n_agents = live.shape[1]
     best = -np.inf
     choice = 0
