@@ -220,7 +220,7 @@ def explain_failure(state: GOLState, oracle: Oracle, new_task: Task, new_solutio
     shift = zero_shot_shift(world, oracle.task, new_task)
     live = ~world.terminated
     mask = new_solution.optimal_action_mask
-    exact_q = oracle.wvf.q  # Fractions
+    q_raw, den = oracle.wvf.q_raw, oracle.wvf.denominator  # exact numerators; Fractions only along the rollout
     outside = np.ones(world.n_joint_goals, dtype=bool)
     outside[goal_indices(state)] = False
     s = int(start)
@@ -230,7 +230,8 @@ def explain_failure(state: GOLState, oracle: Oracle, new_task: Task, new_solutio
         corr = np.array([sum((shift[g, i] for i in range(world.n_agents) if live[s, i]), 0)
                          for g in range(world.n_joint_goals)], dtype=object)
         learned = dense[s] + corr.astype(np.float64)[:, None]  # (G, A)
-        exact = exact_q[s] + corr[:, None]
+        exact_s = np.array([[Fraction(int(x), den) for x in row] for row in q_raw[s]], dtype=object)  # (G, A)
+        exact = exact_s + corr[:, None]
         if outside.any():
             learned[outside] = -np.inf
             exact = np.where(outside[:, None], Fraction(-(10**30)), exact)
@@ -245,11 +246,11 @@ def explain_failure(state: GOLState, oracle: Oracle, new_task: Task, new_solutio
                 "start": str(world.state_label(int(start))), "step": t, "s": str(world.state_label(s)),
                 "chosen_action": str(world.action_label(a)), "optimal_action": str(world.action_label(a_opt)),
                 "entry": {"g": str(world.joint_goal_label(g)), "a": str(world.action_label(a)),
-                          "learned": float(dense[s, g, a]), "exact": float(exact_q[s, g, a]),
+                          "learned": float(dense[s, g, a]), "exact": float(exact_s[g, a]),
                           "inferred_learned": float(learned[g, a]), "inferred_exact": float(chosen_exact),
                           "visits": int(visits[s, g, a]), "in_convergence_check": bool((s, g) in evaluated)},
                 "optimal_entry": {"g": str(world.joint_goal_label(g_opt)), "a": str(world.action_label(a_opt)),
-                                  "learned": float(dense[s, g_opt, a_opt]), "exact": float(exact_q[s, g_opt, a_opt]),
+                                  "learned": float(dense[s, g_opt, a_opt]), "exact": float(exact_s[g_opt, a_opt]),
                                   "inferred_learned": float(learned[:, a_opt].max()),
                                   "inferred_exact": float(exact[g_opt, a_opt]),
                                   "visits": int(visits[s, g_opt, a_opt]),
