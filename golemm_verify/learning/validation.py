@@ -22,6 +22,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from fractions import Fraction
 
 import numpy as np
 
@@ -30,8 +31,33 @@ from ..rewards import goal_reward_matrix, task_reward
 from ..solve import solve_task
 from ..world import Task, World
 from . import kernels
-from .evaluation import Oracle, greedy_optimal
+from .evaluation import Oracle, goal_indices, greedy_optimal
 from .learners import GOLState, _run_kernel
+
+
+def goal_subset_covers_reachable(world: World, goal_set: np.ndarray) -> bool:
+    """Is zero-shot inference over the joint goals of ``goal_set`` ((G,) bool) as good as over all of ``G``?
+
+    Yes when for every live ``s`` and action ``a`` every joint goal of ``G_R(s, a)`` (``joint`` reading,
+    :func:`golemm_verify.reachability.reachable_joint_goals`) agrees on the live agents' goals with a
+    member of the subset: Theorem 6 makes their values (and Theorem 5's shifts) equal, so the max over the
+    subset lies between ``max_{G_R}`` and ``max_G``, which are equal (Lemma 1).  A sufficient condition over
+    every live state, hence over every start.
+    """
+    from .storage import storage_plan
+
+    goal_set = np.asarray(goal_set, dtype=bool)
+    if goal_set.all():
+        return True
+    if not goal_set.any():
+        return False
+    needed = reachable_joint_goals(world, JOINT).any(axis=1)  # (S, G): in G_R(s, a) for some a
+    row = storage_plan(world, termination=True, homogeneity=False).row  # (s, live agents' goals) -> row
+    for s in np.flatnonzero(~world.all_terminated):
+        covered = set(row[s, goal_set].tolist())
+        if any(int(r) not in covered for r in row[s, needed[s]]):
+            return False
+    return True
 
 
 def zero_shot_shift(world: World, learned_task: Task, new_task: Task) -> np.ndarray:
@@ -154,7 +180,7 @@ def inferred_optimal(state: GOLState, world: World, learned_task: Task, new_task
     returns, proper = _run_kernel(
         kernels.inferred_greedy_returns, world.next_state, world.all_terminated, ~world.terminated,
         np.ascontiguousarray(reward, dtype=np.int64), shift, plan.row, plan.perm, plan.action_map, state.q, starts,
-        world.n_states + 1,
+        world.n_states + 1, goal_indices(state),
     )
     return proper & (returns == np.asarray(sol.v_raw)[starts]), sol
 
@@ -176,22 +202,27 @@ def _goal_rollout_states(state: GOLState, starts: np.ndarray) -> set[tuple[int, 
 
 
 def explain_failure(state: GOLState, oracle: Oracle, new_task: Task, new_solution, start: int,
-                    evaluated: set[tuple[int, int]]) -> dict:
+                    evaluated: set[tuple[int, int]], *, dense: np.ndarray | None = None,
+                    visits: np.ndarray | None = None) -> dict:
     """The learned entries an inference failure came from, at the first non-optimal inferred action on the rollout.
 
     ``chosen``: the action taken and the joint goal whose learned entry won the max, with the learned and
     exact entry and inferred values; ``optimal``: the optimal action (the one the learned table rates highest)
     and the joint goal of its *exact* max, with its learned entry, how often it was updated and whether the
     goal-conditioned convergence check passed through that ``(s, g)``; :func:`failure_cause` says which side
-    is wrong.
+    is wrong.  ``dense`` and ``visits`` (:meth:`GOLState.dense`, :meth:`GOLState.dense_visits`) may be
+    passed when several failures of one table are explained; only the rollout's states are read exactly.
+    Joint goals outside the learner's set (:func:`~.evaluation.goal_indices`) take no part in the max.
     """
     world = oracle.world
-    dense = state.dense()
-    visits = state.dense_visits()
+    dense = state.dense() if dense is None else dense
+    visits = state.dense_visits() if visits is None else visits
     shift = zero_shot_shift(world, oracle.task, new_task)
     live = ~world.terminated
     mask = new_solution.optimal_action_mask
-    exact_q = oracle.wvf.q  # Fractions
+    q_raw, den = oracle.wvf.q_raw, oracle.wvf.denominator  # exact numerators; Fractions only along the rollout
+    outside = np.ones(world.n_joint_goals, dtype=bool)
+    outside[goal_indices(state)] = False
     s = int(start)
     for t in range(world.n_states + 1):
         if world.all_terminated[s]:
@@ -199,7 +230,11 @@ def explain_failure(state: GOLState, oracle: Oracle, new_task: Task, new_solutio
         corr = np.array([sum((shift[g, i] for i in range(world.n_agents) if live[s, i]), 0)
                          for g in range(world.n_joint_goals)], dtype=object)
         learned = dense[s] + corr.astype(np.float64)[:, None]  # (G, A)
-        exact = exact_q[s] + corr[:, None]
+        exact_s = np.array([[Fraction(int(x), den) for x in row] for row in q_raw[s]], dtype=object)  # (G, A)
+        exact = exact_s + corr[:, None]
+        if outside.any():
+            learned[outside] = -np.inf
+            exact = np.where(outside[:, None], Fraction(-(10**30)), exact)
         a = int(np.argmax(learned.max(axis=0)))
         if not mask[s, a]:
             g = int(np.argmax(learned[:, a]))
@@ -211,11 +246,11 @@ def explain_failure(state: GOLState, oracle: Oracle, new_task: Task, new_solutio
                 "start": str(world.state_label(int(start))), "step": t, "s": str(world.state_label(s)),
                 "chosen_action": str(world.action_label(a)), "optimal_action": str(world.action_label(a_opt)),
                 "entry": {"g": str(world.joint_goal_label(g)), "a": str(world.action_label(a)),
-                          "learned": float(dense[s, g, a]), "exact": float(exact_q[s, g, a]),
+                          "learned": float(dense[s, g, a]), "exact": float(exact_s[g, a]),
                           "inferred_learned": float(learned[g, a]), "inferred_exact": float(chosen_exact),
                           "visits": int(visits[s, g, a]), "in_convergence_check": bool((s, g) in evaluated)},
                 "optimal_entry": {"g": str(world.joint_goal_label(g_opt)), "a": str(world.action_label(a_opt)),
-                                  "learned": float(dense[s, g_opt, a_opt]), "exact": float(exact_q[s, g_opt, a_opt]),
+                                  "learned": float(dense[s, g_opt, a_opt]), "exact": float(exact_s[g_opt, a_opt]),
                                   "inferred_learned": float(learned[:, a_opt].max()),
                                   "inferred_exact": float(exact[g_opt, a_opt]),
                                   "visits": int(visits[s, g_opt, a_opt]),
@@ -250,22 +285,39 @@ def describe_failure(f: dict) -> str:
             f"{'on' if o['in_convergence_check'] else 'off'} the convergence check's paths): {failure_cause(f)}")
 
 
+#: Failing tasks whose failures :func:`zero_shot_report` explains (each explanation reads exact values along
+#: one rollout; judging a task costs one exact solve, so explaining every failure would cost more than the
+#: validation itself on worlds with thousands of tasks).
+EXPLAINED_TASKS = 8
+
+
 def zero_shot_report(state: GOLState, oracle: Oracle, tasks: list[Task], starts: np.ndarray, *,
-                     explain: bool = True, solutions: list | None = None) -> list[ZeroShotResult]:
-    """Zero-shot inference of every task in ``tasks`` from the learned WVF, judged exactly from ``starts``."""
+                     explain: bool = True, solutions: list | None = None,
+                     max_explained: int = EXPLAINED_TASKS) -> list[ZeroShotResult]:
+    """Zero-shot inference of every task in ``tasks`` from the learned WVF, judged exactly from ``starts``.
+
+    The failures of the first ``max_explained`` failing tasks are explained (three starts each).
+    """
     out = []
-    evaluated = None
+    evaluated = dense = visits = None
+    explained = 0
     for j, task in enumerate(tasks):
         ok, sol = inferred_optimal(state, oracle.world, oracle.task, task, starts,
                                    None if solutions is None else solutions[j])
         result = ZeroShotResult(task.name, ok)
-        if explain and not ok.all():
+        if explain and not ok.all() and explained < max_explained:
             if evaluated is None:
                 evaluated = _goal_rollout_states(state, starts)
-            result.failures = [explain_failure(state, oracle, task, sol, int(s0), evaluated)
-                               for s0 in starts[~ok][:3]]
+                dense, visits = state.dense(), state.dense_visits()
+            result.failures = [explain_failure(state, oracle, task, sol, int(s0), evaluated, dense=dense,
+                                               visits=visits) for s0 in starts[~ok][:3]]
+            explained += 1
         out.append(result)
     return out
+
+
+#: Failing tasks :meth:`Validation.render` lists.
+LISTED_TASKS = 20
 
 
 @dataclass
@@ -304,13 +356,16 @@ class Validation:
             n_ok = sum(z.all_optimal for z in self.zero_shot)
             lines += ["", f"zero-shot inference (Theorem 5, proof form): {n_ok} of {len(self.zero_shot)} tasks "
                           "optimal from every start"]
-            for z in self.zero_shot:
-                if not z.all_optimal:
-                    lines.append(f"  task {z.task}: optimal from {int(z.optimal.sum())} of {len(z.optimal)} starts")
-                    for f in z.failures:
-                        if f.get("s") is None:
-                            continue
-                        lines.append("    " + describe_failure(f))
+            failing = [z for z in self.zero_shot if not z.all_optimal]
+            for z in failing[:LISTED_TASKS]:
+                lines.append(f"  task {z.task}: optimal from {int(z.optimal.sum())} of {len(z.optimal)} starts")
+                for f in z.failures:
+                    if f.get("s") is None:
+                        continue
+                    lines.append("    " + describe_failure(f))
+            if len(failing) > LISTED_TASKS:
+                lines.append(f"  ... and {len(failing) - LISTED_TASKS:,} more failing tasks (the first "
+                             f"{EXPLAINED_TASKS} failing tasks are explained; --format json lists them all)")
         return "\n".join(lines)
 
 
@@ -324,7 +379,10 @@ def validate(state, oracle: Oracle, starts: np.ndarray, *, tasks: list[Task] | N
         exact = oracle.task_solution
         visits = state.visits if state.algorithm == "cql" else None
         errors = entry_errors(world, state.dense(), exact.q_raw, exact.denominator, visits=visits)
-    result = Validation(state.algorithm, state.steps, errors, greedy_optimal(state, oracle, starts))
+    greedy = greedy_optimal(state, oracle, starts)
+    if state.algorithm == "gol" and not state.goal_set.all():
+        greedy = greedy[:, state.goal_set]  # joint goals outside the learner's set are never learned
+    result = Validation(state.algorithm, state.steps, errors, greedy)
     if state.algorithm == "gol" and tasks:
         result.zero_shot = zero_shot_report(state, oracle, tasks, starts)
     return result
