@@ -26,7 +26,7 @@ from fractions import Fraction
 
 import numpy as np
 
-from ..reachability import entry_kinds
+from ..reachability import JOINT, entry_kinds, reachable_joint_goals
 from ..rewards import goal_reward_matrix, task_reward
 from ..solve import solve_task
 from ..world import Task, World
