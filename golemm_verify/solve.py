@@ -10,6 +10,11 @@ best returns over action sequences of at most ``k`` steps that terminate every
 agent, and they become stationary after at most ``|S|`` sweeps at the exact
 optimum.  No tolerance is involved.
 
+That is the reference (``method="plain"``).  By default (``method="fast"``) both
+compute the same fixed point, entry for entry, by layers of terminated agents
+(:mod:`golemm_verify.fastsolve`: Theorems 6 and 7 as speed-ups, compiled with
+numba); the tests compare the two on generated and named worlds.
+
 Two arithmetics share one interface (``arithmetic="float"`` or ``"exact"``):
 
 * ``"float"``: float64 values (rewards rounded once to float64);
@@ -126,13 +131,22 @@ def _read_float(raw: np.ndarray, denominator: int) -> np.ndarray:
     return np.asarray(raw, dtype=np.float64) / denominator
 
 
-def wvf_memory_estimate(world: World) -> int:
-    """Bytes a world value function solve of ``world`` needs at peak.
+def wvf_memory_estimate(world: World, method: str = "fast") -> int:
+    """Bytes :func:`solve_wvf` of ``world`` with ``method`` needs at peak.
 
-    The extended reward (and its converted copy) and ``Q-bar`` tables (8 bytes an entry), ``V-bar``, and
-    the temporaries of one sweep over a chunk of joint goals.  Exact solves
-    that must fall back to Python integers need several times more.
+    ``"fast"``: the layered ``V-bar`` store and its working tables
+    (:func:`golemm_verify.fastsolve.layered_memory_estimate`, Theorem 7's maps
+    counted), and the materialised ``Q-bar`` and ``V-bar``.  ``"plain"``: the
+    extended reward (and its converted copy) and ``Q-bar`` tables (8 bytes an
+    entry), ``V-bar``, and the temporaries of one sweep over a chunk of joint
+    goals.  Exact solves that must fall back to Python integers need several
+    times more.
     """
+    _check_method(method)
+    if method == "fast":
+        from .fastsolve import layered_memory_estimate
+
+        return layered_memory_estimate(world, symmetry=True, full_q=True)
     n_s, n_g, n_a = world.n_states, world.n_joint_goals, world.n_actions
     tables = 3 * n_s * n_g * n_a * 8 + n_s * n_g * 8  # reward, its converted copy, Q-bar
     sweep = 5 * n_s * n_a * 8 * _goal_chunk(n_s, n_g, n_a)
@@ -149,8 +163,25 @@ def _check_memory(world: World, needed: int, budget: int) -> None:
         )
 
 
-def solve_task(world: World, task: Task, *, arithmetic: str = "exact") -> TaskSolution:
+#: The solvers of :func:`solve_task` and :func:`solve_wvf`: ``"fast"`` (the default, layered,
+#: :mod:`golemm_verify.fastsolve`) and ``"plain"`` (the reference: sweeps over the whole table).
+METHODS = ("fast", "plain")
+
+
+def _check_method(method: str) -> None:
+    if method not in METHODS:
+        raise GolemmError(f"method must be 'fast' or 'plain', got {method!r}")
+
+
+def solve_task(world: World, task: Task, *, arithmetic: str = "exact", method: str = "fast") -> TaskSolution:
     """Optimal ``Q*_M`` and ``V*_M`` of task ``task`` (Section 2).
+
+    ``method="fast"`` (the default) solves by layers of terminated agents
+    (:func:`golemm_verify.fastsolve.solve_task_layered`) with the same values,
+    falling back to ``"plain"`` (the reference sweeps) where int64 could
+    overflow.  ``sweeps`` is then a bound on the steps a value sums
+    (:func:`golemm_verify.fastsolve.steps_bound`), the ``L`` of
+    :func:`golemm_verify.arithmetic.float_error_bound`.
 
     >>> from golemm_verify.worlds import ring_world
     >>> w = ring_world(n_agents=1, ring_size=3, goals=((0,),), step_reward=-1)
@@ -160,6 +191,14 @@ def solve_task(world: World, task: Task, *, arithmetic: str = "exact") -> TaskSo
     Fraction(4, 1)
     """
     check_arithmetic(arithmetic)
+    _check_method(method)
+    if method == "fast":
+        from .fastsolve import UnsupportedBySolverError, solve_task_layered
+
+        try:
+            return solve_task_layered(world, task, arithmetic=arithmetic)
+        except UnsupportedBySolverError:
+            pass
     reward, den = task_reward(world, task)  # (S, A)
     q, v, sweeps = _solve(world, reward[:, None, :], den, arithmetic)
     return TaskSolution(world, task, arithmetic, q[:, 0, :], v[:, 0], _out_den(den, arithmetic), sweeps)
@@ -172,29 +211,31 @@ def solve_wvf(
     *,
     arithmetic: str = "exact",
     memory_budget: int = DEFAULT_MEMORY_BUDGET,
-    method: str = "plain",
+    method: str = "fast",
 ) -> WVFSolution:
     """Optimal world value function ``Q-bar*_M(s, g, a)`` for every joint goal (Definitions 1-3).
 
     ``penalty`` is ``R~_min``, earned by an agent that terminates at a goal
     other than its assigned one; see :func:`golemm_verify.diameter.default_penalty`
-    for the paper's bound.  ``method="plain"`` (the reference) sweeps the whole
-    table; ``"fast"`` solves by layers (:mod:`golemm_verify.fastsolve`) with the same
-    values, falling back to ``"plain"`` where int64 could overflow.
+    for the paper's bound.  ``method="fast"`` (the default) solves by layers
+    (:mod:`golemm_verify.fastsolve`) with the same values, falling back to
+    ``"plain"`` where int64 could overflow; ``"plain"`` (the reference) sweeps the
+    whole table.  Both materialise ``Q-bar``; for ``V-bar`` alone, or ``Q-bar`` on
+    demand, use :func:`golemm_verify.fastsolve.solve_wvf_layered`.
     """
     check_arithmetic(arithmetic)
     penalty = as_fraction(penalty)
-    if method not in ("plain", "fast"):
-        raise GolemmError(f"method must be 'plain' or 'fast', got {method!r}")
+    _check_method(method)
+    _check_memory(world, wvf_memory_estimate(world, method), memory_budget)
     if method == "fast":
         from .fastsolve import UnsupportedBySolverError, solve_wvf_layered
 
         try:
             layered = solve_wvf_layered(world, task, penalty, arithmetic=arithmetic, memory_budget=memory_budget)
         except UnsupportedBySolverError:
-            return solve_wvf(world, task, penalty, arithmetic=arithmetic, memory_budget=memory_budget)
+            return solve_wvf(world, task, penalty, arithmetic=arithmetic, memory_budget=memory_budget,
+                             method="plain")
         return layered.to_solution(memory_budget)
-    _check_memory(world, wvf_memory_estimate(world), memory_budget)
     reward, den = extended_team_reward(world, task, penalty)  # (S, G, A)
     q, v, sweeps = _solve(world, reward, den, arithmetic)
     return WVFSolution(world, task, penalty, arithmetic, q, v, _out_den(den, arithmetic), sweeps)

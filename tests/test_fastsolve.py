@@ -27,10 +27,12 @@ from golemm_verify.errors import GolemmError, NotHomogeneousError, WorldTooLarge
 from golemm_verify.fastsolve import (
     UnsupportedBySolverError,
     layers_of,
+    solve_task_layered,
     solve_wvf_layered,
+    steps_bound,
     symmetry_problem,
 )
-from golemm_verify.solve import solve_wvf
+from golemm_verify.solve import solve_task, solve_wvf, wvf_memory_estimate
 from golemm_verify.strategies import grid_worlds, instances, is_permutation_equivariant, ring_worlds, tasks
 from golemm_verify.world import Task, World
 from golemm_verify.worlds import grid_task, grid_world, random_world, ring_world
@@ -38,13 +40,26 @@ from golemm_verify.worlds import grid_task, grid_world, random_world, ring_world
 
 def assert_same(world, task, penalty, arithmetic, **options):
     """Fast (layered) and plain solutions are identical, Q-bar and V-bar, dtype and denominator."""
-    plain = solve_wvf(world, task, penalty, arithmetic=arithmetic)
+    plain = solve_wvf(world, task, penalty, arithmetic=arithmetic, method="plain")
     layered = solve_wvf_layered(world, task, penalty, arithmetic=arithmetic, **options)
     fast = layered.to_solution()
     assert fast.q_raw.dtype == plain.q_raw.dtype and fast.denominator == plain.denominator
     assert np.array_equal(fast.v_raw, plain.v_raw), "V-bar differs"
     assert np.array_equal(fast.q_raw, plain.q_raw), "Q-bar differs"
+    assert_same_task(world, task, arithmetic, label_setting=options.get("label_setting", "auto"))
     return layered
+
+
+def assert_same_task(world, task, arithmetic, **options):
+    """The default task solve (layered), the layered one with ``options`` and the plain one are identical,
+    Q* and V*, dtype and denominator; the layered ``sweeps`` bounds the plain solver's."""
+    plain = solve_task(world, task, arithmetic=arithmetic, method="plain")
+    for fast in (solve_task(world, task, arithmetic=arithmetic),
+                 solve_task_layered(world, task, arithmetic=arithmetic, **options)):
+        assert fast.q_raw.dtype == plain.q_raw.dtype and fast.denominator == plain.denominator
+        assert np.array_equal(fast.v_raw, plain.v_raw), "V* differs"
+        assert np.array_equal(fast.q_raw, plain.q_raw), "Q* differs"
+        assert fast.sweeps >= plain.sweeps - 1  # plain's last sweep only confirms the fixed point
 
 
 # ====================================================================== generated worlds
@@ -109,10 +124,48 @@ def test_fast_method_of_solve_wvf():
     world, task, other = _built("random-2x3-seed0")
     penalty = default_penalty(world, task, other)
     fast = solve_wvf(world, task, penalty, method="fast")
-    plain = solve_wvf(world, task, penalty)
+    plain = solve_wvf(world, task, penalty, method="plain")
     assert np.array_equal(fast.q_raw, plain.q_raw) and fast.sweeps >= 1
     with pytest.raises(GolemmError, match="method must be"):
         solve_wvf(world, task, penalty, method="quick")
+    with pytest.raises(GolemmError, match="method must be"):
+        solve_task(world, task, method="quick")
+
+
+def test_the_layered_solver_is_the_default(monkeypatch):
+    """``solve_task`` and ``solve_wvf`` without ``method`` run the layered solver (planted: it fails)."""
+    world, task, other = _built("ring-2x3")
+
+    def planted(*args, **kwargs):
+        raise RuntimeError("layered solver called")
+
+    monkeypatch.setattr(solver_module, "solve_task_layered", planted)
+    monkeypatch.setattr(solver_module, "solve_wvf_layered", planted)
+    import golemm_verify.fastsolve as fastsolve
+
+    monkeypatch.setattr(fastsolve, "solve_task_layered", planted)
+    monkeypatch.setattr(fastsolve, "solve_wvf_layered", planted)
+    with pytest.raises(RuntimeError, match="layered solver called"):
+        solve_task(world, task)
+    with pytest.raises(RuntimeError, match="layered solver called"):
+        solve_wvf(world, task, default_penalty(world, task, other))
+    solve_task(world, task, method="plain")  # the reference does not use it
+
+
+def test_layered_sweeps_bound_the_steps_of_every_value():
+    """``sweeps`` of a layered solve is the float error bound's L: at least the steps of the longest
+    optimal path, counted by following greedy actions (a planted bound one short is caught)."""
+    world = grid_world(width=3, height=2, goals=[(0, 0), (2, 1)], n_agents=2, seed=0)
+    task = grid_task(world, 3)
+    sol = solve_task(world, task)
+    longest = 0
+    for s in range(world.n_states):
+        steps, state = 0, s
+        while not world.all_terminated[state]:
+            state = int(world.next_state[state, int(sol.optimal_actions(state)[0])])
+            steps += 1
+        longest = max(longest, steps)
+    assert longest <= sol.sweeps == steps_bound(layers_of(world, goal_axis=False))
 
 
 # ====================================================================== hand-derived values
@@ -294,21 +347,51 @@ def test_integer_numerators_over_a_denominator_are_reduced():
 
 
 # ====================================================================== without numba
-def test_kernels_run_as_plain_python():
-    """With numba disabled the same kernels run as Python and give the plain solver's values."""
-    code = (
-        "import numpy as np\n"
-        "from golemm_verify._jit import HAVE_NUMBA\n"
-        "from golemm_verify.worlds import grid_world, grid_task\n"
-        "from golemm_verify.solve import solve_wvf\n"
-        "w = grid_world(width=3, height=2, goals=2, n_agents=2)\n"
-        "t = grid_task(w, 3)\n"
-        "for ar in ('exact', 'float'):\n"
-        "    a, b = solve_wvf(w, t, -100, arithmetic=ar, method='fast'), solve_wvf(w, t, -100, arithmetic=ar)\n"
-        "    assert np.array_equal(a.q_raw, b.q_raw), ar\n"
-        "print(HAVE_NUMBA)\n"
-    )
-    env = dict(os.environ, GOLEMM_NO_NUMBA="1")
-    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=120)
+_FALLBACK_CODE = """
+import sys, warnings
+{block}
+warnings.simplefilter("always")
+import numpy as np
+from golemm_verify._jit import HAVE_NUMBA
+from golemm_verify.worlds import grid_world, grid_task
+from golemm_verify.solve import solve_task, solve_wvf
+w = grid_world(width=3, height=2, goals=2, n_agents=2)
+t = grid_task(w, 3)
+for ar in ('exact', 'float'):
+    a, b = solve_wvf(w, t, -100, arithmetic=ar), solve_wvf(w, t, -100, arithmetic=ar, method='plain')
+    assert np.array_equal(a.q_raw, b.q_raw), ar
+    a, b = solve_task(w, t, arithmetic=ar), solve_task(w, t, arithmetic=ar, method='plain')
+    assert np.array_equal(a.q_raw, b.q_raw), ar
+np.save(sys.stdout.buffer, solve_wvf(w, t, -100).q_raw)
+print(HAVE_NUMBA, file=sys.stderr)
+"""
+
+
+@pytest.mark.parametrize("block, env", [
+    ("sys.modules['numba'] = None  # numba made unimportable", {}),
+    ("", {"GOLEMM_NO_NUMBA": "1"}),
+])
+def test_kernels_run_as_plain_python_and_say_so(block, env):
+    """Without numba the same kernels run as Python, give the plain solver's values (and this process's
+    compiled ones), and one SlowFallbackWarning names the cost and the fix."""
+    import io
+
+    code = _FALLBACK_CODE.format(block=block)
+    out = subprocess.run([sys.executable, "-c", code], env=dict(os.environ, **env), capture_output=True,
+                         timeout=300)
+    stderr = out.stderr.decode()
+    assert out.returncode == 0, stderr
+    assert stderr.strip().endswith("False")
+    assert stderr.count("SlowFallbackWarning") == 1, stderr
+    assert "plain Python" in stderr and "slower" in stderr and "pip install 'numba" in stderr
+    world = grid_world(width=3, height=2, goals=2, n_agents=2)
+    compiled = solve_wvf(world, grid_task(world, 3), -100)
+    assert np.array_equal(np.load(io.BytesIO(out.stdout)), compiled.q_raw)
+
+
+def test_no_fallback_warning_with_numba():
+    """The warning is the fallback's alone: an ordinary import (numba installed) is silent."""
+    code = "import warnings; warnings.simplefilter('error'); import golemm_verify.fastsolve, golemm_verify.learning"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300,
+                         env={k: v for k, v in os.environ.items() if k != "GOLEMM_NO_NUMBA"})
     assert out.returncode == 0, out.stderr
-    assert out.stdout.strip() == "False"

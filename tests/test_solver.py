@@ -25,7 +25,7 @@ from golemm_verify.diameter import default_penalty
 from golemm_verify.errors import WorldTooLargeError
 from golemm_verify.policies import rollout_task, rollout_wvf
 from golemm_verify.rewards import extended_team_reward, task_reward
-from golemm_verify.solve import solve_task, solve_wvf, wvf_memory_estimate
+from golemm_verify.solve import METHODS, solve_task, solve_wvf, wvf_memory_estimate
 from golemm_verify.world import Task, World, build_world
 
 F = Fraction
@@ -479,11 +479,12 @@ def test_float_agrees_with_exact(spec):
         assert np.allclose(fw.v, ew.v.astype(np.float64), rtol=FLOAT_RTOL, atol=FLOAT_ATOL)
 
 
+@pytest.mark.parametrize("method", METHODS)
 @pytest.mark.parametrize("spec", ALL_SPECS, ids=lambda s: s.name)
-def test_exact_task_solver_equals_naive_reference(spec):
+def test_exact_task_solver_equals_naive_reference(spec, method):
     world = spec.world()
     task = spec.task(world)
-    sol = solve_task(world, task)
+    sol = solve_task(world, task, method=method)
     ref_v, ref_q = naive_solve(spec)
     assert len(ref_v) == world.n_states
     for js, v in ref_v.items():
@@ -493,12 +494,13 @@ def test_exact_task_solver_equals_naive_reference(spec):
             assert sol.q[s, world.action_index(ja)] == ref_q[js, ja], (js, ja)
 
 
+@pytest.mark.parametrize("method", METHODS)
 @pytest.mark.parametrize("spec", ALL_SPECS, ids=lambda s: s.name)
-def test_exact_wvf_solver_equals_naive_reference(spec):
+def test_exact_wvf_solver_equals_naive_reference(spec, method):
     world = spec.world()
     task = spec.task(world)
     for penalty in _penalties(world, task):
-        wvf = solve_wvf(world, task, penalty)
+        wvf = solve_wvf(world, task, penalty, method=method)
         for g in range(world.n_joint_goals):
             assigned = world.joint_goal_label(g)
             ref_v, ref_q = naive_solve(spec, assigned, penalty)
@@ -742,7 +744,7 @@ def test_solve_wvf_refuses_before_allocating(monkeypatch):
     # = 128,000,000 B = 0.119 GiB, so any honest estimate is at least that.
     world = _wide_world(n_live=100, n_goals=400, n_actions=40)
     task = Task.background(world)
-    estimate = wvf_memory_estimate(world)
+    estimate = wvf_memory_estimate(world, "plain")
     assert estimate >= 2 * 500 * 400 * 40 * 8
 
     def must_not_run(*args, **kwargs):  # the reward table is the first big allocation
@@ -755,13 +757,13 @@ def test_solve_wvf_refuses_before_allocating(monkeypatch):
     with pytest.raises(
         WorldTooLargeError, match=rf"needs about {re.escape(gib)} GiB, over the budget of 0\.00 GiB"
     ) as info:
-        solve_wvf(world, task, -1000, memory_budget=2**20)
+        solve_wvf(world, task, -1000, memory_budget=2**20, method="plain")
     assert info.value.witness == estimate
     assert "|S|=500" in str(info.value) and "|G|=400" in str(info.value)
     assert "|A|=40 " in str(info.value)
     # a budget one byte short of the estimate is refused, too
     with pytest.raises(WorldTooLargeError):
-        solve_wvf(world, task, -1000, memory_budget=estimate - 1)
+        solve_wvf(world, task, -1000, memory_budget=estimate - 1, method="plain")
 
 
 def _wide_world(n_live=60, n_goals=40, n_actions=40):
@@ -801,11 +803,12 @@ def test_memory_estimate_bounds_the_measured_peak(monkeypatch, arithmetic):
     # mode, peaking at x3.7 here and 2.46 GiB traced / 8 GB RSS at full scale.)
     monkeypatch.setattr(solve_module, "CHUNK_BYTES", 4096)
     world = _wide_world()
-    estimate = wvf_memory_estimate(world)
+    estimate = wvf_memory_estimate(world, "plain")
     assert estimate >= 2 * 100 * 40 * 40 * 8
     tracemalloc.start()
     try:
-        solve_wvf(world, Task.background(world), -1000, arithmetic=arithmetic, memory_budget=estimate)
+        solve_wvf(world, Task.background(world), -1000, arithmetic=arithmetic, memory_budget=estimate,
+                  method="plain")
         peak = tracemalloc.get_traced_memory()[1]
     finally:
         tracemalloc.stop()

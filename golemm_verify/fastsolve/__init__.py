@@ -12,7 +12,9 @@ from .solver import (
     largest_fitting,
     layered_memory_estimate,
     layers_of,
+    solve_task_layered,
     solve_wvf_layered,
+    steps_bound,
 )
 from .symmetry import require_symmetry, symmetry_problem
 
@@ -24,6 +26,8 @@ __all__ = [
     "layered_memory_estimate",
     "layers_of",
     "require_symmetry",
+    "solve_task_layered",
     "solve_wvf_layered",
+    "steps_bound",
     "symmetry_problem",
 ]

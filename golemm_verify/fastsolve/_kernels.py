@@ -38,7 +38,8 @@ if HAVE_NUMBA:  # pragma: no cover - depends on the install
 def step_reward(s, a, digits, live_mask, term_at, background, scale, goal_reward, penalty):
     """Scaled extended team reward ``R-bar(s, g, a)`` (Definitions 1-2) of the live agents of ``live_mask``.
 
-    ``digits[i]`` is agent ``i``'s assigned goal index; terminated agents earn 0.
+    ``digits[i]`` is agent ``i``'s assigned goal index, or -1 for none (a task's reward ``R_M``, Section 2:
+    every goal pays its own terminal reward); terminated agents earn 0.
     """
     r = 0
     for i in range(term_at.shape[2]):
@@ -46,7 +47,7 @@ def step_reward(s, a, digits, live_mask, term_at, background, scale, goal_reward
             continue
         k = term_at[s, a, i]
         if k >= 0:
-            r += goal_reward[i, k] if k == digits[i] else penalty
+            r += goal_reward[i, k] if (k == digits[i] or digits[i] < 0) else penalty
         else:
             r += background[s, a, i] * scale
     return r
@@ -98,14 +99,17 @@ def exit_values(layer_states, exit_ptr, exit_act, goals, mask, layer_mask, next_
                 stride, sizes, term_at, background, scale, goal_reward, penalty, v_flat, v_layer, unknown, den):
     """``v_layer[l, g] = max`` over the actions of ``s = layer_states[l]`` that terminate an agent of
     ``R-bar(s, g, a) + V-bar(P(s, a), g)``, the successor read in its own (already solved) layer
-    with the goals of its live agents only (Theorem 6); ``unknown`` where no such action exists."""
+    with the goals of its live agents only (Theorem 6); ``unknown`` where no such action exists.
+
+    A live agent without a goal axis (``stride == 0``: the layers of a task, :func:`layers_of`) gets
+    digit -1 and earns the task's reward at any goal."""
     n = len(sizes)
     live = ((1 << n) - 1) & ~layer_mask
     digits = np.zeros(n, dtype=np.int64)
     for j in range(len(goals)):
         g = goals[j]
         for i in range(n):
-            digits[i] = (g // stride[layer_mask, i]) % sizes[i] if stride[layer_mask, i] > 0 else 0
+            digits[i] = (g // stride[layer_mask, i]) % sizes[i] if stride[layer_mask, i] > 0 else -1
         for ls in range(len(layer_states)):
             s = layer_states[ls]
             best = unknown

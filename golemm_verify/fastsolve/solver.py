@@ -87,8 +87,11 @@ class Layers:
         return np.where(stride > 0, (k // np.maximum(stride, 1)) % self.sizes[None, :], 0)
 
 
-def layers_of(world: World) -> Layers:
-    """The layers of ``world`` by terminated set, with Theorem 6's goal projection per layer."""
+def layers_of(world: World, *, goal_axis: bool = True) -> Layers:
+    """The layers of ``world`` by terminated set, with Theorem 6's goal projection per layer.
+
+    ``goal_axis=False`` gives the layers of a task (Section 2): one value column per layer, no goals.
+    """
     n = world.n_agents
     mask = (world.terminated.astype(np.int64) << np.arange(n, dtype=np.int64)[None, :]).sum(axis=1)
     counts = np.bincount(mask, minlength=2**n)
@@ -103,14 +106,31 @@ def layers_of(world: World) -> Layers:
     for m in range(2**n):
         acc = 1
         for i in reversed(range(n)):
-            if not (m >> i) & 1:
+            if goal_axis and not (m >> i) & 1:
                 stride[m, i] = acc
                 acc *= int(sizes[i])
         n_goals[m] = acc
     offset = np.concatenate([[0], np.cumsum(counts * n_goals)[:-1]]).astype(np.int64)
-    goal_in_layer = stride @ world.joint_goals.T  # (2**n, G)
+    goal_in_layer = stride @ world.joint_goals.T if goal_axis else np.zeros((2**n, 1), dtype=np.int64)  # (2**n, G)
     return Layers(mask, pos, states, sizes, stride, n_goals, offset, np.ascontiguousarray(goal_in_layer),
                   int((counts * n_goals).sum()))
+
+
+def steps_bound(lay: Layers) -> int:
+    """Most steps a layered value sums: the float error bound's ``L`` (:func:`~golemm_verify.arithmetic.float_error_bound`).
+
+    Every value is a reward sum along a simple path (a label-setting tree path or a converged
+    Bellman-Ford path inside a layer, then an exit into a layer with more terminated agents), so it
+    visits each level (number of terminated agents) at most once and stays inside one layer of it:
+    at most the sum over levels of their largest layer's size.
+    """
+    n = lay.n_agents
+    largest: dict[int, int] = {}
+    for m, members in lay.states.items():
+        if m != 2**n - 1:
+            t = bin(m).count("1")
+            largest[t] = max(largest.get(t, 0), len(members))
+    return max(1, sum(largest.values()))
 
 
 # ====================================================================== rewards
@@ -300,9 +320,8 @@ class LayeredWVF:
         needed = self.world.n_states * self.world.n_joint_goals * (self.world.n_actions + 1) * 8
         if needed > memory_budget:
             _refuse(self.world, needed, memory_budget, "materialising Q-bar (use LayeredWVF.q_raw on demand)")
-        passes = self.label_setting_layers + self.bellman_ford_layers
         return WVFSolution(self.world, self.task, self.penalty, self.arithmetic, self.q_raw(), self.v_raw(),
-                           self.denominator, max(passes, 1))
+                           self.denominator, steps_bound(self.layers))
 
 
 def _background(world: World) -> np.ndarray:
@@ -349,6 +368,43 @@ def solve_wvf_layered(
                 largest_fitting(world, memory_budget, symmetry=use_symmetry))
     rw = scaled_rewards(world, task, penalty)
     lay = layers_of(world)
+    v_flat, counts = _solve_layers(world, lay, rw, arithmetic, use_symmetry, label_setting)
+    return LayeredWVF(world, task, penalty, arithmetic, 1 if arithmetic == "float" else rw.denominator, lay,
+                      v_flat, rw, use_symmetry, counts["ls"], counts["bf"], counts["cols"])
+
+
+def solve_task_layered(world: World, task: Task, *, arithmetic: str = "exact", label_setting="auto"):
+    """Optimal ``Q*_M`` and ``V*_M`` of a task (Section 2) by layers, as a
+    :class:`~golemm_verify.solve.TaskSolution` equal to the plain solver's.
+
+    The layers of :func:`layers_of` without a goal axis: one value column per layer, every goal paying
+    the task's terminal reward.  Raises :class:`UnsupportedBySolverError` where int64 could overflow.
+
+    >>> from golemm_verify.worlds import ring_world
+    >>> w = ring_world(n_agents=1, ring_size=3, goals=((0,),), step_reward=-1)
+    >>> solve_task_layered(w, Task.from_rewards(w, [[5]])).v[w.state_index([(1, False)])]
+    Fraction(4, 1)
+    """
+    from ..solve import TaskSolution
+
+    check_arithmetic(arithmetic)
+    task.check_matches(world)
+    rw = scaled_rewards(world, task, Fraction(0))  # the task reward's denominator (rewards.task_reward)
+    lay = layers_of(world, goal_axis=False)
+    v_flat, _ = _solve_layers(world, lay, rw, arithmetic, False, label_setting)
+    den = 1 if arithmetic == "float" else rw.denominator
+    q = np.empty((world.n_states, 1, world.n_actions), dtype=v_flat.dtype)
+    K.q_entries(np.arange(world.n_states), np.zeros(1, dtype=np.int64), world.next_state, lay.mask, lay.pos,
+                lay.offset, lay.n_goals, lay.goal_in_layer, np.full((1, world.n_agents), -1, dtype=np.int64),
+                world.terminates_at, _background(world), rw.scale, rw.goal_reward, rw.penalty, v_flat,
+                rw.denominator, q)
+    v = v_flat[lay.offset[lay.mask] + lay.pos]
+    return TaskSolution(world, task, arithmetic, q[:, 0, :], v, den, steps_bound(lay))
+
+
+def _solve_layers(world: World, lay: Layers, rw: ScaledRewards, arithmetic: str, use_symmetry: bool,
+                  label_setting) -> tuple[np.ndarray, dict]:
+    """The layered store ``v_flat`` of ``lay``, solved from "all terminated" upward, and pass counts."""
     dtype = np.float64 if arithmetic == "float" else np.int64
     unknown = np.float64(-np.inf) if arithmetic == "float" else INT_UNKNOWN
     v_flat = np.empty(lay.size, dtype=dtype)
@@ -378,8 +434,7 @@ def solve_wvf_layered(
             _solve_layer(world, lay, m, own, view, v_flat, rw, background, unknown, label_setting, counts)
             counts["cols"] += len(own)
         _fill_by_permutation(lay, m, reps[m], state_maps, view, layer_view(rep_mask))
-    return LayeredWVF(world, task, penalty, arithmetic, 1 if arithmetic == "float" else rw.denominator, lay,
-                      v_flat, rw, use_symmetry, counts["ls"], counts["bf"], counts["cols"])
+    return v_flat, counts
 
 
 def _representatives(lay: Layers, m: int, perms) -> tuple[int, np.ndarray, np.ndarray]:
