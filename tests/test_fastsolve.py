@@ -263,6 +263,17 @@ def test_memory_budget_refused_before_allocation():
         solve_wvf_layered(world, task, -1000).to_solution(memory_budget=10_000)
 
 
+def test_default_solve_wvf_refused_before_allocation(monkeypatch):
+    """The default (layered) ``solve_wvf`` checks its whole need, materialised Q-bar included, first."""
+    world = grid_world(width=3, height=3, goals=3, n_agents=2)
+    task = grid_task(world, 7)
+    needed = wvf_memory_estimate(world)
+    assert needed >= world.n_states * world.n_joint_goals * (world.n_actions + 1) * 8
+    monkeypatch.setattr(solver_module, "_solve_layers", lambda *a, **k: pytest.fail("allocated before the check"))
+    with pytest.raises(WorldTooLargeError, match=r"needs about .* GiB, over the budget"):
+        solve_wvf(world, task, -1000, memory_budget=needed - 1)
+
+
 def test_memory_refusal_names_the_budget_needed_and_the_largest_grid_that_fits():
     """The largest fitting setting is checked against worlds actually built, not against the closed form."""
     from golemm_verify.fastsolve.solver import exclusive_layer_sizes, layered_memory_estimate

@@ -111,13 +111,14 @@ def layers_of(world: World, *, goal_axis: bool = True) -> Layers:
                 acc *= int(sizes[i])
         n_goals[m] = acc
     offset = np.concatenate([[0], np.cumsum(counts * n_goals)[:-1]]).astype(np.int64)
-    goal_in_layer = stride @ world.joint_goals.T if goal_axis else np.zeros((2**n, 1), dtype=np.int64)  # (2**n, G)
+    # (2**n, G); a task's layers have one column
+    goal_in_layer = stride @ world.joint_goals.T if goal_axis else np.zeros((2**n, 1), dtype=np.int64)
     return Layers(mask, pos, states, sizes, stride, n_goals, offset, np.ascontiguousarray(goal_in_layer),
                   int((counts * n_goals).sum()))
 
 
 def steps_bound(lay: Layers) -> int:
-    """Most steps a layered value sums: the float error bound's ``L`` (:func:`~golemm_verify.arithmetic.float_error_bound`).
+    """Most steps a layered value sums: the ``L`` of :func:`~golemm_verify.arithmetic.float_error_bound`.
 
     Every value is a reward sum along a simple path (a label-setting tree path or a converged
     Bellman-Ford path inside a layer, then an exit into a layer with more terminated agents), so it
