@@ -43,7 +43,7 @@ from .arithmetic import ARITHMETICS, FLOAT_ATOL, FLOAT_RTOL, as_fraction
 from .diameter import D_READINGS, STATE_COUNT, diameter
 from .errors import GolemmError, WorldTooLargeError
 from .rewards import default_bounds, penalty_bound
-from .solve import solve_task, solve_wvf, wvf_memory_estimate
+from .solve import METHODS, solve_task, solve_wvf, wvf_memory_estimate
 from .world import DEFAULT_MEMORY_BUDGET, MAX_JOINT_STATES, RewardBounds, Task, World, check_size
 
 WORLD_KINDS = ("ring", "grid", "file")
@@ -300,6 +300,14 @@ def _add_solve_parser(subparsers) -> None:
         help="exact: rational arithmetic on scaled integers; float: float64 (default exact)",
     )
     s.add_argument(
+        "--method",
+        choices=METHODS,
+        default="fast",
+        help="fast: the layered solver (golemm_verify.fastsolve, Theorems 6-7 as speed-ups, compiled); "
+        "plain: the reference value iteration over the whole table; both give the same values "
+        "(default fast)",
+    )
+    s.add_argument(
         "--d-reading",
         choices=D_READINGS,
         default=STATE_COUNT,
@@ -553,7 +561,11 @@ def precheck_grid(kwargs: dict, args) -> None:
     n_goals = goals if isinstance(goals, int) else len(goals)
     if args.kind == "wvf":
         sizes = _Sizes(name, n_states, n_actions, n_goals**n_agents)
-        _refuse_wvf(sizes, wvf_memory_estimate(sizes), _budget(args))
+        if args.method == "plain":
+            needed = wvf_memory_estimate(sizes, "plain")
+        else:  # the materialised Q-bar and V-bar, a part of the layered need (checked in full once built)
+            needed = n_states * n_goals**n_agents * (n_actions + 1) * 8
+        _refuse_wvf(sizes, needed, _budget(args))
 
 
 def _budget(args) -> int:
@@ -695,16 +707,16 @@ def run_solve(args) -> int:
     bound = penalty_bound(world.n_agents, bounds.r_min, bounds.r_max, d)
     penalty = bound if args.penalty is None else args.penalty
     if args.kind == "wvf":
-        _refuse_wvf(world, wvf_memory_estimate(world), _budget(args))
+        _refuse_wvf(world, wvf_memory_estimate(world, args.method), _budget(args))
 
     t0 = time.perf_counter()
-    task_sol = solve_task(world, task, arithmetic=args.arithmetic)
+    task_sol = solve_task(world, task, arithmetic=args.arithmetic, method=args.method)
     task_time = time.perf_counter() - t0
     wvf_sol, wvf_time = None, 0.0
     if args.kind == "wvf":
         t0 = time.perf_counter()
         wvf_sol = solve_wvf(
-            world, task, penalty, arithmetic=args.arithmetic, memory_budget=_budget(args)
+            world, task, penalty, arithmetic=args.arithmetic, memory_budget=_budget(args), method=args.method
         )
         wvf_time = time.perf_counter() - t0
 
@@ -715,12 +727,14 @@ def run_solve(args) -> int:
         error = _float_error(world, task, penalty if wvf_sol is not None else None,
                              max(task_sol.sweeps, wvf_sol.sweeps if wvf_sol is not None else 0))
         print(f"  float64 values lie within {error:.3g} of the exact ones (rounding bound u R L (L+5)/2 with L "
-              "the sweeps, golemm_verify.arithmetic.float_error_bound)", file=out)
-    print(f"  Q*       sweeps {task_sol.sweeps}   time {task_time:.3f} s", file=out)
+              "the steps a value sums, golemm_verify.arithmetic.float_error_bound)", file=out)
+    # the plain solver counts its sweeps; the layered one bounds the steps a value sums (fastsolve.steps_bound)
+    steps = "sweeps" if args.method == "plain" else "method fast, steps <="
+    print(f"  Q*       {steps} {task_sol.sweeps}   time {task_time:.3f} s", file=out)
     if wvf_sol is not None:
         n_values = world.n_states * world.n_joint_goals * world.n_actions
         print(
-            f"  Q-bar*   sweeps {wvf_sol.sweeps}   time {wvf_time:.3f} s   "
+            f"  Q-bar*   {steps} {wvf_sol.sweeps}   time {wvf_time:.3f} s   "
             f"({n_values:,} values Q-bar*(s, g, a))",
             file=out,
         )

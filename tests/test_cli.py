@@ -53,7 +53,7 @@ def test_summary_fields_and_values_match_the_api(capsys):
         "r_max = 10",
         "(reading: state-count; Definition 1)",
         "R~min",
-        "sweeps",
+        "method fast, steps <=",
         "greedy action = ",
         "max_g V-bar*(s, g) = ",
         "greedy rollout: ",
