@@ -132,6 +132,20 @@ def to_fraction_array(numerators: np.ndarray, denominator: int) -> np.ndarray:
     return out.reshape(np.shape(numerators))
 
 
+def to_numerators(values: np.ndarray) -> tuple[np.ndarray, int]:
+    """Python-int numerators over one common denominator of an array of Fractions (inverse of
+    :func:`to_fraction_array`), so that sums and maxima run on integers.
+
+    >>> to_numerators(np.array([Fraction(1, 2), Fraction(-1, 3)], dtype=object))
+    (array([3, -2], dtype=object), 6)
+    """
+    flat = np.asarray(values, dtype=object).ravel()
+    den = math.lcm(1, *{x.denominator for x in flat})
+    out = np.empty(len(flat), dtype=object)
+    out[:] = [x.numerator * (den // x.denominator) for x in flat]
+    return out.reshape(np.shape(values)), den
+
+
 def to_float_array(values: np.ndarray) -> np.ndarray:
     """float64 copy of an array of floats or Fractions."""
     return np.asarray(values, dtype=object).astype(np.float64)

@@ -33,12 +33,10 @@ from types import SimpleNamespace
 
 import numpy as np
 
-from ..arithmetic import FLOAT_ATOL, FLOAT_RTOL, as_fraction
-from ..claims.base import Context
-from ..claims.generalisation import inferred_wvf
+from ..arithmetic import FLOAT_ATOL, FLOAT_RTOL, as_fraction, to_fraction_array, to_numerators
 from ..errors import GolemmError
 from ..policies import task_policy_from_wvf
-from ..rewards import task_reward
+from ..rewards import goal_reward_matrix, task_reward
 from ..solve import TaskSolution, WVFSolution, evaluate_wvf_policy, solve_task, solve_wvf
 from ..world import Task, World
 from .answers import KINDS, POLICY_KINDS, WVF_KINDS, Answer, Axes
@@ -300,9 +298,14 @@ def zero_shot_values(world: World, learnt: Task, other: Task, wvf_values: np.nda
     Theorem 5 in the form its proof uses (``thm-5-proof``), applied to any
     (S, G, A) table; floats stay floats, Fractions stay exact.
     """
-    ctx = Context(world, learnt, other).with_override(wvf=SimpleNamespace(q=wvf_values))
-    inferred = inferred_wvf(ctx, sign=+1, at="s", live=True).max(axis=1)
-    return inferred if wvf_values.dtype == object else _floats(inferred)
+    coeff = goal_reward_matrix(world, other) - goal_reward_matrix(world, learnt)  # (G, n) Fractions
+    shift = (~world.terminated).astype(np.int64).astype(object).dot(coeff.T)  # (S, G): the sum over i
+    if wvf_values.dtype != object:  # as float + Fraction does: the shift rounded once, then added
+        return (np.asarray(wvf_values, dtype=np.float64) + _floats(shift)[:, :, None]).max(axis=1)
+    q_num, q_den = to_numerators(wvf_values)  # exact, on integers: one Fraction per (s, a) at the end
+    s_num, s_den = to_numerators(shift)
+    den = math.lcm(q_den, s_den)
+    return to_fraction_array((q_num * (den // q_den) + (s_num * (den // s_den))[:, :, None]).max(axis=1), den)
 
 
 def judge(world: World, task: Task, answer: Answer, *, penalty=None, other_tasks=(),
