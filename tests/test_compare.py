@@ -395,3 +395,32 @@ def test_the_oracle_itself_passes_on_every_named_instance():
         j = judge(spec.world, m1, answer_from_array(spec.world, wvf, kind="wvf"), penalty=spec.penalty(),
                   other_tasks=[m2])
         assert j.ok, inst.name
+
+
+# ====================================================================== zero-shot values on integers
+@pytest.mark.parametrize("name", ["ring-2x3", "grid-3x2", "random-2x3-seed0", "separation-individual-3x3"])
+def test_zero_shot_values_equal_the_claims_fraction_form(name):
+    """compare's integer-numerator Theorem 5 equals the claims' Fraction form (``inferred_wvf``), exactly for
+    Fractions and bit for bit for floats (a perturbed float table keeps it honest)."""
+    from types import SimpleNamespace
+
+    from golemm_verify.claims.base import Context
+    from golemm_verify.claims.generalisation import inferred_wvf
+    from golemm_verify.claims.named import _built
+    from golemm_verify.diameter import default_penalty
+    from golemm_verify.interfaces.compare import zero_shot_values
+
+    world, task, other = _built(name)
+    penalty = default_penalty(world, task, other)
+    exact = solve_wvf(world, task, penalty).q
+    noisy = solve_wvf(world, task, penalty, arithmetic="float").q
+    noisy = noisy + np.random.default_rng(0).normal(size=noisy.shape) * 1e-3
+    for values in (exact, noisy):
+        ctx = Context(world, task, other).with_override(wvf=SimpleNamespace(q=values))
+        expected = inferred_wvf(ctx, sign=+1, at="s", live=True).max(axis=1)
+        got = zero_shot_values(world, task, other, values)
+        if values.dtype == object:
+            assert got.dtype == object and all(isinstance(x, Fraction) for x in got.ravel())
+            assert (got == expected).all()
+        else:
+            assert np.array_equal(got, expected.astype(np.float64))
