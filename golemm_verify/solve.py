@@ -144,9 +144,12 @@ def wvf_memory_estimate(world: World, method: str = "fast") -> int:
     """
     _check_method(method)
     if method == "fast":
-        from .fastsolve import layered_memory_estimate
+        from .fastsolve import UnsupportedBySolverError, layered_memory_estimate
 
-        return layered_memory_estimate(world, symmetry=True, full_q=True)
+        try:
+            return layered_memory_estimate(world, symmetry=True, full_q=True)
+        except UnsupportedBySolverError:  # solve_wvf falls back to the plain solver
+            return wvf_memory_estimate(world, "plain")
     n_s, n_g, n_a = world.n_states, world.n_joint_goals, world.n_actions
     tables = 3 * n_s * n_g * n_a * 8 + n_s * n_g * 8  # reward, its converted copy, Q-bar
     sweep = 5 * n_s * n_a * 8 * _goal_chunk(n_s, n_g, n_a)

@@ -191,8 +191,10 @@ class World:
     @cached_property
     def terminates_at(self) -> np.ndarray:
         """(S, A, n): goal index entered by agent ``i`` on ``(s, a)`` if it terminates on that step, else -1."""
-        nxt = self.goal_index[self.next_state]  # (S, A, n)
-        return np.where(self.terminated[:, None, :], -1, nxt)
+        out = np.empty((*self.next_state.shape, self.n_agents), dtype=np.int64)
+        for rows in state_chunks(self):
+            out[rows] = np.where(self.terminated[rows, None, :], -1, self.goal_index[self.next_state[rows]])
+        return out
 
     # --------------------------------------------------------------- rewards
     @property
@@ -263,6 +265,8 @@ def _over_denominator(numerators: np.ndarray, denominator) -> tuple[np.ndarray, 
         common = math.gcd(denominator, *(int(x) for x in numerators.ravel()))
     else:
         common = math.gcd(denominator, int(np.gcd.reduce(numerators.ravel(), initial=0)))
+    if common == 1:
+        return numerators, denominator
     return numerators // common, denominator // common
 
 
@@ -270,10 +274,10 @@ def _scale_rewards(rewards: np.ndarray) -> tuple[np.ndarray, int]:
     """Integer numerators over one common denominator; each distinct value is read once."""
     if rewards.dtype.kind == "b":
         raise MalformedWorldError("background rewards must be numbers, got a boolean table")
-    if rewards.dtype.kind in "iu":
-        if rewards.size and int(np.abs(rewards.astype(object)).max()) >= 2**62:
+    if rewards.dtype.kind in "iu":  # the extremes, not one Python int per entry
+        if rewards.size and max(int(rewards.max()), -int(rewards.min())) >= 2**62:
             return rewards.astype(object), 1
-        return rewards.astype(np.int64), 1
+        return rewards.astype(np.int64, copy=False), 1
     flat = rewards.ravel()
     if rewards.dtype.kind == "f":
         distinct, inverse = np.unique(flat, return_inverse=True)
@@ -613,21 +617,42 @@ def _check_tables(world: World) -> None:
         raise MalformedWorldError("reward_denominator must be a positive int")
 
 
+#: (joint state, joint action, agent) entries of one chunk of the validity checks' temporaries.
+CHECK_CHUNK = 2**22
+
+
+def state_chunks(world: World):
+    """Slices of joint states whose (S, A, n) temporaries stay near :data:`CHECK_CHUNK` entries, in order."""
+    rows = max(1, CHECK_CHUNK // max(world.n_actions * world.n_agents, 1))
+    for start in range(0, world.n_states, rows):
+        yield slice(start, min(start + rows, world.n_states))
+
+
+def _first_where(world: World, mask_of) -> tuple[int, ...] | None:
+    """First index (row-major) where ``mask_of(rows)`` (an (s, A, n) bool array) holds, chunk by chunk."""
+    for rows in state_chunks(world):
+        hit = np.argwhere(mask_of(rows))
+        if len(hit):
+            return (rows.start + int(hit[0][0]), *(int(x) for x in hit[0][1:]))
+    return None
+
+
 def _check_goals_absorbing(world: World) -> None:
     term = world.terminated  # (S, n)
-    nxt_local = world.joint_states[world.next_state]  # (S, A, n)
-    moved = term[:, None, :] & (nxt_local != world.joint_states[:, None, :])
-    if moved.any():
-        s, a, i = (int(x) for x in np.argwhere(moved)[0])
+    js, ns = world.joint_states, world.next_state
+    first = _first_where(world, lambda r: term[r, None, :] & (js[ns[r]] != js[r, None, :]))
+    if first is not None:
+        s, a, i = first
         raise GoalNotAbsorbingError(
             f"goals are not absorbing: agent {i} has terminated at {world.state_label(s)[i]!r} "
             f"in joint state {world.state_label(s)} but action {world.action_label(a)} moves it to "
             f"{world.state_label(int(world.next_state[s, a]))[i]!r}",
             witness=(s, a, i),
         )
-    earns = term[:, None, :] & (np.asarray(world.reward_numerator) != 0)
-    if earns.any():
-        s, a, i = (int(x) for x in np.argwhere(earns)[0])
+    rn = np.asarray(world.reward_numerator)
+    first = _first_where(world, lambda r: term[r, None, :] & (rn[r] != 0))
+    if first is not None:
+        s, a, i = first
         r = Fraction(int(world.reward_numerator[s, a, i]), world.reward_denominator)
         raise GoalNotAbsorbingError(
             f"goals are not absorbing: agent {i} has terminated in joint state "
@@ -659,6 +684,8 @@ def _check_termination_possible(world: World) -> None:
 
 def _check_cycles_negative(world: World) -> None:
     """Every cycle among not-all-terminated states must have team reward < 0 (exactly)."""
+    if _every_cycle_edge_negative(world):
+        return
     live = ~world.all_terminated
     no_termination = (world.terminates_at < 0).all(axis=2)  # cycle edges never terminate anyone
     edge_mask = live[:, None] & live[world.next_state] & no_termination
@@ -691,6 +718,20 @@ def _check_cycles_negative(world: World) -> None:
         f"policies are not unbounded from below (Section 2): {' -> '.join(map(str, labels))}",
         witness=cycle,
     )
+
+
+def _every_cycle_edge_negative(world: World) -> bool:
+    """True when every edge a cycle of live joint states could use (live to live, nobody terminating) has
+    team reward < 0: then every such cycle is negative.  Chunk by chunk, no edge list (the common case)."""
+    rn = np.asarray(world.reward_numerator)
+    if rn.dtype == object or world.n_agents * max(int(rn.max(initial=0)), -int(rn.min(initial=0))) >= 2**62:
+        return False  # sums could overflow int64: the exact path below
+    live = ~world.all_terminated
+    for rows in state_chunks(world):
+        edge = live[rows, None] & live[world.next_state[rows]] & (world.terminates_at[rows] < 0).all(axis=2)
+        if edge.any() and rn[rows][edge].sum(axis=1).max() >= 0:
+            return False
+    return True
 
 
 def _find_nonnegative_cycle(src, dst, weight, comp) -> list[int] | None:

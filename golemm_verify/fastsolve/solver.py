@@ -52,8 +52,13 @@ from .symmetry import all_permutations, require_symmetry, state_map, symmetry_pr
 INT_UNKNOWN = np.int64(-(2**62))
 
 
+#: Up to this many agents the layer tables have ``2**n`` rows whatever the world's size.
+MAX_DENSE_AGENTS = 16
+
+
 class UnsupportedBySolverError(GolemmError):
-    """The layered solver cannot take this instance exactly (int64 could overflow); use ``method="plain"``."""
+    """The layered solver cannot take this instance (int64 could overflow, or too many agents for its
+    tables); use ``method="plain"``."""
 
 
 # ====================================================================== layers
@@ -91,8 +96,15 @@ def layers_of(world: World, *, goal_axis: bool = True) -> Layers:
     """The layers of ``world`` by terminated set, with Theorem 6's goal projection per layer.
 
     ``goal_axis=False`` gives the layers of a task (Section 2): one value column per layer, no goals.
+    The tables are indexed by terminated set (``2**n`` rows): refused with
+    :class:`UnsupportedBySolverError` when that outgrows the world (many agents, few states).
     """
     n = world.n_agents
+    if n > MAX_DENSE_AGENTS and 2**n > world.n_states:
+        raise UnsupportedBySolverError(
+            f"{world.name}: {n} agents give 2**{n} terminated sets, more than its {world.n_states:,} joint "
+            "states; the layered solver indexes its tables by terminated set (use method='plain')"
+        )
     mask = (world.terminated.astype(np.int64) << np.arange(n, dtype=np.int64)[None, :]).sum(axis=1)
     counts = np.bincount(mask, minlength=2**n)
     order = np.argsort(mask, kind="stable")

@@ -143,13 +143,15 @@ def check_product_encodable(sizes: Sequence[int], what: str) -> None:
         )
 
 
-def state_indices(joint_states: np.ndarray, sizes: Sequence[int], local: np.ndarray) -> np.ndarray:
+def state_indices(joint_states: np.ndarray, sizes: Sequence[int], local: np.ndarray, codes=None) -> np.ndarray:
     """Index into ``joint_states`` (lexicographic) of every row of local indices in ``local``.
 
+    ``codes`` (optional) is ``joint_states @ strides``, computed once by a caller that asks in chunks.
     Raises :class:`TransitionOutOfRangeError` naming a row that is no joint state.
     """
     strides = np.array([math.prod(sizes[i + 1 :]) for i in range(len(sizes))], dtype=np.int64)
-    codes = joint_states @ strides  # ascending: joint_states is lexicographic
+    if codes is None:
+        codes = joint_states @ strides  # ascending: joint_states is lexicographic
     wanted = local @ strides
     idx = np.searchsorted(codes, wanted)
     idx = np.minimum(idx, len(codes) - 1)
@@ -187,16 +189,36 @@ def assemble_world(
         agents get 0 (agent-level termination, Section 2).
     """
     sizes = [len(ls) for ls in local_states]
-    next_state = state_indices(joint_states, sizes, next_local)
+    return world_from_next_state(
+        name=name, local_states=local_states, actions=actions, goals=goals, joint_states=joint_states,
+        next_state=state_indices(joint_states, sizes, next_local), live_reward=live_reward,
+        homogeneous=homogeneous, description=description,
+    )
+
+
+def world_from_next_state(
+    *,
+    name: str,
+    local_states: Sequence[Sequence],
+    actions: Sequence[Sequence[str]],
+    goals: Sequence[Sequence[int]],
+    joint_states: np.ndarray,
+    next_state: np.ndarray,
+    live_reward,
+    homogeneous: bool,
+    description: str,
+) -> World:
+    """:func:`assemble_world` from the transition table ``next_state`` (S, A) instead of local states."""
     terminated = np.zeros(joint_states.shape, dtype=bool)
     for i, gs in enumerate(goals):
         terminated[:, i] = np.isin(joint_states[:, i], np.asarray(gs, dtype=np.int64))
-    paid = ~np.broadcast_to(terminated[:, None, :], next_local.shape)
+    shape = (*next_state.shape, len(local_states))
+    paid = ~np.broadcast_to(terminated[:, None, :], shape)
     step = as_fraction(live_reward) if np.ndim(live_reward) == 0 else None
     if step is not None and abs(step.numerator) < 2**62:  # one rational for all: integer tables, no objects
         reward, denominator = np.where(paid, np.int64(step.numerator), np.int64(0)), step.denominator
     else:
-        reward, denominator = np.empty(next_local.shape, dtype=object), 1
+        reward, denominator = np.empty(shape, dtype=object), 1
         reward[...] = live_reward
         reward[~paid] = Fraction(0)
     return World.from_tables(
@@ -255,32 +277,41 @@ def cell_world(
         raise MalformedWorldError(f"world {name} has no valid joint state")
     joint_states = exclusive_joint_states(local_cells) if exclusive else product_joint_states(sizes)
     joint_actions = joint_action_table([len(a) for a in actions])
-    proposed = np.stack(
-        [
-            np.asarray(proposals[i])[joint_states[:, i][:, None], joint_actions[:, i][None, :]]
-            for i in range(len(sizes))
-        ],
-        axis=-1,
-    )  # (S, A, n)
-    if exclusive:
-        cells = np.stack(
-            [np.asarray(local_cells[i])[joint_states[:, i]] for i in range(len(sizes))], axis=-1
-        )[:, None, :]
-        targets = np.stack(
-            [np.asarray(local_cells[i])[proposed[..., i]] for i in range(len(sizes))], axis=-1
-        )
-        final = resolve_moves(cells, targets)
-        next_local = np.where(final == targets, proposed, joint_states[:, None, :])
-    else:
-        next_local = proposed
-    return assemble_world(
+    strides = np.array([math.prod(sizes[i + 1 :]) for i in range(len(sizes))], dtype=np.int64)
+    codes = joint_states @ strides
+    next_state = np.empty((len(joint_states), n_actions), dtype=np.int64)
+    rows = max(1, BUILD_CHUNK // max(n_actions * len(sizes), 1))
+    for start in range(0, len(joint_states), rows):  # bounded temporaries: one chunk of joint states at a time
+        chunk = joint_states[start:start + rows]
+        next_local = _next_local(chunk, joint_actions, local_cells, proposals, exclusive)
+        next_state[start:start + rows] = state_indices(joint_states, sizes, next_local, codes)
+    return world_from_next_state(
         name=name,
         local_states=local_states,
         actions=actions,
         goals=goals,
         joint_states=joint_states,
-        next_local=next_local,
+        next_state=next_state,
         live_reward=step_reward,
         homogeneous=homogeneous,
         description=description,
     )
+
+
+#: (joint state, joint action, agent) entries of one chunk of :func:`cell_world`'s temporaries.
+BUILD_CHUNK = 2**22
+
+
+def _next_local(joint_states, joint_actions, local_cells, proposals, exclusive: bool) -> np.ndarray:
+    """(s, A, n) local states after every joint action from the rows of ``joint_states`` (conflict rule applied)."""
+    n = joint_states.shape[1]
+    proposed = np.stack(
+        [np.asarray(proposals[i])[joint_states[:, i][:, None], joint_actions[:, i][None, :]] for i in range(n)],
+        axis=-1,
+    )  # (s, A, n)
+    if not exclusive:
+        return proposed
+    cells = np.stack([np.asarray(local_cells[i])[joint_states[:, i]] for i in range(n)], axis=-1)[:, None, :]
+    targets = np.stack([np.asarray(local_cells[i])[proposed[..., i]] for i in range(n)], axis=-1)
+    final = resolve_moves(cells, targets)
+    return np.where(final == targets, proposed, joint_states[:, None, :])
