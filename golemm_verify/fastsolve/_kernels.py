@@ -54,26 +54,51 @@ def step_reward(s, a, digits, live_mask, term_at, background, scale, goal_reward
 
 
 @njit
-def reverse_edges(n_local, src, dst, weight):
-    """Reverse CSR of a layer's internal edges, parallel edges merged by their largest weight.
+def layer_edges(states, next_state, mask, pos, layer_mask, background, scale, den, like):
+    """Reverse CSR of the internal edges of one layer, straight from the world's tables.
 
-    Returns ``ptr`` (n_local + 1), ``pred`` and ``w``: the predecessors ``p`` of
-    local state ``t`` are ``pred[ptr[t]:ptr[t + 1]]`` with edge weights ``w``.
+    An internal edge ``l -> t`` is an action of ``s = states[l]`` whose successor ``P(s, a) != s`` lies in
+    the same layer (nobody terminates: background rewards only, ``sum_i R_B^i * scale``, in the value
+    dtype of ``like``); parallel edges are merged by their largest weight.  Returns ``ptr``
+    (n_local + 1), ``pred``, ``w`` (the predecessors of local state ``t`` are
+    ``pred[ptr[t]:ptr[t + 1]]``) and whether some internal reward is > 0 (label setting is then not exact).
     """
+    n_local = len(states)
+    n_actions = next_state.shape[1]
     count = np.zeros(n_local + 1, dtype=np.int64)
-    for e in range(len(dst)):
-        count[dst[e] + 1] += 1
+    for ls in range(n_local):
+        s = states[ls]
+        for a in range(n_actions):
+            s2 = next_state[s, a]
+            if mask[s2] == layer_mask and s2 != s:
+                count[pos[s2] + 1] += 1
     for t in range(n_local):
         count[t + 1] += count[t]
     fill = count[:-1].copy()
-    pred = np.empty(len(dst), dtype=np.int64)
-    w = np.empty(len(dst), dtype=weight.dtype)
-    for e in range(len(dst)):
-        k = fill[dst[e]]
-        pred[k] = src[e]
-        w[k] = weight[e]
-        fill[dst[e]] += 1
-    # merge parallel edges (same p -> t) in place, keeping the largest weight
+    pred = np.empty(count[n_local], dtype=np.int64)
+    w = np.full(count[n_local], like)  # the value dtype of like
+    positive = False
+    for ls in range(n_local):
+        s = states[ls]
+        for a in range(n_actions):
+            s2 = next_state[s, a]
+            if mask[s2] == layer_mask and s2 != s:
+                r = 0
+                for i in range(background.shape[2]):
+                    r += background[s, a, i] * scale
+                if r > 0:
+                    positive = True
+                t = pos[s2]
+                pred[fill[t]] = ls
+                w[fill[t]] = to_value(r, den, like)
+                fill[t] += 1
+    ptr, pred, w = _merge_parallel(n_local, count, pred, w)
+    return ptr, pred, w, positive
+
+
+@njit
+def _merge_parallel(n_local, count, pred, w):
+    """Merge parallel edges (same p -> t) of a reverse CSR in place, keeping the largest weight."""
     seen = np.full(n_local, -1, dtype=np.int64)
     ptr = np.zeros(n_local + 1, dtype=np.int64)
     out = 0
@@ -95,7 +120,7 @@ def reverse_edges(n_local, src, dst, weight):
 
 
 @njit
-def exit_values(layer_states, exit_ptr, exit_act, goals, mask, layer_mask, next_state, pos, offset, n_goals,
+def exit_values(layer_states, goals, mask, layer_mask, next_state, pos, offset, n_goals,
                 stride, sizes, term_at, background, scale, goal_reward, penalty, v_flat, v_layer, unknown, den):
     """``v_layer[l, g] = max`` over the actions of ``s = layer_states[l]`` that terminate an agent of
     ``R-bar(s, g, a) + V-bar(P(s, a), g)``, the successor read in its own (already solved) layer
@@ -113,10 +138,11 @@ def exit_values(layer_states, exit_ptr, exit_act, goals, mask, layer_mask, next_
         for ls in range(len(layer_states)):
             s = layer_states[ls]
             best = unknown
-            for e in range(exit_ptr[ls], exit_ptr[ls + 1]):
-                a = exit_act[e]
+            for a in range(next_state.shape[1]):
                 s2 = next_state[s, a]
                 m2 = mask[s2]
+                if m2 == layer_mask:
+                    continue
                 r = step_reward(s, a, digits, live, term_at, background, scale, goal_reward, penalty)
                 g2 = 0
                 for i in range(n):

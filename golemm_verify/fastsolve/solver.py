@@ -493,20 +493,12 @@ def _solve_layer(world, lay, m, goals, view, v_flat, rw, background, unknown, la
     if len(goals) == 0:
         return
     states = lay.states[m]
-    succ = world.next_state[states]  # (k, A)
-    succ_mask = lay.mask[succ]
-    internal = (succ_mask == m) & (succ != states[:, None])
-    exits = succ_mask != m
-    ex_rows, ex_act = np.nonzero(exits)
-    exit_ptr = np.concatenate([[0], np.cumsum(np.bincount(ex_rows, minlength=len(states)))]).astype(np.int64)
-    K.exit_values(states, exit_ptr, ex_act.astype(np.int64), goals.astype(np.int64), lay.mask, np.int64(m),
-                  world.next_state, lay.pos, lay.offset, lay.n_goals, lay.stride, lay.sizes, world.terminates_at,
-                  background, rw.scale, rw.goal_reward, rw.penalty, v_flat, view, unknown, rw.denominator)
-    src, act = np.nonzero(internal)
-    w_int = background[states[src], act, :].sum(axis=1) * rw.scale  # nobody terminates: background only
-    weight = w_int.astype(np.float64) / rw.denominator if view.dtype == np.float64 else w_int
-    ptr, pred, w = K.reverse_edges(len(states), src.astype(np.int64), lay.pos[succ[src, act]], weight)
-    if label_setting == "auto" and (w_int <= 0).all():
+    K.exit_values(states, goals.astype(np.int64), lay.mask, np.int64(m), world.next_state, lay.pos, lay.offset,
+                  lay.n_goals, lay.stride, lay.sizes, world.terminates_at, background, rw.scale, rw.goal_reward,
+                  rw.penalty, v_flat, view, unknown, rw.denominator)
+    ptr, pred, w, positive = K.layer_edges(states, world.next_state, lay.mask, lay.pos, np.int64(m), background,
+                                           rw.scale, rw.denominator, unknown)
+    if label_setting == "auto" and not positive:
         K.label_setting(ptr, pred, w, goals.astype(np.int64), view, unknown)
         counts["ls"] += 1
     else:
