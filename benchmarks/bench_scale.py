@@ -65,11 +65,13 @@ LARGE = {"4x4x3/4": (4, 4, 3, 4)}
 #: the --scaling sweep: |S| grows with the grid, |G| with the goals, n from 2 to 4 (layered solver only)
 SCALING = {
     "2x7x7/4": (2, 7, 7, 4), "2x7x7/6": (2, 7, 7, 6), "3x6x6/4": (3, 6, 6, 4), "3x5x5/5": (3, 5, 5, 5),
+    "3x7x7/4": (3, 7, 7, 4), "3x9x9/4": (3, 9, 9, 4), "4x4x4/4": (4, 4, 4, 4),
 }
 SCALING_NAMES = ("2x5x5/4", "2x7x7/4", "2x7x7/6", "2x7x7/8", "2x10x10/8", "3x4x4/4", "3x5x5/4", "3x5x5/5",
-                 "3x6x6/4", "4x3x3/4", "4x4x3/4")
-#: the memory the scaling section extrapolates to
-TARGET_GIB = 24
+                 "3x6x6/4", "3x7x7/4", "3x9x9/4", "4x3x3/4", "4x4x3/4", "4x4x4/4")
+#: the memory budgets the scaling section reports the largest instance for (measured below the cap, else
+#: extrapolated and marked so)
+TARGET_GIB = (8, 16, 24)
 INSTANCES.update(LARGE)
 INSTANCES.update(SCALING)
 #: goal-drawing seed per instance (0 unless the seed-0 goals leave some joint state unable to terminate)
@@ -330,16 +332,20 @@ def worker(name: str, method: str, dump: str) -> dict:
     return {**info, "seconds": seconds, "peak_mib": peak, "delta_mib": peak - rss0, "goals": goals, "note": note}
 
 
-def _run(name: str, method: str) -> tuple[dict, object]:
+def _run(name: str, method: str, python: str | None = None) -> tuple[dict, object]:
+    """One worker process (``python``: another interpreter, e.g. main's venv for the "before" columns)."""
     import numpy as np
 
     with tempfile.TemporaryDirectory() as tmp:
         dump = os.path.join(tmp, "v.npy")
-        proc = subprocess.run([sys.executable, __file__, "--worker", name, method, dump], capture_output=True,
-                              text=True, cwd=REPO)
+        t0 = time.perf_counter()
+        proc = subprocess.run([python or sys.executable, __file__, "--worker", name, method, dump],
+                              capture_output=True, text=True, cwd=REPO)
         if proc.returncode != 0:
-            return {"error": proc.stderr.strip().splitlines()[-1] if proc.stderr else "failed"}, None
+            last = proc.stderr.strip().splitlines()[-1] if proc.stderr.strip() else f"exit status {proc.returncode}"
+            return {"error": "MemoryError (over the address-space cap)" if "MemoryError" in last else last}, None
         out = json.loads(proc.stdout.strip().splitlines()[-1])
+        out["process_s"] = time.perf_counter() - t0
         values = np.load(dump) if os.path.exists(dump) else None
     return out, values
 
@@ -381,8 +387,11 @@ def main(argv=None) -> int:
     parser.add_argument("--methods", nargs="+", choices=METHODS, default=list(METHODS))
     parser.add_argument("--repeat", type=int, default=1)
     parser.add_argument("--scaling", action="store_true",
-                        help="the layered solver alone on the scaling sweep (|S|, |G|, n = 2..4), with peak memory "
-                        f"and an extrapolation to {TARGET_GIB} GiB")
+                        help="the layered solver alone on the scaling sweep (|S|, |G|, n = 2..4), build and solve "
+                        f"times, peak memory and bytes per (s, a), and the largest grid within {TARGET_GIB} GiB")
+    parser.add_argument("--before", metavar="PYTHON",
+                        help="with --scaling: also run every instance with this interpreter (e.g. main's "
+                        "/work/main/.venv/bin/python, its golemm_verify) and show it side by side as 'before'")
     parser.add_argument("--markdown", help="write the tables to this file (refused if it exists, see --overwrite)")
     parser.add_argument("--overwrite", action="store_true",
                         help="replace an existing --markdown file atomically (with --scaling: only its "
@@ -395,7 +404,7 @@ def main(argv=None) -> int:
         print(f"error: {args.markdown} exists; pass --overwrite to replace it", file=sys.stderr)
         return 2
     if args.scaling:
-        return scaling(args.instances or list(SCALING_NAMES), args.markdown, argv)
+        return scaling(args.instances or list(SCALING_NAMES), args.markdown, argv, args.before)
     names = args.instances or ([n for n in INSTANCES if n not in LARGE and n not in SCALING] if args.full
                                else list(QUICK))
     methods = ["layered"] + [m for m in args.methods if m != "layered"]
@@ -447,15 +456,19 @@ def _write_atomically(path: str, text: str) -> None:
         raise
 
 
-def scaling(names, markdown, argv) -> int:
-    """One layered (exact) solve per instance, each in its own process; table, then the 24 GiB extrapolation."""
+def scaling(names, markdown, argv, before: str | None = None) -> int:
+    """One layered (exact) solve per instance, each in its own process (and with ``before``'s interpreter);
+    the table, then the largest grids within each of TARGET_GIB."""
     rows = []
     for name in names:
-        out, _ = _run(name, "layered")
-        print(f"scaling {name:10s} {out.get('build_s', float('nan')):8.2f} s build  "
-              f"{out.get('seconds', float('nan')):8.3f} s solve  {out.get('peak_mib', float('nan')):8.0f} MiB "
-              f"{out.get('error', '')}", file=sys.stderr, flush=True)
-        rows.append((name, out))
+        outs = {}
+        for label, python in (("before", before), ("after", None)) if before else (("after", None),):
+            out, _ = _run(name, "layered", python)
+            print(f"scaling {label:6s} {name:10s} {out.get('build_s', float('nan')):8.2f} s build  "
+                  f"{out.get('seconds', float('nan')):8.3f} s solve  {out.get('peak_mib', float('nan')):8.0f} MiB "
+                  f"{out.get('error', '')}", file=sys.stderr, flush=True)
+            outs[label] = out
+        rows.append((name, outs))
     text = render_scaling(rows)
     print(text)
     if markdown:
@@ -466,52 +479,86 @@ def scaling(names, markdown, argv) -> int:
     return 0
 
 
+def _cells(out: dict | None) -> str:
+    """build s | solve s | peak MiB | bytes per (s, a) of one worker, or its error across the four cells."""
+    if out is None:
+        return " | | | "
+    if "seconds" not in out:
+        return f"{out.get('error') or out.get('skipped')} | | | "
+    per_sa = out["peak_mib"] * 2**20 / (out["n_states"] * out["n_actions"])
+    return f"{out['build_s']:.2f} | {out['seconds']:.3f} | {out['peak_mib']:.0f} | {per_sa:.0f}"
+
+
 def render_scaling(rows) -> str:
-    """The measured table, then the largest grids within TARGET_GIB for 3 and 4 agents (extrapolated)."""
+    """The measured table (before/after when both ran), then the largest grids within each of TARGET_GIB."""
     from golemm_verify.fastsolve import exclusive_memory_estimate
     from golemm_verify.worlds.grid import grid_joint_state_count
 
-    lines = ["Measured, one round, layered exact solver (Theorem 7 on): build = world construction (s); "
-             "solve = layered solve (s); store = the solver's own memory estimate (V-bar store, one layer's edges, "
-             "permutation maps); after build / peak = peak RSS of the process after building the world / at the "
-             "end (MiB, the interpreter and numba included).", "",
-             "| instance | n | \\|S\\| | \\|G\\| | \\|A\\| | build s | solve s | store MiB | after build MiB "
-             "| peak MiB |",
-             "|---|---|---|---|---|---|---|---|---|---|"]
+    both = any("before" in outs for _, outs in rows)
+    lines = ["Measured, one round, layered exact solver (Theorem 7 on), each instance in a fresh process: build = "
+             "world construction and validation (s); solve = layered solve of V-bar* for every joint goal (s, after "
+             "one untimed warm-up solve that loads numba's cache); process = the worker's wall clock, imports "
+             "and warm-up included; peak = peak RSS of the process (MiB, the interpreter and numba included); "
+             "B/(s,a) = peak bytes per joint state-action; store = the solver's own estimate (V-bar store, one "
+             "layer's edges, permutation maps).", ""]
+    head = "| instance | n | \\|S\\| | \\|G\\| | \\|A\\| | (s, a) |"
+    cols = ("build s", "solve s", "peak MiB", "B/(s,a)")
+    if both:
+        cols = tuple(f"{c} before" for c in cols) + tuple(f"{c} after" for c in cols)
+    cols += ("process s", "store MiB")
+    lines += [head + "".join(f" {c} |" for c in cols), "|" + "---|" * (6 + len(cols))]
     measured = {}
-    for name, out in rows:
-        if "seconds" not in out:
-            lines.append(f"| {name} | | | | | | - | | | {out.get('error') or out.get('skipped')} |")
+    for name, outs in rows:
+        after = outs["after"]
+        info = after if "n_states" in after else outs.get("before", {})
+        if "n_states" not in info:
+            lines.append(f"| {name} | | | | | | {_cells(after)} |")
             continue
-        measured[name] = out
-        lines.append(f"| {name} | {out['n_agents']} | {out['n_states']:,} | {out['n_goals']:,} | {out['n_actions']:,} "
-                     f"| {out['build_s']:.2f} | {out['seconds']:.3f} | {out['estimate_mib']:.0f} "
-                     f"| {out['build_peak_mib']:.0f} | {out['peak_mib']:.0f} |")
-    lines += ["", f"Within {TARGET_GIB} GiB (extrapolated, square-ish grids with 4 goals): the peak is modelled as "
-              "base + c * |S||A| (the world's tables, its construction's temporaries and the solver's edge tables "
-              "all grow with |S||A|) + the V-bar store estimate, with base and c fitted to the two largest "
-              "measured instances of each n; the joint-state counts are exact (closed form), the peaks are not "
-              "measured.", ""]
+        if "seconds" in after:
+            measured[name] = after
+        lead = (f"| {name} | {info['n_agents']} | {info['n_states']:,} | {info['n_goals']:,} | {info['n_actions']:,} "
+                f"| {info['n_states'] * info['n_actions'] / 1e6:.1f} M |")
+        tail = (f" {after.get('process_s', float('nan')):.1f} | {after.get('estimate_mib', float('nan')):.0f} |")
+        lines.append(lead + (f" {_cells(outs.get('before'))} |" if both else "") + f" {_cells(after)} |" + tail)
+    lines += ["", "Largest square-ish grid with 4 goals whose build + layered solve fits a budget: **measured** when "
+              "an instance at least that large ran under this run's address-space cap; otherwise *extrapolated*: the "
+              "peak modelled as base + c * |S||A| (the world's tables and the solver's edge tables grow with "
+              "|S||A|) + the V-bar store estimate, base and c fitted to the two largest measured instances of each "
+              "n (joint-state counts exact, closed form).", ""]
     for n in (3, 4):
-        pts = sorted(((o["n_states"] * o["n_actions"], o["peak_mib"] - o["estimate_mib"]) for o in measured.values()
-                      if o["n_agents"] == n and o["n_goals"] == 4**n), key=lambda p: p[0])
+        pts = sorted(((o["n_states"] * o["n_actions"], o["peak_mib"] - o["estimate_mib"], name)
+                      for name, o in measured.items() if o["n_agents"] == n and o["n_goals"] == 4**n),
+                     key=lambda p: p[0])
         if len(pts) < 2:
             lines.append(f"* {n} agents: fewer than two measured instances, no extrapolation.")
             continue
-        (x0, y0), (x1, y1) = pts[-2], pts[-1]
+        (x0, y0, _), (x1, y1, _) = pts[-2], pts[-1]
         c = (y1 - y0) / (x1 - x0)
         base = y1 - c * x1
-        best = None
-        for side in range(3, 40):
-            for w, h in ((side, side), (side + 1, side)):
-                s_count = grid_joint_state_count(w, h, 4, n)
-                peak = base + c * s_count * 5**n + exclusive_memory_estimate(w * h, 4, n, 5**n, symmetry=True) / 2**20
-                if peak <= TARGET_GIB * 1024:
-                    best = (w, h, s_count, peak)
-        if best:
+        for budget in TARGET_GIB:
+            fitting = [name for name, o in measured.items() if o["n_agents"] == n and o["n_goals"] == 4**n
+                       and o["peak_mib"] <= budget * 1024]
+            best = None
+            for side in range(3, 40):
+                for w, h in ((side, side), (side + 1, side)):
+                    s_count = grid_joint_state_count(w, h, 4, n)
+                    peak = base + c * s_count * 5**n + exclusive_memory_estimate(w * h, 4, n, 5**n,
+                                                                                 symmetry=True) / 2**20
+                    if peak <= budget * 1024:
+                        best = (w, h, s_count, peak)
+            if best is None:
+                continue
             w, h, s_count, peak = best
-            lines.append(f"* {n} agents, 4 goals: up to about a {w}x{h} grid ({s_count:,} joint states, predicted peak "
-                         f"{peak / 1024:.1f} GiB; fit c = {c * 2**20:.0f} bytes per (s, a), base {base:.0f} MiB).")
+            largest = max(fitting, key=lambda k: measured[k]["n_states"], default=None)
+            if largest is not None and measured[largest]["n_states"] >= s_count:
+                o = measured[largest]
+                lines.append(f"* {n} agents, {budget} GiB: **measured** {largest} ({o['n_states']:,} joint states, "
+                             f"peak {o['peak_mib'] / 1024:.2f} GiB).")
+            else:
+                seen = f"; largest measured {largest}" if largest else ""
+                lines.append(f"* {n} agents, {budget} GiB: *extrapolated* up to about a {w}x{h} grid "
+                             f"({s_count:,} joint states, predicted peak {peak / 1024:.1f} GiB; fit c = "
+                             f"{c * 2**20:.0f} bytes per (s, a), base {base:.0f} MiB{seen}).")
     return "\n".join(lines)
 
 

@@ -416,8 +416,13 @@ def _payable_mask(world: World) -> np.ndarray:
 
 
 def _payable_background_rewards(world: World) -> list[Fraction]:
-    nums = np.asarray(world.reward_numerator)[_payable_mask(world)]
-    return [Fraction(int(x), world.reward_denominator) for x in np.unique(nums)]
+    """The distinct background rewards actually paid (as :func:`_payable_mask`), ascending; chunk by chunk."""
+    nums = np.asarray(world.reward_numerator)
+    distinct = set()
+    for rows in state_chunks(world):
+        mask = ~world.terminated[rows, None, :] & (world.terminates_at[rows] < 0)
+        distinct.update(np.unique(nums[rows][mask]).tolist())
+    return [Fraction(int(x), world.reward_denominator) for x in sorted(distinct)]
 
 
 # ====================================================================== builder
