@@ -190,8 +190,13 @@ class World:
 
     @cached_property
     def terminates_at(self) -> np.ndarray:
-        """(S, A, n): goal index entered by agent ``i`` on ``(s, a)`` if it terminates on that step, else -1."""
-        out = np.empty((*self.next_state.shape, self.n_agents), dtype=np.int64)
+        """(S, A, n): goal index entered by agent ``i`` on ``(s, a)`` if it terminates on that step, else -1.
+
+        The smallest signed integer dtype that holds every goal index (int8 up to 127 goals per agent).
+        """
+        most = max(len(g) for g in self.goals)
+        dtype = np.int8 if most <= 127 else np.int16 if most <= 2**15 - 1 else np.int64
+        out = np.empty((*self.next_state.shape, self.n_agents), dtype=dtype)
         for rows in state_chunks(self):
             out[rows] = np.where(self.terminated[rows, None, :], -1, self.goal_index[self.next_state[rows]])
         return out
