@@ -379,7 +379,7 @@ class RewardBounds:
         non-terminated agents on steps where they do not terminate.  When no
         reward is negative, ``r_min = -1`` (any negative bound is valid then).
         """
-        rewards = _payable_background_rewards(world) + [r for t in tasks for r in t.all_rewards()]
+        rewards = _payable_background_extremes(world) + [r for t in tasks for r in t.all_rewards()]
         r_min = min(rewards, default=Fraction(0))
         r_max = max([*rewards, Fraction(0)])
         if r_min >= 0:
@@ -420,14 +420,17 @@ def _payable_mask(world: World) -> np.ndarray:
     return (~world.terminated[:, None, :]) & (world.terminates_at < 0)
 
 
-def _payable_background_rewards(world: World) -> list[Fraction]:
-    """The distinct background rewards actually paid (as :func:`_payable_mask`), ascending; chunk by chunk."""
+def _payable_background_extremes(world: World) -> list[Fraction]:
+    """The smallest and largest background reward actually paid (as :func:`_payable_mask`; none if nothing
+    is paid), chunk by chunk."""
     nums = np.asarray(world.reward_numerator)
-    distinct = set()
+    low = high = None
     for rows in state_chunks(world):
-        mask = ~world.terminated[rows, None, :] & (world.terminates_at[rows] < 0)
-        distinct.update(np.unique(nums[rows][mask]).tolist())
-    return [Fraction(int(x), world.reward_denominator) for x in sorted(distinct)]
+        paid = nums[rows][~world.terminated[rows, None, :] & (world.terminates_at[rows] < 0)]
+        if len(paid):
+            low = paid.min() if low is None else min(low, paid.min())
+            high = paid.max() if high is None else max(high, paid.max())
+    return [] if low is None else [Fraction(int(x), world.reward_denominator) for x in (low, high)]
 
 
 # ====================================================================== builder
