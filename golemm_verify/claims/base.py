@@ -32,6 +32,11 @@ from ..rewards import penalty_bound
 from ..solve import TaskSolution, WVFSolution, solve_task, solve_wvf
 from ..world import RewardBounds, Task, World
 
+#: The claims' solver: the plain reference.  Their worlds are tiny (tens of joint states) and solved thousands
+#: of times, where the layered solver's per-call overhead makes it 2-6x slower (measured on the named
+#: instances); both give identical tables (tests/test_fastsolve.py).
+CLAIM_METHOD = "plain"
+
 HOLDS = "holds"
 VIOLATED = "violated"
 
@@ -157,33 +162,37 @@ class Context:
 
     @cached_property
     def task_solution(self) -> TaskSolution:
-        return self._get("task_solution", lambda: solve_task(self.world, self.task, arithmetic=self.arithmetic))
+        return self._get("task_solution",
+                         lambda: solve_task(self.world, self.task, arithmetic=self.arithmetic, method=CLAIM_METHOD))
 
     @cached_property
     def other_task_solution(self) -> TaskSolution:
         return self._get(
             "other_task_solution",
-            lambda: solve_task(self.world, self.other_task, arithmetic=self.arithmetic),
+            lambda: solve_task(self.world, self.other_task, arithmetic=self.arithmetic, method=CLAIM_METHOD),
         )
 
     @cached_property
     def wvf(self) -> WVFSolution:
         return self._get(
-            "wvf", lambda: solve_wvf(self.world, self.task, self.penalty, arithmetic=self.arithmetic)
+            "wvf",
+            lambda: solve_wvf(self.world, self.task, self.penalty, arithmetic=self.arithmetic, method=CLAIM_METHOD),
         )
 
     @cached_property
     def other_wvf(self) -> WVFSolution:
         return self._get(
             "other_wvf",
-            lambda: solve_wvf(self.world, self.other_task, self.penalty, arithmetic=self.arithmetic),
+            lambda: solve_wvf(self.world, self.other_task, self.penalty, arithmetic=self.arithmetic,
+                              method=CLAIM_METHOD),
         )
 
     @cached_property
     def background_wvf(self) -> WVFSolution:
         return self._get(
             "background_wvf",
-            lambda: solve_wvf(self.world, self.background, self.penalty, arithmetic=self.arithmetic),
+            lambda: solve_wvf(self.world, self.background, self.penalty, arithmetic=self.arithmetic,
+                              method=CLAIM_METHOD),
         )
 
     @cached_property

@@ -163,8 +163,9 @@ def flip_goal_rewards(ctx: Context) -> Context:
     """Planted bug: the *task's* WVF replaced by the WVF of the other task (wrong goal rewards)."""
     flipped = Task(tuple(tuple(-r for r in row) for row in ctx.task.goal_reward), name="flipped")
     from ..solve import solve_wvf
+    from .base import CLAIM_METHOD
 
-    wrong = solve_wvf(ctx.world, flipped, ctx.penalty, arithmetic=ctx.arithmetic)
+    wrong = solve_wvf(ctx.world, flipped, ctx.penalty, arithmetic=ctx.arithmetic, method=CLAIM_METHOD)
     return ctx.with_override(wvf=dataclasses.replace(wrong, task=ctx.task))
 
 

@@ -382,10 +382,12 @@ def pay_goal_entry_twice(ctx: Context) -> Context:
     """
     from ..solve import solve_wvf
     from ..world import Task
+    from .base import CLAIM_METHOD
 
     world = ctx.world
     shifted = Task.from_rewards(world, [[r - 1 for r in row] for row in ctx.task.goal_reward], name="M - 1")
-    return ctx.with_override(wvf=solve_wvf(world, shifted, ctx.penalty, arithmetic=ctx.arithmetic))
+    return ctx.with_override(wvf=solve_wvf(world, shifted, ctx.penalty, arithmetic=ctx.arithmetic,
+                                           method=CLAIM_METHOD))
 
 
 def sink_reachable_values(ctx: Context) -> Context:

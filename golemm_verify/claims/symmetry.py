@@ -161,6 +161,7 @@ def asymmetric_policy(ctx: Context) -> np.ndarray:
     """
     from ..solve import solve_wvf
     from ..world import World
+    from .base import CLAIM_METHOD
 
     world = ctx.world
     rewards = np.asarray(world.reward_numerator).copy()
@@ -170,7 +171,7 @@ def asymmetric_policy(ctx: Context) -> np.ndarray:
         goals=world.goals, joint_states=world.joint_states, next_state=world.next_state,
         reward_numerator=rewards, reward_denominator=world.reward_denominator,
     )
-    return greedy_wvf_policy(solve_wvf(skewed, ctx.task, ctx.penalty, arithmetic="exact"))
+    return greedy_wvf_policy(solve_wvf(skewed, ctx.task, ctx.penalty, arithmetic="exact", method=CLAIM_METHOD))
 
 
 def check_homogeneity_assumption(ctx: Context) -> Verdict:
