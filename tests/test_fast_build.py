@@ -83,3 +83,40 @@ def test_compiled_rule_equals_numpy_rule_on_many_random_rows(monkeypatch):
     cells = np.argsort(rng.random((50, 9)), axis=1)[:, None, :3]
     targets = rng.integers(9, size=(50, 7, 3))
     assert np.array_equal(resolve_moves(cells, targets), resolve_moves_numpy(cells, targets))
+
+
+# ====================================================================== chunked build and validation
+@pytest.mark.parametrize("name,build", BUILDS[:6] + BUILDS[-3:-2],
+                         ids=[b.values[0] if hasattr(b, "values") else b[0] for b in BUILDS[:6] + BUILDS[-3:-2]])
+def test_chunked_build_and_checks_give_the_same_world(name, build, monkeypatch):
+    """One joint state per chunk (build and validity checks) gives the tables of the default chunking."""
+    import golemm_verify.world as world_module
+
+    reference = build()
+    monkeypatch.setattr(tables_module, "BUILD_CHUNK", 1)
+    monkeypatch.setattr(world_module, "CHECK_CHUNK", 1)
+    again = build()
+    assert _same(_tables(reference), _tables(again)), name
+    assert np.array_equal(reference.terminates_at, again.terminates_at)
+    assert world_module.RewardBounds.of(reference) == world_module.RewardBounds.of(again)
+
+
+@pytest.mark.parametrize("chunk", [1, 2**22])
+def test_chunked_checks_name_the_first_violation(chunk, monkeypatch):
+    """The first offending (s, a, i) in row-major order, whatever the chunking: a goal that moves at s = 2
+    and at s = 3 is reported at s = 2; a non-negative cycle edge found past the first chunk is still found."""
+    import golemm_verify.world as world_module
+    from golemm_verify.errors import GoalNotAbsorbingError, NonNegativeCycleError
+    from golemm_verify.world import World
+
+    monkeypatch.setattr(world_module, "CHECK_CHUNK", chunk)
+    tables = dict(name="w", local_states=[[0, 1, 2, 3]], actions=[["x", "y"]], goals=[[2, 3]],
+                  joint_states=[[0], [1], [2], [3]], background_reward=np.full((4, 2, 1), -1))
+    rewards = np.full((4, 2, 1), -1)
+    rewards[2:] = 0
+    with pytest.raises(GoalNotAbsorbingError, match=r"\(2,\) but action \('y',\) moves it to 3"):
+        World.from_tables(**{**tables, "background_reward": rewards}, next_state=[[2, 1], [2, 0], [2, 3], [2, 3]])
+    with pytest.raises(NonNegativeCycleError, match=r"team reward >= 0"):
+        cycle = rewards.copy()
+        cycle[1, 1, 0] = 5  # 0 -> 1 -> 0 pays -1 + 5 > 0
+        World.from_tables(**{**tables, "background_reward": cycle}, next_state=[[2, 1], [2, 0], [2, 2], [3, 3]])
