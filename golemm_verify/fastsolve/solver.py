@@ -52,8 +52,13 @@ from .symmetry import all_permutations, require_symmetry, state_map, symmetry_pr
 INT_UNKNOWN = np.int64(-(2**62))
 
 
+#: Up to this many agents the layer tables have ``2**n`` rows whatever the world's size.
+MAX_DENSE_AGENTS = 16
+
+
 class UnsupportedBySolverError(GolemmError):
-    """The layered solver cannot take this instance exactly (int64 could overflow); use ``method="plain"``."""
+    """The layered solver cannot take this instance (int64 could overflow, or too many agents for its
+    tables); use ``method="plain"``."""
 
 
 # ====================================================================== layers
@@ -87,9 +92,19 @@ class Layers:
         return np.where(stride > 0, (k // np.maximum(stride, 1)) % self.sizes[None, :], 0)
 
 
-def layers_of(world: World) -> Layers:
-    """The layers of ``world`` by terminated set, with Theorem 6's goal projection per layer."""
+def layers_of(world: World, *, goal_axis: bool = True) -> Layers:
+    """The layers of ``world`` by terminated set, with Theorem 6's goal projection per layer.
+
+    ``goal_axis=False`` gives the layers of a task (Section 2): one value column per layer, no goals.
+    The tables are indexed by terminated set (``2**n`` rows): refused with
+    :class:`UnsupportedBySolverError` when that outgrows the world (many agents, few states).
+    """
     n = world.n_agents
+    if n > MAX_DENSE_AGENTS and 2**n > world.n_states:
+        raise UnsupportedBySolverError(
+            f"{world.name}: {n} agents give 2**{n} terminated sets, more than its {world.n_states:,} joint "
+            "states; the layered solver indexes its tables by terminated set (use method='plain')"
+        )
     mask = (world.terminated.astype(np.int64) << np.arange(n, dtype=np.int64)[None, :]).sum(axis=1)
     counts = np.bincount(mask, minlength=2**n)
     order = np.argsort(mask, kind="stable")
@@ -103,14 +118,32 @@ def layers_of(world: World) -> Layers:
     for m in range(2**n):
         acc = 1
         for i in reversed(range(n)):
-            if not (m >> i) & 1:
+            if goal_axis and not (m >> i) & 1:
                 stride[m, i] = acc
                 acc *= int(sizes[i])
         n_goals[m] = acc
     offset = np.concatenate([[0], np.cumsum(counts * n_goals)[:-1]]).astype(np.int64)
-    goal_in_layer = stride @ world.joint_goals.T  # (2**n, G)
+    # (2**n, G); a task's layers have one column
+    goal_in_layer = stride @ world.joint_goals.T if goal_axis else np.zeros((2**n, 1), dtype=np.int64)
     return Layers(mask, pos, states, sizes, stride, n_goals, offset, np.ascontiguousarray(goal_in_layer),
                   int((counts * n_goals).sum()))
+
+
+def steps_bound(lay: Layers) -> int:
+    """Most steps a layered value sums: the ``L`` of :func:`~golemm_verify.arithmetic.float_error_bound`.
+
+    Every value is a reward sum along a simple path (a label-setting tree path or a converged
+    Bellman-Ford path inside a layer, then an exit into a layer with more terminated agents), so it
+    visits each level (number of terminated agents) at most once and stays inside one layer of it:
+    at most the sum over levels of their largest layer's size.
+    """
+    n = lay.n_agents
+    largest: dict[int, int] = {}
+    for m, members in lay.states.items():
+        if m != 2**n - 1:
+            t = bin(m).count("1")
+            largest[t] = max(largest.get(t, 0), len(members))
+    return max(1, sum(largest.values()))
 
 
 # ====================================================================== rewards
@@ -300,9 +333,8 @@ class LayeredWVF:
         needed = self.world.n_states * self.world.n_joint_goals * (self.world.n_actions + 1) * 8
         if needed > memory_budget:
             _refuse(self.world, needed, memory_budget, "materialising Q-bar (use LayeredWVF.q_raw on demand)")
-        passes = self.label_setting_layers + self.bellman_ford_layers
         return WVFSolution(self.world, self.task, self.penalty, self.arithmetic, self.q_raw(), self.v_raw(),
-                           self.denominator, max(passes, 1))
+                           self.denominator, steps_bound(self.layers))
 
 
 def _background(world: World) -> np.ndarray:
@@ -349,6 +381,43 @@ def solve_wvf_layered(
                 largest_fitting(world, memory_budget, symmetry=use_symmetry))
     rw = scaled_rewards(world, task, penalty)
     lay = layers_of(world)
+    v_flat, counts = _solve_layers(world, lay, rw, arithmetic, use_symmetry, label_setting)
+    return LayeredWVF(world, task, penalty, arithmetic, 1 if arithmetic == "float" else rw.denominator, lay,
+                      v_flat, rw, use_symmetry, counts["ls"], counts["bf"], counts["cols"])
+
+
+def solve_task_layered(world: World, task: Task, *, arithmetic: str = "exact", label_setting="auto"):
+    """Optimal ``Q*_M`` and ``V*_M`` of a task (Section 2) by layers, as a
+    :class:`~golemm_verify.solve.TaskSolution` equal to the plain solver's.
+
+    The layers of :func:`layers_of` without a goal axis: one value column per layer, every goal paying
+    the task's terminal reward.  Raises :class:`UnsupportedBySolverError` where int64 could overflow.
+
+    >>> from golemm_verify.worlds import ring_world
+    >>> w = ring_world(n_agents=1, ring_size=3, goals=((0,),), step_reward=-1)
+    >>> solve_task_layered(w, Task.from_rewards(w, [[5]])).v[w.state_index([(1, False)])]
+    Fraction(4, 1)
+    """
+    from ..solve import TaskSolution
+
+    check_arithmetic(arithmetic)
+    task.check_matches(world)
+    rw = scaled_rewards(world, task, Fraction(0))  # the task reward's denominator (rewards.task_reward)
+    lay = layers_of(world, goal_axis=False)
+    v_flat, _ = _solve_layers(world, lay, rw, arithmetic, False, label_setting)
+    den = 1 if arithmetic == "float" else rw.denominator
+    q = np.empty((world.n_states, 1, world.n_actions), dtype=v_flat.dtype)
+    K.q_entries(np.arange(world.n_states), np.zeros(1, dtype=np.int64), world.next_state, lay.mask, lay.pos,
+                lay.offset, lay.n_goals, lay.goal_in_layer, np.full((1, world.n_agents), -1, dtype=np.int64),
+                world.terminates_at, _background(world), rw.scale, rw.goal_reward, rw.penalty, v_flat,
+                rw.denominator, q)
+    v = v_flat[lay.offset[lay.mask] + lay.pos]
+    return TaskSolution(world, task, arithmetic, q[:, 0, :], v, den, steps_bound(lay))
+
+
+def _solve_layers(world: World, lay: Layers, rw: ScaledRewards, arithmetic: str, use_symmetry: bool,
+                  label_setting) -> tuple[np.ndarray, dict]:
+    """The layered store ``v_flat`` of ``lay``, solved from "all terminated" upward, and pass counts."""
     dtype = np.float64 if arithmetic == "float" else np.int64
     unknown = np.float64(-np.inf) if arithmetic == "float" else INT_UNKNOWN
     v_flat = np.empty(lay.size, dtype=dtype)
@@ -378,8 +447,7 @@ def solve_wvf_layered(
             _solve_layer(world, lay, m, own, view, v_flat, rw, background, unknown, label_setting, counts)
             counts["cols"] += len(own)
         _fill_by_permutation(lay, m, reps[m], state_maps, view, layer_view(rep_mask))
-    return LayeredWVF(world, task, penalty, arithmetic, 1 if arithmetic == "float" else rw.denominator, lay,
-                      v_flat, rw, use_symmetry, counts["ls"], counts["bf"], counts["cols"])
+    return v_flat, counts
 
 
 def _representatives(lay: Layers, m: int, perms) -> tuple[int, np.ndarray, np.ndarray]:
@@ -425,20 +493,12 @@ def _solve_layer(world, lay, m, goals, view, v_flat, rw, background, unknown, la
     if len(goals) == 0:
         return
     states = lay.states[m]
-    succ = world.next_state[states]  # (k, A)
-    succ_mask = lay.mask[succ]
-    internal = (succ_mask == m) & (succ != states[:, None])
-    exits = succ_mask != m
-    ex_rows, ex_act = np.nonzero(exits)
-    exit_ptr = np.concatenate([[0], np.cumsum(np.bincount(ex_rows, minlength=len(states)))]).astype(np.int64)
-    K.exit_values(states, exit_ptr, ex_act.astype(np.int64), goals.astype(np.int64), lay.mask, np.int64(m),
-                  world.next_state, lay.pos, lay.offset, lay.n_goals, lay.stride, lay.sizes, world.terminates_at,
-                  background, rw.scale, rw.goal_reward, rw.penalty, v_flat, view, unknown, rw.denominator)
-    src, act = np.nonzero(internal)
-    w_int = background[states[src], act, :].sum(axis=1) * rw.scale  # nobody terminates: background only
-    weight = w_int.astype(np.float64) / rw.denominator if view.dtype == np.float64 else w_int
-    ptr, pred, w = K.reverse_edges(len(states), src.astype(np.int64), lay.pos[succ[src, act]], weight)
-    if label_setting == "auto" and (w_int <= 0).all():
+    K.exit_values(states, goals.astype(np.int64), lay.mask, np.int64(m), world.next_state, lay.pos, lay.offset,
+                  lay.n_goals, lay.stride, lay.sizes, world.terminates_at, background, rw.scale, rw.goal_reward,
+                  rw.penalty, v_flat, view, unknown, rw.denominator)
+    ptr, pred, w, positive = K.layer_edges(states, world.next_state, lay.mask, lay.pos, np.int64(m), background,
+                                           rw.scale, rw.denominator, unknown)
+    if label_setting == "auto" and not positive:
         K.label_setting(ptr, pred, w, goals.astype(np.int64), view, unknown)
         counts["ls"] += 1
     else:

@@ -33,14 +33,12 @@ from types import SimpleNamespace
 
 import numpy as np
 
-from ..arithmetic import FLOAT_ATOL, FLOAT_RTOL, as_fraction
-from ..claims.base import Context
-from ..claims.generalisation import inferred_wvf
+from ..arithmetic import FLOAT_ATOL, FLOAT_RTOL, as_fraction, to_fraction_array, to_numerators
 from ..diameter import default_penalty, penalty_warning
 from ..errors import GolemmError
 from ..policies import task_policy_from_wvf
 from ..reachability import JOINT, REACHABILITY_READINGS, entry_kinds, reachable_joint_goals
-from ..rewards import task_reward
+from ..rewards import goal_reward_matrix, task_reward
 from ..solve import TaskSolution, WVFSolution, evaluate_wvf_policy, solve_task, solve_wvf
 from ..world import Task, World
 from .answers import KINDS, POLICY_KINDS, WVF_KINDS, Answer, Axes
@@ -381,15 +379,33 @@ def zero_shot_values(world: World, learnt: Task, other: Task, wvf_values: np.nda
     (S, G, A) table, the maximum over ``goals`` when a subset is declared;
     floats stay floats, Fractions stay exact.  ``table``: :func:`zero_shot_table`, when already computed.
     """
-    inferred = zero_shot_table(world, learnt, other, wvf_values) if table is None else table
-    inferred = (inferred if goals is None else inferred[:, goals, :]).max(axis=1)
-    return inferred if wvf_values.dtype == object else _floats(inferred)
+    if table is not None:
+        inferred = (table if goals is None else table[:, goals, :]).max(axis=1)
+        return inferred if wvf_values.dtype == object else _floats(inferred)
+    scaled, den = _zero_shot_scaled(world, learnt, other, wvf_values)
+    scaled = scaled if goals is None else scaled[:, goals, :]
+    return scaled.max(axis=1) if den is None else to_fraction_array(scaled.max(axis=1), den)
+
+
+def _zero_shot_scaled(world: World, learnt: Task, other: Task, wvf_values: np.ndarray):
+    """Theorem 5's corrected table before the max: ``(floats, None)``, or exact ``(integer numerators, den)``.
+
+    Exact values run on integers over one common denominator, so the max needs no Fraction per entry.
+    """
+    coeff = goal_reward_matrix(world, other) - goal_reward_matrix(world, learnt)  # (G, n) Fractions
+    shift = (~world.terminated).astype(np.int64).astype(object).dot(coeff.T)  # (S, G): the sum over live i
+    if wvf_values.dtype != object:  # as float + Fraction does: the shift rounded once, then added
+        return np.asarray(wvf_values, dtype=np.float64) + _floats(shift)[:, :, None], None
+    q_num, q_den = to_numerators(wvf_values)
+    s_num, s_den = to_numerators(shift)
+    den = math.lcm(q_den, s_den)
+    return q_num * (den // q_den) + (s_num * (den // s_den))[:, :, None], den
 
 
 def zero_shot_table(world: World, learnt: Task, other: Task, wvf_values: np.ndarray) -> np.ndarray:
     """``Q-bar_M1(s, g, a) + sum_i (R_hat_M2^i - R_hat_M1^i)(g^i) 1[s^i not in G^i]`` (S, G, A), before the max."""
-    ctx = Context(world, learnt, other).with_override(wvf=SimpleNamespace(q=wvf_values))
-    return inferred_wvf(ctx, sign=+1, at="s", live=True)
+    scaled, den = _zero_shot_scaled(world, learnt, other, wvf_values)
+    return scaled if den is None else to_fraction_array(scaled, den)
 
 
 def _won_by(axes: Axes, table_s, held, theirs_s, exact_s, s: int, action: int) -> dict:
@@ -530,11 +546,11 @@ def judge(world: World, task: Task, answer: Answer, *, penalty=None, other_tasks
                                           source="task policy retrieved from their WVF (argmax_a max_g Q-bar)"))
         tick(f"solved and judged {task.name!r}")
         for other in other_tasks:
-            table = zero_shot_table(world, task, other, answer.values)
-            inferred = zero_shot_values(world, task, other, answer.values, goals, table=table)
+            inferred = zero_shot_values(world, task, other, answer.values, goals)
             other_solution = solve_task(world, other, arithmetic="exact")
             policy = judge_task_policy(other_solution, greedy(inferred), tolerance,
                                        source="greedy policy of the zero-shot Q~ (Theorem 5, proof's form)")
+            table = zero_shot_table(world, task, other, answer.values) if policy.return_lost else None
             origins = tuple(zero_shot_origin(solution, other_solution, answer.values, goals, e["index"], table=table)
                             for e in policy.return_lost[:TEXT_LIMIT])
             zero_shot.append(ZeroShot(
