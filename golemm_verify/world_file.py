@@ -59,6 +59,7 @@ import math
 import os
 import reprlib
 import signal
+import stat
 import tempfile
 import threading
 import zipfile
@@ -633,6 +634,44 @@ def signals_held():
             signal.raise_signal(signum)
 
 
+def file_kind(mode: int) -> str:
+    """What a ``stat`` mode describes, for messages: ``"a regular file"``, ``"a FIFO (named pipe)"``, ...
+
+    >>> file_kind(stat.S_IFIFO | 0o644)
+    'a FIFO (named pipe)'
+    """
+    for test, kind in ((stat.S_ISREG, "a regular file"), (stat.S_ISDIR, "a directory"),
+                       (stat.S_ISFIFO, "a FIFO (named pipe)"), (stat.S_ISCHR, "a character device"),
+                       (stat.S_ISBLK, "a block device"), (stat.S_ISSOCK, "a socket")):
+        if test(mode):
+            return kind
+    return "not a regular file"
+
+
+def write_target(path, what: str = "file") -> Path:
+    """The regular file that writing ``path`` replaces: ``path`` itself, or the target of a symbolic link.
+
+    Writing through a link keeps the link and updates what it points to.  A
+    dangling link, a directory, a FIFO, a device or a socket is refused with a
+    :class:`WorldFileError` saying which (replacing it would destroy a device
+    node or a link, or block forever on a pipe).
+    """
+    path = Path(path)
+    target = Path(os.path.realpath(path)) if path.is_symlink() else path
+    try:
+        mode = os.stat(target).st_mode
+    except FileNotFoundError:
+        if target != path:
+            raise _fail(path, f"is a dangling symbolic link (to {os.readlink(path)}); refusing to replace it "
+                              f"with the {what}") from None
+        return path
+    except OSError as exc:
+        raise _fail(path, f"cannot write the {what}: {exc.strerror or exc}") from None
+    if not stat.S_ISREG(mode):
+        raise _fail(path, f"is {file_kind(mode)}, not a regular file; refusing to write the {what} there")
+    return target
+
+
 def write_atomic(path, data: bytes) -> None:
     """Write ``data`` to a temporary file next to ``path``, then ``os.replace`` it into place.
 
@@ -641,9 +680,11 @@ def write_atomic(path, data: bytes) -> None:
     (:func:`signals_held`) until the replace is done, and any exception removes
     the temporary file.  (SIGKILL cannot be held back; it can leave a hidden
     ``.<name>.*.tmp`` file, never a missing or partial ``path``.)  The new file
-    gets the mode a plain ``open()`` would give it (0666 less the umask).
+    gets the mode a plain ``open()`` would give it (0666 less the umask).  A
+    symbolic link is written through (its target is replaced, the link kept);
+    anything but a regular file or a new name is refused (:func:`write_target`).
     """
-    path = Path(path)
+    path = write_target(path)
     with signals_held():
         fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
         try:
@@ -770,22 +811,53 @@ def loads_world(text, path=None, *, max_joint_states: int = MAX_JOINT_STATES) ->
     return world_from_dict(strict_json(text, path), path, max_joint_states=max_joint_states)
 
 
+def open_regular(path, limit: int, what: str):
+    """``path`` opened for binary reading, refused unless it is a regular file of at most ``limit`` bytes.
+
+    The kind of a file that is not regular (a directory, a FIFO, a device such as
+    ``/dev/zero``, a socket) is named, and nothing is read from it: a stream has
+    no size to check and may never end.  Symbolic links are followed.
+    """
+    path = Path(path)
+    try:
+        st = os.stat(path)
+    except FileNotFoundError as exc:
+        if path.is_symlink():
+            raise _fail(path, f"cannot read: a dangling symbolic link (to {os.readlink(path)})") from None
+        raise _fail(path, f"cannot read: {exc.strerror}") from None
+    except OSError as exc:
+        raise _fail(path, f"cannot read: {exc.strerror or exc}") from None
+    if not stat.S_ISREG(st.st_mode):
+        raise _fail(path, f"is {file_kind(st.st_mode)}, not a regular file; the {what} must be a regular file")
+    if st.st_size > limit:
+        raise _fail(path, f"is {st.st_size:,} bytes, larger than the limit of {limit:,} bytes for the {what}")
+    try:  # O_NONBLOCK: a FIFO swapped in after the stat must not block the open
+        fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_CLOEXEC", 0))
+    except OSError as exc:
+        raise _fail(path, f"cannot read: {exc.strerror or exc}") from None
+    mode = os.fstat(fd).st_mode
+    if not stat.S_ISREG(mode):
+        os.close(fd)
+        raise _fail(path, f"is {file_kind(mode)}, not a regular file; the {what} must be a regular file")
+    if hasattr(os, "set_blocking"):
+        os.set_blocking(fd, True)
+    return os.fdopen(fd, "rb")
+
+
 def read_bounded(path, limit: int, what: str) -> bytes:
-    """At most ``limit`` bytes of ``path`` (a regular file); a longer file is refused, never read whole."""
+    """At most ``limit`` bytes of ``path`` (a regular file, :func:`open_regular`); a longer file is refused."""
     path = Path(path)
     chunks, size = [], 0
-    try:
-        with open(path, "rb") as fh:
-            if os.fstat(fh.fileno()).st_size > limit:
-                raise _fail(path, f"is larger than the limit of {limit:,} bytes for a {what}")
-            while size <= limit:  # in chunks: a device or a pipe has no size to check first
+    with open_regular(path, limit, what) as fh:
+        try:
+            while size <= limit:  # in chunks, and bounded: the file may grow while it is read
                 chunk = fh.read(min(2**20, limit + 1 - size))
                 if not chunk:
                     break
                 chunks.append(chunk)
                 size += len(chunk)
-    except OSError as exc:
-        raise _fail(path, f"cannot read: {exc.strerror or exc}") from None
+        except OSError as exc:
+            raise _fail(path, f"cannot read: {exc.strerror or exc}") from None
     if size > limit:
         raise _fail(path, f"is larger than the limit of {limit:,} bytes for a {what}")
     return b"".join(chunks)
@@ -987,33 +1059,66 @@ class _Archive:
         info = self.members[key]
         try:
             with self.zip.open(info) as fh:
-                version = np.lib.format.read_magic(fh)
-                if version == (1, 0):
-                    header = np.lib.format.read_array_header_1_0(fh)
-                elif version == (2, 0):
-                    header = np.lib.format.read_array_header_2_0(fh)
-                else:
-                    raise ValueError(f"unsupported .npy version {version}")
-                array_shape, fortran, dtype = header
-                if dtype.hasobject:
-                    raise _fail(self.path, f"key {key!r} holds Python objects (it would need pickle)")
-                if shape is not None and tuple(array_shape) != tuple(shape):
-                    raise _bad(self.path, key, f"an array of shape {tuple(shape)}",
-                               f"shape {tuple(array_shape)}", described=True)
-                n_bytes = math.prod(array_shape) * dtype.itemsize
-                if n_bytes > max_bytes:
-                    raise _fail(self.path, f"key {key!r} would need {n_bytes:,} bytes, over the limit of "
-                                           f"{max_bytes:,} for it")
-                data = fh.read(n_bytes + 1)  # to the end, so that the CRC is checked
+                return read_npy(fh, self.path, f"key {key!r}", shape=shape, max_bytes=max_bytes)
         except GolemmError:
             raise
-        except (zipfile.BadZipFile, zlib.error, EOFError, OSError, ValueError, SyntaxError) as exc:
+        except (zipfile.BadZipFile, zlib.error, EOFError, OSError, ValueError) as exc:
             raise _fail(self.path, f"key {key!r} is corrupt: {type(exc).__name__}: {exc}") from None
-        if len(data) != n_bytes:
-            raise _fail(self.path, f"key {key!r} is truncated or padded: {len(data):,} bytes for "
-                                   f"{n_bytes:,} expected")
-        order = "F" if fortran else "C"
-        return np.frombuffer(data, dtype=dtype).reshape(array_shape, order=order).copy()
+
+
+#: Longest ``.npy`` header read (bytes); numpy's own reader stops at 10,000 too.
+MAX_NPY_HEADER_BYTES = 10_000
+
+
+def read_npy(fh, path, where: str, *, shape=None, max_bytes: int, header_check=None) -> np.ndarray:
+    """The array in the ``.npy`` stream ``fh``, its header checked before any data is read.
+
+    Refused (:class:`WorldFileError` naming ``path`` and ``where``, the array's
+    name or ``""`` for a whole file): a bad magic string or header (longer than
+    :data:`MAX_NPY_HEADER_BYTES`, negative or non-integer dimensions), Python
+    objects (they would need pickle), a shape other than ``shape``, whatever
+    ``header_check(shape, dtype)`` refuses by raising, more than ``max_bytes``
+    of data, and data cut short or followed by more bytes.  The stream is read
+    to its end, so that a zip member's CRC is checked.
+    """
+    subject = f"{where} " if where else ""
+    try:
+        version = np.lib.format.read_magic(fh)
+        readers = {(1, 0): np.lib.format.read_array_header_1_0, (2, 0): np.lib.format.read_array_header_2_0}
+        if version not in readers:
+            raise ValueError(f"unsupported .npy version {version}")
+        width = 2 if version == (1, 0) else 4
+        length_bytes = fh.read(width)
+        if len(length_bytes) != width:
+            raise ValueError("the header is cut short")
+        length = int.from_bytes(length_bytes, "little")
+        if length > MAX_NPY_HEADER_BYTES:  # checked before the header is read
+            raise ValueError(f"a header of {length:,} bytes, over the limit of {MAX_NPY_HEADER_BYTES:,}")
+        text = fh.read(length)
+        if len(text) != length:
+            raise ValueError(f"the header is cut short ({len(text):,} of {length:,} bytes)")
+        header = readers[version](io.BytesIO(length_bytes + text), max_header_size=MAX_NPY_HEADER_BYTES)
+    except (ValueError, SyntaxError, EOFError, TypeError) as exc:
+        reason = str(exc).strip().split("\n")[0]
+        raise _fail(path, f"{subject}is not a readable .npy array: {reason}") from None
+    array_shape, fortran, dtype = header
+    if any(type(n) is not int or n < 0 for n in array_shape):
+        raise _fail(path, f"{subject}has an invalid shape {array_shape!r} in its .npy header")
+    if dtype.hasobject:
+        raise _fail(path, f"{subject}holds an object array, which needs pickle; golemm-verify never unpickles")
+    if shape is not None and tuple(array_shape) != tuple(shape):
+        raise _fail(path, f"{subject}must be an array of shape {tuple(shape)}, got shape {tuple(array_shape)}")
+    if header_check is not None:
+        header_check(tuple(array_shape), dtype)
+    n_bytes = math.prod(array_shape) * dtype.itemsize
+    if n_bytes > max_bytes:
+        raise _fail(path, f"{subject}would need {n_bytes:,} bytes, over the limit of {max_bytes:,} for it")
+    data = fh.read(n_bytes + 1)  # to the end, so that the CRC is checked
+    if len(data) != n_bytes:
+        raise _fail(path, f"{subject}is truncated or padded: {len(data):,} bytes of data for "
+                          f"{n_bytes:,} expected")
+    order = "F" if fortran else "C"
+    return np.frombuffer(data, dtype=dtype).reshape(array_shape, order=order).copy()
 
 
 def load_solution(path) -> SolutionFile:

@@ -318,7 +318,7 @@ BAD_CASES = [
      r"nan\.csv: line 2: the entry s=\(\(0, False\),\), a=\('LEFT',\) is NaN"),
     ("header.csv", lambda p: _write_csv(p, ["state", "action", "q"], [[0, 0, 1]]), {},
      r"header\.csv: header: 'state,action,q' is not a known layout"),
-    ("bad.json", lambda p: p.write_text("{not json"), {}, r"bad\.json: is not JSON"),
+    ("bad.json", lambda p: p.write_text("{not json"), {}, r"bad\.json: is not a JSON file"),
     ("key.json", lambda p: p.write_text(json.dumps({"kind": "q", "values": HAND_Q, "discount": 1})), {},
      r"key\.json: unknown key\(s\) \['discount'\]"),
     ("kind.json", lambda p: p.write_text(json.dumps({"kind": "Q", "values": HAND_Q})), {},
@@ -332,7 +332,7 @@ BAD_CASES = [
     ("range.npy", lambda p: _save(p, np.array([0, 1, 3, 0])), {"kind": "policy"},
      r"range\.npy: array: joint action 3 at their index \(2,\) is outside 0\.\.2"),
     ("answer.txt", lambda p: p.write_text("1"), {}, r"answer\.txt: unknown extension '\.txt'"),
-    ("none.npy", lambda p: None, {}, r"none\.npy: cannot read: no such file"),
+    ("none.npy", lambda p: None, {}, r"none\.npy: cannot read: No such file"),
 ]
 
 

@@ -96,7 +96,7 @@ CHILD_CASES = [
     ("26 agents, task", ["solve", "--world-file", "{tmp}/many26.json", "--kind", "task"], 0, []),
     ("40 agents, task", ["solve", "--world-file", "{tmp}/many40.json", "--kind", "task"], 0, []),
     ("40 agents, wvf", ["solve", "--world-file", "{tmp}/many40.json"], 2, ["joint goals", "--memory-budget"]),
-    ("/dev/zero", ["solve", "--world-file", "/dev/zero"], 2, ["/dev/zero", "larger than the limit"]),
+    ("/dev/zero", ["solve", "--world-file", "/dev/zero"], 2, ["/dev/zero", "is a character device, not a regular file"]),
 ]
 
 _DRIVER = """
@@ -162,8 +162,8 @@ def many_agents_doc(n: int) -> dict:
             "tasks": [{"name": "t", "goal_reward": [["1", "2"]] * n}]}
 
 
-def test_a_world_file_that_never_ends_is_not_read_whole():
-    with pytest.raises(WorldFileError, match="larger than the limit of 1,000"):
+def test_a_world_file_that_never_ends_is_not_read_at_all():
+    with pytest.raises(WorldFileError, match="is a character device, not a regular file"):
         read_world_file("/dev/zero", max_bytes=1000)
 
 

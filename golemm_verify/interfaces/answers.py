@@ -26,22 +26,38 @@ the problem.  No file is ever unpickled and no file of theirs is modified.
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import io
 import json
 import math
 import re
 import zipfile
+import zlib
 from dataclasses import dataclass
 from fractions import Fraction
 from pathlib import Path
 
 import numpy as np
 
-from ..errors import WorldFileError
+from ..arithmetic import parse_rational_text
+from ..errors import GolemmError, WorldFileError
 from ..world import World
-from ..world_file import decode_label, world_to_dict
+from ..world_file import (
+    MAX_JSON_INT_DIGITS,
+    MAX_LABEL_DEPTH,
+    MAX_NPY_HEADER_BYTES,
+    MAX_WORLD_FILE_BYTES,
+    decode_label,
+    open_regular,
+    read_npy,
+    strict_json,
+    world_to_dict,
+)
 
+#: Largest answer or index-map file read (bytes), as for a world file; a .npy answer is further bounded
+#: by the world's shape, read from its header before any data.
+MAX_ANSWER_FILE_BYTES = MAX_WORLD_FILE_BYTES
 ANSWER_FORMAT = "golemm-verify/answer"
 ANSWER_VERSION = 1
 INDEX_MAP_FORMAT = "golemm-verify/index-map"
@@ -181,8 +197,11 @@ def _resolve(value, axes: Axes, axis: str, path, field: str, index_map: IndexMap
         perm = None if index_map is None else index_map.axis(axis)
         return int(value) if perm is None else int(perm[value])
     if isinstance(value, list):
-        label = tuple(decode_label(x) for x in value)
-        found = axes.lookup(axis).get(label)
+        try:
+            label = tuple(decode_label(x) for x in value)
+            found = axes.lookup(axis).get(label)
+        except TypeError as exc:  # nested deeper than MAX_LABEL_DEPTH, an object, an unhashable part
+            raise _fail(path, field, f"is not a label: {exc}") from None
         if found is None:
             example = axes.label(axis, 0)
             raise _fail(path, field, f"{value!r} is not a label of the world's {_AXIS_NAMES[axis]} "
@@ -230,78 +249,133 @@ def load_answer(path, world: World, *, kind: str | None = None, index_map: Index
     path = Path(path)
     if kind is not None and kind not in KINDS:
         raise _fail(path, "kind", f"{kind!r} is not one of {', '.join(KINDS)}")
-    if not path.is_file():
-        raise _fail(path, None, "cannot read: no such file")
     suffix = path.suffix.lower()
     readers = {".npy": _read_npy, ".npz": _read_npz, ".csv": _read_csv, ".json": _read_answer_json}
-    if suffix not in readers:
-        raise _fail(path, None, f"unknown extension {path.suffix!r}; an answer is a .npy, .npz, .csv or .json file")
-    head = _head(path)
-    if head.startswith(_PICKLE_PREFIX):
-        raise _fail(path, None, "is a Python pickle; golemm-verify never unpickles a file (save a .npy, "
-                                ".npz, CSV or JSON answer instead)")
-    return readers[suffix](path, head, Axes(world), kind, index_map)
+    with _opened(path, "answer file") as fh:
+        if suffix not in readers:
+            raise _fail(path, None, f"unknown extension {path.suffix!r}; an answer is a .npy, .npz, .csv or "
+                                    ".json file")
+        head = _read(fh, path, 8)
+        fh.seek(0)
+        if head.startswith(_PICKLE_PREFIX):
+            raise _fail(path, None, "is a Python pickle; golemm-verify never unpickles a file (save a .npy, "
+                                    ".npz, CSV or JSON answer instead)")
+        return readers[suffix](path, fh, head, Axes(world), kind, index_map)
 
 
-def _head(path: Path) -> bytes:
+@contextlib.contextmanager
+def _opened(path: Path, what: str):
+    """``path`` open for reading: a regular file of at most :data:`MAX_ANSWER_FILE_BYTES` bytes, else refused.
+
+    A directory, a FIFO, a device (``/dev/zero``) or a socket is named as such and never read from.
+    """
     try:
-        with path.open("rb") as fh:
-            return fh.read(8)
+        fh = open_regular(path, MAX_ANSWER_FILE_BYTES, what)
+    except AnswerFileError:
+        raise
+    except WorldFileError as exc:
+        raise AnswerFileError(str(exc), witness=str(path)) from None
+    with fh:
+        yield fh
+
+
+def _read(fh, path: Path, n: int = -1) -> bytes:
+    try:
+        return fh.read(n)
     except OSError as exc:
         raise _fail(path, None, f"cannot read: {exc.strerror or exc}") from None
 
 
+def _answer_error(exc: WorldFileError, path) -> AnswerFileError:
+    return exc if isinstance(exc, AnswerFileError) else AnswerFileError(str(exc), witness=str(path))
+
+
 # ---------------------------------------------------------------------- .npy and .npz
-def _read_npy(path: Path, head: bytes, axes: Axes, kind, index_map) -> Answer:
+def _read_npy(path: Path, fh, head: bytes, axes: Axes, kind, index_map) -> Answer:
     if not head.startswith(_NPY_MAGIC):
         what = "a .npz (zip) archive" if head.startswith(_ZIP_MAGIC) else "not a NumPy .npy file"
         raise _fail(path, None, f"has the extension .npy but is {what}")
+    found = []
+
+    def check(shape, dtype):  # from the header, before any data is read
+        found.append(_infer_kind(shape, axes, kind, path, "array"))
+        _check_header_fits(shape, dtype, found[0], axes, path, "array")
+
     try:
-        arr = np.load(path, allow_pickle=False)
-    except ValueError as exc:
-        raise _fail(path, None, f"holds an object array, which needs pickle; golemm-verify never unpickles "
-                                f"({exc})") from None
-    except (OSError, EOFError) as exc:
-        raise _fail(path, None, f"is not a readable .npy file: {exc}") from None
-    kind = _infer_kind(arr.shape, axes, kind, path, "array")
-    return Answer(kind, _checked_dense(arr, kind, axes, index_map, path, "array"), str(path))
+        arr = read_npy(fh, path, "", max_bytes=MAX_ANSWER_FILE_BYTES, header_check=check)
+    except WorldFileError as exc:
+        raise _answer_error(exc, path) from None
+    except OSError as exc:
+        raise _fail(path, None, f"cannot read: {exc.strerror or exc}") from None
+    return Answer(found[0], _checked_dense(arr, found[0], axes, index_map, path, "array"), str(path))
 
 
-def _read_npz(path: Path, head: bytes, axes: Axes, kind, index_map) -> Answer:
+def _check_header_fits(shape, dtype, kind: str, axes: Axes, path, field: str) -> None:
+    """A stored array's shape and dtype checked against ``kind`` before its data is read."""
+    _check_shape(tuple(shape), kind, axes, path, field)
+    _check_dtype(dtype, kind, path, field)
+
+
+#: Errors of a corrupt or unreadable zip archive (bad CRC, unknown compression, encryption, truncation).
+_ZIP_ERRORS = (zipfile.BadZipFile, zlib.error, EOFError, OSError, ValueError, RuntimeError, NotImplementedError)
+
+
+def _read_npz(path: Path, fh, head: bytes, axes: Axes, kind, index_map) -> Answer:
     if not head.startswith(_ZIP_MAGIC):
         what = "a single .npy array" if head.startswith(_NPY_MAGIC) else "not a NumPy .npz archive"
         raise _fail(path, None, f"has the extension .npz but is {what}")
     try:
-        archive = np.load(path, allow_pickle=False)
-    except (ValueError, OSError, zipfile.BadZipFile, EOFError) as exc:
+        archive = zipfile.ZipFile(fh)
+        infos = archive.infolist()
+    except _ZIP_ERRORS as exc:
         raise _fail(path, None, f"is not a readable .npz archive: {exc}") from None
     with archive:
-        names = list(archive.files)
+        others = [i.filename for i in infos if not i.filename.endswith(".npy")]
+        if others:
+            raise _fail(path, None, f"holds member(s) {others[:5]} that are not .npy arrays; an answer archive "
+                                    "holds one .npy array")
+        names = [i.filename[:-4] for i in infos]
         if "format" in names:
             return _read_solution_archive(path, axes, kind)
         known = [n for n in names if n in KINDS]
         unknown = [n for n in names if n not in KINDS]
         if unknown:
-            raise _fail(path, None, f"unknown array name(s) {unknown}; an answer archive holds one array "
+            raise _fail(path, None, f"unknown array name(s) {unknown[:5]}; an answer archive holds one array "
                                     f"named {', '.join(KINDS)}")
         if len(known) != 1:
-            raise _fail(path, None, f"holds {len(known)} answer arrays {known}; give one per file")
+            raise _fail(path, None, f"holds {len(known)} answer arrays {known[:5]}; give one per file")
         name = known[0]
         if kind is not None and kind != name:
             raise _fail(path, name, f"the archive names its answer {name!r} but --kind {kind!r} was given")
+        info = infos[names.index(name)]
+        field = f"array {name!r}"
+        # a member's declared size, from the zip directory, before anything is decompressed
+        largest = math.prod(axes.shape(name)) * 16 + MAX_NPY_HEADER_BYTES + 16
+        if info.file_size > largest:
+            raise _fail(path, field, f"declares {info.file_size:,} bytes uncompressed, more than a {name!r} "
+                                     f"answer of shape {axes.shape(name)} can need ({largest:,})")
+
+        def check(shape, dtype):
+            _check_header_fits(shape, dtype, name, axes, path, field)
+
         try:
-            arr = archive[name]
-        except ValueError as exc:
-            raise _fail(path, name, f"is an object array, which needs pickle; golemm-verify never unpickles "
-                                    f"({exc})") from None
-    return Answer(name, _checked_dense(arr, name, axes, index_map, path, f"array {name!r}"), str(path))
+            with archive.open(info) as member:
+                arr = read_npy(member, path, field, max_bytes=largest, header_check=check)
+        except WorldFileError as exc:
+            raise _answer_error(exc, path) from None
+        except _ZIP_ERRORS as exc:
+            raise _fail(path, field, f"is corrupt: {type(exc).__name__}: {exc}") from None
+    return Answer(name, _checked_dense(arr, name, axes, index_map, path, field), str(path))
 
 
 def _read_solution_archive(path: Path, axes: Axes, kind) -> Answer:
     """A golemm-verify solution file (``golemm-verify solve --out``) read as a ``q`` or ``wvf`` answer."""
     from ..world_file import load_solution
 
-    sol = load_solution(path)
+    try:
+        sol = load_solution(path)
+    except WorldFileError as exc:
+        raise _answer_error(exc, path) from None
     if _world_doc(sol.world) != _world_doc(axes.world):
         raise _fail(path, "world", f"the solution file is for the world {sol.world.name!r}, "
                                    f"not for {axes.world.name!r} (their tables differ)")
@@ -318,10 +392,10 @@ def _world_doc(world: World) -> dict:
 
 
 # ---------------------------------------------------------------------- CSV
-def _read_csv(path: Path, head: bytes, axes: Axes, kind, index_map) -> Answer:
+def _read_csv(path: Path, fh, head: bytes, axes: Axes, kind, index_map) -> Answer:
     if head.startswith((_NPY_MAGIC, _ZIP_MAGIC)):
         raise _fail(path, None, "has the extension .csv but is a NumPy binary file")
-    text = _read_text(path, "CSV")
+    text = _text(_read(fh, path), path, "CSV")
     try:
         rows = [r for r in csv.reader(io.StringIO(text)) if r and any(c.strip() for c in r)]
     except csv.Error as exc:
@@ -368,19 +442,33 @@ def _csv_cell(cell: str, path, field: str):
     """An integer cell as int, a JSON cell (a label list, a number, a rational string) as parsed."""
     text = cell.strip()
     if _INT.fullmatch(text):
-        return int(text)
+        return _bounded_int(text, path, field)
+    if not text.startswith(("[", '"', "{")):
+        return text  # a number, a rational such as -3/2, or a bad cell: read (and reported) by _number
     try:
-        return json.loads(text)
-    except json.JSONDecodeError:
-        return text  # a rational such as -3/2, or a bad cell reported with its field later
+        return strict_json(text, path, "JSON cell")
+    except WorldFileError as exc:
+        message = str(exc).removeprefix(f"{path}: ")
+        raise _fail(path, field, message) from None
+
+
+def _bounded_int(text: str, path, field: str) -> int:
+    digits = len(text.strip().lstrip("+-"))
+    if digits > MAX_JSON_INT_DIGITS:
+        raise _fail(path, field, f"an integer of {digits} digits (the limit is {MAX_JSON_INT_DIGITS}; write a "
+                                 'large exact value as a rational string such as "-3/2")')
+    return int(text)
+
+
+_NON_FINITE = ("nan", "+nan", "-nan", "inf", "-inf", "+inf", "infinity", "-infinity", "+infinity")
 
 
 def _looks_numeric(cell: str) -> bool:
     try:
-        Fraction(cell.strip())
+        parse_rational_text(cell)
         return True
-    except (ValueError, ZeroDivisionError):
-        return cell.strip().lower() in ("nan", "inf", "-inf", "+inf", "infinity", "-infinity")
+    except GolemmError as exc:  # a number beyond the limits is still a number: _number names the limit
+        return "cannot read" not in str(exc) or cell.strip().lower() in _NON_FINITE
 
 
 def _policy_cells(table: np.ndarray, path) -> np.ndarray:
@@ -392,10 +480,10 @@ def _policy_cells(table: np.ndarray, path) -> np.ndarray:
 
 
 # ---------------------------------------------------------------------- JSON
-def _read_answer_json(path: Path, head: bytes, axes: Axes, kind, index_map) -> Answer:
+def _read_answer_json(path: Path, fh, head: bytes, axes: Axes, kind, index_map) -> Answer:
     if head.startswith((_NPY_MAGIC, _ZIP_MAGIC)):
         raise _fail(path, None, "has the extension .json but is a NumPy binary file")
-    doc = _read_json(path)
+    doc = _json(_read(fh, path), path)
     if not isinstance(doc, dict):
         raise _fail(path, None, 'an answer must be a JSON object {"kind": ..., "values": ...}')
     _check_header(doc, path, ANSWER_FORMAT, ANSWER_VERSION, required=False)
@@ -410,16 +498,11 @@ def _read_answer_json(path: Path, head: bytes, axes: Axes, kind, index_map) -> A
     if ("values" in doc) == ("entries" in doc):
         raise _fail(path, None, "give exactly one of 'values' (a dense table) and 'entries' (a list of entries)")
     if "values" in doc:
-        raw = doc["values"]
-        try:
-            table = np.array(raw, dtype=object)
-        except ValueError:
-            raise _fail(path, "values", "is not a rectangular table (rows of unequal length)") from None
-        if table.shape == () or any(isinstance(x, list) for x in table.ravel().tolist()):
-            raise _fail(path, "values", "is not a rectangular table of numbers (rows of unequal length)")
+        shape, flat = _nested_table(doc["values"], len(KINDS[doc_kind]), path)
+        _check_shape(shape, doc_kind, axes, path, "values")
         policy = doc_kind in POLICY_KINDS
-        parsed = [_number(x, path, f"values entry {k}", policy=policy) for k, x in enumerate(table.ravel())]
-        table = _table_of(parsed, table.shape, policy)
+        parsed = [_number(x, path, f"values entry {k}", policy=policy) for k, x in enumerate(flat)]
+        table = _table_of(parsed, shape, policy, path, "values")
         return Answer(doc_kind, _checked_dense(table, doc_kind, axes, index_map, path, "values"), str(path))
     entries = doc["entries"]
     if not isinstance(entries, list):
@@ -435,23 +518,47 @@ def _read_answer_json(path: Path, head: bytes, axes: Axes, kind, index_map) -> A
     return Answer(doc_kind, _from_entries(records, doc_kind, axes, index_map, path), str(path))
 
 
-def _read_text(path: Path, what: str) -> str:
+def _nested_table(raw, ndim: int, path) -> tuple[tuple[int, ...], list]:
+    """Shape and flat entries of nested JSON lists ``ndim`` deep, checked rectangular level by level."""
+    level, shape = [raw], []
+    for depth in range(ndim):
+        if not all(isinstance(x, list) for x in level):
+            raise _fail(path, "values", f"is not a table of {ndim} dimension(s) (a number where a list of "
+                                        f"depth {depth + 1} belongs)")
+        widths = {len(x) for x in level}
+        if len(widths) > 1:
+            raise _fail(path, "values", f"is not a rectangular table (rows of unequal length {sorted(widths)[:4]} "
+                                        f"at depth {depth + 1})")
+        shape.append(widths.pop() if widths else 0)
+        level = [y for x in level for y in x]
+    if any(isinstance(x, (list, dict)) for x in level):
+        raise _fail(path, "values", f"is not a rectangular table of numbers ({ndim} dimension(s) for this kind; "
+                                    "a list or object where a number belongs)")
+    return tuple(shape), level
+
+
+def _text(data: bytes, path: Path, what: str) -> str:
+    """UTF-8 text, a leading byte-order mark (as spreadsheets write) dropped."""
     try:
-        return path.read_bytes().decode("utf-8")
+        return data.decode("utf-8").removeprefix("\ufeff")
     except UnicodeDecodeError:
         raise _fail(path, None, f"is not a UTF-8 {what} file") from None
-    except OSError as exc:
-        raise _fail(path, None, f"cannot read: {exc.strerror or exc}") from None
+
+
+def _json(data: bytes, path: Path):
+    """Strict JSON (:func:`~golemm_verify.world_file.strict_json`): duplicate keys, NaN, huge integers,
+    deep nesting refused."""
+    if data.startswith(_PICKLE_PREFIX):
+        raise _fail(path, None, "is a Python pickle; golemm-verify never unpickles a file")
+    try:
+        return strict_json(_text(data, path, "JSON"), path, "JSON file")
+    except WorldFileError as exc:
+        raise _answer_error(exc, path) from None
 
 
 def _read_json(path: Path):
-    head = _head(path)
-    if head.startswith(_PICKLE_PREFIX):
-        raise _fail(path, None, "is a Python pickle; golemm-verify never unpickles a file")
-    try:
-        return json.loads(_read_text(path, "JSON"))
-    except json.JSONDecodeError as exc:
-        raise _fail(path, None, f"is not JSON: {exc}") from None
+    with _opened(path, "JSON file") as fh:
+        return _json(_read(fh, path), path)
 
 
 def _check_header(doc: dict, path, fmt: str, version: int, *, required: bool) -> None:
@@ -492,7 +599,7 @@ def _from_entries(records, kind: str, axes: Axes, index_map, path) -> np.ndarray
     ordered = [cells[ix] for ix in np.ndindex(*shape)]
     if policy:
         return np.array(ordered, dtype=np.int64).reshape(shape)
-    return _table_of(ordered, shape, False)
+    return _table_of(ordered, shape, False, path, "entries")
 
 
 def _number(x, path, field: str, *, policy: bool):
@@ -509,16 +616,15 @@ def _number(x, path, field: str, *, policy: bool):
         return x
     if isinstance(x, str):
         text = x.strip()
+        if text.lower() in _NON_FINITE:
+            return float(text)
         try:
-            return Fraction(text)
-        except (ValueError, ZeroDivisionError):
-            pass
-        try:
-            value = float(text)
-        except ValueError:
-            raise _fail(path, field, f"{x!r} is not a number (an integer, a decimal or a rational such as "
-                                     "'-3/2')") from None
-        return value
+            return parse_rational_text(text)  # bounded: length and exponent capped before any big integer
+        except GolemmError as exc:
+            if "cannot read" in str(exc):
+                raise _fail(path, field, f"{_short(x)} is not a number (an integer, a decimal or a rational "
+                                         "such as '-3/2')") from None
+            raise _fail(path, field, str(exc)) from None
     raise _fail(path, field, f"{x!r} is not a number")
 
 
@@ -528,12 +634,24 @@ def _refuse_non_finite(value, path, field: str, where: str) -> None:
         raise _fail(path, field, f"the entry {where} is {what}; every exact value of the world is finite")
 
 
-def _table_of(values: list, shape, policy: bool) -> np.ndarray:
+def _short(x) -> str:
+    text = repr(x)
+    return text if len(text) <= 60 else text[:50] + "...'"
+
+
+def _table_of(values: list, shape, policy: bool, path=None, field: str = "values") -> np.ndarray:
     """float64 if any value is a float, else an object array of Fractions (exact)."""
     if policy:
-        return np.array(values, dtype=np.int64).reshape(shape)
+        return _int64_array(values, path, field).reshape(shape)
     if any(isinstance(v, float) for v in values):
-        return np.array([float(v) for v in values], dtype=np.float64).reshape(shape)
+        floats = []
+        for k, v in enumerate(values):
+            try:
+                floats.append(float(v))
+            except OverflowError:
+                raise _fail(path, field, f"entry {k} ({_short(str(v))}) is too large for float64, and the "
+                                         "answer mixes it with float entries (write every value exactly)") from None
+        return np.array(floats, dtype=np.float64).reshape(shape)
     out = np.empty(len(values), dtype=object)
     out[:] = values
     return out.reshape(shape)
@@ -553,27 +671,42 @@ def _infer_kind(shape: tuple, axes: Axes, kind, path, field: str) -> str:
                              f"give --kind ({', '.join(KINDS)}) or name the array in a .npz / JSON file")
 
 
+def _check_shape(shape: tuple, kind: str, axes: Axes, path, field: str) -> None:
+    expected = axes.shape(kind)
+    if tuple(shape) != expected:
+        dims = ", ".join(f"{ax.upper()}={n}" for ax, n in zip(KINDS[kind], expected, strict=True))
+        raise _fail(path, field, f"has shape {tuple(shape)}, a {kind!r} answer has shape {expected} ({dims})")
+
+
+def _check_dtype(dtype: np.dtype, kind: str, path, field: str) -> None:
+    """Refuse a stored dtype that cannot hold this kind (bool, text, complex, ...; floats for a policy)."""
+    if dtype == object:
+        return
+    policy = kind in POLICY_KINDS
+    if dtype.kind == "b":
+        raise _fail(path, field, "has dtype bool; " + ("a policy holds integer joint-action indices"
+                                                       if policy else "values must be numbers"))
+    if policy and dtype.kind not in "iu":
+        raise _fail(path, field, f"has dtype {dtype}; a policy holds integer joint-action indices")
+    if dtype.kind not in "iuf":
+        raise _fail(path, field, f"has dtype {dtype}; values must be numbers")
+
+
 def _checked_dense(arr: np.ndarray, kind: str, axes: Axes, index_map, path, field: str) -> np.ndarray:
     """Shape, dtype and finiteness checked; reordered from their indices to ours."""
-    expected = axes.shape(kind)
     names = KINDS[kind]
-    if arr.shape != expected:
-        dims = ", ".join(f"{ax.upper()}={n}" for ax, n in zip(names, expected, strict=True))
-        raise _fail(path, field, f"has shape {arr.shape}, a {kind!r} answer has shape {expected} ({dims})")
+    _check_shape(arr.shape, kind, axes, path, field)
+    _check_dtype(arr.dtype, kind, path, field)
     policy = kind in POLICY_KINDS
     if arr.dtype == object:
         values = _object_values(arr, policy, path, field)
-    elif arr.dtype.kind == "b":
-        raise _fail(path, field, "has dtype bool; " + ("a policy holds integer joint-action indices"
-                                                       if policy else "values must be numbers"))
     elif policy:
-        if arr.dtype.kind not in "iu":
-            raise _fail(path, field, f"has dtype {arr.dtype}; a policy holds integer joint-action indices")
         values = arr.astype(np.int64)
     elif arr.dtype.kind in "iu":
         values = _object_values(arr.astype(object), False, path, field)
-    elif arr.dtype.kind == "f":
-        values = arr.astype(np.float64)
+    else:
+        with np.errstate(over="ignore"):  # float128 beyond float64 becomes inf, refused below
+            values = arr.astype(np.float64)
         bad = np.argwhere(~np.isfinite(values))
         if len(bad):
             theirs = tuple(int(x) for x in bad[0])
@@ -581,9 +714,6 @@ def _checked_dense(arr: np.ndarray, kind: str, axes: Axes, index_map, path, fiel
             ours = _ours(theirs, names, index_map)
             raise _fail(path, field, f"the entry {axes.describe(kind, ours)} (their index {theirs}) is {what}; "
                                      "every exact value of the world is finite")
-    else:
-        raise _fail(path, field, f"has dtype {arr.dtype}; " + ("a policy holds integer joint-action indices"
-                                                              if policy else "values must be numbers"))
     if policy:
         n_a = axes.size("a")
         bad = np.argwhere((values < 0) | (values >= n_a))
@@ -602,7 +732,7 @@ def _object_values(arr: np.ndarray, policy: bool, path, field: str) -> np.ndarra
         if not all(isinstance(x, (int, np.integer)) and not isinstance(x, bool) for x in flat):
             bad = next(x for x in flat if not isinstance(x, (int, np.integer)) or isinstance(x, bool))
             raise _fail(path, field, f"a policy holds integer joint-action indices, got {bad!r}")
-        return np.array(flat, dtype=np.int64).reshape(arr.shape)
+        return _int64_array(flat, path, field).reshape(arr.shape)
     parsed = []
     for k, x in enumerate(flat):
         if isinstance(x, Fraction):
@@ -617,7 +747,16 @@ def _object_values(arr: np.ndarray, policy: bool, path, field: str) -> np.ndarra
         else:
             raise _fail(path, field, f"entry {np.unravel_index(k, arr.shape)} is {x!r} "
                                      f"({type(x).__name__}), not a number")
-    return _table_of(parsed, arr.shape, False)
+    return _table_of(parsed, arr.shape, False, path, field)
+
+
+def _int64_array(values: list, path, field: str) -> np.ndarray:
+    """Joint-action indices as int64; one beyond int64 is outside every world's range."""
+    try:
+        return np.array(values, dtype=np.int64)
+    except OverflowError:
+        bad = next(v for v in values if not -(2**63) <= v < 2**63)
+        raise _fail(path, field, f"joint action {_short(str(bad))} is outside the world's joint actions") from None
 
 
 def _ours(theirs: tuple[int, ...], names, index_map) -> tuple[int, ...]:
