@@ -12,7 +12,7 @@ from golemm_verify.claims.base import Verdict, Witness
 from golemm_verify.claims.named import named_for
 from golemm_verify.claims.runner import ClaimResult, NamedResult, RunSettings
 from golemm_verify.cli import main
-from golemm_verify.reports import render_claim, render_summary, verdict_sentence, write_reports
+from golemm_verify.reports import render_claim, render_summary, same_result, verdict_sentence, write_reports
 
 
 def _result(**changes) -> ClaimResult:
@@ -115,3 +115,32 @@ def test_check_cli_writes_reports_and_exits_by_the_recorded_verdict(tmp_path, ca
 def test_check_cli_refuses_bad_arguments(argv, message, capsys, tmp_path):
     assert main([*argv, "--reports", str(tmp_path)]) == 2
     assert message in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("violated", [True, False])
+def test_what_another_hypothesis_changes_is_provenance(tmp_path, violated):
+    """Issue 15, point 9: other example counts (another Hypothesis release) leave every report as it is."""
+    base = _result(first_failure_at=3) if violated else _result(counterexample=None, counterexample_verdict=None)
+    other = dataclasses.replace(base, generated=base.generated + 49, first_failure_at=base.first_failure_at and 11)
+    kw = {"case_file": "reports/thm-5-main.case.json", "world_file": "thm-5-main.world.json"} if violated else {}
+    old, new = render_claim(base, **kw).encode(), render_claim(other, **kw).encode()
+    assert old != new and same_result(old, new)
+    old_summary, new_summary = render_summary([base]).encode(), render_summary([other]).encode()
+    assert old_summary != new_summary and same_result(old_summary, new_summary)
+    write_reports([base], tmp_path)
+    before = {p.name: p.read_bytes() for p in tmp_path.iterdir()}
+    assert {a.action for a in write_reports([other], tmp_path)} == {"unchanged"}
+    assert {p.name: p.read_bytes() for p in tmp_path.iterdir()} == before  # byte-identical, no superseded/
+
+
+def test_a_changed_result_is_not_provenance():
+    base = _result(first_failure_at=3)
+    for changed in (_result(counterexample=None, counterexample_verdict=None),  # the verdict
+                    dataclasses.replace(base, settings=RunSettings(seed=7, max_examples=6)),  # examples requested
+                    dataclasses.replace(base, named=())):  # the named instances
+        assert not same_result(render_claim(base).encode(), render_claim(changed).encode())
+        assert not same_result(render_summary([base]).encode() + render_claim(base).encode(),
+                               render_summary([changed]).encode() + render_claim(changed).encode())
+    holds = _result(counterexample=None, counterexample_verdict=None)
+    fewer_named = dataclasses.replace(holds, named=())
+    assert not same_result(render_claim(holds).encode(), render_claim(fewer_named).encode())
