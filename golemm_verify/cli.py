@@ -21,8 +21,17 @@ read as an integer when it looks like one, ``true``/``false`` as booleans
 (``0``/``1`` also match booleans, as in Python), ``none`` as None, anything
 else as a string.  One component gives a scalar label, several a tuple.
 
-Every :class:`~golemm_verify.errors.GolemmError` ends the command with
-``error: <message>`` on stderr and exit status 2; bad usage also exits 2.
+Exit statuses
+-------------
+Every :class:`~golemm_verify.errors.GolemmError` (bad input), an operating-system
+error (a file that cannot be written, a full disk) and running out of memory end
+the command with one line ``error: <message>`` on stderr and exit status 2; bad
+usage also exits 2.  Status 1 is reserved for a result (``check``: a verdict
+differs from the record; ``compare``: beyond the tolerance; ``reproduce``: the
+case does not reproduce).  Any other exception is a bug in golemm-verify: it is
+reported as ``internal error: ...`` with its traceback and exit status
+:data:`EXIT_INTERNAL_ERROR` (70, ``EX_SOFTWARE`` of sysexits.h), so that a crash
+never looks like a verdict.  Ctrl-C and SIGTERM exit 128 + the signal number.
 """
 
 from __future__ import annotations
@@ -47,6 +56,8 @@ from .solve import solve_task, solve_wvf, wvf_memory_estimate
 from .world import DEFAULT_MEMORY_BUDGET, MAX_JOINT_STATES, RewardBounds, Task, World, check_size
 
 WORLD_KINDS = ("ring", "grid", "file")
+#: Exit status of an internal error (a bug): EX_SOFTWARE of sysexits.h, apart from 1 (a result) and 2 (bad input).
+EXIT_INTERNAL_ERROR = 70
 #: Number of joint states summarised when no ``--state`` is given.
 DEFAULT_SAMPLES = 3
 
@@ -395,16 +406,31 @@ def main(argv=None) -> int:
     except GolemmError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
-    except KeyboardInterrupt:
-        print("interrupted; every file written is complete (old or new), no temporary file is left",
-              file=sys.stderr)
-        return 130
+    except KeyboardInterrupt as exc:
+        import signal
+
+        signum = getattr(exc, "signum", signal.SIGINT)  # a stopped sweep says which signal and what it kept
+        detail = f"{exc}; " if str(exc) else ""
+        print(f"{_STOP_MESSAGES.get(signal.Signals(signum).name, 'interrupted')}; {detail}every file written is "
+              "complete (old or new), no temporary file is left", file=sys.stderr)
+        return 128 + int(signum)
     except MemoryError:
-        print("error: out of memory; lower the world's size or --memory-budget", file=sys.stderr)
+        print("error: out of memory; give a smaller world or input, or lower --memory-budget", file=sys.stderr)
         return 2
     except BrokenPipeError:  # e.g. `golemm-verify claims | head -1`: the reader left; stop quietly
         _silence_stdout()
         return 141
+    except OSError as exc:  # the environment refused: a full disk, a directory without write permission
+        where = f"{exc.filename}: " if exc.filename else ""
+        print(f"error: {where}{exc.strerror or exc}", file=sys.stderr)
+        return 2
+    except Exception as exc:  # a bug: never exit 1, which means a result
+        import traceback
+
+        traceback.print_exc(file=sys.stderr)
+        print(f"internal error: {type(exc).__name__}: {exc} (a bug in golemm-verify; please report it with the "
+              f"traceback above); exit status {EXIT_INTERNAL_ERROR}", file=sys.stderr)
+        return EXIT_INTERNAL_ERROR
     finally:
         _restore_handlers(previous)
 

@@ -713,6 +713,7 @@ def _prepare_target(path, what: str) -> Path:
         raise _fail(path, f"is a directory, not a {what} file")
     if not path.parent.is_dir():
         raise _fail(path, f"cannot write the {what} file: directory {path.parent} does not exist")
+    write_target(path, f"{what} file")  # a FIFO or a device: refused before anything reads or writes it
     return path
 
 

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import fcntl
 import json
+import os
 import signal
 import subprocess
 import sys
@@ -359,3 +360,83 @@ def test_progress_counts_the_runs_already_stored(tmp_path, capsys):
     assert "3/5" in err and "5/5" in err and "demo:" in err
     sweep(demo.demo_jobs(5), store)
     assert capsys.readouterr().err == ""
+
+
+STOPPED_SCRIPT = textwrap.dedent(
+    """
+    import sys
+    from golemm_verify.learning._sweep_demo import demo_jobs, seeded_record
+    from golemm_verify.learning.sweep import run_sweep
+
+    if __name__ == "__main__":
+        store, markers = sys.argv[1], sys.argv[2]
+        try:
+            run_sweep(demo_jobs(12, marker_dir=markers), seeded_record, store, sweep_id="demo",
+                      sweep_params={"size": 16}, processes=2, progress=False)
+        except KeyboardInterrupt as exc:
+            print(f"stopped: {exc}", file=sys.stderr)
+            sys.exit(128 + exc.signum)
+    """
+)
+
+
+def _children(pid: int) -> set[int]:
+    """Processes whose parent is ``pid`` (Linux /proc)."""
+    out = set()
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            fields = stat.read_text().rsplit(")", 1)[1].split()
+        except OSError:
+            continue
+        if int(fields[1]) == pid:
+            out.add(int(stat.parent.name))
+    return out
+
+
+def _alive(pid: int) -> bool:
+    try:
+        state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+    except OSError:
+        return False
+    return state not in ("Z", "X")
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc")
+@pytest.mark.parametrize(("sig", "returncode"), [(signal.SIGKILL, -9), (signal.SIGINT, 130), (signal.SIGTERM, 143)])
+def test_a_stopped_parent_leaves_no_process_and_says_what_it_kept(tmp_path, sig, returncode):
+    """Issue 15, point 6: workers and the resource tracker end with their parent, even after SIGKILL;
+    after SIGINT or SIGTERM the sweep says how many runs it kept, and no semaphore leaks."""
+    script, markers, store = tmp_path / "stopped_script.py", tmp_path / "markers", tmp_path / "s.jsonl"
+    script.write_text(STOPPED_SCRIPT)
+    markers.mkdir()
+    for run in (4, 5):
+        (markers / f"hold-{run}").touch()
+    log = tmp_path / "stderr.txt"  # a file, not a pipe: workers left running would hold a pipe open
+    with log.open("w") as err_file:
+        child = subprocess.Popen([sys.executable, str(script), str(store), str(markers)], stderr=err_file)
+    try:
+        deadline = time.monotonic() + 30
+        while time.monotonic() < deadline and not (
+            set(demo.calls_per_run(markers)) >= {4, 5} and store.exists() and store.read_text().count("\n") == 5
+        ):
+            time.sleep(0.02)
+        helpers = _children(child.pid)  # the two workers and the resource tracker
+        assert len(helpers) == 3, helpers
+        child.send_signal(sig)
+        assert child.wait(timeout=15) == returncode
+        err = log.read_text()
+    finally:
+        child.kill()
+        for pid in _children(child.pid) if child.poll() is None else ():
+            os.kill(pid, signal.SIGKILL)
+    deadline = time.monotonic() + 10
+    while time.monotonic() < deadline and any(_alive(p) for p in helpers):
+        time.sleep(0.05)
+    left = [p for p in helpers if _alive(p)]
+    for pid in left:  # the test's own processes: never leave them behind, even when it fails
+        os.kill(pid, signal.SIGKILL)
+    assert not left, "processes left running after their parent stopped"
+    assert sorted(read_store(store)) == [f"demo/run={k}" for k in range(4)]
+    if sig != signal.SIGKILL:
+        assert "stopped: 4 of 12 runs are kept in" in err and "rerun the same command to resume" in err
+        assert "leaked semaphore" not in err

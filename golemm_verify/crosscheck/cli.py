@@ -42,6 +42,10 @@ def run_crosscheck(args) -> int:
 
     if not args.storm and args.prism_out is None:
         raise GolemmError("crosscheck needs --storm (solve with Storm and compare) and/or --prism-out PATH")
+    if args.prism_out is not None:
+        from ..world_file import write_target
+
+        write_target(args.prism_out, "PRISM file")  # a directory, FIFO or device: refused before any work
     if args.prism_out is not None and args.prism_out.exists() and not args.overwrite:
         raise GolemmError(f"{args.prism_out} already exists; refusing to overwrite it (pass --overwrite)")
     if args.storm:

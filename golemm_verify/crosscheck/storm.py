@@ -12,6 +12,7 @@ import numpy as np
 from ..errors import GolemmError
 from ..solve import solve_task, solve_wvf
 from ..world import Task, World
+from ..world_file import signals_held
 from .prism import StormProblem, prism_program, shift_back, storm_problem
 
 
@@ -34,7 +35,9 @@ def _stormpy():
 def storm_values(problem: StormProblem) -> np.ndarray:
     """Storm's exact minimal costs ``C*(s, k)`` (Fractions, shape (S, K)) of ``R{"cost_k"}min=? [F "done"]``."""
     stormpy = _stormpy()
-    with tempfile.TemporaryDirectory(prefix="golemm-storm-") as tmp:
+    # Signals held until the directory is gone: an interrupted parse leaves no golemm-storm-* directory
+    # (the CLI's stop handler ends the process with os._exit, which would skip the cleanup).
+    with signals_held(), tempfile.TemporaryDirectory(prefix="golemm-storm-") as tmp:
         path = os.path.join(tmp, "model.prism")
         with open(path, "w", encoding="utf-8") as fh:
             fh.write(prism_program(problem))

@@ -3,7 +3,7 @@
 ``compare WORLD THEIRS`` judges another implementation's answer ``THEIRS``
 for ``WORLD`` (a world file, ``named:NAME`` or a builder ``ring`` / ``grid`` /
 ``random`` with its options) against the exact solution and exits 0 when it is
-within the tolerance, 1 beyond it, 2 for bad input.  ``export WORLD --out PATH``
+within the tolerance, 1 beyond it, 2 for bad input, 70 for an internal error (a bug).  ``export WORLD --out PATH``
 writes a built-in or named world with its tasks as a world file.
 """
 
@@ -89,7 +89,7 @@ def add_parser(subparsers) -> None:
         ".npy, .npz, CSV or JSON; docs/file-format.md) against the exact solution of WORLD: errors with the "
         "worst entry, states where the greedy policy is not optimal with the return lost from each start, and "
         "for a WVF the other tasks whose zero-shot inference (Theorem 5) is not optimal. Exit status 0 "
-        "within the tolerance, 1 beyond it, 2 for bad input.",
+        "within the tolerance, 1 beyond it, 2 for bad input (one 'error:' line), 70 for an internal error.",
     )
     c.add_argument("world", metavar="WORLD", help=_world_spec_help())
     c.add_argument("theirs", metavar="THEIRS", type=Path, help="their answer file (never modified)")
@@ -153,12 +153,18 @@ def run_compare(args) -> int:
 
 
 def _refuse_existing(path: Path | None, overwrite: bool) -> None:
+    """Refuse ``--out`` before any work: an existing file without ``--overwrite``, a missing directory, or
+    something other than a regular file (a directory, FIFO, device or dangling link; a link is written
+    through to its target)."""
+    from ..world_file import write_target
+
     if path is None:
         return
-    if path.exists() and not overwrite:
-        raise GolemmError(f"{path} already exists; refusing to overwrite the report (pass --overwrite)")
     if not path.parent.is_dir():
         raise GolemmError(f"{path}: directory {path.parent} does not exist")
+    write_target(path, "report")
+    if path.exists() and not overwrite:
+        raise GolemmError(f"{path} already exists; refusing to overwrite the report (pass --overwrite)")
 
 
 def run_export(args) -> int:

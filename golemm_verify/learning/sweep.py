@@ -41,10 +41,13 @@ True
 
 from __future__ import annotations
 
+import contextlib
 import json
 import multiprocessing
 import os
+import signal
 import sys
+import threading
 import uuid
 import warnings
 from collections.abc import Callable, Iterator, Sequence
@@ -58,8 +61,8 @@ from pathlib import Path
 from tqdm import tqdm
 
 from .. import __version__
-from ..errors import SweepStoreError
-from ..world_file import write_atomic
+from ..errors import SweepStoreError, WorldFileError
+from ..world_file import read_bounded, write_atomic, write_target
 
 try:  # pragma: no cover - which branch runs depends on the platform
     import fcntl
@@ -70,6 +73,8 @@ STORE_FORMAT = "golemm-verify/sweep"
 STORE_VERSION = 1
 HEADER_KEYS = ("format", "version", "sweep_id", "sweep_params", "package", "package_version")
 ENTRY_KEYS = ("id", "params", "record")
+#: Largest store read (bytes): some thousand times a full sweep of the paper (about 1 kB a record).
+MAX_STORE_BYTES = 2**30
 DASK_HINT = "pip install golemm-verify[experiments]"
 #: Jobs in flight per worker process: enough to keep workers busy, few enough to stop quickly.
 _IN_FLIGHT_PER_PROCESS = 2
@@ -139,12 +144,35 @@ def _line_object(path: Path, number: int, raw: bytes) -> dict:
     except UnicodeDecodeError:
         raise SweepStoreError(f"{path}: line {number} is not UTF-8 text (a binary file?)") from None
     try:
-        value = json.loads(text)
+        value = json.loads(text, object_pairs_hook=_unique_keys, parse_constant=_no_constant)
+    except _DuplicateKey as exc:
+        raise SweepStoreError(f"{path}: line {number} repeats the key {exc.args[0]!r} in one object "
+                              "(this module never writes that)") from None
+    except RecursionError:
+        raise SweepStoreError(f"{path}: line {number} is not valid JSON (nested too deeply)") from None
     except ValueError as exc:
         raise SweepStoreError(f"{path}: line {number} is not valid JSON ({exc})") from None
     if not isinstance(value, dict):
         raise SweepStoreError(f"{path}: line {number} must be a JSON object, got {type(value).__name__}")
     return value
+
+
+class _DuplicateKey(ValueError):
+    pass
+
+
+def _unique_keys(pairs):
+    """A JSON object's pairs as a dict; a repeated key (which the writer never produces) refused."""
+    out = {}
+    for key, value in pairs:
+        if key in out:
+            raise _DuplicateKey(key)
+        out[key] = value
+    return out
+
+
+def _no_constant(text: str):
+    raise ValueError(f"{text} is not strict JSON (the writer never writes it)")
 
 
 def _check_header(path: Path, header: dict) -> dict:
@@ -153,7 +181,7 @@ def _check_header(path: Path, header: dict) -> dict:
             f"{path}: not a golemm-verify sweep store (line 1 has format {_dumps(header.get('format'))}, "
             f"expected {_dumps(STORE_FORMAT)})"
         )
-    if header.get("version") != STORE_VERSION:
+    if type(header.get("version")) is not int or header.get("version") != STORE_VERSION:  # not true, not 1.0
         raise SweepStoreError(
             f"{path}: sweep store version {_dumps(header.get('version'))}; this golemm-verify reads version "
             f"{STORE_VERSION}"
@@ -214,14 +242,15 @@ def _parse_store(path: Path, data: bytes) -> _Contents:
 
 
 def _read_bytes(path: Path) -> bytes:
+    """The store's bytes: a regular file of at most :data:`MAX_STORE_BYTES` (a FIFO or device is never read)."""
     if path.is_dir():
         raise SweepStoreError(f"{path}: is a directory, not a sweep store")
+    if not path.exists() and not path.is_symlink():
+        raise SweepStoreError(f"{path}: no such sweep store")
     try:
-        return path.read_bytes()
-    except FileNotFoundError:
-        raise SweepStoreError(f"{path}: no such sweep store") from None
-    except OSError as exc:
-        raise SweepStoreError(f"{path}: cannot read the sweep store: {exc.strerror or exc}") from None
+        return read_bounded(path, MAX_STORE_BYTES, "sweep store")
+    except WorldFileError as exc:
+        raise SweepStoreError(str(exc)) from None
 
 
 def _check_sweep(path: Path, header: dict, sweep_id: str | None, sweep_params: dict | None) -> None:
@@ -297,8 +326,12 @@ class _StoreWriter:
         old.close()
 
     def append(self, line: str) -> None:
-        self.file.write((line + "\n").encode("utf-8"))
-        os.fsync(self.file.fileno())
+        try:
+            self.file.write((line + "\n").encode("utf-8"))
+            os.fsync(self.file.fileno())
+        except OSError as exc:  # a full disk: what is cut short is dropped on resume, every complete line kept
+            raise SweepStoreError(f"{self.path}: cannot append a record: {exc.strerror or exc}; the records "
+                                  "before it are kept and rerunning resumes") from None
 
     def close(self) -> None:
         self.file.close()
@@ -365,10 +398,43 @@ def _worker_died(in_flight: list[Job], exc: BrokenProcessPool) -> SweepStoreErro
     )
 
 
+#: Seconds between a worker's checks that its parent is alive (where the kernel cannot tell it).
+_PARENT_POLL_SECONDS = 1.0
+
+
+def _worker_start(parent: int) -> None:
+    """Worker initializer: Ctrl-C is the parent's to handle, and the worker ends when its parent dies.
+
+    A parent killed outright (SIGKILL, which no handler sees) must not leave its workers, and the
+    resource tracker they keep alive, running.  On Linux the kernel sends the worker SIGKILL when its
+    parent dies (``prctl(PR_SET_PDEATHSIG)``); everywhere a daemon thread also checks the parent's pid.
+    """
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    if sys.platform.startswith("linux"):
+        try:
+            import ctypes
+
+            ctypes.CDLL(None, use_errno=True).prctl(1, int(signal.SIGKILL), 0, 0, 0)  # PR_SET_PDEATHSIG = 1
+        except (OSError, AttributeError):  # pragma: no cover - no prctl: the thread below still watches
+            pass
+    if os.getppid() != parent:  # the parent died before the watch was set up
+        os._exit(1)
+
+    def watch() -> None:
+        while True:
+            threading.Event().wait(_PARENT_POLL_SECONDS)
+            if os.getppid() != parent:
+                os._exit(1)
+
+    threading.Thread(target=watch, name="golemm-parent-watch", daemon=True).start()
+
+
 def _in_processes(jobs: list[Job], run_job, processes: int) -> Iterator[tuple[Job, dict]]:
     """Run ``jobs`` in spawned worker processes, submitting a few at a time; yield as they finish."""
     executor = ProcessPoolExecutor(
-        max_workers=min(processes, len(jobs)), mp_context=multiprocessing.get_context("spawn")
+        max_workers=min(processes, len(jobs)), mp_context=multiprocessing.get_context("spawn"),
+        initializer=_worker_start, initargs=(os.getpid(),),
     )
     queue = iter(jobs)
     running = {executor.submit(run_job, job): job for job in islice(queue, processes * _IN_FLIGHT_PER_PROCESS)}
@@ -400,10 +466,18 @@ def _on_dask(jobs: list[Job], run_job, scheduler: str) -> Iterator[tuple[Job, di
     """Run ``jobs`` on the dask.distributed scheduler at ``scheduler``; yield them as they finish."""
     try:
         from dask.distributed import Client, as_completed
+        from distributed.comm import parse_address
+        from distributed.comm.addressing import parse_host_port
     except ImportError:
         raise SweepStoreError(
             f"running a sweep on the scheduler {scheduler} needs dask.distributed: {DASK_HINT}"
         ) from None
+    try:  # before a Client exists: a half-built one stalls the interpreter's exit for a minute
+        scheme, location = parse_address(scheduler)
+        if scheme in ("tcp", "tls", "ws", "wss"):
+            parse_host_port(location)
+    except (ValueError, TypeError) as exc:
+        raise SweepStoreError(f"cannot reach the dask scheduler {scheduler}: {exc}") from None
     try:
         client = Client(scheduler, timeout="30s", set_as_default=False)
     except (OSError, TimeoutError, ValueError) as exc:
@@ -426,6 +500,38 @@ def _on_dask(jobs: list[Job], run_job, scheduler: str) -> Iterator[tuple[Job, di
 
 
 # ====================================================================== the sweep
+class SweepInterrupted(KeyboardInterrupt):
+    """Ctrl-C or SIGTERM stopped a sweep; the message says how many runs are kept and that rerunning resumes."""
+
+    def __init__(self, message: str, signum: int) -> None:
+        super().__init__(message)
+        self.signum = signum
+
+
+@contextlib.contextmanager
+def _interruptible():
+    """SIGINT and SIGTERM raise KeyboardInterrupt in the main thread for the block (and yield which came).
+
+    So a sweep stops its workers and releases their queues and semaphores in order (no
+    "leaked semaphore" warning) instead of the process ending wherever it stands.
+    """
+    caught: list[int] = []
+    if threading.current_thread() is not threading.main_thread():
+        yield caught
+        return
+
+    def interrupt(signum, frame):
+        caught.append(signum)
+        raise KeyboardInterrupt
+
+    previous = {signum: signal.signal(signum, interrupt) for signum in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        yield caught
+    finally:
+        for signum, handler in previous.items():
+            signal.signal(signum, signal.SIG_DFL if handler is None else handler)
+
+
 def run_sweep(
     jobs: Sequence[Job],
     run_job: Callable[[Job], dict],
@@ -450,7 +556,9 @@ def run_sweep(
     unused).  A tqdm bar on stderr (``progress=False``: none) counts done/total runs, including
     those already stored.  ``resume=False`` refuses an existing non-empty store.  On
     KeyboardInterrupt (or a failing run) no further job starts, queued work is cancelled, every
-    finished record stays on disk, and the exception is re-raised.
+    finished record stays on disk, and the exception is re-raised; SIGINT and SIGTERM are turned
+    into :class:`SweepInterrupted` (a KeyboardInterrupt) saying how many runs are kept.  Worker
+    processes end with their parent, even one killed by SIGKILL.
     """
     path = Path(store)
     if not isinstance(sweep_id, str) or not sweep_id:
@@ -465,6 +573,10 @@ def run_sweep(
         raise SweepStoreError(f"{path}: cannot write the sweep store: directory {path.parent} does not exist")
     if path.is_dir():
         raise SweepStoreError(f"{path}: is a directory, not a sweep store")
+    try:
+        write_target(path, "sweep store")  # a FIFO, a device or a dangling link: refused, never opened
+    except WorldFileError as exc:
+        raise SweepStoreError(str(exc)) from None
     if not resume and path.exists() and path.stat().st_size > 0:
         raise SweepStoreError(f"{path}: already exists; refusing to overwrite it (resume it, or choose another file)")
 
@@ -499,12 +611,20 @@ def run_sweep(
             total=len(jobs), initial=len(results), desc=sweep_id, unit="run", file=sys.stderr,
             disable=not progress,
         )
-        with bar, closing(execution):
-            for job, record in execution:
-                line = _record_line(job, record)
-                writer.append(line)
-                results[job.id] = json.loads(line)["record"]
-                bar.update()
+        try:
+            with _interruptible() as caught, bar, closing(execution):
+                for job, record in execution:
+                    line = _record_line(job, record)
+                    writer.append(line)
+                    results[job.id] = json.loads(line)["record"]
+                    bar.update()
+        except KeyboardInterrupt as exc:
+            if isinstance(exc, SweepInterrupted):
+                raise
+            signum = caught[0] if caught else int(signal.SIGINT)
+            raise SweepInterrupted(
+                f"{len(results)} of {len(jobs)} runs are kept in {path} (every finished run); rerun the same "
+                "command to resume with the others", signum) from None
     finally:
         writer.close()
     return {job.id: results[job.id] for job in jobs}
