@@ -156,3 +156,42 @@ def test_cli(capsys, tmp_path):
     assert code == 0 and out.count("Storm (exact) agrees") == 2 and out_file.read_text().startswith("//")
     assert main(["crosscheck", "ring"]) == 2 and "--storm" in capsys.readouterr().err
     assert main(["crosscheck", "ring", "--prism-out", str(out_file)]) == 2  # never overwritten silently
+
+
+STOPPED_PARSE = """
+import os, signal, sys, time
+import stormpy
+from golemm_verify.cli import _stop
+from golemm_verify.crosscheck.prism import storm_problem
+from golemm_verify.crosscheck.storm import storm_values
+from golemm_verify.world import Task
+from golemm_verify.worlds import ring_world
+
+def parse_interrupted(path):  # Ctrl-C while Storm parses the model
+    signal.raise_signal(signal.SIGINT)
+    time.sleep(0.2)
+    raise AssertionError("the signal was not delivered")
+
+stormpy.parse_prism_program = parse_interrupted
+signal.signal(signal.SIGINT, _stop)  # the CLI's handler: ends the process with os._exit
+world = ring_world(n_agents=1, ring_size=3, goals=((0,),))
+storm_values(storm_problem(world, Task.from_rewards(world, [[1]])))
+"""
+
+
+def test_an_interrupted_storm_parse_leaves_no_temporary_directory(tmp_path):
+    """Issue 15, point 4: the stop handler's os._exit must not skip removing golemm-storm-*."""
+    import os
+    import subprocess
+    import sys
+
+    pytest.importorskip("stormpy")
+    script = tmp_path / "stopped.py"
+    script.write_text(STOPPED_PARSE)
+    scratch = tmp_path / "tmp"
+    scratch.mkdir()
+    done = subprocess.run([sys.executable, str(script)], env={**os.environ, "TMPDIR": str(scratch)},
+                          capture_output=True, text=True, timeout=60)
+    assert done.returncode == 130, done.stderr
+    assert "interrupted" in done.stderr
+    assert list(scratch.iterdir()) == []
