@@ -1099,7 +1099,10 @@ def read_npy(fh, path, where: str, *, shape=None, max_bytes: int, header_check=N
         if len(text) != length:
             raise ValueError(f"the header is cut short ({len(text):,} of {length:,} bytes)")
         header = readers[version](io.BytesIO(length_bytes + text), max_header_size=MAX_NPY_HEADER_BYTES)
-    except (ValueError, SyntaxError, EOFError, TypeError) as exc:
+    except (zipfile.BadZipFile, zlib.error, OSError):  # the stream itself: the caller names it
+        raise
+    except Exception as exc:  # noqa: BLE001 - numpy parses the (bounded) header text with ast and tokenize,
+        # whose errors differ between versions (ValueError, SyntaxError, tokenize.TokenError, ...)
         reason = str(exc).strip().split("\n")[0]
         raise _fail(path, f"{subject}is not a readable .npy array: {reason}") from None
     array_shape, fortran, dtype = header

@@ -1,4 +1,4 @@
-"""Fuzzing the file readers (issue 7): every input loads and validates, or is refused with a named error.
+"""Fuzzing the file readers (issues 7 and 15): every input loads and validates, or is refused with a named error.
 
 Inputs: documents generated from the shipped JSON Schema of the world format
 (a small generator for the schema's keywords), valid world, case and solution files mutated field by
@@ -7,15 +7,35 @@ field, and byte-level corruptions of their text.  Each input must either load
 construction) or raise a :class:`~golemm_verify.errors.GolemmError`, within a
 time and a memory bound, writing nothing.  The quick run is part of the default
 test command; ``-m slow`` runs the long sweep.
+
+Issue 15 adds the newer surfaces: other implementations' answers (``.npy``,
+``.npz``, CSV, JSON) and index maps, generated, mutated and byte-corrupted;
+experiment sweep stores, mutated and corrupted; and a catalogue of hostile
+inputs (huge or lying headers, decompression bombs, sparse multi-GiB files,
+exponents that never end, deep nesting, duplicate keys, special files as inputs
+and outputs, a file-size limit while writing).  The catalogue runs batched in
+one child process under an address-space limit (so that a regression cannot
+exhaust the machine) and a timeout (so that a FIFO cannot hang the suite).
 """
 
 from __future__ import annotations
 
+import contextlib
 import functools
+import io
 import json
+import os
+import re
+import resource
+import subprocess
+import sys
 import time
 import tracemalloc
+import zipfile
+from fractions import Fraction
 from pathlib import Path
+
+import numpy as np
 
 import pytest
 from hypothesis import HealthCheck, given, settings
@@ -24,6 +44,9 @@ from hypothesis import strategies as st
 from golemm_verify import strategies as gs
 from golemm_verify.claims.cli import load_case
 from golemm_verify.errors import GolemmError
+from golemm_verify.interfaces.answers import KINDS, POLICY_KINDS, Axes, load_answer, load_index_map
+from golemm_verify.learning._sweep_demo import demo_jobs, seeded_record
+from golemm_verify.learning.sweep import read_store, run_sweep
 from golemm_verify.solve import solve_task
 from golemm_verify.world_file import (
     dumps_world,
@@ -225,6 +248,462 @@ def _nothing_written(directory: Path, before: set) -> None:
     assert {p.name for p in directory.iterdir()} <= before | {"s.npz", "fuzz.npz", "c.world.json", "c.case.json"}
 
 
+# ---------------------------------------------------------------------- issue 15: answers, index maps, stores
+ANSWER_FORMATS = ("npy", "npz", "csv-dense", "csv-long", "json-values", "json-entries")
+
+
+def _label_json(label) -> str:
+    return json.dumps(_jsonable(label))
+
+
+def _jsonable(label):
+    return [_jsonable(x) for x in label] if isinstance(label, tuple) else label
+
+
+def answer_bytes(world, kind: str, layout: str, values: np.ndarray, *, labels: bool = False) -> bytes:
+    """A valid answer file of ``kind`` for ``world`` holding ``values`` (our order), in one of ANSWER_FORMATS."""
+    axes = Axes(world)
+    names = KINDS[kind]
+    entry = "action" if kind in POLICY_KINDS else "value"
+
+    def cell(x):
+        return int(x) if kind in POLICY_KINDS else (str(x) if isinstance(x, Fraction) else x)
+
+    def index(ax, i):
+        return _jsonable(axes.label(ax, i)) if labels else int(i)
+
+    if layout in ("npy", "npz"):
+        arr = values.astype(np.int64 if kind in POLICY_KINDS else np.float64)
+        buffer = io.BytesIO()
+        if layout == "npy":
+            np.save(buffer, arr)
+        else:
+            np.savez(buffer, **{kind: arr})
+        return buffer.getvalue()
+    if layout == "csv-dense":
+        table = values.reshape(values.shape[0], -1) if values.ndim > 1 else values.reshape(-1, 1)
+        return "".join(",".join(str(cell(x)) for x in row) + "\n" for row in table).encode()
+    if layout == "csv-long":
+        rows = [",".join((*names, entry))]
+        for ix in np.ndindex(*values.shape):
+            parts = [_csv_quote(json.dumps(index(ax, i))) if labels else str(i) for ax, i in zip(names, ix)]
+            rows.append(",".join((*parts, str(cell(values[ix])))))
+        return ("\n".join(rows) + "\n").encode()
+    if layout == "json-values":
+        return json.dumps({"format": "golemm-verify/answer", "version": 1, "kind": kind,
+                           "values": np.vectorize(cell, otypes=[object])(values).tolist()}).encode()
+    entries = [{**{ax: index(ax, i) for ax, i in zip(names, ix)}, entry: cell(values[ix])}
+               for ix in np.ndindex(*values.shape)]
+    return json.dumps({"kind": kind, "entries": entries}).encode()
+
+
+def _csv_quote(text: str) -> str:
+    return '"' + text.replace('"', '""') + '"'
+
+
+@st.composite
+def answers(draw):
+    """``(world, kind, layout, file bytes)`` of a valid answer (exact integers, rationals or floats)."""
+    world = draw(gs.worlds(max_agents=2))
+    axes = Axes(world)
+    layout = draw(st.sampled_from(ANSWER_FORMATS))
+    kinds = [k for k in KINDS if layout not in ("npy", "csv-dense") or k in ("q", "wvf")]
+    kind = draw(st.sampled_from(kinds))
+    shape = axes.shape(kind)
+    n = int(np.prod(shape))
+    if kind in POLICY_KINDS:
+        flat = draw(st.lists(st.integers(0, world.n_actions - 1), min_size=n, max_size=n))
+    else:
+        number = st.integers(-50, 50) if layout in ("npy", "npz") else st.one_of(
+            st.integers(-50, 50), st.fractions(max_denominator=9).filter(lambda f: abs(f) < 99))
+        flat = draw(st.lists(number, min_size=n, max_size=n))
+    values = np.empty(n, dtype=object)
+    values[:] = flat
+    labels = layout in ("csv-long", "json-entries") and draw(st.booleans())
+    data = answer_bytes(world, kind, layout, values.reshape(shape), labels=labels)
+    return world, kind, layout, data
+
+
+_SUFFIX = {"npy": ".npy", "npz": ".npz", "csv-dense": ".csv", "csv-long": ".csv", "json-values": ".json",
+           "json-entries": ".json"}
+
+
+def _loaded_or_refused(load, world, path: Path, **kw):
+    before = path.read_bytes()
+    result = bounded(functools.partial(load, **kw), path, world)
+    assert path.read_bytes() == before  # their file is never modified
+    return result
+
+
+def _answer_fuzz(data, tmp: Path) -> None:
+    world, kind, layout, good = data.draw(answers())
+    how = data.draw(st.sampled_from(["mutated", "corrupted", "both"] if layout.startswith("json")
+                                    else ["corrupted"]))
+    raw = good
+    if how in ("mutated", "both"):
+        raw = json.dumps(data.draw(mutated(json.loads(good)))).encode()
+    if how in ("corrupted", "both"):
+        raw = data.draw(corrupted(raw))
+    path = tmp / f"fuzz{_SUFFIX[layout]}"
+    path.write_bytes(raw)
+    given_kind = kind if layout in ("npy", "csv-dense") else None
+    answer = _loaded_or_refused(load_answer, world, path, kind=given_kind)
+    if answer is not None:
+        assert answer.values.shape == Axes(world).shape(answer.kind)
+
+
+@st.composite
+def index_maps(draw):
+    world = draw(gs.worlds(max_agents=2))
+    axes = Axes(world)
+    doc = {"format": "golemm-verify/index-map", "version": 1}
+    for key, ax in (("states", "s"), ("goals", "g"), ("actions", "a")):
+        if draw(st.booleans()):
+            order = draw(st.permutations(range(axes.size(ax))))
+            doc[key] = [_jsonable(axes.label(ax, i)) if draw(st.booleans()) else i for i in order]
+    return world, doc
+
+
+def _index_map_fuzz(data, tmp: Path) -> None:
+    world, doc = data.draw(index_maps())
+    raw = json.dumps(data.draw(mutated(doc))).encode()
+    if data.draw(st.booleans()):
+        raw = data.draw(corrupted(raw))
+    path = tmp / "map.json"
+    path.write_bytes(raw)
+    _loaded_or_refused(load_index_map, world, path)
+
+
+@functools.cache
+def _store_bytes() -> bytes:
+    import tempfile
+
+    with tempfile.TemporaryDirectory() as d:
+        store = Path(d) / "s.jsonl"
+        run_sweep(demo_jobs(3, size=4), seeded_record, store, sweep_id="demo", sweep_params={"size": 4},
+                  progress=False)
+        return store.read_bytes()
+
+
+def _store_fuzz(data, tmp: Path) -> None:
+    lines = _store_bytes().split(b"\n")
+    k = data.draw(st.integers(0, len(lines) - 2))
+    if data.draw(st.booleans()):
+        lines[k] = json.dumps(data.draw(mutated(json.loads(lines[k]))), separators=(",", ":")).encode()
+    raw = b"\n".join(lines)
+    if data.draw(st.booleans()):
+        raw = data.draw(corrupted(raw))
+    path = tmp / "fuzz.jsonl"
+    path.write_bytes(raw)
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # a cut-short last line is reported by a warning
+        result = bounded(read_store, path)
+    assert path.read_bytes() == raw  # reading never modifies a store
+    if result is not None:
+        assert all(isinstance(r, dict) for r in result.values())
+
+
+@QUICK
+@given(st.data())
+def test_generated_mutated_and_corrupted_answers(tmp_path_factory, data):
+    tmp = tmp_path_factory.mktemp("answer")
+    _answer_fuzz(data, tmp)
+    assert len(list(tmp.iterdir())) == 1  # nothing written beside the input
+
+
+@settings(QUICK, max_examples=25)
+@given(st.data())
+def test_mutated_and_corrupted_index_maps(tmp_path_factory, data):
+    tmp = tmp_path_factory.mktemp("map")
+    _index_map_fuzz(data, tmp)
+    assert len(list(tmp.iterdir())) == 1
+
+
+@settings(QUICK, max_examples=25)
+@given(st.data())
+def test_mutated_and_corrupted_sweep_stores(tmp_path_factory, data):
+    tmp = tmp_path_factory.mktemp("store")
+    _store_fuzz(data, tmp)
+    assert len(list(tmp.iterdir())) == 1
+
+
+@settings(QUICK, max_examples=12)
+@given(answers())
+def test_the_valid_answers_do_load(tmp_path_factory, generated):
+    """Control for the answer fuzz: every unmutated generated answer loads, with the values written."""
+    world, kind, layout, data = generated
+    path = tmp_path_factory.mktemp("valid") / f"a{_SUFFIX[layout]}"
+    path.write_bytes(data)
+    answer = bounded(functools.partial(load_answer, kind=kind if layout in ("npy", "csv-dense") else None),
+                     path, world)
+    assert answer is not None and answer.kind == kind
+
+
+def test_the_valid_maps_and_stores_do_load(tmp_path):
+    from golemm_verify.worlds import ring_world
+
+    world = ring_world(n_agents=1, ring_size=3, goals=((0,),))
+    (tmp_path / "map.json").write_text(json.dumps({"format": "golemm-verify/index-map", "version": 1,
+                                                   "actions": [2, 1, 0]}))
+    assert bounded(load_index_map, tmp_path / "map.json", world) is not None
+    (tmp_path / "s.jsonl").write_bytes(_store_bytes())
+    assert len(bounded(read_store, tmp_path / "s.jsonl")) == 3
+
+
+# ---------------------------------------------------------------------- issue 15: the hostile catalogue
+def _npy(header: str, data: bytes = b"", version: int = 1) -> bytes:
+    text = header.encode()
+    width = 2 if version == 1 else 4
+    text += b" " * (64 - (8 + width + len(text) + 1) % 64) + b"\n"
+    return b"\x93NUMPY" + bytes([version, 0]) + len(text).to_bytes(width, "little") + text + data
+
+
+def _npz(members: dict, method=zipfile.ZIP_DEFLATED) -> bytes:
+    buffer = io.BytesIO()
+    with zipfile.ZipFile(buffer, "w", method) as archive:
+        for name, data in members.items():
+            archive.writestr(name, data)
+    return buffer.getvalue()
+
+
+def _npy_of(arr) -> bytes:
+    buffer = io.BytesIO()
+    np.save(buffer, arr)
+    return buffer.getvalue()
+
+
+def _bad_crc() -> bytes:
+    data = bytearray(_npz({"q.npy": _npy_of(np.zeros((4, 3)))}, zipfile.ZIP_STORED))
+    data[data.index(b"\x00" * 40) + 5] ^= 1  # a byte of the array's data: the stored CRC no longer matches
+    return bytes(data)
+
+
+HEADER = "{'descr': '<f8', 'fortran_order': False, 'shape': %s, }"
+#: (file name, bytes or a callable(path) making it, words the error must contain).  The world: a ring of
+#: 3 cells, 1 agent, goal 0 (S=4, G=1, A=3).
+HOSTILE_ANSWERS = [
+    ("huge-shape.npy", _npy(HEADER % "(268435456,)"), "does not say what it is"),
+    ("huge-shape-q.npy", _npy(HEADER % "(268435456, 3)"), "a table of shape (268435456, 3) does not say"),
+    ("negative-shape.npy", _npy(HEADER % "(-4, 3)"), "invalid shape (-4, 3)"),
+    ("truncated.npy", _npy(HEADER % "(4, 3)", b"\x00" * 10), "is truncated or padded: 10 bytes of data for 96"),
+    ("header-only.npy", _npy(HEADER % "(4, 3)"), "truncated or padded: 0 bytes"),
+    ("100k-header.npy", b"\x93NUMPY\x02\x00" + (100_000).to_bytes(4, "little") + b" " * 100_000,
+     "a header of 100,000 bytes, over the limit"),
+    ("4GB-header.npy", b"\x93NUMPY\x02\x00" + (2**32 - 1).to_bytes(4, "little") + b"{",
+     "a header of 4,294,967,295 bytes"),
+    ("object.npy", _npy("{'descr': '|O', 'fortran_order': False, 'shape': (4, 3), }"), "needs pickle"),
+    ("text.npy", _npy("{'descr': '<U100000', 'fortran_order': False, 'shape': (4, 3), }"), "has dtype <U100000"),
+    ("sparse-8GiB.npy", lambda p: os.truncate(p, 8 * 2**30), "larger than the limit of 268,435,456 bytes"),
+    ("sparse-5GiB.csv", lambda p: os.truncate(p, 5 * 2**30), "larger than the limit"),
+    ("sparse-4GiB.json", lambda p: os.truncate(p, 4 * 2**30), "larger than the limit"),
+    ("bomb.npz", _npz({"q.npy": _npy_of(np.zeros(2**25))}), "declares 268,435,584 bytes uncompressed"),
+    ("padded.npz", _npz({"q.npy": _npy(HEADER % "(2, 3)") + b"\x00" * 2**20}), "declares 1,048,704 bytes"),
+    ("wrong-shape.npz", _npz({"q.npy": _npy(HEADER % "(2, 3)") + b"\x00" * 48}), "has shape (2, 3), a 'q' answer"),
+    ("huge-header-shape.npz", _npz({"q.npy": _npy(HEADER % "(4, 3000000)")}), "has shape (4, 3000000)"),
+    ("bad-crc.npz", _bad_crc(), "Bad CRC-32"),
+    ("not-npy.npz", _npz({"q.txt": b"hello"}), "not .npy arrays"),
+    ("not-zip.npz", b"PK\x03\x04" + b"\x00" * 30, "is not a readable .npz archive"),
+    ("exponent.csv", b"s,a,value\n0,0,1e999999999\n", "exponent 999999999, beyond the limit of 400"),
+    ("tiny-exponent.csv", b"1e-99999999,0,0\n0,0,0\n0,0,0\n0,0,0\n", "exponent -99999999"),
+    ("exponent.json", b'{"kind": "q", "values": [["1e999999999", 0, 0], [0, 0, 0], [0, 0, 0], [0, 0, 0]]}',
+     "exponent 999999999"),
+    ("4301-digits.json", b'{"kind": "q", "values": [[' + b"7" * 4301 + b', 0, 0]]}', "an integer of 4301 digits"),
+    ("5000-digits.csv", b"s,a,value\n" + b"7" * 5000 + b",0,1\n", "an integer of 5000 digits"),
+    ("1e400-mixed.json", b'{"kind": "q", "values": [["1e400", 0.5, 0], [0, 0, 0], [0, 0, 0], [0, 0, 0]]}',
+     "too large for float64"),
+    ("deep.json", b'{"kind": "q", "values": ' + b"[" * 200_000 + b"]" * 200_000 + b"}", "nested too deeply"),
+    ("deep-label.csv", b's,a,value\n"' + b"[" * 40_000 + b"]" * 40_000 + b'",0,1\n', "nested too deeply"),
+    ("label-17.csv", b's,a,value\n"' + b"[" * 18 + b"0" + b"]" * 18 + b'",0,1\n', "nested deeper than 16"),
+    ("bom.csv", b"\xef\xbb\xbfs,a,value\n0,0,1\n", "has 1 of the 12 entries"),  # the BOM is read past
+    ("duplicate-key.json", b'{"kind": "wvf", "kind": "q", "values": [[0, 0, 0]]}', "'kind' appears twice"),
+    ("directory.npy", lambda p: p.mkdir(), "is a directory, not a regular file"),
+    ("fifo.csv", lambda p: os.mkfifo(p), "is a FIFO (named pipe), not a regular file"),
+    ("dev-zero.json", lambda p: p.symlink_to("/dev/zero"), "is a character device, not a regular file"),
+    ("dangling.json", lambda p: p.symlink_to(p.with_name("nowhere")), "a dangling symbolic link"),
+]
+HOSTILE_MAPS = [
+    ("map-dev-zero.json", lambda p: p.symlink_to("/dev/zero"), "is a character device"),
+    ("map-fifo.json", lambda p: os.mkfifo(p), "is a FIFO"),
+    ("map-duplicate.json", b'{"format": "golemm-verify/index-map", "version": 1, "actions": [0, 1, 2], '
+                           b'"actions": [2, 1, 0]}', "'actions' appears twice"),
+    ("map-deep.json", b'{"format": "golemm-verify/index-map", "version": 1, "actions": [' + b"[" * 30
+     + b"]" * 30 + b", 1, 2]}", "nested deeper than 16"),
+]
+_STORE_HEADER = ('{"format":"golemm-verify/sweep","version":%s,"sweep_id":"demo","sweep_params":{"size":4},'
+                 '"package":"golemm-verify","package_version":"0.1.0"}\n')
+HOSTILE_STORES = [
+    ("version-true.jsonl", (_STORE_HEADER % "true").encode(), "sweep store version true"),
+    ("version-float.jsonl", (_STORE_HEADER % "1.0").encode(), "sweep store version 1.0"),
+    ("duplicate-key.jsonl", (_STORE_HEADER % "1").encode() + b'{"id":"a","id":"b","params":{},"record":{}}\n',
+     "repeats the key 'id'"),
+    ("store-dev-zero.jsonl", lambda p: p.symlink_to("/dev/zero"), "is a character device"),
+    ("store-fifo.jsonl", lambda p: os.mkfifo(p), "is a FIFO"),
+    ("store-sparse.jsonl", lambda p: os.truncate(p, 2 * 2**30), "larger than the limit of 1,073,741,824"),
+]
+
+
+def _make(path: Path, make) -> None:
+    if callable(make):
+        if "sparse" in path.name:
+            path.touch()
+        make(path)
+    else:
+        path.write_bytes(make)
+
+
+def _refused(load, path: Path, words: str, *args) -> str:
+    """``load(path, *args)`` must raise a GolemmError containing ``words``, within the time and memory bounds."""
+    tracemalloc.start()
+    start = time.perf_counter()
+    try:
+        load(path, *args)
+    except GolemmError as exc:
+        message = str(exc)
+    else:
+        message = "(loaded)"
+    finally:
+        peak = tracemalloc.get_traced_memory()[1]
+        tracemalloc.stop()
+    elapsed = time.perf_counter() - start
+    problems = []
+    if words not in message:
+        problems.append(f"message {message[:300]!r} lacks {words!r}")
+    if elapsed > SECONDS:
+        problems.append(f"took {elapsed:.1f} s")
+    if peak > PEAK_BYTES:
+        problems.append(f"traced {peak:,} bytes")
+    return "; ".join(problems)
+
+
+def _cli(argv) -> tuple[int, str]:
+    from golemm_verify.cli import main
+
+    err, out = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stderr(err), contextlib.redirect_stdout(out):
+        status = main([str(a) for a in argv])
+    return status, err.getvalue()
+
+
+def _one_error_line(status: int, err: str, words: str) -> str:
+    lines = err.strip().splitlines()
+    if status == 2 and len(lines) == 1 and lines[0].startswith("error: ") and words in lines[0]:
+        return ""
+    return f"exit {status}, stderr {err[-400:]!r} (expected exit 2 and one 'error:' line with {words!r})"
+
+
+def _hostile_outputs(tmp: Path) -> dict[str, str]:
+    """Special files as outputs, a symlink written through, and a file-size limit while writing."""
+    world = tmp / "w.json"
+    out = {}
+    status, err = _cli(["export", "ring", "--agents", 1, "--ring-size", 3, "--goals", 0, "--task-rewards", 5,
+                        "--out", world])
+    assert status == 0, err
+    answer = tmp / "answer.json"
+    answer.write_text(json.dumps({"kind": "q", "values": [[0, 0, 0]] * 4}))
+    os.mkfifo(tmp / "out-fifo")
+    (tmp / "out-dir").mkdir()
+    (tmp / "out-dangling").symlink_to(tmp / "out-nowhere")
+    for name, target, words in [("fifo", tmp / "out-fifo", "is a FIFO (named pipe)"),
+                                ("directory", tmp / "out-dir", "is a directory"),
+                                ("device", "/dev/full", "is a character device"),
+                                ("dangling link", tmp / "out-dangling", "dangling symbolic link")]:
+        out[f"compare --out {name}"] = _one_error_line(*_cli(["compare", world, answer, "--out", target,
+                                                              "--overwrite"]), words)
+        out[f"export --out {name}"] = _one_error_line(*_cli(["export", "ring", "--agents", 1, "--ring-size", 3,
+                                                             "--goals", 0, "--out", target, "--overwrite"]), words)
+        store_dir = tmp / f"store-{name.replace(' ', '-')}"
+        store_dir.mkdir()
+        (store_dir / "demo.jsonl").symlink_to(target)
+        try:
+            run_sweep(demo_jobs(2, size=4), seeded_record, store_dir / "demo.jsonl", sweep_id="demo",
+                      sweep_params={"size": 4}, progress=False)
+            out[f"store {name}"] = "a sweep ran into it"
+        except GolemmError as exc:
+            out[f"store {name}"] = "" if words in str(exc) else f"message {exc}"
+    # a symlink is written through: the link stays, its target gets the report
+    (tmp / "target.txt").write_text("old")
+    (tmp / "link.txt").symlink_to(tmp / "target.txt")
+    status, err = _cli(["compare", world, answer, "--out", tmp / "link.txt", "--overwrite"])
+    ok = status == 1 and (tmp / "link.txt").is_symlink() and "verdict" in (tmp / "target.txt").read_text()
+    out["compare --out symlink"] = "" if ok else f"exit {status}, {err!r}"
+    # a file-size limit (as a full disk): one error line, and what was there before is intact
+    store = tmp / "limited.jsonl"
+    run_sweep(demo_jobs(2, size=4), seeded_record, store, sweep_id="demo", sweep_params={"size": 4},
+              progress=False)
+    before, world_before = store.read_bytes(), world.read_bytes()
+    soft, hard = resource.getrlimit(resource.RLIMIT_FSIZE)
+    resource.setrlimit(resource.RLIMIT_FSIZE, (len(before) + 20, hard))
+    try:
+        try:
+            run_sweep(demo_jobs(6, size=4), seeded_record, store, sweep_id="demo", sweep_params={"size": 4},
+                      progress=False)
+            out["store append over the file-size limit"] = "no error"
+        except GolemmError as exc:
+            out["store append over the file-size limit"] = "" if "cannot append a record" in str(exc) else str(exc)
+        status, err = _cli(["compare", world, answer, "--out", tmp / "big-report.txt"])
+        out["compare --out over the file-size limit"] = _one_error_line(status, err, "File too large")
+        status, err = _cli(["export", "ring", "--agents", 1, "--ring-size", 4, "--goals", 0, "--task-rewards", 5,
+                            "--out", world, "--overwrite"])
+        out["export over the file-size limit"] = _one_error_line(status, err, "File too large")
+    finally:
+        resource.setrlimit(resource.RLIMIT_FSIZE, (soft, hard))
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        kept = read_store(store)
+    out["store intact after the limit"] = "" if store.read_bytes().startswith(before) and len(kept) >= 2 else "lost"
+    out["world intact after the limit"] = "" if world.read_bytes() == world_before else "changed"
+    out["no temporary file left"] = "" if not list(tmp.glob(".*.tmp")) else str(list(tmp.glob(".*.tmp")))
+    return out
+
+
+def hostile_catalogue(tmp: Path) -> dict[str, str]:
+    """Every hostile input of issue 15 -> "" when it is refused as it should be, else what went wrong."""
+    from golemm_verify.worlds import ring_world
+
+    world = ring_world(n_agents=1, ring_size=3, goals=((0,),))
+    results = {}
+    for group, load, cases in (("answer", load_answer, HOSTILE_ANSWERS), ("map", load_index_map, HOSTILE_MAPS),
+                               ("store", None, HOSTILE_STORES)):
+        for name, make, words in cases:
+            directory = tmp / group / name
+            directory.mkdir(parents=True)
+            path = directory / name
+            _make(path, make)
+            listing = sorted(p.name for p in directory.iterdir())
+            if load is None:
+                results[f"{group} {name}"] = _refused(read_store, path, words)
+            else:
+                results[f"{group} {name}"] = _refused(load, path, words, world)
+            if sorted(p.name for p in directory.iterdir()) != listing:
+                results[f"{group} {name}"] += " wrote a file"
+    results.update(_hostile_outputs(tmp / "outputs"))
+    return results
+
+
+def _catalogue_in_child(tmp: Path) -> dict[str, str]:
+    """Run :func:`hostile_catalogue` in a child process under a 1.5 GiB address-space limit and a timeout."""
+    limit = int(1.5 * 2**30)
+    code = (f"import importlib.util, json, sys; spec = importlib.util.spec_from_file_location('fuzz', {__file__!r}); "
+            "m = importlib.util.module_from_spec(spec); spec.loader.exec_module(m); "
+            f"print(json.dumps(m.hostile_catalogue(__import__('pathlib').Path({str(tmp)!r}))))")
+    (tmp / "outputs").mkdir(parents=True)
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=240,
+                          preexec_fn=lambda: resource.setrlimit(resource.RLIMIT_AS, (limit, limit)))
+    assert done.returncode == 0, done.stderr[-3000:]
+    return json.loads(done.stdout.strip().splitlines()[-1])
+
+
+def test_every_hostile_input_of_issue_15_is_refused_by_name(tmp_path):
+    results = _catalogue_in_child(tmp_path)
+    failing = {name: problem for name, problem in results.items() if problem}
+    assert failing == {}
+    assert len(results) == len(HOSTILE_ANSWERS) + len(HOSTILE_MAPS) + len(HOSTILE_STORES) + 19
+
+
 # ---------------------------------------------------------------------- quick (default test command)
 @settings(QUICK, max_examples=25)
 @given(st.data())
@@ -306,7 +785,7 @@ def test_long_sweep_world_files(fuzz, examples):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("fuzz", [_corrupted_solution, _mutated_case])
+@pytest.mark.parametrize("fuzz", [_corrupted_solution, _mutated_case, _answer_fuzz, _index_map_fuzz, _store_fuzz])
 def test_long_sweep_solution_and_case_files(fuzz, tmp_path):
     def run(data):
         fuzz(data, tmp_path)

@@ -326,8 +326,10 @@ class _StoreWriter:
         old.close()
 
     def append(self, line: str) -> None:
+        data = memoryview((line + "\n").encode("utf-8"))
         try:
-            self.file.write((line + "\n").encode("utf-8"))
+            while data:  # an unbuffered write may be short (a file-size limit): write the rest or fail
+                data = data[self.file.write(data):]
             os.fsync(self.file.fileno())
         except OSError as exc:  # a full disk: what is cut short is dropped on resume, every complete line kept
             raise SweepStoreError(f"{self.path}: cannot append a record: {exc.strerror or exc}; the records "
