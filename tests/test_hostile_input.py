@@ -519,3 +519,42 @@ def test_float_values_lie_within_the_rounding_bound(world, data):
     bound = float_error_bound(largest, max(exact.sweeps, floats.sweeps))
     error = max(abs(float(x) - float(y)) for x, y in zip(floats.v, exact.v, strict=True))
     assert error <= bound
+
+
+# ====================================================================== issue 15, point 3: a crash is not a verdict
+def _ring_and_answer(tmp_path: Path) -> tuple[Path, Path]:
+    world = tmp_path / "w.json"
+    assert main(["export", "ring", "--agents", "1", "--ring-size", "3", "--goals", "0", "--task-rewards", "5",
+                 "--out", str(world)]) == 0
+    answer = tmp_path / "q.json"
+    answer.write_text(json.dumps({"kind": "q", "values": [[0, 0, 0]] * 4}))
+    return world, answer
+
+
+def test_an_unwritable_output_directory_is_one_error_line_not_a_verdict(tmp_path, capsys, monkeypatch):
+    import golemm_verify.world_file as wf
+
+    world, answer = _ring_and_answer(tmp_path)
+
+    def refused(*args, **kwargs):
+        raise PermissionError(13, "Permission denied", str(tmp_path / ".out.txt.tmp"))
+
+    monkeypatch.setattr(wf.tempfile, "mkstemp", refused)  # as a directory without write permission does
+    capsys.readouterr()
+    code, _, err = run(capsys, ["compare", str(world), str(answer), "--out", str(tmp_path / "out.txt")])
+    assert code == 2 and err.strip().splitlines() == [f"error: {tmp_path / '.out.txt.tmp'}: Permission denied"]
+
+
+def test_an_internal_error_has_its_own_exit_status(tmp_path, capsys, monkeypatch):
+    import golemm_verify.interfaces.compare as compare
+
+    world, answer = _ring_and_answer(tmp_path)
+
+    def bug(*args, **kwargs):
+        raise TypeError("a planted bug")
+
+    monkeypatch.setattr(compare, "judge", bug)
+    capsys.readouterr()
+    code, _, err = run(capsys, ["compare", str(world), str(answer)])
+    assert code == 70 and code not in (0, 1, 2)
+    assert "Traceback" in err and err.strip().splitlines()[-1].startswith("internal error: TypeError: a planted bug")
