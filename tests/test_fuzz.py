@@ -25,7 +25,6 @@ import functools
 import io
 import json
 import os
-import re
 import resource
 import subprocess
 import sys
@@ -36,7 +35,6 @@ from fractions import Fraction
 from pathlib import Path
 
 import numpy as np
-
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
@@ -286,13 +284,14 @@ def answer_bytes(world, kind: str, layout: str, values: np.ndarray, *, labels: b
     if layout == "csv-long":
         rows = [",".join((*names, entry))]
         for ix in np.ndindex(*values.shape):
-            parts = [_csv_quote(json.dumps(index(ax, i))) if labels else str(i) for ax, i in zip(names, ix)]
+            parts = [_csv_quote(json.dumps(index(ax, i))) if labels else str(i)
+                     for ax, i in zip(names, ix, strict=True)]
             rows.append(",".join((*parts, str(cell(values[ix])))))
         return ("\n".join(rows) + "\n").encode()
     if layout == "json-values":
         return json.dumps({"format": "golemm-verify/answer", "version": 1, "kind": kind,
                            "values": np.vectorize(cell, otypes=[object])(values).tolist()}).encode()
-    entries = [{**{ax: index(ax, i) for ax, i in zip(names, ix)}, entry: cell(values[ix])}
+    entries = [{**{ax: index(ax, i) for ax, i in zip(names, ix, strict=True)}, entry: cell(values[ix])}
                for ix in np.ndindex(*values.shape)]
     return json.dumps({"kind": kind, "entries": entries}).encode()
 

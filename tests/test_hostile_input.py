@@ -96,7 +96,7 @@ CHILD_CASES = [
     ("26 agents, task", ["solve", "--world-file", "{tmp}/many26.json", "--kind", "task"], 0, []),
     ("40 agents, task", ["solve", "--world-file", "{tmp}/many40.json", "--kind", "task"], 0, []),
     ("40 agents, wvf", ["solve", "--world-file", "{tmp}/many40.json"], 2, ["joint goals", "--memory-budget"]),
-    ("/dev/zero", ["solve", "--world-file", "/dev/zero"], 2, ["/dev/zero", "is a character device, not a regular file"]),
+    ("/dev/zero", ["solve", "--world-file", "/dev/zero"], 2, ["/dev/zero", "is a character device, not a regular"]),
 ]
 
 _DRIVER = """

@@ -45,7 +45,6 @@ from ..errors import GolemmError, WorldFileError
 from ..world import World
 from ..world_file import (
     MAX_JSON_INT_DIGITS,
-    MAX_LABEL_DEPTH,
     MAX_NPY_HEADER_BYTES,
     MAX_WORLD_FILE_BYTES,
     decode_label,
@@ -680,7 +679,7 @@ def _check_shape(shape: tuple, kind: str, axes: Axes, path, field: str) -> None:
 
 def _check_dtype(dtype: np.dtype, kind: str, path, field: str) -> None:
     """Refuse a stored dtype that cannot hold this kind (bool, text, complex, ...; floats for a policy)."""
-    if dtype == object:
+    if dtype.hasobject:
         return
     policy = kind in POLICY_KINDS
     if dtype.kind == "b":
