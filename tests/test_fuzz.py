@@ -515,7 +515,7 @@ HOSTILE_ANSWERS = [
     ("deep.json", b'{"kind": "q", "values": ' + b"[" * 200_000 + b"]" * 200_000 + b"}", "nested too deeply"),
     ("deep-label.csv", b's,a,value\n"' + b"[" * 40_000 + b"]" * 40_000 + b'",0,1\n', "nested too deeply"),
     ("label-17.csv", b's,a,value\n"' + b"[" * 18 + b"0" + b"]" * 18 + b'",0,1\n', "nested deeper than 16"),
-    ("bom.csv", b"\xef\xbb\xbfs,a,value\n0,0,1\n", "has 1 of the 12 entries"),  # the BOM is read past
+    ("bom.csv", b"\xef\xbb\xbfs,a,value\n0,0,1\n", "has 1 of the 9 entries"),  # the BOM is read past
     ("duplicate-key.json", b'{"kind": "wvf", "kind": "q", "values": [[0, 0, 0]]}', "'kind' appears twice"),
     ("directory.npy", lambda p: p.mkdir(), "is a directory, not a regular file"),
     ("fifo.csv", lambda p: os.mkfifo(p), "is a FIFO (named pipe), not a regular file"),
