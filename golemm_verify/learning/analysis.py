@@ -345,7 +345,7 @@ def plot(s: Settings, series: dict[str, list[Point]], path: Path) -> bool:
         label = f"{name(a)}, {_run_counts(pts)} runs per point"
         if not have:
             ax.plot([], [], marker=marker, linestyle=linestyle, color=color, markerfacecolor="none",
-                    label=label + " (no run converged)")
+                    label=label + ": none converged")
         else:
                 ax.errorbar(x, m, yerr=[lows, highs], marker=marker, linestyle=linestyle, color=color, capsize=3,
                         markersize=6, label=label)
@@ -365,10 +365,14 @@ def plot(s: Settings, series: dict[str, list[Point]], path: Path) -> bool:
                                 xytext=(5, -11), fontsize=7, color=color)
     if s.experiment == "fig3a":
         k = np.array(goals_all)
-        ax.plot(k, 2.0**k, color="black", linestyle=(0, (1, 1)), linewidth=1.2,
-                label="2^k: every task of the distribution")
+        ax.hlines(2.0**k, k - 0.4, k + 0.4, color="black", linestyle=(0, (1, 1)), linewidth=1.4,
+                  label="$2^k$ tasks: the whole distribution")
         ax.set_yscale("symlog", linthresh=1.0, linscale=0.4)
-        ax.set_ylim(0, 2.0 ** max(goals_all) * 1.6)
+        ax.set_ylim(-0.08, 2.0 ** max(goals_all) * 1.6)
+        ticks = [0, *(2**j for j in range(max(goals_all) + 1))]
+        ax.yaxis.set_major_locator(matplotlib.ticker.FixedLocator(ticks))
+        ax.yaxis.set_major_formatter(matplotlib.ticker.FixedFormatter([str(t) for t in ticks]))
+        ax.yaxis.set_minor_locator(matplotlib.ticker.NullLocator())
         ax.set_ylabel("tasks learnt or inferred (mean over runs)")
     else:
         ax.axhline(s.max_steps, color="grey", linestyle=(0, (4, 2)), linewidth=1,
