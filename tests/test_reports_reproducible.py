@@ -111,6 +111,17 @@ def test_a_record_missing_a_field_is_refused_naming_job_and_field(tiny_sweep, tm
     assert err.startswith(f"error: job {entry['id']!r}: ") and field in err, err
 
 
+def test_records_are_grouped_in_the_jobs_order_not_the_stores():
+    from golemm_verify.learning.analysis import group
+
+    s = E.settings("fig3b", goal_counts=(2,), runs=3, algorithms=("gol",))
+    params = {j.id: j.params for j in E.jobs(s)}
+    ids = list(params)
+    records = {ids[i]: {"steps_to_optimal": 2000 * (i + 1), "converged": True, "stored_values": 1}
+               for i in (2, 0, 1)}
+    assert [r["steps_to_optimal"] for r in group(records, params)[(2, "gol")]] == [2000, 4000, 6000]
+
+
 # ---------------------------------------------------------------------- the committed quick stores
 def _store_lines(name: str) -> tuple[dict, list[str]]:
     lines = (STORES / f"{name}.jsonl").read_text(encoding="utf-8").splitlines()
@@ -134,7 +145,9 @@ def test_committed_quick_report_and_plot_regenerate_from_the_store(name, tmp_pat
     jobs = {j.id: j.params for j in E.jobs(s)}
     stored = {json.loads(line)["id"]: json.loads(line)["params"] for line in lines}
     assert stored == jobs, "the store's jobs are not the current code's jobs of the quick sweep"
-    shutil.copy(STORES / f"{name}.jsonl", tmp_path / f"{name}.jsonl")
+    # runs reach a store in the order they finish: regenerate from the reversed order
+    (tmp_path / f"{name}.jsonl").write_text("\n".join([json.dumps(header, separators=(",", ":")), *lines[::-1]])
+                                            + "\n", encoding="utf-8")
     learn_cli.write_report(s, tmp_path / f"{name}.jsonl", tmp_path, name, f"golemm-verify/{name}", require_all=True)
     assert (tmp_path / f"{name}.md").read_bytes() == (STORES / f"{name}.md").read_bytes()
     drawn_by = json.loads((STORES / f"{name}.provenance.jsonl").read_text().splitlines()[-1])["versions"]

@@ -105,7 +105,8 @@ def add_parser(subparsers) -> None:
     e.add_argument("--report-only", action="store_true",
                    help="run nothing: rewrite the report and plot from the store, which must hold every run of "
                    "these settings")
-    a = e.add_argument_group("the paper's reading (default) or the authors' code's (golemm_verify.learning.experiments)")
+    a = e.add_argument_group(
+        "the paper's reading (default) or the authors' code's (golemm_verify.learning.experiments)")
     a.add_argument("--joint-goals", choices=("product", "distinct-cells"), default=None,
                    help="joint goals of the library, episode goals and inference: the paper's full product G "
                    "(default) or, as the authors' grid, only those whose agents' goal cells differ")
