@@ -92,6 +92,10 @@ def test_report_only_refuses_a_store_lacking_runs(tiny_sweep, tmp_path, capsys):
     assert not (tmp_path / "fig4.md").exists() and not (tmp_path / "fig4.provenance.jsonl").exists()
     assert main([*TINY, "--report-only", "--processes", "2", "--out-dir", str(tmp_path)]) == 2
     assert "--report-only runs nothing" in capsys.readouterr().err
+    (tmp_path / "fig4.jsonl").unlink()
+    assert main([*TINY, "--report-only", "--out-dir", str(tmp_path)]) == 2
+    assert "fig4.jsonl: no such sweep store" in capsys.readouterr().err
+    assert sorted(p.name for p in tmp_path.iterdir()) == []
 
 
 @pytest.mark.parametrize("change,field", [
