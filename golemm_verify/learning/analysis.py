@@ -323,7 +323,7 @@ def plot(s: Settings, series: dict[str, list[Point]], path: Path) -> bool:
     ax = fig.add_axes((0.12, 0.25, 0.57, 0.68))
     algorithms = [a for a in s.algorithms if a in series]
     step = 0.09
-    goals_all = sorted({p.goals for pts in series.values() for p in pts})
+    goals_all = sorted(s.goal_counts)
     for j, a in enumerate(algorithms):
         pts = series[a]
         marker, linestyle = STYLES[j % len(STYLES)]
