@@ -71,7 +71,6 @@ _OBJECT = (lambda v: isinstance(v, dict), "an object")
 _LIST = (lambda v: isinstance(v, list), "a list")
 _NUMBER = (_is_number, "a number")
 _LABEL = (_is_label, "a string")
-_STORED = (lambda v: _is_count(v) or v == "-", "an integer >= 0")
 #: A traced inference failure (:func:`golemm_verify.learning.validation.explain_failure`).
 _ENTRY = {"g": _LABEL, "a": _LABEL, "learned": _NUMBER, "exact": _NUMBER, "inferred_learned": _NUMBER,
           "inferred_exact": _NUMBER, "visits": _COUNT, "in_convergence_check": _BOOL}
@@ -89,7 +88,7 @@ def record_fields(experiment: str, algorithm: str) -> dict:
         return out
     out = {"steps_to_optimal": _COUNT_OR_NONE, "converged": _BOOL}
     if algorithm == "gol" or experiment == "fig4":
-        out["stored_values"] = _STORED
+        out["stored_values"] = _COUNT
     return out
 
 
