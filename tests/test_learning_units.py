@@ -35,13 +35,19 @@ from golemm_verify.learning import (
 )
 from golemm_verify.learning import analysis as A
 from golemm_verify.learning import experiments as E
-from golemm_verify.learning.evaluation import check_criterion, criterion_optimal, goals_reachable_from
+from golemm_verify.learning.evaluation import (
+    check_criterion,
+    criterion_optimal,
+    goals_reachable_from,
+    retrieved_task_optimal,
+)
 from golemm_verify.learning.learners import seed_state
 from golemm_verify.learning.storage import symmetry_label, task_plan
 from golemm_verify.learning.validation import (
     EntryError,
     Validation,
     ZeroShotResult,
+    _goal_rollout_states,
     describe_failure,
     entry_errors,
     explain_failure,
@@ -109,7 +115,7 @@ def test_validation_renders_every_part():
     v = Validation("gol", 1234, [EntryError("all", 15, 0.5, 0.05, worst), EntryError("never updated", 0, 0.0, 0.0)],
                    np.array([[True, False], [True, True]]),
                    [ZeroShotResult("m1", np.array([True, True])),
-                    ZeroShotResult("m2", np.array([False, True]), [failure, {"start": "S0", "s": None}])])
+                    ZeroShotResult("m2", np.array([False, True]), [{"start": "S0", "s": None}, failure])])
     lines = v.render(RING).split("\n")
     assert lines[0] == f"gol after 1,234 steps on {RING.name}"
     assert lines[3] == ("  all                      n=15        max 0.5          mean 0.05        "
@@ -127,7 +133,7 @@ def test_validation_renders_every_part():
     assert (record["greedy_optimal_fraction"], record["greedy_optimal_all"], record["zero_shot_tasks_optimal"]) == (
         0.75, False, 1)
     assert record["zero_shot"][1] == {"task": "m2", "optimal_starts": 1, "starts": 2,
-                                      "failures": [failure, {"start": "S0", "s": None}]}
+                                      "failures": [{"start": "S0", "s": None}, failure]}
 
 
 # ---------------------------------------------------------------------- failure causes
@@ -206,6 +212,45 @@ def test_explain_failure_names_an_underestimated_optimal_action(two_goal_ring):
     assert failure_cause(f) == "the optimal action is underestimated"
     ok = explain_failure(state, oracle, m2, sol, s1, set())  # the exact table: nothing to explain
     assert ok == {"start": str(world.state_label(s1)), "s": None, "note": "no non-optimal action found"}
+
+
+def test_explain_failure_picks_the_optimal_action_the_learned_table_rates_highest():
+    """Ring of 4, goal cells 0 and 2 (+10 each): from cell 1 LEFT and RIGHT are both optimal (-1 + 10)."""
+    world = ring_world(n_agents=1, ring_size=4, goals=((0, 2),), step_reward=-1)
+    task = Task.from_rewards(world, [[10, 10]])
+    oracle = Oracle.build(world, task, default_penalty(world, task))
+    state = init_gol(Simulator.build(world, task, oracle.wvf.penalty), LearningConfig(), seed=0,
+                     termination=False, homogeneity=False)
+    state.q[:] = E.exact_table(world, oracle.wvf).q
+    sol = solve_task(world, task, arithmetic="exact")
+    s1 = _cell(world, 1)
+    assert list(np.flatnonzero(sol.optimal_action_mask[s1])) == [LEFT, RIGHT]
+    state.q[state.plan.row[s1, 0], WAIT] = 50.0  # WAIT chosen
+    state.q[state.plan.row[s1, 0], LEFT] = 5.0  # LEFT now rated max(5, Q(s, g=2, LEFT) = -3 + 10) = 7 < 9
+    f = explain_failure(state, oracle, task, sol, s1, set())
+    assert (f["chosen_action"], f["optimal_action"]) == ("('WAIT',)", "('RIGHT',)")
+    # the exact max for RIGHT is goal cell 2 (joint goal 1): -1 + 10 against -3 + 10 for goal cell 0
+    assert (f["optimal_entry"]["g"], f["optimal_entry"]["exact"]) == (str(world.joint_goal_label(1)), 9.0)
+
+
+def test_the_convergence_checks_paths_are_the_greedy_rollouts(two_goal_ring):
+    world, _, _, _, state = two_goal_ring
+    # by hand from cell 4: goal cell 0 (joint goal 0) RIGHT to 0, then WAIT; goal cell 2 LEFT, LEFT, WAIT
+    expected = {(_cell(world, 4), 0), (_cell(world, 0), 0), (_cell(world, 4), 1), (_cell(world, 3), 1),
+                (_cell(world, 2), 1)}
+    assert _goal_rollout_states(state, np.array([_cell(world, 4)])) == expected
+
+
+def test_the_retrieved_task_policy_must_be_optimal_not_just_proper(two_goal_ring):
+    world, _, _, oracle, state = two_goal_ring
+    s4 = np.array([_cell(world, 4)])
+    assert retrieved_task_optimal(state, oracle, s4).all()
+    saved = state.q.copy()
+    try:
+        state.q[state.plan.row[s4[0]], LEFT] = 100.0  # LEFT, LEFT, WAIT at cell 2: proper, -2 + 10 < -1 + 10
+        assert not retrieved_task_optimal(state, oracle, s4).any()
+    finally:
+        state.q[:] = saved
 
 
 # ---------------------------------------------------------------------- learning curves
@@ -461,7 +506,39 @@ def test_a_record_of_another_sweep_is_refused():
         A.group(records, params)
 
 
+FAILURE = {"task": "m2", "start": "S0", "step": 0, "s": "S0", "chosen_action": "R", "optimal_action": "L",
+           "entry": {"g": "G1", "a": "R", "learned": 1.5, "exact": 1.0, "inferred_learned": 2.5, "inferred_exact": 2.0,
+                     "visits": 7, "in_convergence_check": True},
+           "optimal_entry": {"g": "G0", "a": "L", "learned": 2.0, "exact": 2.25, "inferred_learned": 2.0,
+                             "inferred_exact": 2.25, "visits": 0, "in_convergence_check": False}}
+
+
+def test_gol_checkpoints_and_failure_examples_of_fixed_records():
+    s = E.settings("fig3a", goal_counts=(2,), runs=2, algorithms=("gol",))
+    params = {j.id: j.params for j in E.jobs(s)}
+    run0, run1 = params
+    point = lambda step, n, failures=(): {"step": step, "tasks_inferred": n, "failures": list(failures)}  # noqa: E731
+    records = {
+        run0: {"tasks_total": 4, "tasks_optimal": 4, "steps_used": 300, "exact_inference_ok": True,
+               "checkpoints": {"task": point(100, 3, [FAILURE] * 5), "reachable-goals": point(300, 4)}},
+        run1: {"tasks_total": 4, "tasks_optimal": 4, "steps_used": 500, "exact_inference_ok": False,
+               "checkpoints": {"task": point(200, 4), "reachable-goals": point(500, 4), "all-goals": point(500, 4)}},
+    }
+    grouped = A.group(records, params)
+    assert A.gol_checkpoints(s, grouped)[2:] == [
+        "| 2 | task | 2 of 2 | 1 (50.0 %) | 3.50 of 4 | 150 |",
+        "| 2 | reachable-goals | 2 of 2 | 2 (100.0 %) | 4.00 of 4 | 400 |",
+        "| 2 | all-goals | 1 of 2 | 1 (100.0 %) | 4.00 of 4 | 500 |"]
+    line = f"- at the `task` check, 2 goals, task m2: {describe_failure(FAILURE)}."
+    assert A.failure_examples(s, grouped) == [line] * 4  # at most 4 per check
+    text = A.report(s, records, params, None)
+    assert "in 1 of 2 runs." in text and "Inference failures, with the learned entries they came from:" in text
+    assert "![" not in text and "provenance" not in text
+
+
 @pytest.mark.parametrize("change,message", [
+    (lambda r: r["checkpoints"]["task"]["failures"].append(FAILURE | {"entry": FAILURE["entry"] | {"learned": "x"}}),
+     "'learned' must be a number, got 'x'"),
     (lambda r: r.pop("checkpoints"), "lacks the field 'checkpoints'"),
     (lambda r: r.update(tasks_optimal=5), "tasks_optimal 5 exceeds tasks_total 4"),
     (lambda r: r.update(tasks_optimal=True), "'tasks_optimal' must be an integer >= 0, got True"),

@@ -79,11 +79,6 @@ def symmetry_label(termination: bool, homogeneity: bool) -> str:
             (True, True): "both"}[(termination, homogeneity)]
 
 
-def live_agent_counts(world: World) -> np.ndarray:
-    """(S,) number of non-terminated agents ``m = |I~|`` in each joint state."""
-    return (~world.terminated).sum(axis=1)
-
-
 def predicted_value_count(world: World, *, termination: bool, homogeneity: bool) -> int:
     """Stored values the theory predicts, from counts only (Section 3.3).
 
