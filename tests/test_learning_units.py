@@ -602,3 +602,64 @@ def test_every_kernel_runs_within_bounds_and_a_planted_read_is_caught(tmp_path):
                           timeout=600)
     assert done.returncode == 0, done.stderr
     assert done.stdout.splitlines() == ["every kernel ran within bounds", "planted read caught: index is out of bounds"]
+
+
+# ---------------------------------------------------------------------- defaults and refusals
+def test_evaluation_starts_take_the_given_starts_and_seed_zero_by_default():
+    from golemm_verify.learning import evaluation_starts
+
+    world = grid_world(width=3, height=2, goals=[(0, 0), (2, 1)])
+    given = [int(s) for s in np.flatnonzero(~world.terminated.any(axis=1))[[3, 1]]]
+    assert list(evaluation_starts(world, given)) == given
+    assert np.array_equal(evaluation_starts(world, count=3), evaluation_starts(world, count=3, seed=0))
+
+
+def test_eval_every_zero_is_refused_before_training():
+    sim = Simulator.build(RING, RING_TASK)
+    with pytest.raises(LearningConfigError, match="eval_every must be an integer >= 1, got 0"):
+        learn_until_optimal(init_cql(sim, seed=0), Oracle.build(RING, RING_TASK), max_steps=10, eval_every=0,
+                            starts=np.arange(5))
+
+
+def test_init_gol_uses_both_symmetries_by_default():
+    world = grid_world(width=2, height=2, goals=[(0, 0), (1, 1)])
+    task = grid_task(world, 3)
+    assert init_gol(Simulator.build(world, task, default_penalty(world, task)), seed=0).plan.label == "both"
+
+
+def _splitmix64(state: int) -> tuple[int, float]:
+    """SplitMix64 (Steele, Lea and Flood 2014) in Python integers: the new state and a float in [0, 1)."""
+    mask = 2**64 - 1
+    state = (state + 0x9E3779B97F4A7C15) & mask
+    z = state
+    z = ((z ^ (z >> 30)) * 0xBF58476D1CE4E5B9) & mask
+    z = ((z ^ (z >> 27)) * 0x94D049BB133111EB) & mask
+    z ^= z >> 31
+    return state, (z >> 11) / 2.0**53
+
+
+def test_the_kernels_random_stream_is_splitmix64_of_the_seed_sequence():
+    rng = seed_state(5)
+    assert rng.dtype == np.uint64
+    state = int(np.random.SeedSequence(5).generate_state(1, dtype=np.uint64)[0])
+    for _ in range(5):
+        state, expected = _splitmix64(state)
+        assert kernels.next_uniform(rng) == expected
+
+
+def test_iql_steps_must_be_a_count(two_agent_ring):
+    _, _, sim = two_agent_ring
+    with pytest.raises(LearningConfigError, match="steps must be an integer >= 0, got -1"):
+        train(init_iql(sim, seed=0), -1)
+
+
+def test_agent_specific_rewards_refuse_theorem_7_naming_the_witness():
+    from golemm_verify.errors import NotHomogeneousError
+
+    world = grid_world(width=3, height=1, goals=[(0, 0), (2, 0)])
+    task = Task.from_rewards(world, [[10, 10], [10, -10]])  # agent 1 dislikes cell 2: not interchangeable
+    sim = Simulator.build(world, task, default_penalty(world, task))
+    with pytest.raises(NotHomogeneousError, match=r"agent rewards are not symmetric under the agent permutation "
+                       r"\(1, 0\): agent \d earns -?[\d.]+ at joint state \(\(.*joint action \(.*goal \d") as info:
+        init_gol(sim, seed=0, homogeneity=True)
+    assert "Theorem 7's reduction does not apply" in str(info.value)
