@@ -40,11 +40,11 @@ from pathlib import Path
 import numpy as np
 
 from .arithmetic import ARITHMETICS, FLOAT_ATOL, FLOAT_RTOL, as_fraction
-from .diameter import D_READINGS, STATE_COUNT, diameter
+from .diameter import D_READINGS, STATE_COUNT, diameter, penalty_warning
 from .errors import GolemmError, WorldTooLargeError
 from .rewards import default_bounds, penalty_bound
 from .solve import solve_task, solve_wvf, wvf_memory_estimate
-from .world import DEFAULT_MEMORY_BUDGET, MAX_JOINT_STATES, RewardBounds, Task, World, check_size
+from .world import DEFAULT_MEMORY_BUDGET, MAX_JOINT_STATES, Task, World, check_size
 
 WORLD_KINDS = ("ring", "grid", "file")
 #: Number of joint states summarised when no ``--state`` is given.
@@ -276,14 +276,16 @@ def _add_solve_parser(subparsers) -> None:
         default=None,
         metavar="R,R,...",
         help="terminal reward of each goal, e.g. '10,-10,10,-10' for all agents of a "
-        "homogeneous world (Section 4's +-10), or one row per agent '1;1,2'",
+        "homogeneous world (Section 4's +-10), or one row per agent '1;1,2'; a leading minus sign works with "
+        "or without '=' (--task-rewards -50,50)",
     )
     t.add_argument(
         "--desirable",
         type=bitmask_arg,
         default=None,
         metavar="BITMASK",
-        help="grid: bit k set = goal k is desirable (+10), else -10 (Section 4)",
+        help="grid: bit k set = goal k is desirable (+10), else -10 (Section 4; other magnitudes: "
+        "--task-rewards)",
     )
     t.add_argument(
         "--task-name",
@@ -377,9 +379,44 @@ def _register_extra_commands(subparsers) -> None:
 
 
 # ====================================================================== main
+def progress_bar(total: int, *, desc: str, unit: str, disable: bool = False, leave: bool = True):
+    """A tqdm bar on stderr, shown only when stderr is a terminal (reports on stdout stay clean)."""
+    from tqdm import tqdm
+
+    return tqdm(total=total, desc=desc, unit=unit, disable=disable or not sys.stderr.isatty(), file=sys.stderr,
+                leave=leave)
+
+
+#: Options whose value may start with a minus sign (``--task-rewards -50,50``, ``--step-reward -1/100``).
+NEGATIVE_VALUE_OPTIONS = ("--task-rewards", "--step-reward", "--penalty")
+_NEGATIVE_VALUE = re.compile(r"-[\d.]")
+
+
+def attach_negative_values(argv: list[str]) -> list[str]:
+    """``--task-rewards -50,50`` as ``--task-rewards=-50,50`` (argparse reads a token that starts with a minus
+    sign and is not a single number as an option); only for :data:`NEGATIVE_VALUE_OPTIONS`, before ``--``.
+
+    >>> attach_negative_values(["solve", "--task-rewards", "-50,50", "--penalty", "-1/2", "--state", "1,1,0"])
+    ['solve', '--task-rewards=-50,50', '--penalty=-1/2', '--state', '1,1,0']
+    """
+    out, k = [], 0
+    while k < len(argv):
+        token = argv[k]
+        if token == "--":
+            return out + argv[k:]
+        if token in NEGATIVE_VALUE_OPTIONS and k + 1 < len(argv) and _NEGATIVE_VALUE.match(argv[k + 1]):
+            out.append(f"{token}={argv[k + 1]}")
+            k += 2
+            continue
+        out.append(token)
+        k += 1
+    return out
+
+
 def main(argv=None) -> int:
     """Entry point; returns the exit status (0 ok, 2 for errors and bad usage)."""
     parser = build_parser()
+    argv = attach_negative_values([str(x) for x in (sys.argv[1:] if argv is None else argv)])
     try:
         args = parser.parse_args(argv)
     except SystemExit as exc:  # --help, or a usage error already printed by argparse
@@ -571,8 +608,11 @@ def _refuse_wvf(sizes, needed: int, budget: int) -> None:
         )
 
 
-def load_world_and_task(args) -> tuple[World, Task, RewardBounds | None]:
-    """The world, the task and stored reward bounds (file worlds only) that ``args`` describe."""
+def load_world_and_task(args, *, with_file_tasks: bool = False):
+    """The world, the task and stored reward bounds (file worlds only) that ``args`` describe.
+
+    With ``with_file_tasks`` also every task stored in the world file (empty for builders).
+    """
     from .worlds import grid_world, ring_world
 
     check_options(args)
@@ -589,7 +629,8 @@ def load_world_and_task(args) -> tuple[World, Task, RewardBounds | None]:
         if kind == "grid":
             precheck_grid(kwargs, args)
         world = (grid_world if kind == "grid" else ring_world)(**kwargs)
-    return world, pick_task(args, world, kind, file_tasks), bounds
+    task = pick_task(args, world, kind, file_tasks)
+    return (world, task, bounds, file_tasks) if with_file_tasks else (world, task, bounds)
 
 
 def pick_task(args, world: World, kind: str, file_tasks: list[Task]) -> Task:
@@ -688,12 +729,14 @@ def run_solve(args) -> int:
     _refuse_existing(args.save_world, args.overwrite, "world file")
     if args.out is not None and args.save_world is not None and args.out.resolve() == args.save_world.resolve():
         raise CommandLineError(f"--out and --save-world both name {args.out}; give two different files")
-    world, task, stored_bounds = load_world_and_task(args)
+    world, task, stored_bounds, file_tasks = load_world_and_task(args, with_file_tasks=True)
     states = chosen_states(args, world)
-    bounds = default_bounds(world, task, bounds=stored_bounds)
+    # one rule with compare and export: the bounds over the world and every task of it (Definition 1)
+    bounds = default_bounds(world, task, *(t for t in file_tasks if t is not task), bounds=stored_bounds)
     d = diameter(world, args.d_reading)
     bound = penalty_bound(world.n_agents, bounds.r_min, bounds.r_max, d)
     penalty = bound if args.penalty is None else args.penalty
+    warning = None if args.kind != "wvf" else penalty_warning(penalty, bound)
     if args.kind == "wvf":
         _refuse_wvf(world, wvf_memory_estimate(world), _budget(args))
 
@@ -709,6 +752,8 @@ def run_solve(args) -> int:
         wvf_time = time.perf_counter() - t0
 
     print_header(out, world, task, bounds, stored_bounds is not None, d, args, penalty, bound)
+    if warning is not None:
+        print(f"warning: {warning}", file=sys.stderr)
     print(f"solve    arithmetic {args.arithmetic}", file=out)
     error = None
     if args.arithmetic == "float":
@@ -771,7 +816,7 @@ def print_header(out, world, task, bounds, stored, d, args, penalty, bound) -> N
         f"agent {i} [{', '.join(str(r) for r in row)}]" for i, row in enumerate(task.goal_reward)
     )
     print(f"task     {task.name or '(unnamed)'}   terminal rewards R_hat^i: {rewards}", file=out)
-    source = "stored in the world file" if stored else "derived from the world and the task"
+    source = "stored in the world file" if stored else "derived from the world and its tasks"
     print(
         f"rewards  r_min = {bounds.r_min}   r_max = {bounds.r_max}   ({source}; Section 2)",
         file=out,
