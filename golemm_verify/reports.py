@@ -30,7 +30,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .claims.base import VIOLATED, Context
+from .claims.base import HOLDS, VIOLATED, Context
 from .claims.hand_checks import HAND_CHECKS
 from .claims.runner import ClaimResult
 from .errors import WorldFileError
@@ -254,7 +254,7 @@ def render_proof_algebra(verdicts) -> str:
     return "\n".join(out) + "\n"
 
 
-def render_summary(results: list[ClaimResult], proof_verdicts=None) -> str:
+def render_summary(results: list[ClaimResult], proof_verdicts=None, exhaustive=None) -> str:
     out = ["# Summary of claim checks", "",
            "One row per claim (printed version and reading). 'holds' means no counterexample was found in the "
            "examples tried, never a proof. Exact rational arithmetic unless a row says otherwise.", "",
@@ -272,6 +272,8 @@ def render_summary(results: list[ClaimResult], proof_verdicts=None) -> str:
         out += ["", "## The proofs' algebra ([proof-algebra.md](proof-algebra.md))", "",
                 "| proof | steps that follow | do not follow | undecided |", "|---|---|---|---|"]
         out += [f"| {t} | {a} | {b} | {c} |" for t, a, b, c in proof_counts(proof_verdicts)]
+    if exhaustive:
+        out += render_exhaustive_summary_section(exhaustive, [r.claim.id for r in results])
     return "\n".join(out) + "\n"
 
 
@@ -379,10 +381,11 @@ def merge_summary(old: str, new: str) -> str:
 
 
 def write_reports(results: list[ClaimResult], directory, proof_verdicts=None, *,
-                  partial: bool = False) -> list[WriteAction]:
+                  partial: bool = False, exhaustive=None) -> list[WriteAction]:
     """Write ``<claim>.md`` (+ ``.world.json`` and ``.case.json`` for a counterexample) and ``SUMMARY.md``.
 
-    With ``proof_verdicts`` (from :func:`golemm_verify.proof_algebra.check_all`) also ``proof-algebra.md``.
+    With ``proof_verdicts`` (from :func:`golemm_verify.proof_algebra.check_all`) also ``proof-algebra.md``;
+    ``exhaustive`` (from :func:`load_exhaustive_records`) adds the bounded-exhaustive section to ``SUMMARY.md``.
     ``partial``: only some claims were run; their rows replace those of the existing ``SUMMARY.md``.
     """
     directory = check_reports_directory(directory)
@@ -404,9 +407,207 @@ def write_reports(results: list[ClaimResult], directory, proof_verdicts=None, *,
     if proof_verdicts is not None:
         text = render_proof_algebra(proof_verdicts)
         actions.append(write_file(directory / "proof-algebra.md", text.encode(), directory))
-    summary = render_summary(results, proof_verdicts)
+    summary = render_summary(results, proof_verdicts, exhaustive)
     summary_path = directory / "SUMMARY.md"
     if partial and summary_path.is_file():
         summary = merge_summary(summary_path.read_text(encoding="utf-8"), summary)
     actions.append(write_file(summary_path, summary.encode(), directory))
     return actions
+
+
+# ====================================================================== bounded-exhaustive reports (issue 16)
+EXHAUSTIVE_FORMAT = "golemm-verify/exhaustive"
+EXHAUSTIVE_DIR = "exhaustive"
+
+
+def _instance_size(world, tasks) -> str:
+    goals = ", ".join(str(len(g)) for g in world.goals)
+    agents = "1 agent" if world.n_agents == 1 else f"{world.n_agents} agents"
+    rewards = "; ".join(f"{t.name or 'task'} = {[[_fmt(r) for r in row] for row in t.goal_reward]}" for t in tasks)
+    return (f"{agents}, {world.n_states} joint states, {world.n_actions} joint actions, |G^i| = ({goals}); "
+            f"{rewards}")
+
+
+def exhaustive_record(run) -> dict:
+    """The machine-readable summary of one scope run (``reports/exhaustive/<scope>.json``)."""
+    e = run.enumeration
+    claims = {}
+    for o in run.outcomes:
+        t = o.tallies["bound"]
+        claims[o.claim.id] = {"verdict": o.verdict, "instances": t["instances"], "applicable": t["applicable"],
+                              "violations": t["violations"],
+                              "first": None if t["first"] is None else t["first"]["item"]}
+    return {"format": EXHAUSTIVE_FORMAT, "version": 1, "scope": run.scope_name, "definition": e.definition,
+            "raw": e.raw, "after_unpaid": e.after_unpaid, "canonical": e.canonical, "refused": e.refused,
+            "worlds": e.accepted, "claims": claims}
+
+
+def _hypothesis_counterexample(claim_id: str, reports_dir: Path) -> str:
+    path = Path(reports_dir) / f"{claim_id}.world.json"
+    if not path.is_file():
+        return "none recorded"
+    from .world_file import load_world
+
+    world, tasks = load_world(path)
+    return _instance_size(world, tasks) + f" ([`{claim_id}.world.json`](../{claim_id}.world.json))"
+
+
+def render_exhaustive(run, counterexamples: dict, reports_dir) -> str:
+    """``reports/exhaustive/<scope>.md``: per claim, "holds on all N worlds" or the first counterexample.
+
+    ``counterexamples``: claim id -> (context, verdict, case file name, world file name) of the first violation.
+    """
+    from .claims.scopes import item_label
+
+    e = run.enumeration
+    refused = ", ".join(f"{n} {reason}" for reason, n in e.refused.items()) or "none"
+    out = [f"# Bounded-exhaustive check: scope `{run.scope_name}`", "",
+           f"Scope: {e.definition}.", "",
+           "| count | value |", "|---|---|",
+           f"| raw instances (every table) | {e.raw:,} |",
+           f"| after fixing rewards that are never paid | {e.after_unpaid:,} |",
+           f"| canonical instances (one per isomorphism class) | {e.canonical:,} |",
+           f"| refused before solving (break Section 2's assumptions) | {sum(e.refused.values()):,} ({refused}) |",
+           f"| worlds checked (canonical and valid) | {e.accepted:,} |", "",
+           "Reductions: " + "; ".join(e.reductions) + ".", "",
+           "Every claim of the registry is checked on every world of the scope at the penalty of Definition 1's "
+           "bound (the claims' assumption); claims on policies also with every deterministic joint world policy "
+           "when there are at most 16, homogeneous claims only on homogeneous worlds of at least two agents, the "
+           "different-ranges claim with M2's terminal rewards x1000 and R_min, R_max from M1 only. A second "
+           "pass at penalty R_min (below the bound) shows where the bound is needed; it never changes a verdict. "
+           "'holds on all N' is a proof for this scope (exact rational arithmetic), not beyond it.", "",
+           f"Command: `golemm-verify check --exhaustive {run.scope_name}`", "",
+           "| claim | recorded (random search) | exhaustive verdict | instances | first counterexample "
+           "(canonical index) | at penalty R_min |", "|---|---|---|---|---|---|"]
+    for o in run.outcomes:
+        t = o.tallies["bound"]
+        if o.verdict == HOLDS:
+            verdict = f"holds on all {e.accepted} worlds ({t['instances']} instances)"
+        elif o.verdict == VIOLATED:
+            verdict = f"**violated** ({t['violations']} of {t['instances']} instances)"
+        elif o.verdict == "error":
+            verdict = f"**error** at index {t['error']['item']}: {t['error']['message']}"
+        else:
+            verdict = "not decided (no instance of its kind in this scope)"
+        if o.disagrees:
+            verdict += " (**recorded: holds**)"
+        first = "-" if t["first"] is None else f"[{t['first']['item']}](#{o.claim.id})"
+        low = o.tallies.get("r-min")
+        low_text = "-" if low is None or not low["instances"] else (
+            f"holds on all {low['instances']}" if not low["violations"]
+            else f"fails on {low['violations']} of {low['instances']}")
+        out.append(f"| `{o.claim.id}` | {o.claim.expected} | {verdict} | {t['instances']} | {first} | {low_text} |")
+    for o in run.outcomes:
+        if o.claim.id not in counterexamples:
+            continue
+        ctx, verdict, case_name, world_name = counterexamples[o.claim.id]
+        first = o.tallies["bound"]["first"]
+        out += ["", f"## {o.claim.id}", "",
+                f"<a id=\"{o.claim.id}\"></a>First counterexample in canonical order: index {first['item']} "
+                f"(`{item_label(run.scope_name, e.items[first['item']])}`"
+                + (f", policy number {first['policy']} of the enumeration" if first["policy"] is not None else "")
+                + ").", "",
+                f"- exhaustive (smallest in this scope's order): {_instance_size(ctx.world, (ctx.task, ctx.other_task))}",
+                f"- random search (Hypothesis, `reports/{o.claim.id}.md`): "
+                f"{_hypothesis_counterexample(o.claim.id, reports_dir)}", ""]
+        if o.claim.needs_penalty:
+            out += ["| parameter | value |", "|---|---|"]
+            out += [f"| {k} | {_cell(v)} |" for k, v in ctx.run_parameters().items()]
+            out.append("")
+        out.append(world_tables(ctx))
+        w = verdict.witness
+        if w is not None:
+            out += ["", "Where the two sides differ:", ""]
+            out += [f"- `{k}` = {_cell(v)}" for k, v in w.location.items()]
+            out += [f"- {w.left_name} = **{w.left}**", f"- {w.right_name} = **{w.right}**"]
+            if w.detail:
+                out.append(f"- {_cell(w.detail)}")
+        out += ["", "Reproduce:", "", "```", f"golemm-verify reproduce {case_name}", "```", "",
+                f"World and tasks: [`{Path(world_name).name}`]({run.scope_name}/{Path(world_name).name})."]
+    return "\n".join(out) + "\n"
+
+
+def write_exhaustive_reports(run, directory, reports_dir) -> list[WriteAction]:
+    """``<directory>/<scope>.md``, ``<scope>.json`` and, per violated claim, ``<scope>/<claim>.{world,case}.json``."""
+    from .claims.exhaustive import counterexample
+    from .claims.runner import RunSettings
+
+    directory = check_reports_directory(directory)
+    directory.mkdir(parents=True, exist_ok=True)
+    actions, found = [], {}
+    for o in run.outcomes:
+        first = o.tallies["bound"]["first"]
+        if first is None:
+            continue
+        ctx, verdict = counterexample(run.scope_name, o.claim, first)
+        sub = directory / run.scope_name
+        sub.mkdir(exist_ok=True)
+        world_name, case_name = f"{o.claim.id}.world.json", f"{o.claim.id}.case.json"
+        world_doc = world_to_dict(ctx.world, (ctx.task, ctx.other_task))
+        actions.append(write_file(sub / world_name, dumps_world(world_doc).encode(), directory))
+        result = ClaimResult(o.claim, RunSettings(), counterexample=ctx, counterexample_verdict=verdict)
+        case = json.dumps(case_document(result, world_name), indent=1, sort_keys=True) + "\n"
+        actions.append(write_file(sub / case_name, case.encode(), directory))
+        found[o.claim.id] = (ctx, verdict, str(sub / case_name), world_name)
+    text = render_exhaustive(run, found, reports_dir)
+    actions.append(write_file(directory / f"{run.scope_name}.md", text.encode(), directory))
+    record = json.dumps(exhaustive_record(run), indent=1, sort_keys=True) + "\n"
+    actions.append(write_file(directory / f"{run.scope_name}.json", record.encode(), directory))
+    return actions
+
+
+def load_exhaustive_records(directory) -> dict[str, dict]:
+    """Scope name -> record of every ``<directory>/*.json`` exhaustive summary (none when the directory is absent)."""
+    directory = Path(directory)
+    out = {}
+    if not directory.is_dir():
+        return out
+    for path in sorted(directory.glob("*.json")):
+        try:
+            doc = json.loads(path.read_text(encoding="utf-8"))
+        except (OSError, ValueError) as exc:
+            raise WorldFileError(f"{path}: not a readable exhaustive summary: {exc}") from None
+        if not isinstance(doc, dict) or doc.get("format") != EXHAUSTIVE_FORMAT or doc.get("version") != 1:
+            raise WorldFileError(f"{path}: not a {EXHAUSTIVE_FORMAT} version 1 file")
+        out[doc["scope"]] = doc
+    return out
+
+
+def exhaustive_by_claim(records: dict[str, dict]) -> dict[str, dict]:
+    """Per claim: the largest scope (most worlds) where it holds exhaustively, the smallest with a counterexample."""
+    out: dict[str, dict] = {}
+    order = sorted(records.values(), key=lambda r: (r["worlds"], r["scope"]))
+    for record in order:
+        for claim_id, c in record["claims"].items():
+            entry = out.setdefault(claim_id, {"holds": None, "violated": None})
+            if c["verdict"] == HOLDS:
+                entry["holds"] = (record["scope"], record["worlds"])
+            elif c["verdict"] == VIOLATED and entry["violated"] is None:
+                entry["violated"] = (record["scope"], record["worlds"])
+    return out
+
+
+def exhaustive_sentence(entry: dict | None) -> str:
+    """One line on a claim's bounded-exhaustive verdicts (for SUMMARY.md and theorems/)."""
+    if entry is None or (entry["holds"] is None and entry["violated"] is None):
+        return "not decided by any scope run"
+    parts = []
+    if entry["holds"] is not None:
+        parts.append(f"holds on all {entry['holds'][1]} worlds of scope `{entry['holds'][0]}` (largest such scope run)")
+    if entry["violated"] is not None:
+        parts.append(f"first counterexample in scope `{entry['violated'][0]}` ({entry['violated'][1]} worlds)")
+    return "; ".join(parts)
+
+
+def render_exhaustive_summary_section(records: dict[str, dict], claim_ids) -> list[str]:
+    """The bounded-exhaustive section of ``SUMMARY.md`` (rows not linked, so merge_summary leaves them)."""
+    if not records:
+        return []
+    by_claim = exhaustive_by_claim(records)
+    scopes = sorted(records.values(), key=lambda r: (r["worlds"], r["scope"]))
+    out = ["", "## Bounded-exhaustive verification ([exhaustive/](exhaustive/))", "",
+           "Scopes run: " + ", ".join(f"[`{r['scope']}`](exhaustive/{r['scope']}.md) ({r['worlds']} worlds)"
+                                      for r in scopes) + ".", "",
+           "| claim | exhaustively |", "|---|---|"]
+    out += [f"| `{c}` | {exhaustive_sentence(by_claim.get(c))} |" for c in claim_ids]
+    return out

@@ -33,7 +33,21 @@ def add_parser(subparsers) -> None:
     p.add_argument("--jobs", type=int, default=2, help="worker processes (default 2)")
     p.add_argument("--no-penalty-study", action="store_true", help="skip the weakest-penalty measurement")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument("--exhaustive", metavar="SCOPE", default=None,
+                   help="instead of the random search, check every claim on every canonical world of SCOPE "
+                   "(bounded-exhaustive; see `golemm-verify scopes`) and write reports/exhaustive/SCOPE.md; "
+                   "resumable (sweep store), parallel with --jobs, on dask with --scheduler")
+    p.add_argument("--store", default=None, metavar="PATH",
+                   help="sweep store of an --exhaustive run (default <reports>/exhaustive/SCOPE.store.jsonl)")
+    p.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                   help="a dask.distributed scheduler address for an --exhaustive run")
     p.set_defaults(func=run_check)
+
+    sc = subparsers.add_parser("scopes", help="list the bounded-exhaustive scopes with their counts",
+                               description="List the named scopes of `check --exhaustive` (smallest first) with "
+                               "their raw, canonical and refused counts (enumerating a scope takes up to a minute).")
+    sc.add_argument("names", nargs="*", metavar="SCOPE", help="scopes to count (default: all)")
+    sc.set_defaults(func=run_scopes)
 
     r = subparsers.add_parser("reproduce", help="re-run the check of a counterexample saved beside a report")
     r.add_argument("case", help="a reports/<claim>.case.json file")
@@ -53,9 +67,13 @@ def _one(claim_id: str, run_settings: RunSettings):
 
 
 def run_check(args) -> int:
-    from ..reports import check_reports_directory, write_reports
+    from ..reports import EXHAUSTIVE_DIR, check_reports_directory, load_exhaustive_records, write_reports
 
     check_reports_directory(args.reports)  # a file given as --reports fails now, not after the run
+    if args.exhaustive is not None:
+        return run_exhaustive(args)
+    if args.store is not None or args.scheduler is not None:
+        raise GolemmError("--store and --scheduler belong to an --exhaustive run")
     ids = args.claims or [c.id for c in REGISTRY]
     for claim_id in ids:
         get_claim(claim_id)  # unknown ids fail before any work
@@ -90,7 +108,8 @@ def run_check(args) -> int:
         from ..proof_algebra import check_all
 
         proofs = check_all()
-    for action in write_reports(ordered, args.reports, proofs, partial=bool(args.claims)):
+    exhaustive = load_exhaustive_records(Path(args.reports) / EXHAUSTIVE_DIR)
+    for action in write_reports(ordered, args.reports, proofs, partial=bool(args.claims), exhaustive=exhaustive):
         if action.action == "replaced":
             print(f"replaced {action.path}; the earlier version is kept as {action.superseded}")
     differing = [r for r in ordered if not r.matches_expected]
@@ -101,6 +120,50 @@ def run_check(args) -> int:
     print(f"{len(ordered)} claims checked; reports in {args.reports}/ (SUMMARY.md); "
           f"{len(differing)} differ from their recorded verdict")
     return 1 if differing else 0
+
+
+def run_exhaustive(args) -> int:
+    """``check --exhaustive SCOPE``: every claim on every canonical world of the scope (issue 16)."""
+    from ..reports import EXHAUSTIVE_DIR, write_exhaustive_reports
+    from .exhaustive import run_scope
+    from .scopes import enumerate_scope, get_scope
+
+    if args.claims:
+        raise GolemmError("--exhaustive checks every claim of the registry; give no claim ids with it")
+    if args.jobs < 1:
+        raise GolemmError(f"--jobs must be at least 1, got {args.jobs}")
+    get_scope(args.exhaustive)  # an unknown scope fails before any work
+    directory = Path(args.reports) / EXHAUSTIVE_DIR
+    directory.mkdir(parents=True, exist_ok=True)
+    store = Path(args.store) if args.store else directory / f"{args.exhaustive}.store.jsonl"
+    enumeration = enumerate_scope(args.exhaustive)
+    run = run_scope(args.exhaustive, store, processes=args.jobs, scheduler=args.scheduler,
+                    progress=not args.no_progress)
+    for action in write_exhaustive_reports(run, directory, args.reports):
+        if action.action == "replaced":
+            print(f"replaced {action.path}; the earlier version is kept as {action.superseded}")
+    width = max(len(o.claim.id) for o in run.outcomes)
+    for o in run.outcomes:
+        flag = f"   <-- recorded: {o.claim.expected}" if o.disagrees else ""
+        print(f"{o.claim.id:<{width}}  {o.verdict:<11}  {o.tallies['bound']['instances']:>6} instances{flag}")
+    bad = [o for o in run.outcomes if o.disagrees]
+    print(f"scope {args.exhaustive}: {enumeration.accepted} canonical worlds ({sum(enumeration.refused.values())} "
+          f"refused by assumption); report {directory / (args.exhaustive + '.md')}; {len(bad)} claim(s) recorded "
+          "as holding fail or crash here")
+    return 1 if bad else 0
+
+
+def run_scopes(args) -> int:
+    from .scopes import SCOPES, enumerate_scope, get_scope
+
+    names = args.names or list(SCOPES)
+    for name in names:
+        get_scope(name)
+    print("scope  raw  canonical  refused  worlds")
+    for name in names:
+        e = enumerate_scope(name)
+        print(f"{name}  {e.raw}  {e.canonical}  {sum(e.refused.values())}  {e.accepted}")
+    return 0
 
 
 def _ignore_interrupts() -> None:

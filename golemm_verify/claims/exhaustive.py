@@ -1,0 +1,256 @@
+"""Bounded-exhaustive checking: every claim of the registry on every canonical world of a scope (issue 16).
+
+The canonical instances of a scope (:mod:`golemm_verify.claims.scopes`) are cut
+into chunks; each chunk is one :class:`~golemm_verify.learning.sweep.Job` of a
+resumable sweep (:func:`~golemm_verify.learning.sweep.run_sweep`), so a run is
+resumable, runs in worker processes or on a dask cluster, and its store keeps
+every finished chunk.  A chunk's record holds, per claim and penalty setting,
+how many instances were checked, on how many the claim's assumptions applied,
+how many violated it and the first violation in canonical order; the report
+rebuilds that first counterexample from its index and re-checks it.
+
+Penalty settings (Definition 1): ``bound`` is the penalty the claims assume
+(Definition 1's bound, the Context default) and decides the verdict;
+``r-min`` (penalty ``R_min``, below the bound) shows where the bound is
+needed and never changes a verdict.
+
+Policies (instance kinds ``policy`` and ``homogeneous-policy``): every claim is
+checked with the policies its check uses by itself (greedy ``pi-bar*`` and a
+skewed proper policy), and additionally with every deterministic joint world
+policy (joint action per live joint state and joint goal; entries at
+all-terminated states, where every action is the same, fixed to 0) when there
+are at most :data:`MAX_POLICIES` of them (at the ``bound`` penalty only).
+"""
+
+from __future__ import annotations
+
+import itertools
+from collections.abc import Iterator, Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .base import HOLDS, VIOLATED, Claim, Context, Verdict
+from .registry import REGISTRY, get_claim
+from .scopes import build_item, enumerate_scope
+
+PENALTIES = ("bound", "r-min")
+#: Every deterministic policy is enumerated when there are at most this many.
+MAX_POLICIES = 16
+#: Canonical instances per sweep job.
+CHUNK = 40
+#: Factor applied to M2's terminal rewards for the ``different-ranges`` instance kind (as the strategy's largest).
+WIDE_FACTOR = 1000
+#: Pieces of a Context that do not depend on the policy: shared by the policy variants of one instance.
+_SHARED = ("bounds", "d_and_reading", "task_solution", "other_task_solution", "wvf", "other_wvf", "background_wvf")
+
+
+# ====================================================================== instances of one canonical world
+def policies(world) -> Iterator[np.ndarray]:
+    """Every deterministic joint world policy ``pi[s, g]`` (entries at all-terminated states 0), or none.
+
+    Yields nothing when there are more than :data:`MAX_POLICIES` of them.
+    """
+    live = np.flatnonzero(~world.all_terminated)
+    entries = len(live) * world.n_joint_goals
+    if world.n_actions ** entries > MAX_POLICIES:
+        return
+    for choice in itertools.product(range(world.n_actions), repeat=entries):
+        table = np.zeros((world.n_states, world.n_joint_goals), dtype=np.int64)
+        table[live] = np.array(choice, dtype=np.int64).reshape(len(live), world.n_joint_goals)
+        yield table
+
+
+def _serves(claim: Claim, world) -> bool:
+    if claim.instance_kind in ("homogeneous", "homogeneous-policy"):
+        return world.n_agents >= 2 and world.homogeneous
+    return True
+
+
+def _base_context(claim: Claim, world, m1, m2) -> Context:
+    if claim.instance_kind == "different-ranges":
+        from ..world import Task
+
+        wide = Task(tuple(tuple(r * WIDE_FACTOR for r in row) for row in m2.goal_reward), name="M2")
+        return Context(world, m1, wide, bounds_from="task")
+    return Context(world, m1, m2)
+
+
+def _with_penalty(ctx: Context, penalty: str) -> Context:
+    return ctx if penalty == "bound" else ctx.replace(penalty_override=ctx.bounds.r_min)
+
+
+def instance_contexts(claim: Claim, world, m1, m2, penalty: str, ctx: Context | None = None):
+    """``(policy index or None, context)`` of every instance ``claim`` is checked on for one world.
+
+    ``ctx``: the world's context at this penalty (shared by the claims, so that solves are done once).
+    """
+    ctx = ctx if ctx is not None else _with_penalty(_base_context(claim, world, m1, m2), penalty)
+    yield None, ctx
+    if claim.instance_kind in ("policy", "homogeneous-policy") and penalty == "bound":
+        shared = None
+        for k, table in enumerate(policies(world)):
+            if shared is None:
+                shared = {name: getattr(ctx, name) for name in _SHARED}
+            yield k, ctx.with_override(policy=table, **shared)
+
+
+def policy_table(world, k: int | None):
+    if k is None:
+        return None
+    return next(itertools.islice(policies(world), k, None))
+
+
+# ====================================================================== checking a chunk
+def _empty_tally() -> dict:
+    return {"instances": 0, "applicable": 0, "violations": 0, "first": None, "error": None}
+
+
+def check_items(scope_name: str, start: int, stop: int, claim_ids: Sequence[str], *, plant: bool = False) -> dict:
+    """Per claim and penalty: tallies over canonical instances ``start .. stop - 1`` of the scope.
+
+    ``plant=True`` checks every claim's planted-bug twin instead (``claim.plant_bug`` applied to each
+    context): a check that can fail must reject its twin somewhere.
+    """
+    items = enumerate_scope(scope_name).items[start:stop]
+    claims = [get_claim(c) for c in claim_ids]
+    out = {c.id: {p: _empty_tally() for p in (PENALTIES if c.needs_penalty else PENALTIES[:1])} for c in claims}
+    for offset, item in enumerate(items):
+        index = start + offset
+        world, m1, m2 = build_item(scope_name, item)
+        contexts: dict = {}
+        for claim in claims:
+            if not _serves(claim, world):
+                continue
+            kind = "wide" if claim.instance_kind == "different-ranges" else "plain"
+            for penalty, tally in out[claim.id].items():
+                if (kind, penalty) not in contexts:
+                    contexts[kind, penalty] = _with_penalty(_base_context(claim, world, m1, m2), penalty)
+                _check_one(claim, world, m1, m2, penalty, contexts[kind, penalty], index, tally, plant)
+    return out
+
+
+def _check_one(claim, world, m1, m2, penalty, shared_ctx, index, tally, plant) -> None:
+    try:
+        for k, ctx in instance_contexts(claim, world, m1, m2, penalty, shared_ctx):
+            if plant:
+                ctx = claim.plant_bug(ctx)
+            verdict = claim.check(ctx)
+            tally["instances"] += 1
+            tally["applicable"] += int(verdict.applicable)
+            if not verdict.holds:
+                tally["violations"] += 1
+                if tally["first"] is None:
+                    tally["first"] = {"item": index, "policy": k}
+    except Exception as exc:  # a crash is reported with its place, never hidden
+        if tally["error"] is None:
+            tally["error"] = {"item": index, "message": f"{type(exc).__name__}: {exc}"}
+
+
+def merge_tallies(records: Sequence[dict]) -> dict:
+    """One tally per claim and penalty from the chunks' records (first = least canonical index)."""
+    out: dict = {}
+    for record in records:
+        for claim_id, per_penalty in record.items():
+            for penalty, tally in per_penalty.items():
+                acc = out.setdefault(claim_id, {}).setdefault(penalty, _empty_tally())
+                for key in ("instances", "applicable", "violations"):
+                    acc[key] += tally[key]
+                for key, order in (("first", ("item", "policy")), ("error", ("item",))):
+                    mine = tally[key]
+                    if mine is not None and (acc[key] is None or _order(mine, order) < _order(acc[key], order)):
+                        acc[key] = mine
+    return out
+
+
+def _order(where: dict, keys) -> tuple:
+    return tuple(-1 if where[k] is None else where[k] for k in keys)
+
+
+# ====================================================================== sweeps
+def jobs(scope_name: str, claim_ids: Sequence[str], chunk: int = CHUNK):
+    """One sweep job per chunk of canonical instances."""
+    from ..learning.sweep import Job
+
+    n = enumerate_scope(scope_name).accepted
+    return [Job(f"exhaustive/{scope_name}/items={start:06d}-{min(start + chunk, n):06d}",
+                {"scope": scope_name, "start": start, "stop": min(start + chunk, n), "claims": list(claim_ids)})
+            for start in range(0, n, chunk)]
+
+
+def run_job(job) -> dict:
+    """Sweep worker: the tallies of one chunk (module-level, picklable)."""
+    p = job.params
+    return check_items(p["scope"], p["start"], p["stop"], p["claims"])
+
+
+@dataclass(frozen=True)
+class ClaimOutcome:
+    """What the exhaustive run says about one claim in one scope."""
+
+    claim: Claim
+    tallies: dict  # penalty -> tally
+
+    @property
+    def decided(self) -> bool:
+        return self.tallies["bound"]["instances"] > 0
+
+    @property
+    def verdict(self) -> str:
+        t = self.tallies["bound"]
+        if t["error"] is not None:
+            return "error"
+        if not self.decided:
+            return "not decided"
+        return VIOLATED if t["violations"] else HOLDS
+
+    @property
+    def disagrees(self) -> bool:
+        """A claim recorded as holding fails here, or a check crashed."""
+        return self.verdict == "error" or (self.verdict == VIOLATED and self.claim.expected == HOLDS)
+
+
+@dataclass(frozen=True)
+class ScopeRun:
+    scope_name: str
+    enumeration: object
+    outcomes: tuple[ClaimOutcome, ...]
+    settings: dict = field(default_factory=dict)
+
+
+def run_scope(scope_name: str, store, *, claim_ids: Sequence[str] | None = None, processes: int = 1,
+              scheduler: str | None = None, progress: bool = False, chunk: int = CHUNK) -> ScopeRun:
+    """Check every claim on every canonical instance of ``scope_name``, resumably (sweep store ``store``)."""
+    from ..learning.sweep import run_sweep
+
+    ids = list(claim_ids) if claim_ids is not None else [c.id for c in REGISTRY]
+    enumeration = enumerate_scope(scope_name)
+    params = {"scope": scope_name, "canonical": enumeration.accepted, "chunk": chunk, "claims": ids,
+              "max_policies": MAX_POLICIES, "penalties": list(PENALTIES), "wide_factor": WIDE_FACTOR}
+    records = run_sweep(jobs(scope_name, ids, chunk), run_job, store, sweep_id=f"exhaustive-{scope_name}",
+                        sweep_params=params, processes=processes, scheduler=scheduler, progress=progress)
+    return scope_run(scope_name, list(records.values()), ids)
+
+
+def scope_run(scope_name: str, records: Sequence[dict], claim_ids: Sequence[str]) -> ScopeRun:
+    merged = merge_tallies(records) if records else {}
+    outcomes = []
+    for claim_id in claim_ids:
+        claim = get_claim(claim_id)
+        empty = {p: _empty_tally() for p in (PENALTIES if claim.needs_penalty else PENALTIES[:1])}
+        outcomes.append(ClaimOutcome(claim, merged.get(claim_id, empty)))
+    return ScopeRun(scope_name, enumerate_scope(scope_name), tuple(outcomes))
+
+
+def counterexample(scope_name: str, claim: Claim, first: dict) -> tuple[Context, Verdict]:
+    """The context of a recorded first violation (bound penalty), re-checked."""
+    world, m1, m2 = build_item(scope_name, enumerate_scope(scope_name).items[first["item"]])
+    base = _base_context(claim, world, m1, m2)
+    table = policy_table(world, first["policy"])
+    ctx = base if table is None else base.with_override(policy=table)
+    return ctx, claim.check(ctx)
+
+
+def scope_size(enumeration) -> tuple[int, int]:
+    """Ordering key of scopes: ``(accepted canonical instances, raw count)``."""
+    return enumeration.accepted, enumeration.raw
