@@ -1,0 +1,293 @@
+"""Bounded-exhaustive scopes and ``check --exhaustive`` (issue 16).
+
+The canonical forms are tested against an independent count: orbits of the
+relabeling group found by closing each instance under generators (a different
+algorithm and a separate, loop-written relabeling), and the worlds refused by
+assumption against worlds built directly with ``World.from_tables``.
+Larger scopes carry ``@pytest.mark.exhaustive`` (deselected by default; run
+``python -m pytest -m exhaustive``).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import itertools
+import json
+import random
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from golemm_verify.claims.exhaustive import check_items, run_scope
+from golemm_verify.claims.registry import REGISTRY, get_claim
+from golemm_verify.claims.scopes import (
+    SCOPES,
+    ScopeError,
+    _decode,
+    canonical_codes,
+    enumerate_scope,
+    get_scope,
+)
+from golemm_verify.errors import InvalidWorldError
+from golemm_verify.world import World
+
+SMALLEST = "1a-L1-K1-A1"
+
+
+def _relabel_tuple(scope, digits, sigma, tau, pi):
+    """The relabeled encoding, written out from the definition (independent of LocalScope.relabel)."""
+    L, A, K = scope.n_live, scope.n_actions, scope.n_goals
+    t = L * A
+    nxt = {(x, a): digits[x * A + a] for x in range(L) for a in range(A)}
+    step = {(x, a): digits[t + x * A + a] for x in range(L) for a in range(A)}
+    new_next, new_step = [None] * t, [None] * t
+    for (x, a), y in nxt.items():
+        image = sigma[y] if y < L else L + pi[y - L]
+        new_next[sigma[x] * A + tau[a]] = image
+        new_step[sigma[x] * A + tau[a]] = step[x, a]
+    m1, m2 = [None] * K, [None] * K
+    for k in range(K):
+        m1[pi[k]] = digits[2 * t + k]
+        m2[pi[k]] = digits[2 * t + K + k]
+    return tuple(new_next + new_step + m1 + m2)
+
+
+def _generators(n):
+    """Adjacent transpositions (they generate the symmetric group), as permutation tuples."""
+    ident = tuple(range(n))
+    out = [ident]
+    for i in range(n - 1):
+        p = list(ident)
+        p[i], p[i + 1] = p[i + 1], p[i]
+        out.append(tuple(p))
+    return out
+
+
+def _orbits_by_closure(scope, raw):
+    """Number of orbits of ``raw`` (a set of tuples) under the relabelings, by closing under generators."""
+    gens = [(s, t, p) for s in _generators(scope.n_live) for t in [tuple(range(scope.n_actions))]
+            for p in [tuple(range(scope.n_goals))]]
+    gens += [(tuple(range(scope.n_live)), t, tuple(range(scope.n_goals))) for t in _generators(scope.n_actions)]
+    gens += [(tuple(range(scope.n_live)), tuple(range(scope.n_actions)), p) for p in _generators(scope.n_goals)]
+    seen, orbits = set(), []
+    for x in sorted(raw):
+        if x in seen:
+            continue
+        orbit, frontier = {x}, [x]
+        while frontier:
+            y = frontier.pop()
+            for g in gens:
+                z = _relabel_tuple(scope, y, *g)
+                if z not in orbit:
+                    orbit.add(z)
+                    frontier.append(z)
+        seen |= orbit
+        orbits.append(orbit)
+    return orbits
+
+
+def _raw_tuples(scope):
+    """Every encoding with the never-paid rewards fixed, written out directly."""
+    t = scope.n_transitions
+    out = set()
+    for nxt in itertools.product(range(scope.n_cells), repeat=t):
+        steps = [range(len(scope.steps)) if y < scope.n_live else [0] for y in nxt]
+        for st in itertools.product(*steps):
+            for tasks in itertools.product(range(len(scope.terminals)), repeat=2 * scope.n_goals):
+                out.add(nxt + st + tasks)
+    return out
+
+
+def _valid_directly(scope, digits) -> bool:
+    """Build the one-agent world straight from tables (not through strategies._build) and validate it."""
+    L, A, K, t = scope.n_live, scope.n_actions, scope.n_goals, scope.n_transitions
+    cells = L + K
+    next_state = [[digits[x * A + a] for a in range(A)] for x in range(L)] + [[g] * A for g in range(L, cells)]
+    reward = [[[scope.steps[digits[t + x * A + a]]] for a in range(A)] for x in range(L)]
+    reward += [[[0]] * A for _ in range(K)]
+    try:
+        World.from_tables(name="direct", local_states=[list(range(cells))], actions=[[str(a) for a in range(A)]],
+                          goals=[list(range(L, cells))], joint_states=[[x] for x in range(cells)],
+                          next_state=next_state, background_reward=reward)
+    except InvalidWorldError:
+        return False
+    return True
+
+
+@pytest.mark.parametrize("name", ["1a-L1-K1-A2", "1a-L1-K2-A1", "1a-L2-K1-A1", "1a-L1-K2-A2"])
+def test_canonical_count_equals_an_independent_orbit_count(name):
+    scope = get_scope(name)
+    raw = _raw_tuples(scope)
+    e = enumerate_scope(name)
+    assert e.after_unpaid == len(raw)
+    orbits = _orbits_by_closure(scope, raw)
+    assert e.canonical == len(orbits)
+    valid = sum(_valid_directly(scope, min(o)) for o in orbits)
+    assert e.accepted == valid
+    assert e.accepted + sum(e.refused.values()) == e.canonical
+
+
+def test_raw_count_is_the_product_of_the_choices():
+    # 1 agent, L=2, K=2, A=2: 4^4 dynamics x 2^4 step rewards x 3^2 x 3^2 terminal rewards (the issue's 330 k)
+    assert get_scope("1a-L2-K2-A2").raw_count == 4**4 * 2**4 * 3**2 * 3**2 == 331_776
+
+
+@pytest.mark.parametrize("name", ["1a-L1-K2-A2", "1a-L2-K1-A2", "1a-L2-K2-A1"])
+def test_canonical_form_is_invariant_under_random_relabelings(name):
+    scope = get_scope(name)
+    rng = random.Random(7)
+    radices = scope.radices()
+    codes = np.array([rng.randrange(scope.raw_count) for _ in range(200)], dtype=np.int64)
+    digits = _decode(codes, radices)
+    digits = digits[scope.unpaid_fixed(digits)]
+    base = canonical_codes(scope, digits)
+    for _ in range(5):
+        sigma = tuple(rng.sample(range(scope.n_live), scope.n_live))
+        tau = tuple(rng.sample(range(scope.n_actions), scope.n_actions))
+        pi = tuple(rng.sample(range(scope.n_goals), scope.n_goals))
+        moved = np.array([_relabel_tuple(scope, tuple(row), sigma, tau, pi) for row in digits.tolist()])
+        assert (canonical_codes(scope, moved) == base).all()
+
+
+@pytest.mark.parametrize("name", ["2a-ring-2", "2a-grid-3x1"])
+def test_cell_scope_canonical_form_is_invariant(name):
+    scope = get_scope(name)
+    rng = random.Random(3)
+    items = list(scope.raw())
+    for item in rng.sample(items, 40):
+        base = scope.canonical(item)
+        board, goals, t1, t2 = item
+        for cell_map, perm in scope.relabelings(board):
+            moved = (board, tuple(tuple(sorted(cell_map[c] for c in goals[perm[i]])) for i in range(len(goals))),
+                     tuple(sorted((cell_map[c], v) for c, v in t1)), tuple(sorted((cell_map[c], v) for c, v in t2)))
+            assert scope.canonical(moved) == base
+
+
+def test_cell_scope_relabelings_are_isomorphisms():
+    """A board symmetry applied to a world gives a world with the same sorted optimal values."""
+    from golemm_verify.solve import solve_task
+
+    scope = get_scope("2a-ring-3")
+    item = ("ring-3", ((0,), (1, 2)), ((0, 1), (1, 0), (2, 1)), ((0, 0), (1, 1), (2, 0)))
+    values = []
+    for cell_map, perm in scope.relabelings("ring-3"):
+        board, goals, t1, t2 = item
+        moved = (board, tuple(tuple(sorted(cell_map[c] for c in goals[perm[i]])) for i in range(2)),
+                 tuple(sorted((cell_map[c], v) for c, v in t1)), tuple(sorted((cell_map[c], v) for c, v in t2)))
+        world, m1, _ = scope.build(moved)
+        values.append(sorted(solve_task(world, m1).v.tolist()))
+    assert all(v == values[0] for v in values)
+
+
+def test_unknown_scopes_are_refused():
+    for bad in ("1a-L1-K1", "4a-ring-2", "1a-L1-K1-A1-same-cell", "2a-L1-K2-A2-teleport", "1a-L9-K1-A1", 3):
+        with pytest.raises(ScopeError):
+            get_scope(bad)
+    for name in SCOPES:
+        assert get_scope(name).name == name
+
+
+# ---------------------------------------------------------------------- the verdicts
+def _smallest_run():
+    return check_items(SMALLEST, 0, enumerate_scope(SMALLEST).accepted, [c.id for c in REGISTRY])
+
+
+def test_smallest_scope_decides_claims_as_recorded():
+    """Every claim recorded as holding holds on every world of the smallest scope; the 1-agent, 2-state
+    counterexamples of the random search are found there too."""
+    tallies = _smallest_run()
+    for claim in REGISTRY:
+        t = tallies[claim.id]["bound"]
+        assert t["error"] is None, (claim.id, t["error"])
+        if claim.expected == "holds":
+            assert t["violations"] == 0, claim.id
+    from golemm_verify.world_file import load_world
+    from pathlib import Path
+
+    reports = Path(__file__).resolve().parent.parent / "reports"
+    for claim in REGISTRY:
+        path = reports / f"{claim.id}.world.json"
+        if claim.expected != "violated" or not path.is_file():
+            continue
+        world, tasks = load_world(path)
+        values = {r for t in tasks for row in t.goal_reward for r in row}
+        steps = set(np.unique(world.background_reward_float[~world.terminated[:, None, :].repeat(
+            world.n_actions, 1)]).tolist())
+        if world.n_agents == 1 and world.n_states == 2 and world.n_actions == 1 and values <= {-1, 0, 1} \
+                and steps <= {-1.0, -2.0}:
+            assert tallies[claim.id]["bound"]["violations"] > 0, claim.id
+
+
+def test_planted_twins_fail_in_the_smallest_scopes():
+    """Every claim's planted-bug twin is rejected on some world of the smallest scopes that can express it."""
+    general = [c.id for c in REGISTRY if not c.instance_kind.startswith("homogeneous")]
+    homogeneous = [c.id for c in REGISTRY if c.instance_kind.startswith("homogeneous")]
+    left = set(general) | set(homogeneous)
+    for scope, ids in (("1a-L1-K1-A1", general), ("1a-L1-K2-A1", general), ("1a-L1-K1-A2", general),
+                       ("2a-L1-K2-A2-same-cell", homogeneous)):
+        ids = [c for c in ids if c in left]
+        tallies = check_items(scope, 0, enumerate_scope(scope).accepted, ids, plant=True)
+        left -= {c for c in ids if tallies[c]["bound"]["violations"]}
+    assert not left, f"planted twins accepted on every world of the smallest scopes: {sorted(left)}"
+
+
+def test_a_planted_bug_in_a_holding_claim_is_reported_as_a_counterexample(tmp_path, monkeypatch):
+    """The runner turns a failing check into 'violated' with its first index (the check can fail)."""
+    from golemm_verify.claims import registry
+
+    claim = get_claim("thm-1-i")
+    broken = dataclasses.replace(claim, check=lambda ctx: claim.check(claim.plant_bug(ctx)))
+    monkeypatch.setitem(registry._BY_ID, "thm-1-i", broken)
+    run = run_scope(SMALLEST, tmp_path / "store.jsonl", claim_ids=["thm-1-i"])
+    (outcome,) = run.outcomes
+    assert outcome.verdict == "violated" and outcome.disagrees
+    assert outcome.tallies["bound"]["first"]["item"] == 0
+
+
+# ---------------------------------------------------------------------- the command line
+def _cli(*args, cwd):
+    return subprocess.run([sys.executable, "-m", "golemm_verify", *args], cwd=cwd, capture_output=True, text=True)
+
+
+def test_check_exhaustive_writes_reports_and_resumes(tmp_path):
+    out = _cli("check", "--exhaustive", SMALLEST, "--reports", str(tmp_path), "--jobs", "1", "--no-progress",
+               cwd=tmp_path)
+    assert out.returncode == 0, out.stderr
+    report = (tmp_path / "exhaustive" / f"{SMALLEST}.md").read_text()
+    assert "holds on all 9 worlds" in report
+    record = json.loads((tmp_path / "exhaustive" / f"{SMALLEST}.json").read_text())
+    assert record["worlds"] == 9 and record["claims"]["thm-5-main"]["verdict"] == "violated"
+    case = tmp_path / "exhaustive" / SMALLEST / "thm-5-main.case.json"
+    again = _cli("reproduce", str(case), cwd=tmp_path)
+    assert again.returncode == 0 and "thm-5-main: violated" in again.stdout
+    before = {p: p.read_bytes() for p in (tmp_path / "exhaustive").rglob("*") if p.is_file()}
+    resumed = _cli("check", "--exhaustive", SMALLEST, "--reports", str(tmp_path), "--no-progress", cwd=tmp_path)
+    assert resumed.returncode == 0
+    after = {p: p.read_bytes() for p in (tmp_path / "exhaustive").rglob("*") if p.is_file()}
+    assert before == after
+
+
+@pytest.mark.parametrize("args, message", [
+    (("check", "--exhaustive", "1a-L0-K1-A1"), "unknown scope"),
+    (("check", "--exhaustive", SMALLEST, "thm-5-main"), "give no claim ids"),
+    (("check", "--store", "x.jsonl"), "belong to an --exhaustive run"),
+    (("scopes", "nope"), "unknown scope"),
+])
+def test_bad_exhaustive_arguments_fail_with_one_error_line(tmp_path, args, message):
+    out = _cli(*args, cwd=tmp_path)
+    assert out.returncode == 2
+    assert out.stderr.strip().startswith("error:") and message in out.stderr
+    assert len(out.stderr.strip().splitlines()) == 1
+
+
+@pytest.mark.exhaustive
+@pytest.mark.parametrize("name", ["1a-L1-K2-A1", "1a-L1-K1-A2", "2a-L1-K2-A2-same-cell", "2a-ring-2"])
+def test_claims_recorded_as_holding_hold_on_small_scopes(name):
+    tallies = check_items(name, 0, enumerate_scope(name).accepted, [c.id for c in REGISTRY])
+    for claim in REGISTRY:
+        t = tallies[claim.id]["bound"]
+        assert t["error"] is None
+        if claim.expected == "holds":
+            assert t["violations"] == 0, claim.id
