@@ -19,7 +19,10 @@ checked with the policies its check uses by itself (greedy ``pi-bar*`` and a
 skewed proper policy), and additionally with every deterministic joint world
 policy (joint action per live joint state and joint goal; entries at
 all-terminated states, where every action is the same, fixed to 0) when there
-are at most :data:`MAX_POLICIES` of them (at the ``bound`` penalty only).
+are at most :data:`MAX_POLICIES` of them (at the ``bound`` penalty only); with more, Theorem 7's
+any-policy claim is checked with every policy that differs from the greedy ``pi-bar*`` in one entry
+(:func:`deviations`) and the Lemma 2-4 claims with their own policies only.  A world's policies are
+checked until the first one that violates the claim (the world is then a counterexample).
 """
 
 from __future__ import annotations
@@ -41,6 +44,9 @@ MAX_POLICIES = 16
 CHUNK = 40
 #: Factor applied to M2's terminal rewards for the ``different-ranges`` instance kind (as the strategy's largest).
 WIDE_FACTOR = 1000
+#: Version of what a chunk record means (policies, penalties, kinds); part of the store's sweep params, so
+#: that a store written under other rules is refused rather than resumed.
+METHOD = 2
 #: Pieces of a Context that do not depend on the policy: shared by the policy variants of one instance.
 _SHARED = ("bounds", "d_and_reading", "task_solution", "other_task_solution", "wvf", "other_wvf", "background_wvf")
 
@@ -59,6 +65,31 @@ def policies(world) -> Iterator[np.ndarray]:
         table = np.zeros((world.n_states, world.n_joint_goals), dtype=np.int64)
         table[live] = np.array(choice, dtype=np.int64).reshape(len(live), world.n_joint_goals)
         yield table
+
+
+def deviations(ctx: Context) -> Iterator[np.ndarray]:
+    """The greedy optimal policy ``pi-bar*`` changed at one live (joint state, joint goal) entry, every way."""
+    from .lemmas import greedy_wvf_policy
+
+    world = ctx.world
+    greedy = greedy_wvf_policy(ctx.wvf)
+    for s in np.flatnonzero(~world.all_terminated).tolist():
+        for g in range(world.n_joint_goals):
+            for a in range(world.n_actions):
+                if a != greedy[s, g]:
+                    table = greedy.copy()
+                    table[s, g] = a
+                    yield table
+
+
+def policy_list(claim: Claim, ctx: Context) -> list[np.ndarray]:
+    """The policies ``claim`` is checked with on ``ctx`` beyond its own (see the module docstring)."""
+    if claim.instance_kind not in ("policy", "homogeneous-policy"):
+        return []
+    every = list(policies(ctx.world))
+    if every or claim.instance_kind == "policy":
+        return every
+    return list(deviations(ctx))
 
 
 def _serves(claim: Claim, world) -> bool:
@@ -87,18 +118,11 @@ def instance_contexts(claim: Claim, world, m1, m2, penalty: str, ctx: Context | 
     """
     ctx = ctx if ctx is not None else _with_penalty(_base_context(claim, world, m1, m2), penalty)
     yield None, ctx
-    if claim.instance_kind in ("policy", "homogeneous-policy") and penalty == "bound":
-        shared = None
-        for k, table in enumerate(policies(world)):
-            if shared is None:
-                shared = {name: getattr(ctx, name) for name in _SHARED}
+    if penalty == "bound":
+        tables = policy_list(claim, ctx)
+        shared = {name: getattr(ctx, name) for name in _SHARED} if tables else {}
+        for k, table in enumerate(tables):
             yield k, ctx.with_override(policy=table, **shared)
-
-
-def policy_table(world, k: int | None):
-    if k is None:
-        return None
-    return next(itertools.islice(policies(world), k, None))
 
 
 # ====================================================================== checking a chunk
@@ -142,6 +166,7 @@ def _check_one(claim, world, m1, m2, penalty, shared_ctx, index, tally, plant) -
                 tally["violations"] += 1
                 if tally["first"] is None:
                     tally["first"] = {"item": index, "policy": k}
+                return  # this world is a counterexample: its remaining policies add nothing
     except Exception as exc:  # a crash is reported with its place, never hidden
         if tally["error"] is None:
             tally["error"] = {"item": index, "message": f"{type(exc).__name__}: {exc}"}
@@ -225,7 +250,7 @@ def run_scope(scope_name: str, store, *, claim_ids: Sequence[str] | None = None,
 
     ids = list(claim_ids) if claim_ids is not None else [c.id for c in REGISTRY]
     enumeration = enumerate_scope(scope_name)
-    params = {"scope": scope_name, "canonical": enumeration.accepted, "chunk": chunk, "claims": ids,
+    params = {"method": METHOD, "scope": scope_name, "canonical": enumeration.accepted, "chunk": chunk, "claims": ids,
               "max_policies": MAX_POLICIES, "penalties": list(PENALTIES), "wide_factor": WIDE_FACTOR}
     records = run_sweep(jobs(scope_name, ids, chunk), run_job, store, sweep_id=f"exhaustive-{scope_name}",
                         sweep_params=params, processes=processes, scheduler=scheduler, progress=progress)
@@ -246,8 +271,7 @@ def counterexample(scope_name: str, claim: Claim, first: dict) -> tuple[Context,
     """The context of a recorded first violation (bound penalty), re-checked."""
     world, m1, m2 = build_item(scope_name, enumerate_scope(scope_name).items[first["item"]])
     base = _base_context(claim, world, m1, m2)
-    table = policy_table(world, first["policy"])
-    ctx = base if table is None else base.with_override(policy=table)
+    ctx = base if first["policy"] is None else base.with_override(policy=policy_list(claim, base)[first["policy"]])
     return ctx, claim.check(ctx)
 
 
