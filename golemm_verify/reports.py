@@ -428,15 +428,19 @@ def _instance_size(world, tasks) -> str:
             f"{rewards}")
 
 
-def exhaustive_record(run) -> dict:
-    """The machine-readable summary of one scope run (``reports/exhaustive/<scope>.json``)."""
+def exhaustive_record(run, sizes: dict | None = None) -> dict:
+    """The machine-readable summary of one scope run (``reports/exhaustive/<scope>.json``).
+
+    ``sizes``: claim id -> one line on its first counterexample (size and terminal rewards).
+    """
     e = run.enumeration
     claims = {}
     for o in run.outcomes:
         t = o.tallies["bound"]
         claims[o.claim.id] = {"verdict": o.verdict, "instances": t["instances"], "applicable": t["applicable"],
                               "violations": t["violations"],
-                              "first": None if t["first"] is None else t["first"]["item"]}
+                              "first": None if t["first"] is None else t["first"]["item"],
+                              "counterexample": (sizes or {}).get(o.claim.id)}
     return {"format": EXHAUSTIVE_FORMAT, "version": 1, "scope": run.scope_name, "definition": e.definition,
             "raw": e.raw, "after_unpaid": e.after_unpaid, "canonical": e.canonical, "refused": e.refused,
             "worlds": e.accepted, "claims": claims}
@@ -551,9 +555,57 @@ def write_exhaustive_reports(run, directory, reports_dir) -> list[WriteAction]:
         found[o.claim.id] = (ctx, verdict, str(sub / case_name), world_name)
     text = render_exhaustive(run, found, reports_dir)
     actions.append(write_file(directory / f"{run.scope_name}.md", text.encode(), directory))
-    record = json.dumps(exhaustive_record(run), indent=1, sort_keys=True) + "\n"
+    sizes = {c: _instance_size(ctx.world, (ctx.task, ctx.other_task)) for c, (ctx, *_) in found.items()}
+    record = json.dumps(exhaustive_record(run, sizes), indent=1, sort_keys=True) + "\n"
     actions.append(write_file(directory / f"{run.scope_name}.json", record.encode(), directory))
+    overview = render_exhaustive_overview(load_exhaustive_records(directory), reports_dir)
+    actions.append(write_file(directory / "SUMMARY.md", overview.encode(), directory))
     return actions
+
+
+def render_exhaustive_overview(records: dict[str, dict], reports_dir) -> str:
+    """``reports/exhaustive/SUMMARY.md``: the scopes run, and per claim the agreement with the random search."""
+    from .claims.registry import REGISTRY
+
+    scopes = sorted(records.values(), key=lambda r: (r["worlds"], r["scope"]))
+    out = ["# Bounded-exhaustive verification", "",
+           "Every claim of the registry on every canonical world of each scope run (`golemm-verify check "
+           "--exhaustive SCOPE`, scopes listed by `golemm-verify scopes`). 'holds' here is a proof for the "
+           "scope (exact rational arithmetic), not beyond it.", "",
+           "| scope | raw instances | canonical | refused by assumption | worlds checked | claims decided | "
+           "violated |", "|---|---|---|---|---|---|---|"]
+    for r in scopes:
+        decided = sum(c["verdict"] in (HOLDS, VIOLATED) for c in r["claims"].values())
+        violated = sum(c["verdict"] == VIOLATED for c in r["claims"].values())
+        out.append(f"| [`{r['scope']}`]({r['scope']}.md) | {r['raw']:,} | {r['canonical']:,} | "
+                   f"{sum(r['refused'].values()):,} | {r['worlds']:,} | {decided} | {violated} |")
+    out += ["", "## Agreement with the random search", "",
+            "Per claim: the verdict recorded after the Hypothesis search (`reports/<claim>.md`), its "
+            "counterexample, and the first counterexample in canonical order of the smallest scope run that has "
+            "one. A claim recorded as holding must hold in every scope run; one recorded as violated may hold in "
+            "scopes too small to express its counterexample.", "",
+            "| claim | recorded | random search counterexample | smallest exhaustive counterexample | holds "
+            "exhaustively in | agrees |", "|---|---|---|---|---|---|"]
+    for claim in REGISTRY:
+        holds_in, first = [], None
+        for r in scopes:
+            c = r["claims"].get(claim.id)
+            if c is None:
+                continue
+            if c["verdict"] == HOLDS:
+                holds_in.append(f"`{r['scope']}`")
+            elif c["verdict"] == VIOLATED and first is None:
+                first = (r["scope"], c.get("counterexample") or "")
+        ce = "-" if first is None else f"`{first[0]}` ([report]({first[0]}.md#{claim.id})): {_cell(first[1])}"
+        hyp = _hypothesis_counterexample(claim.id, reports_dir) if claim.expected == VIOLATED else "-"
+        hyp = hyp.replace("](../", "](../")
+        if claim.expected == HOLDS:
+            agrees = "yes" if first is None else f"**no: first fails in `{first[0]}`**"
+        else:
+            agrees = "yes" if first is not None else "not yet: no scope run expresses a counterexample"
+        out.append(f"| `{claim.id}` | {claim.expected} | {_cell(hyp)} | {ce} | "
+                   f"{', '.join(holds_in) or '-'} | {agrees} |")
+    return "\n".join(out) + "\n"
 
 
 def load_exhaustive_records(directory) -> dict[str, dict]:
@@ -562,7 +614,7 @@ def load_exhaustive_records(directory) -> dict[str, dict]:
     out = {}
     if not directory.is_dir():
         return out
-    for path in sorted(directory.glob("*.json")):
+    for path in sorted(directory.glob("*.json")):  # the counterexample files sit in per-scope subdirectories
         try:
             doc = json.loads(path.read_text(encoding="utf-8"))
         except (OSError, ValueError) as exc:

@@ -4,12 +4,14 @@ from pathlib import Path
 
 from golemm_verify.claims import REGISTRY
 from golemm_verify.claims.theorem_docs import expected_docs, render_theorem_doc
+from golemm_verify.reports import load_exhaustive_records
 
 THEOREMS = Path(__file__).resolve().parent.parent / "theorems"
+EXHAUSTIVE = Path(__file__).resolve().parent.parent / "reports" / "exhaustive"
 
 
 def test_theorems_directory_matches_the_registry():
-    expected = expected_docs()
+    expected = expected_docs(load_exhaustive_records(EXHAUSTIVE))
     present = {p.name for p in THEOREMS.glob("*.md")}
     assert present == set(expected), "run `golemm-verify theorems` to regenerate theorems/"
     stale = [name for name, text in expected.items() if (THEOREMS / name).read_text() != text]

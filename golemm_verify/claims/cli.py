@@ -58,6 +58,9 @@ def add_parser(subparsers) -> None:
 
     t = subparsers.add_parser("theorems", help="write theorems/<claim>.md from the registry")
     t.add_argument("--out", default="theorems", help="directory (default ./theorems)")
+    t.add_argument("--exhaustive-dir", default="reports/exhaustive",
+                   help="bounded-exhaustive summaries (<scope>.json) whose verdicts the pages state "
+                   "(default ./reports/exhaustive; none there: no such line)")
     t.set_defaults(func=run_theorems)
 
 
@@ -321,9 +324,12 @@ def run_theorems(args) -> int:
     from ..reports import check_reports_directory
     from .theorem_docs import write_theorem_docs
 
+    from ..reports import load_exhaustive_records
+
     check_reports_directory(args.out)
+    exhaustive = load_exhaustive_records(args.exhaustive_dir)
     try:
-        for path in write_theorem_docs(args.out):
+        for path in write_theorem_docs(args.out, exhaustive):
             print(path)
     except OSError as exc:
         raise WorldFileError(f"{args.out}: cannot write the theorem pages: {exc.strerror or exc}") from None

@@ -8,7 +8,9 @@ from .base import Claim
 from .registry import REGISTRY
 
 
-def render_theorem_doc(claim: Claim) -> str:
+def render_theorem_doc(claim: Claim, exhaustive: dict | None = None) -> str:
+    """The page of ``claim``; ``exhaustive`` (scope records, see :func:`golemm_verify.reports.load_exhaustive_records`)
+    adds the largest scope in which it holds exhaustively."""
     siblings = [c for c in REGISTRY if c.family == claim.family and c.id != claim.id]
     lines = [f"# `{claim.id}`: {claim.title}", "", f"**Location:** {claim.location}", "",
              "## As printed", ""]
@@ -23,6 +25,12 @@ def render_theorem_doc(claim: Claim) -> str:
     lines += ["", "## Current verdict", "", f"Recorded: **{claim.expected}**{honest}."]
     if claim.finding:
         lines += ["", claim.finding]
+    if exhaustive:
+        from ..reports import exhaustive_by_claim, exhaustive_sentence
+
+        lines += ["", "Bounded-exhaustive (every canonical world of a scope, `golemm-verify check --exhaustive "
+                  f"SCOPE`, reports under `reports/exhaustive/`): "
+                  f"{exhaustive_sentence(exhaustive_by_claim(exhaustive).get(claim.id))}."]
     lines += ["", f"Evidence: `golemm-verify check {claim.id}` writes `reports/{claim.id}.md`.",
               "", f"Planted-bug twin: `{claim.plant_bug.__name__}` "
               f"({(claim.plant_bug.__doc__ or '').strip().splitlines()[0]})"]
@@ -37,17 +45,17 @@ def render_index() -> str:
     return "\n".join(lines) + "\n"
 
 
-def expected_docs() -> dict[str, str]:
-    docs = {f"{c.id}.md": render_theorem_doc(c) for c in REGISTRY}
+def expected_docs(exhaustive: dict | None = None) -> dict[str, str]:
+    docs = {f"{c.id}.md": render_theorem_doc(c, exhaustive) for c in REGISTRY}
     docs["README.md"] = render_index()
     return docs
 
 
-def write_theorem_docs(directory) -> list[Path]:
+def write_theorem_docs(directory, exhaustive: dict | None = None) -> list[Path]:
     directory = Path(directory)
     directory.mkdir(parents=True, exist_ok=True)
     written = []
-    for name, text in expected_docs().items():
+    for name, text in expected_docs(exhaustive).items():
         path = directory / name
         if not path.exists() or path.read_text() != text:
             path.write_text(text)
