@@ -291,3 +291,61 @@ def test_claims_recorded_as_holding_hold_on_small_scopes(name):
         assert t["error"] is None
         if claim.expected == "holds":
             assert t["violations"] == 0, claim.id
+
+
+def _one_agent_code(world, tasks, scope):
+    """The encoding of a one-agent world in ``scope`` (live states, then goals, in index order), or None."""
+    from fractions import Fraction
+
+    goals = list(world.goals[0])
+    live = [x for x in range(len(world.local_states[0])) if x not in goals]
+    if (len(live), len(goals), world.n_actions) != (scope.n_live, scope.n_goals, scope.n_actions):
+        return None
+    cell = {x: k for k, x in enumerate(live + goals)}
+    state = {int(world.joint_states[s, 0]): s for s in range(world.n_states)}
+    nxt, step = [], []
+    for x in live:
+        for a in range(world.n_actions):
+            y = int(world.joint_states[world.next_state[state[x], a], 0])
+            nxt.append(cell[y])
+            r = Fraction(world.background_reward[state[x], a, 0])
+            step.append(0 if y in goals else (scope.steps.index(r) if r in scope.steps else None))
+    terminal = [scope.terminals.index(r) if r in scope.terminals else None
+                for t in tasks for r in t.goal_reward[0]]
+    digits = nxt + step + terminal
+    return None if None in digits else digits
+
+
+def test_every_one_agent_counterexample_of_the_random_search_is_a_world_of_its_scope():
+    """Completeness of the enumeration: the Hypothesis counterexample (reports/<claim>.world.json) is, up to
+    relabeling, one of the canonical worlds of the scope of its size, and the claim fails on that world."""
+    from pathlib import Path
+
+    from golemm_verify.claims.base import Context
+    from golemm_verify.claims.scopes import _encode, build_item
+    from golemm_verify.world_file import load_world
+
+    reports = Path(__file__).resolve().parent.parent / "reports"
+    tried = 0
+    for claim in REGISTRY:
+        path = reports / f"{claim.id}.world.json"
+        case = reports / f"{claim.id}.case.json"
+        if claim.expected != "violated" or not path.is_file():
+            continue
+        doc = json.loads(case.read_text())
+        world, tasks = load_world(path)
+        if world.n_agents != 1 or "policy" in doc or doc["bounds_from"] != "both" or doc["penalty_override"]:
+            continue
+        L = world.n_states - len(world.goals[0])
+        name = f"1a-L{L}-K{len(world.goals[0])}-A{world.n_actions}"
+        scope = get_scope(name)
+        digits = _one_agent_code(world, tasks, scope)
+        assert digits is not None, claim.id
+        code = int(canonical_codes(scope, np.array([digits]))[0])
+        items = enumerate_scope(name).items
+        assert code in items, (claim.id, name)
+        assert int(_encode(np.array([digits]), scope.radices())[0]) >= code
+        w, m1, m2 = build_item(name, code)
+        assert not claim.check(Context(w, m1, m2)).holds, claim.id
+        tried += 1
+    assert tried >= 5  # thm-3/4-at-next, sec-3.2-combined, thm-5-main/-appendix, thm-5-proof-separation...
