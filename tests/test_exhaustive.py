@@ -220,13 +220,15 @@ def test_smallest_scope_decides_claims_as_recorded():
             assert tallies[claim.id]["bound"]["violations"] > 0, claim.id
 
 
+@pytest.mark.exhaustive
 def test_planted_twins_fail_in_the_smallest_scopes():
-    """Every claim's planted-bug twin is rejected on some world of the smallest scopes that can express it."""
+    """Every claim's planted-bug twin is rejected on some world of the smallest scopes that can express it
+    (scopes tried smallest first; each claim only until its twin is rejected)."""
     general = [c.id for c in REGISTRY if not c.instance_kind.startswith("homogeneous")]
     homogeneous = [c.id for c in REGISTRY if c.instance_kind.startswith("homogeneous")]
     left = set(general) | set(homogeneous)
     for scope, ids in (("1a-L1-K1-A1", general), ("1a-L1-K2-A1", general), ("1a-L1-K1-A2", general),
-                       ("2a-L1-K2-A2-same-cell", homogeneous)):
+                       ("1a-L2-K1-A1", general), ("1a-L1-K2-A2", general), ("2a-L1-K2-A2-same-cell", homogeneous)):
         ids = [c for c in ids if c in left]
         tallies = check_items(scope, 0, enumerate_scope(scope).accepted, ids, plant=True)
         left -= {c for c in ids if tallies[c]["bound"]["violations"]}
