@@ -14,8 +14,6 @@ import dataclasses
 import itertools
 import json
 import random
-import subprocess
-import sys
 
 import numpy as np
 import pytest
@@ -249,24 +247,26 @@ def test_a_planted_bug_in_a_holding_claim_is_reported_as_a_counterexample(tmp_pa
 
 
 # ---------------------------------------------------------------------- the command line
-def _cli(*args, cwd):
-    return subprocess.run([sys.executable, "-m", "golemm_verify", *args], cwd=cwd, capture_output=True, text=True)
+def test_check_exhaustive_writes_reports_and_resumes(tmp_path, capsys, monkeypatch):
+    from golemm_verify.claims import exhaustive
+    from golemm_verify.cli import main
 
-
-def test_check_exhaustive_writes_reports_and_resumes(tmp_path):
-    out = _cli("check", "--exhaustive", SMALLEST, "--reports", str(tmp_path), "--jobs", "1", "--no-progress",
-               cwd=tmp_path)
-    assert out.returncode == 0, out.stderr
+    args = ["check", "--exhaustive", SMALLEST, "--reports", str(tmp_path), "--jobs", "1", "--no-progress"]
+    assert main(args) == 0
     report = (tmp_path / "exhaustive" / f"{SMALLEST}.md").read_text()
     assert "holds on all 9 worlds" in report
     record = json.loads((tmp_path / "exhaustive" / f"{SMALLEST}.json").read_text())
     assert record["worlds"] == 9 and record["claims"]["thm-5-main"]["verdict"] == "violated"
     case = tmp_path / "exhaustive" / SMALLEST / "thm-5-main.case.json"
-    again = _cli("reproduce", str(case), cwd=tmp_path)
-    assert again.returncode == 0 and "thm-5-main: violated" in again.stdout
+    capsys.readouterr()
+    assert main(["reproduce", str(case)]) == 0
+    assert "thm-5-main: violated" in capsys.readouterr().out
     before = {p: p.read_bytes() for p in (tmp_path / "exhaustive").rglob("*") if p.is_file()}
-    resumed = _cli("check", "--exhaustive", SMALLEST, "--reports", str(tmp_path), "--no-progress", cwd=tmp_path)
-    assert resumed.returncode == 0
+    def no_rerun(job):
+        raise AssertionError(f"{job.id} was run again")
+
+    monkeypatch.setattr(exhaustive, "run_job", no_rerun)
+    assert main(args) == 0  # resumed: every chunk is read back from the store, nothing is re-run or rewritten
     after = {p: p.read_bytes() for p in (tmp_path / "exhaustive").rglob("*") if p.is_file()}
     assert before == after
 
@@ -277,11 +277,15 @@ def test_check_exhaustive_writes_reports_and_resumes(tmp_path):
     (("check", "--store", "x.jsonl"), "belong to an --exhaustive run"),
     (("scopes", "nope"), "unknown scope"),
 ])
-def test_bad_exhaustive_arguments_fail_with_one_error_line(tmp_path, args, message):
-    out = _cli(*args, cwd=tmp_path)
-    assert out.returncode == 2
-    assert out.stderr.strip().startswith("error:") and message in out.stderr
-    assert len(out.stderr.strip().splitlines()) == 1
+def test_bad_exhaustive_arguments_fail_with_one_error_line(tmp_path, capsys, args, message):
+    from golemm_verify.cli import main
+
+    extra = ["--reports", str(tmp_path)] if args[0] == "check" else []
+    assert main([*args, *extra]) == 2
+    err = capsys.readouterr().err
+    assert err.strip().startswith("error:") and message in err
+    assert len(err.strip().splitlines()) == 1
+    assert not (tmp_path / "exhaustive").exists()
 
 
 @pytest.mark.exhaustive
