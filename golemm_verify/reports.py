@@ -428,10 +428,24 @@ def _instance_size(world, tasks) -> str:
             f"{rewards}")
 
 
+def _size_key(world) -> list[int]:
+    """How small a counterexample is: agents, then joint states, then joint actions."""
+    return [world.n_agents, world.n_states, world.n_actions]
+
+
+def _smallest_counterexample(scopes: list[dict], claim_id: str):
+    """``(scope record, claim entry)`` of the smallest first counterexample over the scopes run, or None."""
+    found = [(r, r["claims"][claim_id]) for r in scopes
+             if claim_id in r["claims"] and r["claims"][claim_id]["verdict"] == VIOLATED]
+    if not found:
+        return None
+    return min(found, key=lambda rc: (rc[1].get("counterexample_size") or [99, 0, 0], rc[0]["worlds"], rc[0]["scope"]))
+
+
 def exhaustive_record(run, sizes: dict | None = None) -> dict:
     """The machine-readable summary of one scope run (``reports/exhaustive/<scope>.json``).
 
-    ``sizes``: claim id -> one line on its first counterexample (size and terminal rewards).
+    ``sizes``: claim id -> (one line on its first counterexample, [agents, joint states, joint actions]).
     """
     e = run.enumeration
     claims = {}
@@ -440,7 +454,8 @@ def exhaustive_record(run, sizes: dict | None = None) -> dict:
         claims[o.claim.id] = {"verdict": o.verdict, "instances": t["instances"], "applicable": t["applicable"],
                               "violations": t["violations"],
                               "first": None if t["first"] is None else t["first"]["item"],
-                              "counterexample": (sizes or {}).get(o.claim.id)}
+                              "counterexample": (sizes or {}).get(o.claim.id, (None, None))[0],
+                              "counterexample_size": (sizes or {}).get(o.claim.id, (None, None))[1]}
     return {"format": EXHAUSTIVE_FORMAT, "version": 1, "scope": run.scope_name, "definition": e.definition,
             "raw": e.raw, "after_unpaid": e.after_unpaid, "canonical": e.canonical, "refused": e.refused,
             "worlds": e.accepted, "claims": claims}
@@ -555,7 +570,8 @@ def write_exhaustive_reports(run, directory, reports_dir) -> list[WriteAction]:
         found[o.claim.id] = (ctx, verdict, str(sub / case_name), world_name)
     text = render_exhaustive(run, found, reports_dir)
     actions.append(write_file(directory / f"{run.scope_name}.md", text.encode(), directory))
-    sizes = {c: _instance_size(ctx.world, (ctx.task, ctx.other_task)) for c, (ctx, *_) in found.items()}
+    sizes = {c: (_instance_size(ctx.world, (ctx.task, ctx.other_task)), _size_key(ctx.world))
+             for c, (ctx, *_) in found.items()}
     record = json.dumps(exhaustive_record(run, sizes), indent=1, sort_keys=True) + "\n"
     actions.append(write_file(directory / f"{run.scope_name}.json", record.encode(), directory))
     overview = render_exhaustive_overview(load_exhaustive_records(directory), reports_dir)
@@ -581,21 +597,15 @@ def render_exhaustive_overview(records: dict[str, dict], reports_dir) -> str:
                    f"{sum(r['refused'].values()):,} | {r['worlds']:,} | {decided} | {violated} |")
     out += ["", "## Agreement with the random search", "",
             "Per claim: the verdict recorded after the Hypothesis search (`reports/<claim>.md`), its "
-            "counterexample, and the first counterexample in canonical order of the smallest scope run that has "
-            "one. A claim recorded as holding must hold in every scope run; one recorded as violated may hold in "
+            "counterexample, and the smallest (fewest agents, then joint states, then joint actions) of the first "
+            "counterexamples in canonical order of the scopes run. A claim recorded as holding must hold in every scope run; one recorded as violated may hold in "
             "scopes too small to express its counterexample.", "",
             "| claim | recorded | random search counterexample | smallest exhaustive counterexample | holds "
             "exhaustively in | agrees |", "|---|---|---|---|---|---|"]
     for claim in REGISTRY:
-        holds_in, first = [], None
-        for r in scopes:
-            c = r["claims"].get(claim.id)
-            if c is None:
-                continue
-            if c["verdict"] == HOLDS:
-                holds_in.append(f"`{r['scope']}`")
-            elif c["verdict"] == VIOLATED and first is None:
-                first = (r["scope"], c.get("counterexample") or "")
+        holds_in = [f"`{r['scope']}`" for r in scopes if r["claims"].get(claim.id, {}).get("verdict") == HOLDS]
+        smallest = _smallest_counterexample(scopes, claim.id)
+        first = None if smallest is None else (smallest[0]["scope"], smallest[1].get("counterexample") or "")
         ce = "-" if first is None else f"`{first[0]}` ([report]({first[0]}.md#{claim.id})): {_cell(first[1])}"
         hyp = _hypothesis_counterexample(claim.id, reports_dir) if claim.expected == VIOLATED else "-"
         hyp = hyp.replace("](../", "](../")
@@ -626,7 +636,8 @@ def load_exhaustive_records(directory) -> dict[str, dict]:
 
 
 def exhaustive_by_claim(records: dict[str, dict]) -> dict[str, dict]:
-    """Per claim: the largest scope (most worlds) where it holds exhaustively, the smallest with a counterexample."""
+    """Per claim: the largest scope (most worlds) where it holds exhaustively, the scope of its smallest
+    exhaustive counterexample."""
     out: dict[str, dict] = {}
     order = sorted(records.values(), key=lambda r: (r["worlds"], r["scope"]))
     for record in order:
@@ -634,8 +645,10 @@ def exhaustive_by_claim(records: dict[str, dict]) -> dict[str, dict]:
             entry = out.setdefault(claim_id, {"holds": None, "violated": None})
             if c["verdict"] == HOLDS:
                 entry["holds"] = (record["scope"], record["worlds"])
-            elif c["verdict"] == VIOLATED and entry["violated"] is None:
-                entry["violated"] = (record["scope"], record["worlds"])
+    for claim_id, entry in out.items():
+        smallest = _smallest_counterexample(order, claim_id)
+        if smallest is not None:
+            entry["violated"] = (smallest[0]["scope"], smallest[0]["worlds"])
     return out
 
 
@@ -647,7 +660,8 @@ def exhaustive_sentence(entry: dict | None) -> str:
     if entry["holds"] is not None:
         parts.append(f"holds on all {entry['holds'][1]} worlds of scope `{entry['holds'][0]}` (largest such scope run)")
     if entry["violated"] is not None:
-        parts.append(f"first counterexample in scope `{entry['violated'][0]}` ({entry['violated'][1]} worlds)")
+        parts.append(f"smallest exhaustive counterexample in scope `{entry['violated'][0]}` "
+                     f"({entry['violated'][1]} worlds)")
     return "; ".join(parts)
 
 
