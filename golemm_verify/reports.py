@@ -447,11 +447,14 @@ def exhaustive_record(run, sizes: dict | None = None) -> dict:
 
     ``sizes``: claim id -> (one line on its first counterexample, [agents, joint states, joint actions]).
     """
+    from .claims.exhaustive import served_worlds
+
     e = run.enumeration
     claims = {}
     for o in run.outcomes:
         t = o.tallies["bound"]
-        claims[o.claim.id] = {"verdict": o.verdict, "instances": t["instances"], "applicable": t["applicable"],
+        claims[o.claim.id] = {"verdict": o.verdict, "worlds": served_worlds(run.scope_name, o.claim),
+                              "instances": t["instances"], "applicable": t["applicable"],
                               "violations": t["violations"],
                               "first": None if t["first"] is None else t["first"]["item"],
                               "counterexample": (sizes or {}).get(o.claim.id, (None, None))[0],
@@ -476,6 +479,7 @@ def render_exhaustive(run, counterexamples: dict, reports_dir) -> str:
 
     ``counterexamples``: claim id -> (context, verdict, case file name, world file name) of the first violation.
     """
+    from .claims.exhaustive import served_worlds
     from .claims.scopes import item_label
 
     e = run.enumeration
@@ -500,8 +504,12 @@ def render_exhaustive(run, counterexamples: dict, reports_dir) -> str:
            "(canonical index) | at penalty R_min |", "|---|---|---|---|---|---|"]
     for o in run.outcomes:
         t = o.tallies["bound"]
-        if o.verdict == HOLDS:
+        served = served_worlds(run.scope_name, o.claim)
+        if o.verdict == HOLDS and served == e.accepted:
             verdict = f"holds on all {e.accepted} worlds ({t['instances']} instances)"
+        elif o.verdict == HOLDS:
+            verdict = (f"holds on all {served} worlds of its kind, of the {e.accepted} "
+                       f"({t['instances']} instances)")
         elif o.verdict == VIOLATED:
             verdict = f"**violated** ({t['violations']} of {t['instances']} instances)"
         elif o.verdict == "error":
@@ -643,8 +651,9 @@ def exhaustive_by_claim(records: dict[str, dict]) -> dict[str, dict]:
     for record in order:
         for claim_id, c in record["claims"].items():
             entry = out.setdefault(claim_id, {"holds": None, "violated": None})
-            if c["verdict"] == HOLDS:
-                entry["holds"] = (record["scope"], record["worlds"])
+            worlds = c.get("worlds", record["worlds"])
+            if c["verdict"] == HOLDS and (entry["holds"] is None or worlds >= entry["holds"][1]):
+                entry["holds"] = (record["scope"], worlds)
     for claim_id, entry in out.items():
         smallest = _smallest_counterexample(order, claim_id)
         if smallest is not None:

@@ -30,6 +30,7 @@ from __future__ import annotations
 import itertools
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass, field
+from functools import cache
 
 import numpy as np
 
@@ -96,6 +97,23 @@ def _serves(claim: Claim, world) -> bool:
     if claim.instance_kind in ("homogeneous", "homogeneous-policy"):
         return world.n_agents >= 2 and world.homogeneous
     return True
+
+
+_HOMOGENEOUS_PROBE = next(c for c in REGISTRY if c.instance_kind == "homogeneous")
+
+
+@cache
+def _served_counts(scope_name: str) -> dict[str, int]:
+    """Worlds of the scope each instance kind is checked on (homogeneous kinds: homogeneous worlds only)."""
+    items = enumerate_scope(scope_name).items
+    homogeneous = sum(1 for item in items if _serves(_HOMOGENEOUS_PROBE, build_item(scope_name, item)[0]))
+    return {"all": len(items), "homogeneous": homogeneous}
+
+
+def served_worlds(scope_name: str, claim: Claim) -> int:
+    """How many worlds of the scope ``claim`` is checked on."""
+    kind = "homogeneous" if claim.instance_kind.startswith("homogeneous") else "all"
+    return _served_counts(scope_name)[kind]
 
 
 def _base_context(claim: Claim, world, m1, m2) -> Context:
