@@ -582,9 +582,24 @@ def write_exhaustive_reports(run, directory, reports_dir) -> list[WriteAction]:
              for c, (ctx, *_) in found.items()}
     record = json.dumps(exhaustive_record(run, sizes), indent=1, sort_keys=True) + "\n"
     actions.append(write_file(directory / f"{run.scope_name}.json", record.encode(), directory))
-    overview = render_exhaustive_overview(load_exhaustive_records(directory), reports_dir)
+    records = load_exhaustive_records(directory)
+    overview = render_exhaustive_overview(records, reports_dir)
     actions.append(write_file(directory / "SUMMARY.md", overview.encode(), directory))
+    summary = Path(reports_dir) / "SUMMARY.md"
+    if summary.is_file():
+        text = with_exhaustive_section(summary.read_text(encoding="utf-8"), records)
+        actions.append(write_file(summary, text.encode(), Path(reports_dir)))
     return actions
+
+
+def with_exhaustive_section(summary: str, records: dict[str, dict]) -> str:
+    """``SUMMARY.md`` with its bounded-exhaustive section (the last one) replaced by the one of ``records``,
+    exactly as a full ``golemm-verify check`` writes it."""
+    from .claims.registry import REGISTRY
+
+    base = summary.split("\n\n## Bounded-exhaustive verification")[0].rstrip("\n")
+    section = render_exhaustive_summary_section(records, [c.id for c in REGISTRY])
+    return base + "\n" + "\n".join(section) + "\n" if section else base + "\n"
 
 
 def render_exhaustive_overview(records: dict[str, dict], reports_dir) -> str:

@@ -355,3 +355,23 @@ def test_every_one_agent_counterexample_of_the_random_search_is_a_world_of_its_s
         assert not claim.check(Context(w, m1, m2)).holds, claim.id
         tried += 1
     assert tried >= 5  # thm-3/4-at-next, sec-3.2-combined, thm-5-main/-appendix, thm-5-proof-separation...
+
+
+def test_exhaustive_section_of_summary_is_what_a_full_check_writes(tmp_path):
+    """check --exhaustive rewrites SUMMARY.md's exhaustive section exactly as render_summary would."""
+    from golemm_verify.claims.runner import ClaimResult, RunSettings
+    from golemm_verify.reports import load_exhaustive_records, render_summary, with_exhaustive_section
+
+    results = [ClaimResult(c, RunSettings()) for c in REGISTRY]
+    run = check_items(SMALLEST, 0, 2, ["thm-5-main"])
+    record = {"scope": SMALLEST, "worlds": 9, "claims": {"thm-5-main": {"verdict": "violated", "worlds": 9,
+              "counterexample_size": [1, 2, 1]}, "thm-1-i": {"verdict": "holds", "worlds": 9}}}
+    assert run["thm-5-main"]["bound"]["violations"] == 1
+    records = {SMALLEST: record}
+    full = render_summary(results, None, records)
+    plain = render_summary(results, None, None)
+    assert with_exhaustive_section(plain, records) == full
+    assert with_exhaustive_section(full, records) == full
+    assert with_exhaustive_section(full, {}) == plain
+    assert "| `thm-1-i` | holds on all 9 worlds of scope `1a-L1-K1-A1`" in full
+    assert load_exhaustive_records(tmp_path / "absent") == {}

@@ -118,3 +118,13 @@ def test_fast_equals_plain_on_three_agent_instances(name):
     fast = solve_wvf(world, task, penalty, arithmetic="exact", method="fast")
     assert plain.denominator == fast.denominator
     assert np.array_equal(plain.q_raw, fast.q_raw) and np.array_equal(plain.v_raw, fast.v_raw)
+
+
+def test_check_runs_the_three_agent_instances_in_thorough_mode_only():
+    from golemm_verify.claims.named import NAMED_THREE_AGENT, named_checked, named_for
+
+    for kind in ("general", "policy", "homogeneous", "homogeneous-policy"):
+        assert named_checked(kind, thorough=False) == named_for(kind)
+        extra = [i.name for i in named_checked(kind, thorough=True)[len(named_for(kind)):]]
+        served = "general" if kind == "policy" else kind
+        assert extra == [i.name for i in NAMED_THREE_AGENT if served in i.kinds] and "ring-3x3" in extra

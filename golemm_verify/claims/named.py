@@ -198,9 +198,9 @@ def _grid_three(goals) -> Callable[[], tuple[World, Task, Task]]:
 
 #: Three-agent instances, where Section 3.3.2's counts and Theorem 7's permutations say the most
 #: (permutations that are not involutions, ``|G^j| P n`` differing from the multiset count).  They are
-#: not in :data:`NAMED` (the tests' loops over named instances stay fast); ``golemm-verify check`` runs
-#: them after the others (:func:`named_checked`: ``ring-3x3`` in quick mode, all three with
-#: ``--thorough``) and its reports list them; ``tests/test_named_three_agents.py`` checks them too.
+#: not in :data:`NAMED` (the tests' loops over named instances stay fast); ``golemm-verify check --thorough``
+#: runs them after the others (:func:`named_checked`) and its reports list them (the quick check leaves them
+#: out: their exact checks take minutes); ``tests/test_named_three_agents.py`` checks them too.
 NAMED_THREE_AGENT: tuple[NamedInstance, ...] = (
     NamedInstance("ring-3x3", "3 agents on separate 3-cell rings, all with goals {0, 2} (125 joint states)",
                   _ring_three, kinds=("general", "homogeneous", "homogeneous-policy")),
@@ -234,8 +234,9 @@ def named_for(kind: str) -> tuple[NamedInstance, ...]:
     return tuple(inst for inst in NAMED if served in inst.kinds)
 
 
-def named_checked(kind: str) -> tuple[NamedInstance, ...]:
+def named_checked(kind: str, *, thorough: bool) -> tuple[NamedInstance, ...]:
     """Named instances ``golemm-verify check`` runs a claim of instance kind ``kind`` on: those of
-    :func:`named_for`, then the three-agent instances of :data:`NAMED_THREE_AGENT` serving the kind."""
+    :func:`named_for`, then (``thorough``) the three-agent instances of :data:`NAMED_THREE_AGENT` serving it."""
     served = "general" if kind == "policy" else kind
-    return named_for(kind) + tuple(inst for inst in NAMED_THREE_AGENT if served in inst.kinds)
+    three = tuple(inst for inst in NAMED_THREE_AGENT if served in inst.kinds) if thorough else ()
+    return named_for(kind) + three

@@ -122,7 +122,7 @@ def run_claim(claim: Claim, settings: RunSettings) -> ClaimResult:
     """Check ``claim`` on its named instances, then search for a minimal counterexample."""
     named = []
     try:
-        for inst in named_checked(claim.instance_kind):
+        for inst in named_checked(claim.instance_kind, thorough=settings.thorough):
             if settings.thorough is False and not inst.quick:
                 continue
             ctx = inst.context(claim.instance_kind, settings.arithmetic)
@@ -136,7 +136,8 @@ def run_claim(claim: Claim, settings: RunSettings) -> ClaimResult:
     if found is None and error is None:
         failing = [r for r in named if not r.verdict.holds]
         if failing:
-            inst = next(i for i in named_checked(claim.instance_kind) if i.name == failing[0].name)
+            inst = next(i for i in named_checked(claim.instance_kind, thorough=settings.thorough)
+                        if i.name == failing[0].name)
             found = inst.context(claim.instance_kind, settings.arithmetic)
             found_verdict = failing[0].verdict
             source = f"named instance {failing[0].name} (the Hypothesis search found none)"
