@@ -166,3 +166,46 @@ def test_the_agreement_check_catches_a_planted_reward_bug():
     assert _first_disagreement(GolemmEnv(world, task), world, q, v, np.random.default_rng(2)) is None
     found = _first_disagreement(LastStepForgotten(world, task), world, q, v, np.random.default_rng(2))
     assert found is not None and found[2] == "reward" and world.all_terminated[world.next_state[found[0], found[1]]]
+
+
+def test_pettingzoo_aec_api_test(instance):
+    """The AEC view of the parallel env passes api_test (observations numpy values of the space's dtype)."""
+    from pettingzoo.test import api_test
+    from pettingzoo.utils.conversions import parallel_to_aec
+
+    env = GolemmParallelEnv(instance.world, instance.tasks[0], max_cycles=50)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        api_test(parallel_to_aec(env), num_cycles=200)
+    observations, _ = env.reset(seed=0)
+    assert all(obs.dtype == env.observation_space(agent).dtype for agent, obs in observations.items())
+
+
+def test_gymnasium_make_in_a_fresh_process():
+    """Gymnasium >= 1.0 has no plugin entry points (1.4's registry reads none), so a fresh process names the
+    module in the id (``module:env-id``, imported by ``gymnasium.make``) or registers it with ``register_envs``."""
+    import subprocess
+    import sys
+
+    script = """
+import warnings
+import gymnasium
+from gymnasium.utils.env_checker import check_env
+from golemm_verify import Task
+from golemm_verify.worlds import ring_world
+world = ring_world(n_agents=1, ring_size=3, goals=((0,),))
+task = Task.from_rewards(world, [[5]])
+try:
+    gymnasium.make("golemm-verify/World-v0", world=world, task=task)
+    raise SystemExit("the bare id resolved before the module was imported")
+except gymnasium.error.NamespaceNotFound:
+    pass
+env = gymnasium.make("golemm_verify.interfaces.gym_env:golemm-verify/World-v0", world=world, task=task)
+assert env.spec.id == "golemm-verify/World-v0" and env.unwrapped.spec is not None
+with warnings.catch_warnings():
+    warnings.simplefilter("error")
+    check_env(env.unwrapped)
+print("ok")
+"""
+    done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0 and done.stdout.strip() == "ok", done.stderr

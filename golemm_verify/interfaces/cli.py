@@ -13,9 +13,12 @@ import argparse
 import sys
 from pathlib import Path
 
-from ..cli import bitmask_arg, cells_arg, goals_arg, rational_arg, rewards_arg
+import numpy as np
+
+from ..cli import bitmask_arg, cells_arg, goals_arg, progress_bar, rational_arg, rewards_arg
 from ..errors import GolemmError
-from .answers import KINDS, load_answer, load_index_map
+from ..worlds.grid import GOAL_CONVENTIONS
+from .answers import KINDS, WVF_KINDS, load_answer, load_index_map
 from .export import BUILDERS, NAMED_PREFIX, named_instances, world_from_spec
 
 #: Builder options: option dest -> (keyword of the builder, builders it applies to).
@@ -33,6 +36,7 @@ BUILDER_OPTIONS = {
     "actions": ("n_actions", ("random",)),
     "goals_per_agent": ("goals_per_agent", ("random",)),
     "uncoupled": ("coupled", ("random",)),
+    "goal_convention": ("goal_convention", ("grid",)),
 }
 
 
@@ -54,16 +58,22 @@ def _add_world_options(p: argparse.ArgumentParser) -> None:
     b.add_argument("--seed", type=int, default=None, help="grid: seed of random goal cells; random: world seed")
     b.add_argument("--step-reward", type=rational_arg, default=None, metavar="R",
                    help="ring, grid: background reward per step, exact (< 0)")
+    b.add_argument("--goal-convention", choices=GOAL_CONVENTIONS, default=None,
+                   help="grid: 'stay' (Section 4, default): STAY on a goal cell terminates and pays the goal; "
+                   "'stay-then-step' (the single-agent WVF paper's code, Nangue Tasse et al. 2020): STAY enters a "
+                   "last state (x, y, 'last'), the next step terminates and pays the goal (one step later)")
     b.add_argument("--local-states", type=int, default=None, metavar="K", help="random: |S^i|")
     b.add_argument("--actions", type=int, default=None, metavar="K", help="random: |A^i|")
     b.add_argument("--goals-per-agent", type=int, default=None, metavar="K", help="random: |G^i|")
     b.add_argument("--uncoupled", action="store_false", default=None,
                    help="random: agents do not interact (coupled=False)")
     b.add_argument("--task-rewards", type=rewards_arg, action="append", default=None, metavar="R,R,...",
-                   help="a task's terminal rewards, '1,3;2' (one row per agent) or '10,-10' (all agents); "
+                   help="a task's terminal rewards, '1,3;2' (one row per agent) or '10,-10' (all agents), in the "
+                   "order of the goals; a leading minus sign works with or without '=' (--task-rewards -50,50); "
                    "repeat for several tasks M1, M2, ...")
     b.add_argument("--desirable", type=bitmask_arg, action="append", default=None, metavar="BITMASK",
-                   help="grid: a Section 4 task, bit k set = goal k desirable (+10); repeatable")
+                   help="grid: a Section 4 task, bit k set = goal k desirable (+10, else -10; other magnitudes: "
+                   "--task-rewards); repeatable")
 
 
 def _specified(args):
@@ -99,14 +109,21 @@ def add_parser(subparsers) -> None:
     c.add_argument("--map", type=Path, default=None, metavar="FILE",
                    help="index map: their state / joint-goal / joint-action order as our labels")
     c.add_argument("--penalty", type=rational_arg, default=None, metavar="R",
-                   help="R~_min their WVF was computed with (default: Definition 1's bound over every task "
-                   "of WORLD, D = number of live joint states)")
+                   help="R~_min their WVF was computed with (default: the penalty stored in their golemm-verify "
+                   "solution file, else Definition 1's bound over every task of WORLD, D = number of live joint "
+                   "states, as solve --world-file and export use it); a penalty above the bound is judged with a "
+                   "warning, a positive one is refused")
+    c.add_argument("--visits", type=Path, default=None, metavar="FILE",
+                   help="a learner's update counts per entry (same layout and index map as THEIRS): the value "
+                   "errors are also broken down into never-updated and updated entries")
     c.add_argument("--exact", action="store_true", help="require rational equality (floats by decimal meaning)")
     c.add_argument("--atol", type=float, default=None, help="absolute tolerance (default 1e-9)")
     c.add_argument("--rtol", type=float, default=None, help="relative tolerance (default 1e-9)")
     c.add_argument("--format", choices=("text", "json"), default="text", help="report format (default text)")
     c.add_argument("--out", type=Path, default=None, metavar="PATH", help="also write the report to PATH")
     c.add_argument("--overwrite", action="store_true", help="allow --out to replace an existing file")
+    c.add_argument("--no-progress", action="store_true",
+                   help="no progress bar (shown on stderr only when it is a terminal)")
     _add_world_options(c)
     c.set_defaults(func=run_compare)
 
@@ -139,17 +156,60 @@ def run_compare(args) -> int:
     answer = load_answer(args.theirs, world, kind=args.kind, index_map=index_map)
     tolerance = Tolerance(exact=True, atol=0, rtol=0) if args.exact else Tolerance(
         **{k: v for k, v in (("atol", args.atol), ("rtol", args.rtol)) if v is not None})
-    penalty = None
-    if answer.kind.startswith("wvf"):
-        penalty = args.penalty if args.penalty is not None else specified.penalty()
+    penalty, source, bound = None, None, None
+    if answer.kind in WVF_KINDS:
+        penalty, source, bound = _penalty_of(args, answer, specified)
     others = [t for t in specified.tasks if t is not task]
-    judgement = judge(world, task, answer, penalty=penalty, other_tasks=others, tolerance=tolerance)
+    visits = None if args.visits is None else _visit_counts(args.visits, world, answer, index_map)
+    steps = 1 + (len(others) if answer.kind == "wvf" else 0)
+    with progress_bar(steps, desc="compare", unit="step", disable=args.no_progress, leave=False) as bar:
+        def advance(step: str) -> None:
+            bar.set_postfix_str(step)
+            bar.update(1)
+
+        judgement = judge(world, task, answer, penalty=penalty, other_tasks=others, tolerance=tolerance,
+                          penalty_bound=bound, penalty_source=source, visits=visits, progress=advance)
+    for warning in judgement.warnings:
+        print(f"warning: {warning}", file=sys.stderr)
     text = dumps_judgement(judgement) if args.format == "json" else render_text(judgement)
     sys.stdout.write(text)
     if args.out is not None:
         _refuse_existing(args.out, args.overwrite)
         write_atomic(args.out, text.encode("utf-8"))
     return 0 if judgement.ok else 1
+
+
+def _visit_counts(path: Path, world, answer, index_map):
+    """Update counts read like an answer of the same kind; non-negative integers."""
+    from fractions import Fraction
+
+    from .answers import AnswerFileError
+
+    if answer.kind not in ("q", "v", "wvf", "wvf_v"):
+        raise GolemmError(f"--visits goes with a value answer (q, v, wvf, wvf_v), not {answer.kind!r}")
+    counts = load_answer(path, world, kind=answer.kind, index_map=index_map).values
+    flat = counts.ravel().tolist()
+    bad = next((x for x in flat if not (isinstance(x, Fraction) and x.denominator == 1 and x >= 0)), None)
+    if bad is not None:
+        raise AnswerFileError(f"{path}: visit counts are integers >= 0, got {bad}", witness=str(path))
+    return np.array([int(x) for x in flat], dtype=np.int64).reshape(counts.shape)
+
+
+def _penalty_of(args, answer, specified):
+    """``(R~_min, where it came from, Definition 1's bound)`` for a WVF answer.
+
+    ``--penalty``, else the penalty stored in their solution file, else the bound
+    over the world and every task (the rule of ``solve --world-file`` and ``export``).
+    """
+    bound = specified.penalty()
+    if args.penalty is not None:
+        if answer.penalty is not None and answer.penalty != args.penalty:
+            raise GolemmError(f"--penalty {args.penalty} differs from the penalty {answer.penalty} stored in "
+                              f"{answer.path}")
+        return args.penalty, "--penalty", bound
+    if answer.penalty is not None:
+        return answer.penalty, "stored in their solution file", bound
+    return bound, "Definition 1's bound over the world and every task (default)", bound
 
 
 def _refuse_existing(path: Path | None, overwrite: bool) -> None:

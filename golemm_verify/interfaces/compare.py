@@ -36,8 +36,10 @@ import numpy as np
 from ..arithmetic import FLOAT_ATOL, FLOAT_RTOL, as_fraction
 from ..claims.base import Context
 from ..claims.generalisation import inferred_wvf
+from ..diameter import default_penalty, penalty_warning
 from ..errors import GolemmError
 from ..policies import task_policy_from_wvf
+from ..reachability import JOINT, REACHABILITY_READINGS, entry_kinds, reachable_joint_goals
 from ..rewards import task_reward
 from ..solve import TaskSolution, WVFSolution, evaluate_wvf_policy, solve_task, solve_wvf
 from ..world import Task, World
@@ -46,6 +48,10 @@ from .answers import KINDS, POLICY_KINDS, WVF_KINDS, Answer, Axes
 NEG_INF = float("-inf")
 #: Entries listed per section in the text report (the JSON report lists all).
 TEXT_LIMIT = 10
+#: Value entries beyond the tolerance listed in the JSON report (largest errors first; the count is always given).
+BEYOND_LIMIT = 1000
+#: The kind of entry whose exact value pays the penalty R~_min: ``g not in G_R(s, a)`` under the joint reading.
+PENALTY_KIND = f"unreachable joint goal ({JOINT} reading)"
 
 
 # ====================================================================== tolerance
@@ -107,6 +113,12 @@ class ValueComparison:
     max_error: float
     mean_error: float
     worst: dict
+    #: Per kind of entry (:func:`golemm_verify.reachability.entry_kinds`): count, beyond, max and mean |error|.
+    breakdown: tuple = ()
+    #: The entries beyond the tolerance, largest error first, at most :data:`BEYOND_LIMIT` of them.
+    beyond_entries: tuple = ()
+    #: A likely cause, when every entry beyond the tolerance is of one telling kind.
+    note: str | None = None
 
     @property
     def ok(self) -> bool:
@@ -135,11 +147,16 @@ class PolicyJudgement:
 
 @dataclass(frozen=True)
 class ZeroShot:
-    """Theorem 5's inference of task ``task`` from their WVF: its value errors and its greedy policy."""
+    """Theorem 5's inference of task ``task`` from their WVF: its value errors and its greedy policy.
+
+    ``origins``: for the first :data:`TEXT_LIMIT` starts that lose return, the
+    entries of their WVF the failure came from (:func:`zero_shot_origin`).
+    """
 
     task: str
     values: ValueComparison
     policy: PolicyJudgement
+    origins: tuple = ()
 
     @property
     def ok(self) -> bool:
@@ -157,6 +174,12 @@ class Judgement:
     values: ValueComparison | None
     policies: list
     zero_shot: list
+    #: Definition 1's bound the penalty is checked against, where the penalty came from, and warnings.
+    penalty_bound: Fraction | None = None
+    penalty_source: str | None = None
+    warnings: tuple = ()
+    #: The declared goal subset (:func:`goal_subset_report`), None when the answer holds every joint goal.
+    goal_subset: dict | None = None
 
     @property
     def ok(self) -> bool:
@@ -204,9 +227,26 @@ def exact_table(world: World, task: Task, kind: str, *, penalty=None):
     return solve_task(world, task, arithmetic="exact")
 
 
+def goal_entries(world: World, kind: str, goals: np.ndarray | None) -> np.ndarray | None:
+    """Bool mask of the entries of a ``kind`` table whose joint goal lies in ``goals`` (None: every entry)."""
+    if goals is None or "g" not in KINDS[kind]:
+        return None
+    shape = Axes(world).shape(kind)
+    inside = np.zeros(world.n_joint_goals, dtype=bool)
+    inside[goals] = True
+    return np.broadcast_to(inside[None, :, None] if len(shape) == 3 else inside[None, :], shape)
+
+
 def compare_values(world: World, kind: str, theirs: np.ndarray, exact: np.ndarray,
-                   tolerance: Tolerance) -> ValueComparison:
-    """Maximum and mean absolute error of ``theirs`` against the exact Fractions ``exact`` (same shape)."""
+                   tolerance: Tolerance, *, judged: np.ndarray | None = None, optimal: np.ndarray | None = None,
+                   visits: np.ndarray | None = None) -> ValueComparison:
+    """Maximum and mean absolute error of ``theirs`` against the exact Fractions ``exact`` (same shape).
+
+    ``judged`` (bool, same shape) restricts the comparison to some entries (a
+    declared goal subset).  The errors are also broken down by kind of entry
+    (reachable joint goal under each reading, some agent terminated, optimal
+    action where ``optimal`` is given, updated where their ``visits`` are given).
+    """
     axes = Axes(world)
     if theirs.shape != exact.shape:
         raise GolemmError(f"a {kind!r} answer has shape {exact.shape}, got {theirs.shape}")
@@ -217,13 +257,46 @@ def compare_values(world: World, kind: str, theirs: np.ndarray, exact: np.ndarra
     else:
         error = np.abs(theirs.astype(np.float64) - _floats(exact))
         beyond = error > tolerance.allowed(exact)
-    if error.size == 0:
+    if judged is not None:
+        error, beyond = np.where(judged, error, 0.0), beyond & judged
+    n_judged = int(error.size if judged is None else np.count_nonzero(judged))
+    if n_judged == 0:
         return ValueComparison(kind, 0, 0, 0.0, 0.0, {})
+    mean = float(error.sum() / n_judged)
     worst = np.unravel_index(int(np.argmax(error)), error.shape)
-    worst_entry = {ax: _label_json(axes.label(ax, i)) for ax, i in zip(KINDS[kind], worst, strict=True)}
-    worst_entry.update(indices=[int(i) for i in worst], theirs=_num(theirs[worst]), exact=_num(exact[worst]))
-    return ValueComparison(kind, int(error.size), int(np.count_nonzero(beyond)), float(error.max()),
-                           float(error.mean()), worst_entry)
+    worst_entry = _entry(axes, kind, worst, theirs, exact)
+    kinds = entry_kinds(world, KINDS[kind], optimal=optimal, visits=visits, readings=REACHABILITY_READINGS)
+    kinds.append(("all-terminated state (value 0)", np.broadcast_to(
+        world.all_terminated[(slice(None),) + (None,) * (len(KINDS[kind]) - 1)], error.shape)))
+    breakdown = []
+    for name, mask in kinds:
+        mask = mask if judged is None else mask & judged
+        n = int(np.count_nonzero(mask))
+        breakdown.append({"kind": name, "count": n, "beyond_tolerance": int(np.count_nonzero(beyond & mask)),
+                          "max_abs_error": float(error[mask].max()) if n else 0.0,
+                          "mean_abs_error": float(error[mask].mean()) if n else 0.0})
+    where = np.argwhere(beyond)
+    order = np.argsort(-error[beyond], kind="stable")[:BEYOND_LIMIT]
+    listed = tuple(_entry(axes, kind, tuple(where[k]), theirs, exact, error) for k in order)
+    note = None
+    if kind in ("wvf", "wvf_v") and len(where):
+        paying = dict(kinds)[PENALTY_KIND]
+        if not (beyond & ~paying).any():
+            note = ("every entry beyond the tolerance is one whose exact value pays the penalty R~_min "
+                    "(g not in G_R(s, a) under the joint reading: some live agent must end at another goal than "
+                    "its g^i, Definition 2); the likely cause is that their WVF was computed with another penalty")
+    return ValueComparison(kind, n_judged, int(np.count_nonzero(beyond)), float(error.max()), mean, worst_entry,
+                           tuple(breakdown), listed, note)
+
+
+def _entry(axes: Axes, kind: str, index, theirs, exact, error=None) -> dict:
+    """An entry of a value table named by its labels and indices, with both values (and its |error|)."""
+    index = tuple(int(i) for i in index)
+    out = {ax: _label_json(axes.label(ax, i)) for ax, i in zip(KINDS[kind], index, strict=True)}
+    out.update(indices=list(index), theirs=_num(theirs[index]), exact=_num(exact[index]))
+    if error is not None:
+        out["abs_error"] = float(error[index])
+    return out
 
 
 def greedy(q: np.ndarray) -> np.ndarray:
@@ -256,12 +329,18 @@ def judge_task_policy(solution: TaskSolution, policy: np.ndarray, tolerance: Tol
     return PolicyJudgement(solution.task.name, source, int(len(live)), not_optimal, return_lost)
 
 
-def judge_wvf_policy(solution: WVFSolution, policy: np.ndarray, tolerance: Tolerance) -> PolicyJudgement:
-    """A joint world policy ``policy[s, g]`` judged per live start ``(s, g)`` against ``V-bar*`` (Definition 3)."""
+def judge_wvf_policy(solution: WVFSolution, policy: np.ndarray, tolerance: Tolerance, *,
+                     goals: np.ndarray | None = None) -> PolicyJudgement:
+    """A joint world policy ``policy[s, g]`` judged per live start ``(s, g)`` against ``V-bar*`` (Definition 3).
+
+    ``goals`` restricts the starts to a declared goal subset.
+    """
     world = solution.world
     axes = Axes(world)
     q_pi = evaluate_wvf_policy(world, solution.task, solution.penalty, policy)
-    s_idx, g_idx = np.nonzero(np.broadcast_to(~world.all_terminated[:, None], policy.shape))
+    starts = np.broadcast_to(~world.all_terminated[:, None], policy.shape)
+    judged = goal_entries(world, "wvf_policy", goals)
+    s_idx, g_idx = np.nonzero(starts if judged is None else starts & judged)
     v_pi = q_pi[s_idx, g_idx, policy[s_idx, g_idx]]
     v_star, q_star, mask = solution.v, solution.q, solution.optimal_action_mask
     not_optimal = []
@@ -294,54 +373,181 @@ def _losses(v_star: np.ndarray, v_pi: np.ndarray, tolerance: Tolerance) -> list:
     return out
 
 
-def zero_shot_values(world: World, learnt: Task, other: Task, wvf_values: np.ndarray) -> np.ndarray:
+def zero_shot_values(world: World, learnt: Task, other: Task, wvf_values: np.ndarray,
+                     goals: np.ndarray | None = None, *, table: np.ndarray | None = None) -> np.ndarray:
     """``Q~_M2(s, a) = max_g {Q-bar_M1(s, g, a) + sum_i (R_hat_M2^i - R_hat_M1^i)(g^i) 1[s^i not in G^i]}``.
 
     Theorem 5 in the form its proof uses (``thm-5-proof``), applied to any
-    (S, G, A) table; floats stay floats, Fractions stay exact.
+    (S, G, A) table, the maximum over ``goals`` when a subset is declared;
+    floats stay floats, Fractions stay exact.  ``table``: :func:`zero_shot_table`, when already computed.
     """
-    ctx = Context(world, learnt, other).with_override(wvf=SimpleNamespace(q=wvf_values))
-    inferred = inferred_wvf(ctx, sign=+1, at="s", live=True).max(axis=1)
+    inferred = zero_shot_table(world, learnt, other, wvf_values) if table is None else table
+    inferred = (inferred if goals is None else inferred[:, goals, :]).max(axis=1)
     return inferred if wvf_values.dtype == object else _floats(inferred)
 
 
+def zero_shot_table(world: World, learnt: Task, other: Task, wvf_values: np.ndarray) -> np.ndarray:
+    """``Q-bar_M1(s, g, a) + sum_i (R_hat_M2^i - R_hat_M1^i)(g^i) 1[s^i not in G^i]`` (S, G, A), before the max."""
+    ctx = Context(world, learnt, other).with_override(wvf=SimpleNamespace(q=wvf_values))
+    return inferred_wvf(ctx, sign=+1, at="s", live=True)
+
+
+def _won_by(axes: Axes, table_s, held, theirs_s, exact_s, s: int, action: int) -> dict:
+    """The joint goal whose corrected value wins ``max_g`` for ``action`` at ``s``, with both ``Q-bar_M1`` there."""
+    k = int(np.argmax(table_s[:, action]))
+    g = int(held[k])
+    return {"a": _label_json(axes.label("a", action)), "g": _label_json(axes.label("g", g)),
+            "index": [s, g, action], "theirs": _num(theirs_s[g, action]), "exact": _num(exact_s[g, action]),
+            "inferred": _num(table_s[k, action])}
+
+
+def zero_shot_origin(exact_wvf: WVFSolution, other_solution: TaskSolution, wvf_values: np.ndarray,
+                     goals: np.ndarray | None, start: int, *, table: np.ndarray | None = None) -> dict:
+    """The entries a failing zero-shot start came from (Theorem 5).
+
+    Follows the greedy policy of the inferred ``Q~_M2`` from ``start`` to the
+    first state where its action is not optimal for ``M2`` (one exists: optimal
+    actions terminate), and names there the joint goal whose corrected value
+    won the max for their action and for the best optimal action, with their
+    ``Q-bar_M1`` and the exact ``Q-bar*_M1`` at both entries.  ``table`` is
+    :func:`zero_shot_table` of ``wvf_values`` when already computed.
+    """
+    world = exact_wvf.world
+    axes = Axes(world)
+    if table is None:
+        table = zero_shot_table(world, exact_wvf.task, other_solution.task, wvf_values)
+    held = np.arange(world.n_joint_goals) if goals is None else np.asarray(goals)
+    table = table[:, held, :]
+    mask = other_solution.optimal_action_mask
+    s = int(start)
+    for _ in range(world.n_states):
+        q = table[s].max(axis=0)
+        a = int(np.argmax(q))
+        if not mask[s, a]:
+            b = int(max(np.flatnonzero(mask[s]), key=lambda x: q[x]))
+            won = [_won_by(axes, table[s], held, wvf_values[s], exact_wvf.q[s], s, action) for action in (a, b)]
+            return {"start": _label_json(axes.label("s", start)), "s": _label_json(axes.label("s", s)),
+                    "state_index": s, "their_action": won[0], "optimal_action": won[1]}
+        s = int(world.next_state[s, a])
+        if world.all_terminated[s]:
+            break
+    return {"start": _label_json(axes.label("s", start)), "s": None}
+
+
+def goal_subset_report(world: World, goals: np.ndarray) -> dict:
+    """What leaving out the joint goals outside ``goals`` means, under every reading of reachability.
+
+    A left-out joint goal ``g`` counts as reachable when ``g in G_R(s, a)``
+    (Lemma 1) under the named reading (:mod:`golemm_verify.reachability`) for
+    some live joint state ``s``, action ``a``, where no kept joint goal assigns
+    the agents live in ``s`` the same goals (``Q-bar(s, g, a)`` depends on ``g``
+    only through them: terminated agents earn 0 under every goal, Definition 1).
+    Theorem 1's retrieval and Theorem 5's inference take a maximum over *all*
+    joint goals; over a subset they are guaranteed only when no left-out goal
+    is reachable in this sense.
+    """
+    axes = Axes(world)
+    left_out = np.setdiff1d(np.arange(world.n_joint_goals), goals)
+    live = ~world.all_terminated
+    agents_live = ~world.terminated  # (S, n)
+    covered = np.zeros((world.n_states, world.n_joint_goals), dtype=bool)
+    for mask in np.unique(agents_live[live], axis=0):
+        same = (world.joint_goals[:, None, mask] == world.joint_goals[None, goals][:, :, mask]).all(axis=2)
+        covered[(agents_live == mask).all(axis=1)] = same.any(axis=1)
+    reachable = {}
+    for reading in REACHABILITY_READINGS:
+        hit = (reachable_joint_goals(world, reading).any(axis=1) & ~covered)[live].any(axis=0)[left_out]
+        reachable[reading] = [_label_json(axes.label("g", g)) for g in left_out[hit]]
+    joint = reachable[JOINT]
+    warning = None
+    if joint:
+        warning = (f"the goal subset leaves out {len(joint)} joint goal(s) reachable from a live state under the "
+                   f"joint reading (e.g. g={_show(joint[0])}); Theorem 1's retrieval and Theorem 5's maximum over "
+                   "the subset are then not guaranteed to equal the maximum over every joint goal")
+    return {"given": int(len(goals)), "of": int(world.n_joint_goals),
+            "left_out": [_label_json(axes.label("g", g)) for g in left_out],
+            "reachable_left_out": reachable, "warning": warning}
+
+
 def judge(world: World, task: Task, answer: Answer, *, penalty=None, other_tasks=(),
-          tolerance: Tolerance = Tolerance()) -> Judgement:
-    """Judge ``answer`` (for ``task``) against the exact solution; ``other_tasks`` get zero-shot checks."""
+          tolerance: Tolerance = Tolerance(), penalty_bound=None, penalty_source: str | None = None,
+          visits: np.ndarray | None = None, progress=None) -> Judgement:
+    """Judge ``answer`` (for ``task``) against the exact solution; ``other_tasks`` get zero-shot checks.
+
+    ``visits`` (a learner's update counts per entry, the answer's shape in our
+    order) adds the kinds "never updated" / "updated" to the value breakdown.
+    ``progress(step)`` is called after the exact solution and after each
+    zero-shot task (``1 + len(other_tasks)`` calls for a WVF, 1 otherwise).
+
+    A WVF answer's ``penalty`` is checked against ``penalty_bound`` (default:
+    Definition 1's bound over the world, ``task`` and ``other_tasks``): a
+    positive penalty is refused, a weaker one than the bound gives a warning.
+    """
     kind = answer.kind
     expected = Axes(world).shape(kind)
     if answer.values.shape != expected:
         raise GolemmError(f"{answer.path}: a {kind!r} answer for {world.name} has shape {expected}, "
                           f"got {answer.values.shape}")
+    if visits is not None:
+        visits = np.asarray(visits)
+        if kind in POLICY_KINDS or visits.shape != expected:
+            raise GolemmError(f"visit counts go with a value answer of shape {expected}, got {visits.shape} for "
+                              f"a {kind!r} answer")
     penalty = None if kind not in WVF_KINDS else as_fraction(penalty) if penalty is not None else None
+    warnings = []
+    if penalty is not None:
+        penalty_bound = default_penalty(world, task, *other_tasks) if penalty_bound is None \
+            else as_fraction(penalty_bound)
+        warning = penalty_warning(penalty, penalty_bound)
+        warnings += [] if warning is None else [warning]
+    else:
+        penalty_bound = None
+    tick = progress or (lambda step: None)
     solution = exact_table(world, task, kind, penalty=penalty)
+    goals = answer.goals
+    subset = None if goals is None else goal_subset_report(world, goals)
+    if subset is not None and subset["warning"]:
+        warnings.append(subset["warning"])
+    judged = goal_entries(world, kind, goals)
     values, policies, zero_shot = None, [], []
     if kind in ("q", "wvf"):
-        values = compare_values(world, kind, answer.values, solution.q, tolerance)
+        values = compare_values(world, kind, answer.values, solution.q, tolerance, judged=judged,
+                                optimal=solution.optimal_action_mask, visits=visits)
     elif kind in ("v", "wvf_v"):
-        values = compare_values(world, kind, answer.values, solution.v, tolerance)
+        values = compare_values(world, kind, answer.values, solution.v, tolerance, judged=judged, visits=visits)
     if kind == "q":
         policies.append(judge_task_policy(solution, greedy(answer.values), tolerance,
                                           source="greedy policy of their Q (argmax_a Q(s, a))"))
     elif kind == "policy":
         policies.append(judge_task_policy(solution, answer.values, tolerance, source="their policy pi(s)"))
     elif kind == "wvf_policy":
-        policies.append(judge_wvf_policy(solution, answer.values, tolerance))
+        policies.append(judge_wvf_policy(solution, answer.values, tolerance, goals=goals))
     elif kind == "wvf":
-        retrieved = np.argmax(task_policy_from_wvf(SimpleNamespace(q_raw=answer.values)), axis=1)
+        held = answer.values if goals is None else answer.values[:, goals, :]
+        retrieved = np.argmax(task_policy_from_wvf(SimpleNamespace(q_raw=held)), axis=1)
         task_solution = solve_task(world, task, arithmetic="exact")
         policies.append(judge_task_policy(task_solution, retrieved, tolerance,
                                           source="task policy retrieved from their WVF (argmax_a max_g Q-bar)"))
+        tick(f"solved and judged {task.name!r}")
         for other in other_tasks:
-            inferred = zero_shot_values(world, task, other, answer.values)
+            table = zero_shot_table(world, task, other, answer.values)
+            inferred = zero_shot_values(world, task, other, answer.values, goals, table=table)
             other_solution = solve_task(world, other, arithmetic="exact")
+            policy = judge_task_policy(other_solution, greedy(inferred), tolerance,
+                                       source="greedy policy of the zero-shot Q~ (Theorem 5, proof's form)")
+            origins = tuple(zero_shot_origin(solution, other_solution, answer.values, goals, e["index"], table=table)
+                            for e in policy.return_lost[:TEXT_LIMIT])
             zero_shot.append(ZeroShot(
                 other.name,
-                compare_values(world, "q", inferred, other_solution.q, tolerance),
-                judge_task_policy(other_solution, greedy(inferred), tolerance,
-                                  source="greedy policy of the zero-shot Q~ (Theorem 5, proof's form)"),
+                compare_values(world, "q", inferred, other_solution.q, tolerance,
+                               optimal=other_solution.optimal_action_mask),
+                policy, origins,
             ))
-    return Judgement(world.name, task.name, kind, answer.path, tolerance, penalty, values, policies, zero_shot)
+            tick(f"zero-shot {other.name!r}")
+    else:
+        tick(f"solved and judged {task.name!r}")
+    return Judgement(world.name, task.name, kind, answer.path, tolerance, penalty, values, policies, zero_shot,
+                     penalty_bound, penalty_source if penalty is not None else None, tuple(warnings), subset)
 
 
 # ====================================================================== reports
@@ -371,7 +577,9 @@ def judgement_to_dict(j: Judgement) -> dict:
         if v is None:
             return None
         return {"kind": v.kind, "compared": v.compared, "beyond_tolerance": v.beyond, "max_abs_error": v.max_error,
-                "mean_abs_error": v.mean_error, "worst": v.worst, "ok": v.ok}
+                "mean_abs_error": v.mean_error, "worst": v.worst, "by_kind_of_entry": list(v.breakdown),
+                "beyond_listed": list(v.beyond_entries), "beyond_listed_cap": BEYOND_LIMIT, "note": v.note,
+                "ok": v.ok}
 
     def policy_dict(p: PolicyJudgement):
         return {"task": p.task, "source": p.source, "live_starts": p.starts, "not_optimal": p.not_optimal,
@@ -385,11 +593,15 @@ def judgement_to_dict(j: Judgement) -> dict:
         "kind": j.kind,
         "answer": j.answer,
         "penalty": None if j.penalty is None else _num(j.penalty),
+        "penalty_bound": None if j.penalty_bound is None else _num(j.penalty_bound),
+        "penalty_source": j.penalty_source,
+        "warnings": list(j.warnings),
+        "goal_subset": None if j.goal_subset is None else {k: v for k, v in j.goal_subset.items() if k != "warning"},
         "tolerance": {"atol": float(j.tolerance.atol), "rtol": float(j.tolerance.rtol), "exact": j.tolerance.exact},
         "values": value_dict(j.values),
         "policies": [policy_dict(p) for p in j.policies],
-        "zero_shot": [{"task": z.task, "values": value_dict(z.values), "policy": policy_dict(z.policy), "ok": z.ok}
-                      for z in j.zero_shot],
+        "zero_shot": [{"task": z.task, "values": value_dict(z.values), "policy": policy_dict(z.policy),
+                       "origins": list(z.origins), "ok": z.ok} for z in j.zero_shot],
         "verdict": "pass" if j.ok else "fail",
     }
 
@@ -418,6 +630,14 @@ def _values_text(v: ValueComparison, indent: str = "  ") -> list[str]:
         lines.append(f"{indent}  max |error| {v.max_error:.6g} at {_entry_text(w, KINDS[v.kind])} "
                      f"(theirs {w['theirs']}, exact {w['exact']})")
         lines.append(f"{indent}  mean |error| {v.mean_error:.6g}")
+    if not v.ok:
+        lines.append(f"{indent}  by kind of entry: count, beyond the tolerance, max |error|, mean |error|")
+        for row in v.breakdown:
+            if row["count"]:
+                lines.append(f"{indent}    {row['kind']:<44} {row['count']:>8} {row['beyond_tolerance']:>8} "
+                             f"{row['max_abs_error']:>10.4g} {row['mean_abs_error']:>10.4g}")
+    if v.note:
+        lines.append(f"{indent}  note: {v.note}")
     return lines
 
 
@@ -439,12 +659,39 @@ def _policy_text(p: PolicyJudgement, indent: str = "  ") -> list[str]:
     return lines
 
 
+def _subset_text(subset: dict) -> list[str]:
+    left = len(subset["left_out"])
+    lines = [f"goals      a subset: {subset['given']} of {subset['of']} joint goals (index map); values are judged "
+             f"on it, retrieval and zero-shot inference take the maximum over it"]
+    counts = ", ".join(f"{len(found)} under the {reading!r} reading" for reading, found in
+                       subset["reachable_left_out"].items())
+    lines.append(f"           of the {left} left out, reachable where no kept goal stands in for it: {counts}")
+    return lines
+
+
+def describe_origin(origin: dict) -> str:
+    """One line naming the entries of their WVF a failing zero-shot start came from."""
+    if origin["s"] is None:
+        return f"start s={_show(origin['start'])}: no non-optimal action on the inferred rollout"
+    mine, best = origin["their_action"], origin["optimal_action"]
+    return (f"start s={_show(origin['start'])}: at s={_show(origin['s'])} the inferred policy takes "
+            f"a={_show(mine['a'])} (Q~ = {mine['inferred']}, won by g={_show(mine['g'])}: their Q-bar_M1 "
+            f"{mine['theirs']}, exact {mine['exact']}) over the optimal a={_show(best['a'])} (Q~ = {best['inferred']}, "
+            f"from g={_show(best['g'])}: their Q-bar_M1 {best['theirs']}, exact {best['exact']})")
+
+
 def render_text(j: Judgement) -> str:
     """The readable report (default of ``golemm-verify compare``)."""
     lines = [f"golemm-verify compare: {j.answer}", f"world      {j.world}",
              f"task       {j.task!r} (answer kind {j.kind!r}"
              + (f", penalty R~_min = {j.penalty})" if j.penalty is not None else ")"),
-             f"tolerance  {j.tolerance.describe()}", ""]
+             f"tolerance  {j.tolerance.describe()}"]
+    if j.penalty is not None:
+        bound = "" if j.penalty == j.penalty_bound else f"; Definition 1's bound {j.penalty_bound}"
+        lines.append(f"penalty    R~_min = {j.penalty} ({j.penalty_source or 'given'}){bound}")
+    if j.goal_subset is not None:
+        lines += _subset_text(j.goal_subset)
+    lines += [f"warning: {w}" for w in j.warnings] + [""]
     if j.values is not None:
         lines += _values_text(j.values)
     for p in j.policies:
@@ -456,6 +703,7 @@ def render_text(j: Judgement) -> str:
             lines.append(f"    task {z.task!r}: {'optimal' if z.ok else 'NOT optimal'}")
             lines += _values_text(z.values, indent="      ")
             lines += _policy_text(z.policy, indent="      ")
+            lines += [f"      came from: {describe_origin(o)}" for o in z.origins]
     lines += ["", f"verdict: {'PASS' if j.ok else 'FAIL'}"]
     return "\n".join(lines) + "\n"
 
