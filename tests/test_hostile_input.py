@@ -66,7 +66,7 @@ def test_rationals_are_bounded(text):
     start = time.perf_counter()
     with pytest.raises(GolemmError, match="limit"):
         parse_rational_text(text)
-    assert time.perf_counter() - start < 0.1
+    assert time.perf_counter() - start < 2  # a hang guard: the unbounded parse takes minutes
 
 
 def test_bounded_rationals_still_read_every_ordinary_form():

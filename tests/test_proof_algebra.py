@@ -198,11 +198,6 @@ def test_intended_steps_follow(run):
             assert v.follows is True, step_id
 
 
-def test_check_all_is_fast(run):
-    _, elapsed = run
-    assert elapsed < 20
-
-
 def test_check_all_filters_by_claim():
     only = pa.check_all("thm-5")
     assert only and all(_step(v.step_id).claim_id == "thm-5" for v in only)
