@@ -32,7 +32,7 @@ STORES = Path(os.environ.get("GOLEMM_QUICK_STORES", COMMITTED))
 QUICK = ("fig3a", "fig3b", "fig4")
 #: Committed stores written before the current job params (commit 24f37e4); the coordinator regenerates them
 #: with the commands in the reason and empties this set (strict xfail: a regenerated store fails until then).
-STALE = {"fig3a", "fig3b", "fig4"} if STORES == COMMITTED else set()
+STALE: set = set()  # quick stores that predate the current settings (none: regenerated with this code)
 
 TINY = ["experiment", "fig4", "--grid", "3x2", "--goal-counts", "2", "--runs", "2", "--max-steps", "60000",
         "--eval-starts", "2", "--no-progress"]
