@@ -26,7 +26,7 @@ ROOT = Path(__file__).resolve().parents[1]
 
 #: A child that sends itself ``SIGNUM`` at step ``STEP`` of a write (by wrapping the function the writer calls).
 _CHILD = r"""
-import os, signal, sys, tempfile
+import os, signal, sys, tempfile  # os.kill could hand the signal to another thread, racing the exit
 from pathlib import Path
 step, signum, writer, target = sys.argv[1], int(sys.argv[2]), sys.argv[3], Path(sys.argv[4])
 occurrence = int(sys.argv[5])  # which call of the step (a report write first copies the old file)
@@ -39,10 +39,10 @@ def hook(name, real):
         calls[name] = calls.get(name, 0) + 1
         now = calls[name] == occurrence
         if name == step and now:
-            os.kill(os.getpid(), signum)
+            signal.raise_signal(signum)  # this thread: handled before it returns
         out = real(*args, **kwargs)
         if name + "-after" == step and now:
-            os.kill(os.getpid(), signum)
+            signal.raise_signal(signum)  # this thread: handled before it returns
         return out
     return wrapped
 
