@@ -26,8 +26,11 @@ ROOT = Path(__file__).resolve().parents[1]
 
 #: A child that sends itself ``SIGNUM`` at step ``STEP`` of a write (by wrapping the function the writer calls).
 _CHILD = r"""
-import os, signal, sys, tempfile  # os.kill could hand the signal to another thread, racing the exit
+import os, signal, sys, tempfile
 from pathlib import Path
+# an interactive process's dispositions: a pytest-xdist worker ignores SIGINT, and a child inherits that
+signal.signal(signal.SIGINT, signal.default_int_handler)
+signal.signal(signal.SIGTERM, signal.SIG_DFL)
 step, signum, writer, target = sys.argv[1], int(sys.argv[2]), sys.argv[3], Path(sys.argv[4])
 occurrence = int(sys.argv[5])  # which call of the step (a report write first copies the old file)
 calls = {}
