@@ -200,12 +200,10 @@ def _hand_check_section(claim) -> list[str]:
     return out
 
 
-def _counterexample_section(result: ClaimResult, case_file, world_file) -> list[str]:
-    ctx, verdict = result.counterexample, result.counterexample_verdict
-    out = ["", "## Counterexample", "", f"Source: {result.counterexample_source}"
-           + (f"; first failing example was number {result.first_failure_at}." if result.first_failure_at else "."),
-           ""]
-    if result.claim.needs_penalty:
+def _instance_lines(ctx, verdict, needs_penalty: bool, *, detail_as_cell: bool = False) -> list[str]:
+    """A counterexample's run parameters (when the claim takes a penalty), world tables and witness."""
+    out: list[str] = []
+    if needs_penalty:
         out += ["| parameter | value |", "|---|---|"]
         out += [f"| {k} | {_cell(v)} |" for k, v in ctx.run_parameters().items()]
         out.append("")
@@ -216,7 +214,16 @@ def _counterexample_section(result: ClaimResult, case_file, world_file) -> list[
         out += [f"- `{k}` = {_cell(v)}" for k, v in w.location.items()]
         out += [f"- {w.left_name} = **{w.left}**", f"- {w.right_name} = **{w.right}**"]
         if w.detail:
-            out.append(f"- {w.detail}")
+            out.append(f"- {_cell(w.detail) if detail_as_cell else w.detail}")
+    return out
+
+
+def _counterexample_section(result: ClaimResult, case_file, world_file) -> list[str]:
+    ctx, verdict = result.counterexample, result.counterexample_verdict
+    out = ["", "## Counterexample", "", f"Source: {result.counterexample_source}"
+           + (f"; first failing example was number {result.first_failure_at}." if result.first_failure_at else "."),
+           ""]
+    out += _instance_lines(ctx, verdict, result.claim.needs_penalty)
     if verdict.note:
         out += ["", f"Note: {verdict.note}"]
     if case_file:
@@ -564,18 +571,7 @@ def render_exhaustive(run, counterexamples: dict, reports_dir) -> str:
                 f"- exhaustive (smallest in this scope's order): {_instance_size(ctx.world, (ctx.task, ctx.other_task))}",
                 f"- random search (Hypothesis, `reports/{o.claim.id}.md`): "
                 f"{_hypothesis_counterexample(o.claim.id, reports_dir)}", ""]
-        if o.claim.needs_penalty:
-            out += ["| parameter | value |", "|---|---|"]
-            out += [f"| {k} | {_cell(v)} |" for k, v in ctx.run_parameters().items()]
-            out.append("")
-        out.append(world_tables(ctx))
-        w = verdict.witness
-        if w is not None:
-            out += ["", "Where the two sides differ:", ""]
-            out += [f"- `{k}` = {_cell(v)}" for k, v in w.location.items()]
-            out += [f"- {w.left_name} = **{w.left}**", f"- {w.right_name} = **{w.right}**"]
-            if w.detail:
-                out.append(f"- {_cell(w.detail)}")
+        out += _instance_lines(ctx, verdict, o.claim.needs_penalty, detail_as_cell=True)
         out += ["", "Reproduce:", "", "```", f"golemm-verify reproduce {case_name}", "```", "",
                 f"World and tasks: [`{Path(world_name).name}`]({run.scope_name}/{Path(world_name).name})."]
     return "\n".join(out) + "\n"
