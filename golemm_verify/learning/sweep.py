@@ -62,7 +62,7 @@ from tqdm import tqdm
 
 from .. import __version__
 from ..errors import SweepStoreError, WorldFileError
-from ..world_file import read_bounded, write_atomic, write_target
+from ..world_file import _DuplicateKey, _unique_keys, read_bounded, write_atomic, write_target
 
 try:  # pragma: no cover - which branch runs depends on the platform
     import fcntl
@@ -155,20 +155,6 @@ def _line_object(path: Path, number: int, raw: bytes) -> dict:
     if not isinstance(value, dict):
         raise SweepStoreError(f"{path}: line {number} must be a JSON object, got {type(value).__name__}")
     return value
-
-
-class _DuplicateKey(ValueError):
-    pass
-
-
-def _unique_keys(pairs):
-    """A JSON object's pairs as a dict; a repeated key (which the writer never produces) refused."""
-    out = {}
-    for key, value in pairs:
-        if key in out:
-            raise _DuplicateKey(key)
-        out[key] = value
-    return out
 
 
 def _no_constant(text: str):
