@@ -249,7 +249,7 @@ def proof_counts(verdicts) -> list[tuple[str, int, int, int]]:
 
 def render_proof_algebra(verdicts) -> str:
     """``proof-algebra.md``: every inequality step of the appendix proofs, certified or refuted (sympy)."""
-    from .proof_algebra import render_markdown
+    from .claims.proof_algebra import render_markdown
 
     out = ["# The proofs' algebra, step by step", "",
            "Each implication printed in the proofs of Theorem 2, Lemma 7 (= Lemma 1) and Theorem 5 is encoded "
@@ -418,7 +418,7 @@ def write_reports(results: list[ClaimResult], directory, proof_verdicts=None, *,
                   partial: bool = False, exhaustive=None) -> list[WriteAction]:
     """Write ``<claim>.md`` (+ ``.world.json`` and ``.case.json`` for a counterexample) and ``SUMMARY.md``.
 
-    With ``proof_verdicts`` (from :func:`golemm_verify.proof_algebra.check_all`) also ``proof-algebra.md``;
+    With ``proof_verdicts`` (from :func:`golemm_verify.claims.proof_algebra.check_all`) also ``proof-algebra.md``;
     ``exhaustive`` (from :func:`load_exhaustive_records`) adds the bounded-exhaustive section to ``SUMMARY.md``.
     ``partial``: only some claims were run; their rows replace those of the existing ``SUMMARY.md``.
     """

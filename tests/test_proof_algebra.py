@@ -1,4 +1,4 @@
-"""Tests of golemm_verify.proof_algebra: step-by-step algebra of the appendix proofs.
+"""Tests of golemm_verify.claims.proof_algebra: step-by-step algebra of the appendix proofs.
 
 Verdicts are pinned per step id, each with the one-line reason by which it was checked by
 hand.  Counterexamples are re-evaluated exactly with sympy; certificates are re-verified
@@ -14,7 +14,7 @@ import pytest
 import sympy as sp
 from sympy.logic.boolalg import BooleanFalse, BooleanTrue
 
-from golemm_verify import proof_algebra as pa
+from golemm_verify.claims import proof_algebra as pa
 
 F, DNF, UND = "follows", "does not follow", "undecided"
 
@@ -196,6 +196,12 @@ def test_intended_steps_follow(run):
     for step_id, v in verdicts.items():
         if step_id.endswith("-intended"):
             assert v.follows is True, step_id
+
+
+def test_step_ids_name_their_proof():
+    # reports.proof_counts files a verdict under its proof by the id's prefix ("thm2-..." for "thm-2")
+    for s in pa.PROOF_STEPS:
+        assert s.id.split("-")[0] == s.claim_id.replace("-", ""), s.id
 
 
 def test_check_all_filters_by_claim():
@@ -509,3 +515,11 @@ def test_integer_rounding_only_for_integers():
 def test_unknown_claim_rejected():
     with pytest.raises(ValueError):
         pa.ProofStep("x", "thm-9", "", "", (), sp.Le(W, 0), "", ())
+
+
+def test_premises_and_domain_must_be_tuples():
+    # a table row written with a list (or "(x)" for "(x,)") is refused with the row's id
+    with pytest.raises(ValueError, match="row-1: premises must be a tuple"):
+        pa.ProofStep("row-1", "thm-2", "", "", [sp.Le(W, 0)], sp.Le(W, 0), "", ())
+    with pytest.raises(ValueError, match="row-2: domain must be a tuple"):
+        pa.ProofStep("row-2", "thm-2", "", "", (), sp.Le(W, 0), "", sp.Ge(W, 0))

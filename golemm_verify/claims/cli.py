@@ -107,7 +107,7 @@ def run_check(args) -> int:
     ordered = [results[claim_id] for claim_id in ids]
     proofs = None
     if not args.claims:
-        from ..proof_algebra import check_all
+        from .proof_algebra import check_all
 
         proofs = check_all()
     exhaustive = load_exhaustive_records(Path(args.reports) / EXHAUSTIVE_DIR)
