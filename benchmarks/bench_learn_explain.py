@@ -14,7 +14,9 @@ from __future__ import annotations
 import argparse
 import time
 
-from golemm_verify.diameter import default_penalty
+from golemm_verify.core.diameter import default_penalty
+from golemm_verify.core.solve import solve_task
+from golemm_verify.core.worlds import grid_task, grid_world
 from golemm_verify.learning import Oracle, Simulator, evaluation_starts, init_gol, train
 from golemm_verify.learning.validation import (
     _goal_rollout_states,
@@ -22,8 +24,6 @@ from golemm_verify.learning.validation import (
     inferred_optimal,
     zero_shot_report,
 )
-from golemm_verify.solve import solve_task
-from golemm_verify.worlds import grid_task, grid_world
 
 
 def main() -> None:

@@ -12,9 +12,9 @@ import argparse
 import random
 import time
 
-from golemm_verify.diameter import default_penalty
+from golemm_verify.core.diameter import default_penalty
+from golemm_verify.core.worlds import grid_task, grid_world
 from golemm_verify.learning import LearningConfig, Simulator, init_cql, init_gol, init_iql, train
-from golemm_verify.worlds import grid_task, grid_world
 
 
 def dict_gol_steps(sim: Simulator, n_steps: int, seed: int = 0) -> float:

@@ -100,8 +100,8 @@ def _rss_mib() -> float:
 
 
 def build(name: str):
-    from golemm_verify.diameter import default_penalty
-    from golemm_verify.worlds import grid_task, grid_world
+    from golemm_verify.core.diameter import default_penalty
+    from golemm_verify.core.worlds import grid_task, grid_world
 
     n, width, height, goals = INSTANCES[name]
     world = grid_world(width=width, height=height, goals=goals, n_agents=n, seed=SEEDS.get(name, SEED))
@@ -136,7 +136,7 @@ def _goal_tables(world, task, penalty, g):
     """(reward numerators (S, A), denominator, terminating agents (S, A)) of joint goal ``g``, from our tables."""
     import numpy as np
 
-    from golemm_verify.fastsolve.solver import scaled_rewards
+    from golemm_verify.core.fastsolve.solver import scaled_rewards
 
     rw = scaled_rewards(world, task, penalty)
     digits = world.joint_goals[g]
@@ -157,7 +157,7 @@ def storm_solve(world, task, penalty, goals, exact: bool):
     import stormpy
     import stormpy.environments as envs
 
-    from golemm_verify.fastsolve.solver import scaled_rewards
+    from golemm_verify.core.fastsolve.solver import scaled_rewards
 
     rw = scaled_rewards(world, task, penalty)
     shift = int(max(0, rw.goal_reward.max()))  # M, as a numerator over rw.denominator
@@ -272,9 +272,9 @@ def worker(name: str, method: str, dump: str) -> dict:
     import numpy as np
 
     _import_package()
-    from golemm_verify.fastsolve import layered_memory_estimate, solve_wvf_layered
-    from golemm_verify.rewards import extended_team_reward
-    from golemm_verify.solve import solve_wvf
+    from golemm_verify.core.fastsolve import layered_memory_estimate, solve_wvf_layered
+    from golemm_verify.core.rewards import extended_team_reward
+    from golemm_verify.core.solve import solve_wvf
 
     rss_start = _rss_mib()
     t0 = time.perf_counter()
@@ -325,7 +325,7 @@ def worker(name: str, method: str, dump: str) -> dict:
     peak = _rss_mib()
     np.save(dump, values)
     if method == "storm-exact":
-        from golemm_verify.fastsolve.solver import scaled_rewards
+        from golemm_verify.core.fastsolve.solver import scaled_rewards
 
         den = scaled_rewards(world, task, penalty).denominator
     info["den"] = den
@@ -491,8 +491,8 @@ def _cells(out: dict | None) -> str:
 
 def render_scaling(rows) -> str:
     """The measured table (before/after when both ran), then the largest grids within each of TARGET_GIB."""
-    from golemm_verify.fastsolve import exclusive_memory_estimate
-    from golemm_verify.worlds.grid import grid_joint_state_count
+    from golemm_verify.core.fastsolve import exclusive_memory_estimate
+    from golemm_verify.core.worlds.grid import grid_joint_state_count
 
     both = any("before" in outs for _, outs in rows)
     lines = ["Measured, one round, layered exact solver (Theorem 7 on), each instance in a fresh process: build = "

@@ -16,7 +16,7 @@ the all-desirable task (``grid_task``), takes the default penalty
 
 The parent then compares float64 and exact ``Q-bar*`` of every case where
 both ran: the largest relative difference and whether it is within
-``golemm_verify.arithmetic.FLOAT_RTOL``.
+``golemm_verify.core.arithmetic.FLOAT_RTOL``.
 
 Usage::
 
@@ -74,8 +74,8 @@ def _numpy_is_traced() -> bool:
 
 
 def build(case: str):
-    from golemm_verify.diameter import default_penalty
-    from golemm_verify.worlds import grid_task, grid_world
+    from golemm_verify.core.diameter import default_penalty
+    from golemm_verify.core.worlds import grid_task, grid_world
 
     width, height, n_goals = CASES[case]
     world = grid_world(width=width, height=height, goals=n_goals, n_agents=2, seed=SEED)
@@ -88,7 +88,7 @@ def worker(case: str, arithmetic: str, repeat: int, dump: str | None, profile: b
 
     import numpy as np
 
-    from golemm_verify.solve import solve_wvf, wvf_memory_estimate
+    from golemm_verify.core.solve import solve_wvf, wvf_memory_estimate
 
     rss_start = _rss_mib()
     t0 = time.perf_counter()
@@ -168,7 +168,7 @@ def max_relative_difference(float_path: str, exact_path: str) -> tuple[float, bo
     """Largest ``|f - e| / max(|e|, FLOAT_ATOL)`` and whether ``allclose`` holds at FLOAT_RTOL."""
     import numpy as np
 
-    from golemm_verify.arithmetic import FLOAT_ATOL, FLOAT_RTOL
+    from golemm_verify.core.arithmetic import FLOAT_ATOL, FLOAT_RTOL
 
     f = np.load(float_path, mmap_mode="r")
     e = np.load(exact_path, mmap_mode="r")
@@ -230,7 +230,7 @@ def main(argv=None) -> int:
 
     import numpy as np
 
-    from golemm_verify.arithmetic import FLOAT_RTOL
+    from golemm_verify.core.arithmetic import FLOAT_RTOL
 
     rows = []
     with tempfile.TemporaryDirectory(prefix="bench_wvf.") as tmp:

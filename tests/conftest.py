@@ -2,7 +2,7 @@
 
 Loads the ``"golemm-ci"`` profile (60 derandomized examples, no deadline) unless
 the environment variable ``HYPOTHESIS_PROFILE`` names another profile registered
-by :func:`golemm_verify.strategies.register_profiles` (``"golemm-dev"``,
+by :func:`golemm_verify.instances.strategies.register_profiles` (``"golemm-dev"``,
 ``"golemm-thorough"``) or by Hypothesis itself.
 """
 
@@ -12,7 +12,7 @@ import os
 
 from hypothesis import settings
 
-from golemm_verify.strategies import register_profiles
+from golemm_verify.instances.strategies import register_profiles
 
 register_profiles()
 settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "golemm-ci"))

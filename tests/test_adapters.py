@@ -15,10 +15,10 @@ pytest.importorskip("pettingzoo")
 from gymnasium.utils.env_checker import check_env  # noqa: E402
 from pettingzoo.test import parallel_api_test  # noqa: E402
 
+from golemm_verify.core.solve import solve_task, solve_wvf  # noqa: E402
 from golemm_verify.interfaces.export import named_world  # noqa: E402
 from golemm_verify.interfaces.gym_env import ENV_ID, GolemmEnv  # noqa: E402
 from golemm_verify.interfaces.pettingzoo_env import GolemmParallelEnv  # noqa: E402
-from golemm_verify.solve import solve_task, solve_wvf  # noqa: E402
 
 NAMES = ("grid-3x2", "ring-shared-2x4", "random-2x3-seed0", "separation-individual-3x3")
 
@@ -128,7 +128,7 @@ def test_bad_actions_and_starts_are_refused():
     pz.reset(seed=0)
     with pytest.raises(ValueError, match="no action for the live agent"):
         pz.step({})
-    from golemm_verify.errors import GolemmError
+    from golemm_verify.core.errors import GolemmError
 
     with pytest.raises(GolemmError, match="is not a joint state"):
         env.reset(options={"state": [(9, False), (0, False)]})
@@ -192,7 +192,7 @@ import warnings
 import gymnasium
 from gymnasium.utils.env_checker import check_env
 from golemm_verify import Task
-from golemm_verify.worlds import ring_world
+from golemm_verify.core.worlds import ring_world
 world = ring_world(n_agents=1, ring_size=3, goals=((0,),))
 task = Task.from_rewards(world, [[5]])
 try:

@@ -18,9 +18,9 @@ from pathlib import Path
 
 import pytest
 
-from golemm_verify import reports
-from golemm_verify.reports import merge_summary, same_result, write_file, write_reports
-from golemm_verify.world_file import write_atomic
+from golemm_verify.claims import reports
+from golemm_verify.claims.reports import merge_summary, same_result, write_file, write_reports
+from golemm_verify.files.world_file import write_atomic
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -34,8 +34,8 @@ signal.signal(signal.SIGTERM, signal.SIG_DFL)
 step, signum, writer, target = sys.argv[1], int(sys.argv[2]), sys.argv[3], Path(sys.argv[4])
 occurrence = int(sys.argv[5])  # which call of the step (a report write first copies the old file)
 calls = {}
-import golemm_verify.world_file as wf
-from golemm_verify import reports
+import golemm_verify.files.world_file as wf
+from golemm_verify.claims import reports
 
 def hook(name, real):
     def wrapped(*args, **kwargs):
@@ -95,7 +95,7 @@ def test_a_signal_during_a_report_rewrite_leaves_old_or_new(tmp_path, occurrence
 
 def test_without_holding_signals_the_check_fails(tmp_path, monkeypatch):
     # planted bug: no signal held, the replace interrupted -> a leftover temporary file (the check can fail)
-    import golemm_verify.world_file as wf
+    import golemm_verify.files.world_file as wf
 
     monkeypatch.setattr(wf, "_HELD_SIGNALS", ())
     monkeypatch.setattr(wf.tempfile, "mkstemp", wf.tempfile.mkstemp)

@@ -8,7 +8,7 @@ from fractions import Fraction
 import numpy as np
 import pytest
 
-from golemm_verify.errors import (
+from golemm_verify.core.errors import (
     GolemmError,
     InvalidTaskError,
     MalformedWorldError,
@@ -16,8 +16,8 @@ from golemm_verify.errors import (
     NoTerminationError,
     WorldTooLargeError,
 )
-from golemm_verify.world import Task, build_world, can_terminate
-from golemm_verify.worlds import (
+from golemm_verify.core.world import Task, build_world, can_terminate
+from golemm_verify.core.worlds import (
     GRID_ACTIONS,
     RING_ACTIONS,
     grid_joint_state_count,
@@ -28,7 +28,7 @@ from golemm_verify.worlds import (
     resolve_moves,
     ring_world,
 )
-from golemm_verify.worlds.grid import free_cells
+from golemm_verify.core.worlds.grid import free_cells
 
 
 # ====================================================================== helpers

@@ -16,9 +16,10 @@ from hypothesis import HealthCheck, given, settings
 
 from golemm_verify.claims import HOLDS, REGISTRY, VIOLATED, Context, get_claim
 from golemm_verify.claims.hand_checks import HAND_CHECKS
-from golemm_verify.claims.named import named_for, self_loop_world
+from golemm_verify.claims.named import named_context
 from golemm_verify.claims.runner import RunSettings, context_strategy, run_claim
-from golemm_verify.world import Task, World
+from golemm_verify.core.world import Task, World
+from golemm_verify.instances.named import named_for, self_loop_world
 
 CLAIM_IDS = [c.id for c in REGISTRY]
 HOLDING = [c.id for c in REGISTRY if c.expected == HOLDS]
@@ -28,7 +29,7 @@ VIOLATED_IDS = [c.id for c in REGISTRY if c.expected == VIOLATED]
 @pytest.mark.parametrize("claim_id", CLAIM_IDS)
 def test_named_instances_agree_with_the_recorded_verdict(claim_id):
     claim = get_claim(claim_id)
-    verdicts = {inst.name: claim.check(inst.context(claim.instance_kind)) for inst in named_for(claim.instance_kind)}
+    verdicts = {inst.name: claim.check(named_context(inst, claim.instance_kind)) for inst in named_for(claim.instance_kind)}
     assert verdicts, f"{claim_id} has no named instance"
     if claim.expected == HOLDS:
         failing = {name: v.witness for name, v in verdicts.items() if not v.holds}
@@ -44,7 +45,7 @@ def test_planted_bug_twin_is_rejected(claim_id):
     claim = get_claim(claim_id)
     rejected = [
         inst.name for inst in named_for(claim.instance_kind)
-        if not claim.check(claim.plant_bug(inst.context(claim.instance_kind))).holds
+        if not claim.check(claim.plant_bug(named_context(inst, claim.instance_kind))).holds
     ]
     assert rejected, f"{claim.plant_bug.__name__} is accepted by {claim_id} everywhere"
 
@@ -144,7 +145,7 @@ def test_pinned_penalty_from_the_first_task_alone_breaks_theorem_5():
 def test_pinned_counts_of_section_3_3_2():
     # 2 agents, |G^j| = 2: |G| = 4 (not |G^j| = 2); classes {11, 12, 22}: |G_b| = 3 > 2P2 = 2 = C(3, 2) - 1.
     inst = next(i for i in named_for("homogeneous") if i.name == "grid-3x2")
-    ctx = inst.context("homogeneous")
+    ctx = named_context(inst, "homogeneous")
     verdict = get_claim("sec-3.3.2-goal-count").check(ctx)
     assert (verdict.witness.left, verdict.witness.right) == ("4", "2")
     verdict = get_claim("sec-3.3.2-base-count-upper-bound").check(ctx)
@@ -156,7 +157,7 @@ def test_homogeneity_assumption_as_printed_fails_on_the_papers_grid_world():
     # Section 4's grid: STAY on a goal cell terminates one agent with +-10 while the other earns -1/100, so
     # R^0 != R^1 on that step, as the printed assumption "R^i = R^j" would need.
     inst = next(i for i in named_for("homogeneous") if i.name == "grid-3x2")
-    verdict = get_claim("sec-3.3.2-homogeneity").check(inst.context("homogeneous"))
+    verdict = get_claim("sec-3.3.2-homogeneity").check(named_context(inst, "homogeneous"))
     assert not verdict.holds
     assert {verdict.witness.left, verdict.witness.right} == {"10", "-1/100"}
 
@@ -164,7 +165,7 @@ def test_homogeneity_assumption_as_printed_fails_on_the_papers_grid_world():
 def test_weakest_penalty_brackets_a_real_change():
     from golemm_verify.claims.lemmas import weakest_penalty
 
-    ctx = next(i for i in named_for("general") if i.name == "line-two-goals").context()
+    ctx = named_context(next(i for i in named_for("general") if i.name == "line-two-goals"))
     claim = get_claim("thm-2-every")
     study = weakest_penalty(claim.check, ctx, iterations=8)
     assert study["holds_at"] is not None and study["fails_at"] is not None
@@ -177,13 +178,13 @@ def test_float_arithmetic_gives_the_same_verdicts_on_named_instances():
     for claim_id in ("thm-1-ii", "thm-3", "thm-5-proof", "thm-5-main"):
         claim = get_claim(claim_id)
         for inst in named_for(claim.instance_kind):
-            exact = claim.check(inst.context(claim.instance_kind)).holds
-            approx = claim.check(inst.context(claim.instance_kind, "float")).holds
+            exact = claim.check(named_context(inst, claim.instance_kind)).holds
+            approx = claim.check(named_context(inst, claim.instance_kind, "float")).holds
             assert exact == approx, (claim_id, inst.name)
 
 
 def test_unknown_claim_is_refused_with_the_known_ids():
-    from golemm_verify.errors import GolemmError
+    from golemm_verify.core.errors import GolemmError
 
     with pytest.raises(GolemmError, match="unknown claim 'thm-99'.*thm-1-i"):
         get_claim("thm-99")
@@ -206,12 +207,12 @@ def test_compare_arrays_reports_the_first_violation_exactly():
 @pytest.mark.parametrize("claim_id", sorted(HAND_CHECKS))
 def test_hand_checks_describe_the_pinned_counterexample(claim_id):
     """A report's hand derivation is about the witness the check reports on its pinned instance."""
-    from golemm_verify.claims.named import NAMED
+    from golemm_verify.instances.named import NAMED
 
     name, text = HAND_CHECKS[claim_id]
     claim = get_claim(claim_id)
     inst = next(i for i in NAMED if i.name == name)
-    verdict = claim.check(inst.context(claim.instance_kind))
+    verdict = claim.check(named_context(inst, claim.instance_kind))
     assert not verdict.holds
     for value in (verdict.witness.left, verdict.witness.right):
         assert value in text, f"{claim_id}: the hand check does not mention the reported value {value}"

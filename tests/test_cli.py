@@ -11,11 +11,11 @@ import numpy as np
 import pytest
 
 from golemm_verify.cli import build_parser, format_joint_state, main, parse_joint_state
-from golemm_verify.diameter import default_penalty
-from golemm_verify.solve import solve_task, solve_wvf
-from golemm_verify.world import Task
-from golemm_verify.world_file import load_solution, save_world, world_to_dict
-from golemm_verify.worlds import grid_task, grid_world, ring_world
+from golemm_verify.core.diameter import default_penalty
+from golemm_verify.core.solve import solve_task, solve_wvf
+from golemm_verify.core.world import Task
+from golemm_verify.core.worlds import grid_task, grid_world, ring_world
+from golemm_verify.files.world_file import load_solution, save_world, world_to_dict
 
 GRID = ["solve", "--width", "3", "--height", "3", "--goals", "0,0;2,2"]
 GRID_STATE = "1,1,0;0,1,0"

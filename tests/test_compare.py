@@ -16,13 +16,13 @@ import pytest
 
 from golemm_verify import Task
 from golemm_verify.cli import main
-from golemm_verify.errors import GolemmError
-from golemm_verify.interfaces.answers import AnswerFileError, answer_from_array, load_answer, load_index_map
+from golemm_verify.core.errors import GolemmError
+from golemm_verify.core.solve import solve_task, solve_wvf
+from golemm_verify.core.worlds import random_world, ring_world
+from golemm_verify.files.answers import AnswerFileError, answer_from_array, load_answer, load_index_map
+from golemm_verify.files.world_file import load_world, save_solution, world_to_dict
 from golemm_verify.interfaces.compare import Tolerance, evaluate_task_policy, judge, judgement_to_dict
 from golemm_verify.interfaces.export import named_world, world_from_spec
-from golemm_verify.solve import solve_task, solve_wvf
-from golemm_verify.world_file import load_world, save_solution, world_to_dict
-from golemm_verify.worlds import random_world, ring_world
 
 # ---------------------------------------------------------------------- hand-solved worlds
 # One agent on a 3-cell ring, goal cell 0 (terminate by WAIT, +5), step -1.  States in index order:
@@ -382,7 +382,7 @@ def test_bad_input_exits_2_naming_the_file(tmp_path, capsys):
 
 def test_the_oracle_itself_passes_on_every_named_instance():
     """Our own float solver judged through compare (values, retrieval and zero-shot) on each named instance."""
-    from golemm_verify.claims.named import NAMED
+    from golemm_verify.instances.named import NAMED
 
     for inst in NAMED:
         spec = named_world(inst.name)
@@ -406,8 +406,8 @@ def test_zero_shot_values_equal_the_claims_fraction_form(name):
 
     from golemm_verify.claims.base import Context
     from golemm_verify.claims.generalisation import inferred_wvf
-    from golemm_verify.claims.named import _built
-    from golemm_verify.diameter import default_penalty
+    from golemm_verify.core.diameter import default_penalty
+    from golemm_verify.instances.named import _built
     from golemm_verify.interfaces.compare import zero_shot_values
 
     world, task, other = _built(name)

@@ -14,15 +14,15 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from golemm_verify import strategies as gs
-from golemm_verify.claims.named import NAMED
 from golemm_verify.cli import main
-from golemm_verify.crosscheck import crosscheck, prism_program, shift_back, storm_problem
-from golemm_verify.diameter import default_penalty
-from golemm_verify.errors import GolemmError
-from golemm_verify.solve import solve_task, solve_wvf
-from golemm_verify.world import Task
-from golemm_verify.worlds import ring_world
+from golemm_verify.core.diameter import default_penalty
+from golemm_verify.core.errors import GolemmError
+from golemm_verify.core.solve import solve_task, solve_wvf
+from golemm_verify.core.world import Task
+from golemm_verify.core.worlds import ring_world
+from golemm_verify.instances import strategies as gs
+from golemm_verify.instances.named import NAMED
+from golemm_verify.interfaces.crosscheck import crosscheck, prism_program, shift_back, storm_problem
 
 
 def min_cost(problem) -> np.ndarray:
@@ -68,7 +68,7 @@ def test_the_unshifted_problem_has_negative_costs():
 
 
 def test_a_positive_background_reward_falls_back_to_the_oracle_potential_and_a_wrong_oracle_shows():
-    from golemm_verify.world_file import loads_world
+    from golemm_verify.files.world_file import loads_world
 
     # one agent: a -(+1)-> b -(+1)... is not allowed (cycles must be negative); a -(+1)-> b -(-5)-> a, b -> goal
     doc = {"format": "golemm-verify/world", "version": 1, "name": "positive step", "homogeneous": True,
@@ -138,7 +138,7 @@ def test_storm_agrees_on_generated_worlds(world, data):
 
 def test_a_disagreement_is_reported():
     world, task = ring_instance()
-    from golemm_verify.crosscheck.storm import storm_values
+    from golemm_verify.interfaces.crosscheck.storm import storm_values
 
     def off_by_a_seventh(problem):
         values = storm_values(problem)
@@ -162,10 +162,10 @@ STOPPED_PARSE = """
 import os, signal, sys, time
 import stormpy
 from golemm_verify.cli import _stop
-from golemm_verify.crosscheck.prism import storm_problem
-from golemm_verify.crosscheck.storm import storm_values
-from golemm_verify.world import Task
-from golemm_verify.worlds import ring_world
+from golemm_verify.interfaces.crosscheck.prism import storm_problem
+from golemm_verify.interfaces.crosscheck.storm import storm_values
+from golemm_verify.core.world import Task
+from golemm_verify.core.worlds import ring_world
 
 def parse_interrupted(path):  # Ctrl-C while Storm parses the model
     signal.raise_signal(signal.SIGINT)

@@ -28,8 +28,8 @@ from golemm_verify.claims.scopes import (
     enumerate_scope,
     get_scope,
 )
-from golemm_verify.errors import InvalidWorldError
-from golemm_verify.world import World
+from golemm_verify.core.errors import InvalidWorldError
+from golemm_verify.core.world import World
 
 SMALLEST = "1a-L1-K1-A1"
 
@@ -165,7 +165,7 @@ def test_cell_scope_canonical_form_is_invariant(name):
 
 def test_cell_scope_relabelings_are_isomorphisms():
     """A board symmetry applied to a world gives a world with the same sorted optimal values."""
-    from golemm_verify.solve import solve_task
+    from golemm_verify.core.solve import solve_task
 
     scope = get_scope("2a-ring-3")
     item = ("ring-3", ((0,), (1, 2)), ((0, 1), (1, 0), (2, 1)), ((0, 0), (1, 1), (2, 0)))
@@ -201,8 +201,9 @@ def test_smallest_scope_decides_claims_as_recorded():
         assert t["error"] is None, (claim.id, t["error"])
         if claim.expected == "holds":
             assert t["violations"] == 0, claim.id
-    from golemm_verify.world_file import load_world
     from pathlib import Path
+
+    from golemm_verify.files.world_file import load_world
 
     reports = Path(__file__).resolve().parent.parent / "reports"
     for claim in REGISTRY:
@@ -329,7 +330,7 @@ def test_every_one_agent_counterexample_of_the_random_search_is_a_world_of_its_s
 
     from golemm_verify.claims.base import Context
     from golemm_verify.claims.scopes import _encode, build_item
-    from golemm_verify.world_file import load_world
+    from golemm_verify.files.world_file import load_world
 
     reports = Path(__file__).resolve().parent.parent / "reports"
     tried = 0
@@ -359,8 +360,8 @@ def test_every_one_agent_counterexample_of_the_random_search_is_a_world_of_its_s
 
 def test_exhaustive_section_of_summary_is_what_a_full_check_writes(tmp_path):
     """check --exhaustive rewrites SUMMARY.md's exhaustive section exactly as render_summary would."""
+    from golemm_verify.claims.reports import load_exhaustive_records, render_summary, with_exhaustive_section
     from golemm_verify.claims.runner import ClaimResult, RunSettings
-    from golemm_verify.reports import load_exhaustive_records, render_summary, with_exhaustive_section
 
     results = [ClaimResult(c, RunSettings()) for c in REGISTRY]
     run = check_items(SMALLEST, 0, 2, ["thm-5-main"])

@@ -1,6 +1,6 @@
 """World construction with the compiled conflict rule builds the same worlds as the numpy reference.
 
-``resolve_moves`` runs the rule of :mod:`golemm_verify.worlds._moves` row by row
+``resolve_moves`` runs the rule of :mod:`golemm_verify.core.worlds._moves` row by row
 in a numba kernel; ``resolve_moves_numpy`` is the vectorised version it replaced
 (kept as the reference, and used when numba is missing).  Every table of every
 cell world built both ways must be identical, array for array.
@@ -11,10 +11,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-import golemm_verify.worlds._tables as tables_module
-from golemm_verify.claims.named import NAMED, NAMED_THREE_AGENT
-from golemm_verify.worlds import grid_world, ring_world
-from golemm_verify.worlds._moves import resolve_moves, resolve_moves_numpy
+import golemm_verify.core.worlds._tables as tables_module
+from golemm_verify.core.worlds import grid_world, ring_world
+from golemm_verify.core.worlds._moves import resolve_moves, resolve_moves_numpy
+from golemm_verify.instances.named import NAMED, NAMED_THREE_AGENT
 
 FIELDS = ("joint_states", "next_state", "reward_numerator", "terminated", "joint_actions", "joint_goals")
 
@@ -46,7 +46,7 @@ BUILDS = [
 
 @pytest.mark.parametrize("name,build", BUILDS, ids=[b.values[0] if hasattr(b, "values") else b[0] for b in BUILDS])
 def test_worlds_identical_with_compiled_and_numpy_conflict_rule(name, build, monkeypatch):
-    import golemm_verify.worlds._moves as moves
+    import golemm_verify.core.worlds._moves as moves
 
     monkeypatch.setattr(moves, "SMALL", 0)  # the compiled kernel even on small worlds
     fast = _tables(build())
@@ -71,7 +71,7 @@ def test_comparison_fails_with_a_wrong_conflict_rule(monkeypatch):
 
 
 def test_compiled_rule_equals_numpy_rule_on_many_random_rows(monkeypatch):
-    import golemm_verify.worlds._moves as moves
+    import golemm_verify.core.worlds._moves as moves
 
     monkeypatch.setattr(moves, "SMALL", 0)  # the compiled kernel even on small inputs
     rng = np.random.default_rng(11)
@@ -90,7 +90,7 @@ def test_compiled_rule_equals_numpy_rule_on_many_random_rows(monkeypatch):
                          ids=[b.values[0] if hasattr(b, "values") else b[0] for b in BUILDS[:6] + BUILDS[-3:-2]])
 def test_chunked_build_and_checks_give_the_same_world(name, build, monkeypatch):
     """One joint state per chunk (build and validity checks) gives the tables of the default chunking."""
-    import golemm_verify.world as world_module
+    import golemm_verify.core.world as world_module
 
     reference = build()
     monkeypatch.setattr(tables_module, "BUILD_CHUNK", 1)
@@ -105,9 +105,9 @@ def test_chunked_build_and_checks_give_the_same_world(name, build, monkeypatch):
 def test_chunked_checks_name_the_first_violation(chunk, monkeypatch):
     """The first offending (s, a, i) in row-major order, whatever the chunking: a goal that moves at s = 2
     and at s = 3 is reported at s = 2; a non-negative cycle edge found past the first chunk is still found."""
-    import golemm_verify.world as world_module
-    from golemm_verify.errors import GoalNotAbsorbingError, NonNegativeCycleError
-    from golemm_verify.world import World
+    import golemm_verify.core.world as world_module
+    from golemm_verify.core.errors import GoalNotAbsorbingError, NonNegativeCycleError
+    from golemm_verify.core.world import World
 
     monkeypatch.setattr(world_module, "CHECK_CHUNK", chunk)
     tables = dict(name="w", local_states=[[0, 1, 2, 3]], actions=[["x", "y"]], goals=[[2, 3]],

@@ -1,4 +1,4 @@
-"""The layered solver (golemm_verify.fastsolve) against the plain reference solver, entry by entry.
+"""The layered solver (golemm_verify.core.fastsolve) against the plain reference solver, entry by entry.
 
 The plain solver (``solve_wvf(method="plain")``) is itself tested against hand
 derivations and a naive dict-based solver in ``test_solver.py``; here every
@@ -20,11 +20,10 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-import golemm_verify.fastsolve.solver as solver_module
-from golemm_verify.claims.named import NAMED, _built
-from golemm_verify.diameter import default_penalty
-from golemm_verify.errors import GolemmError, NotHomogeneousError, WorldTooLargeError
-from golemm_verify.fastsolve import (
+import golemm_verify.core.fastsolve.solver as solver_module
+from golemm_verify.core.diameter import default_penalty
+from golemm_verify.core.errors import GolemmError, NotHomogeneousError, WorldTooLargeError
+from golemm_verify.core.fastsolve import (
     UnsupportedBySolverError,
     layers_of,
     solve_task_layered,
@@ -32,10 +31,11 @@ from golemm_verify.fastsolve import (
     steps_bound,
     symmetry_problem,
 )
-from golemm_verify.solve import solve_task, solve_wvf, wvf_memory_estimate
-from golemm_verify.strategies import grid_worlds, instances, is_permutation_equivariant, ring_worlds, tasks
-from golemm_verify.world import Task, World
-from golemm_verify.worlds import grid_task, grid_world, random_world, ring_world
+from golemm_verify.core.solve import solve_task, solve_wvf, wvf_memory_estimate
+from golemm_verify.core.world import Task, World
+from golemm_verify.core.worlds import grid_task, grid_world, random_world, ring_world
+from golemm_verify.instances.named import NAMED, _built
+from golemm_verify.instances.strategies import grid_worlds, instances, is_permutation_equivariant, ring_worlds, tasks
 
 
 def assert_same(world, task, penalty, arithmetic, **options):
@@ -141,7 +141,7 @@ def test_the_layered_solver_is_the_default(monkeypatch):
 
     monkeypatch.setattr(solver_module, "solve_task_layered", planted)
     monkeypatch.setattr(solver_module, "solve_wvf_layered", planted)
-    import golemm_verify.fastsolve as fastsolve
+    import golemm_verify.core.fastsolve as fastsolve
 
     monkeypatch.setattr(fastsolve, "solve_task_layered", planted)
     monkeypatch.setattr(fastsolve, "solve_wvf_layered", planted)
@@ -276,7 +276,7 @@ def test_default_solve_wvf_refused_before_allocation(monkeypatch):
 
 def test_memory_refusal_names_the_budget_needed_and_the_largest_grid_that_fits():
     """The largest fitting setting is checked against worlds actually built, not against the closed form."""
-    from golemm_verify.fastsolve.solver import exclusive_layer_sizes, layered_memory_estimate
+    from golemm_verify.core.fastsolve.solver import exclusive_layer_sizes, layered_memory_estimate
 
     fits = grid_world(width=3, height=3, goals=3, n_agents=2)  # 9 cells
     too_big = grid_world(width=5, height=2, goals=3, n_agents=2)  # 10 cells
@@ -296,7 +296,7 @@ def test_memory_refusal_names_the_budget_needed_and_the_largest_grid_that_fits()
     with pytest.raises(WorldTooLargeError, match="on these 16 cells at most 2 goals"):
         solve_wvf_layered(world, grid_task(world, 7), -1000, memory_budget=budget)
     # the layer sizes behind the closed form, against the grid's own state count
-    from golemm_verify.worlds.grid import grid_joint_state_count
+    from golemm_verify.core.worlds.grid import grid_joint_state_count
 
     for n, f, k in ((2, 9, 3), (3, 6, 4), (4, 9, 4)):
         total = sum(math.comb(n, t) * c for t, c in enumerate(exclusive_layer_sizes(f, k, n)))
@@ -363,9 +363,9 @@ import sys, warnings
 {block}
 warnings.simplefilter("always")
 import numpy as np
-from golemm_verify._jit import HAVE_NUMBA
-from golemm_verify.worlds import grid_world, grid_task
-from golemm_verify.solve import solve_task, solve_wvf
+from golemm_verify.core._jit import HAVE_NUMBA
+from golemm_verify.core.worlds import grid_world, grid_task
+from golemm_verify.core.solve import solve_task, solve_wvf
 w = grid_world(width=3, height=2, goals=2, n_agents=2)
 t = grid_task(w, 3)
 for ar in ('exact', 'float'):
@@ -402,7 +402,7 @@ def test_kernels_run_as_plain_python_and_say_so(block, env):
 
 def test_no_fallback_warning_with_numba():
     """The warning is the fallback's alone: an ordinary import (numba installed) is silent."""
-    code = "import warnings; warnings.simplefilter('error'); import golemm_verify.fastsolve, golemm_verify.learning"
+    code = "import warnings; warnings.simplefilter('error'); import golemm_verify.core.fastsolve, golemm_verify.learning"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300,
                          env={k: v for k, v in os.environ.items() if k != "GOLEMM_NO_NUMBA"})
     assert out.returncode == 0, out.stderr

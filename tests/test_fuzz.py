@@ -3,8 +3,8 @@
 Inputs: documents generated from the shipped JSON Schema of the world format
 (a small generator for the schema's keywords), valid world, case and solution files mutated field by
 field, and byte-level corruptions of their text.  Each input must either load
-(and then the world is valid: :class:`~golemm_verify.world.World` validates on
-construction) or raise a :class:`~golemm_verify.errors.GolemmError`, within a
+(and then the world is valid: :class:`~golemm_verify.core.world.World` validates on
+construction) or raise a :class:`~golemm_verify.core.errors.GolemmError`, within a
 time and a memory bound, writing nothing.  The quick run is part of the default
 test command; ``-m slow`` runs the long sweep.
 
@@ -39,14 +39,13 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from golemm_verify import strategies as gs
-from golemm_verify.claims.cli import load_case
-from golemm_verify.errors import GolemmError
-from golemm_verify.interfaces.answers import KINDS, POLICY_KINDS, Axes, load_answer, load_index_map
-from golemm_verify.learning._sweep_demo import demo_jobs, seeded_record
-from golemm_verify.learning.sweep import read_store, run_sweep
-from golemm_verify.solve import solve_task
-from golemm_verify.world_file import (
+from golemm_verify.cli.check import load_case
+from golemm_verify.core.errors import GolemmError
+from golemm_verify.core.solve import solve_task
+from golemm_verify.files._sweep_demo import demo_jobs, seeded_record
+from golemm_verify.files.answers import KINDS, POLICY_KINDS, Axes, load_answer, load_index_map
+from golemm_verify.files.sweep import read_store, run_sweep
+from golemm_verify.files.world_file import (
     dumps_world,
     load_solution,
     loads_world,
@@ -55,6 +54,7 @@ from golemm_verify.world_file import (
     world_schema,
     world_to_dict,
 )
+from golemm_verify.instances import strategies as gs
 
 QUICK = settings(max_examples=40, deadline=None, suppress_health_check=list(HealthCheck))
 SLOW = settings(max_examples=1500, deadline=None, suppress_health_check=list(HealthCheck))
@@ -441,7 +441,7 @@ def test_the_valid_answers_do_load(tmp_path_factory, generated):
 
 
 def test_the_valid_maps_and_stores_do_load(tmp_path):
-    from golemm_verify.worlds import ring_world
+    from golemm_verify.core.worlds import ring_world
 
     world = ring_world(n_agents=1, ring_size=3, goals=((0,),))
     (tmp_path / "map.json").write_text(json.dumps({"format": "golemm-verify/index-map", "version": 1,
@@ -661,7 +661,7 @@ def _hostile_outputs(tmp: Path) -> dict[str, str]:
 
 def hostile_catalogue(tmp: Path) -> dict[str, str]:
     """Every hostile input of issue 15 -> "" when it is refused as it should be, else what went wrong."""
-    from golemm_verify.worlds import ring_world
+    from golemm_verify.core.worlds import ring_world
 
     world = ring_world(n_agents=1, ring_size=3, goals=((0,),))
     results = {}
@@ -740,8 +740,8 @@ def test_mutated_case_files(tmp_path_factory, data):
 
 def test_the_valid_inputs_do_load(tmp_path):
     # the fuzz assertions can fail: an unmutated valid file must load, not be "refused"
-    from golemm_verify.world import Task
-    from golemm_verify.worlds import ring_world
+    from golemm_verify.core.world import Task
+    from golemm_verify.core.worlds import ring_world
 
     world = ring_world(n_agents=2, ring_size=3, goals=((0,), (1,)))
     task = Task.from_rewards(world, [[1], [2]])

@@ -23,13 +23,13 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from golemm_verify import strategies as gs
-from golemm_verify.arithmetic import float_error_bound, parse_rational_text
 from golemm_verify.cli import main
-from golemm_verify.errors import GolemmError, InvalidWorldError, WorldFileError
-from golemm_verify.solve import solve_task
-from golemm_verify.world import Task
-from golemm_verify.world_file import (
+from golemm_verify.core.arithmetic import float_error_bound, parse_rational_text
+from golemm_verify.core.errors import GolemmError, InvalidWorldError, WorldFileError
+from golemm_verify.core.solve import solve_task
+from golemm_verify.core.world import Task
+from golemm_verify.core.worlds import ring_world
+from golemm_verify.files.world_file import (
     load_solution,
     loads_world,
     read_world_file,
@@ -37,7 +37,7 @@ from golemm_verify.world_file import (
     save_world,
     world_to_dict,
 )
-from golemm_verify.worlds import ring_world
+from golemm_verify.instances import strategies as gs
 
 ROOT = Path(__file__).resolve().parents[1]
 #: Address-space limit of a child process (bytes): far below what the old code allocated.
@@ -144,7 +144,7 @@ def test_no_hang_no_memory_bomb(tmp_path):
 
 
 def test_exact_grid_count_without_listing_cells():
-    from golemm_verify.worlds import grid_joint_state_count, grid_world
+    from golemm_verify.core.worlds import grid_joint_state_count, grid_world
 
     # by hand, 2 agents on 1000 x 1000 cells, 4 of them goals (two local states each):
     # (sum m)^2 - sum m^2 = (10^6 + 4)^2 - (10^6 - 4 + 4 * 4)
@@ -509,7 +509,7 @@ def test_the_float_bound_can_fail():
 @settings(max_examples=40)
 @given(gs.worlds(), st.data())
 def test_float_values_lie_within_the_rounding_bound(world, data):
-    from golemm_verify.rewards import task_reward
+    from golemm_verify.core.rewards import task_reward
 
     task = data.draw(gs.tasks(world))
     exact = solve_task(world, task)
@@ -532,7 +532,7 @@ def _ring_and_answer(tmp_path: Path) -> tuple[Path, Path]:
 
 
 def test_an_unwritable_output_directory_is_one_error_line_not_a_verdict(tmp_path, capsys, monkeypatch):
-    import golemm_verify.world_file as wf
+    import golemm_verify.files.world_file as wf
 
     world, answer = _ring_and_answer(tmp_path)
 

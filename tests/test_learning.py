@@ -12,8 +12,11 @@ import numpy as np
 import pytest
 
 from golemm_verify import Task
-from golemm_verify.diameter import default_penalty
-from golemm_verify.errors import NotHomogeneousError, WorldTooLargeError
+from golemm_verify.core.diameter import default_penalty
+from golemm_verify.core.errors import NotHomogeneousError, WorldTooLargeError
+from golemm_verify.core.solve import solve_task, solve_wvf
+from golemm_verify.core.worlds import grid_task, grid_world, ring_world
+from golemm_verify.interfaces.testing import assert_matches_oracle
 from golemm_verify.learning import (
     LearningConfig,
     LearningConfigError,
@@ -35,9 +38,6 @@ from golemm_verify.learning.evaluation import task_q_optimal
 from golemm_verify.learning.experiments import exact_table
 from golemm_verify.learning.simulator import check_table_budget
 from golemm_verify.learning.validation import inferred_optimal
-from golemm_verify.solve import solve_task, solve_wvf
-from golemm_verify.testing import assert_matches_oracle
-from golemm_verify.worlds import grid_task, grid_world, ring_world
 
 #: Uniform exploration from values below every optimum: asynchronous value iteration from below, which
 #: reaches the exact fixed point (zero initial values approach the unreachable joint goals' penalties from
@@ -296,7 +296,7 @@ def _tiny_fig4():
 
 
 def test_experiment_sweep_resumes_and_matches_a_dask_cluster(tmp_path):
-    from golemm_verify.learning.sweep import read_store, run_sweep
+    from golemm_verify.files.sweep import read_store, run_sweep
 
     E, s = _tiny_fig4()
     jobs = E.jobs(s)

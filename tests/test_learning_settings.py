@@ -6,11 +6,11 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from golemm_verify.diameter import default_penalty
+from golemm_verify.core.diameter import default_penalty
+from golemm_verify.core.solve import solve_task, solve_wvf
+from golemm_verify.instances.strategies import grid_worlds, instances, ring_worlds, tasks
 from golemm_verify.learning import LearningConfig, Simulator, init_cql, init_gol, init_iql
 from golemm_verify.learning.learners import optimal_value_floor
-from golemm_verify.solve import solve_task, solve_wvf
-from golemm_verify.strategies import grid_worlds, instances, ring_worlds, tasks
 
 
 def _live_min(q, world):
@@ -33,7 +33,7 @@ def test_pessimistic_floor_is_below_every_optimal_value(inst):
 
 
 def test_default_config_starts_every_learner_at_the_floor():
-    from golemm_verify.worlds import grid_task, grid_world
+    from golemm_verify.core.worlds import grid_task, grid_world
 
     world = grid_world(width=3, height=2, goals=[(0, 0), (2, 1)])
     task = grid_task(world, 3)
@@ -64,6 +64,7 @@ def test_pessimistic_floor_is_below_every_optimal_value_on_rings_and_grids(data)
 # ---------------------------------------------------------------------- the authors' settings
 import pytest  # noqa: E402
 
+from golemm_verify.core.worlds import grid_task, grid_world  # noqa: E402
 from golemm_verify.learning import Oracle, evaluation_starts, greedy_optimal, train  # noqa: E402
 from golemm_verify.learning.evaluation import (  # noqa: E402
     authors_greedy_optimal,
@@ -73,7 +74,6 @@ from golemm_verify.learning.evaluation import (  # noqa: E402
 from golemm_verify.learning.learners import seed_state  # noqa: E402
 from golemm_verify.learning.storage import joint_goal_set, storage_plan, update_slots  # noqa: E402
 from golemm_verify.learning.validation import goal_subset_covers_reachable, inferred_optimal  # noqa: E402
-from golemm_verify.worlds import grid_task, grid_world  # noqa: E402
 
 FAST = LearningConfig(alpha=1.0, epsilon=1.0, q_init=-1e4)
 

@@ -18,7 +18,9 @@ import numpy as np
 import pytest
 
 from golemm_verify import Task
-from golemm_verify.diameter import default_penalty
+from golemm_verify.core.diameter import default_penalty
+from golemm_verify.core.solve import solve_task
+from golemm_verify.core.worlds import grid_task, grid_world, ring_world
 from golemm_verify.learning import (
     LearningConfig,
     LearningConfigError,
@@ -54,8 +56,6 @@ from golemm_verify.learning.validation import (
     failure_cause,
     inferred_optimal,
 )
-from golemm_verify.solve import solve_task
-from golemm_verify.worlds import grid_task, grid_world, ring_world
 
 #: One agent on a 5-cell ring, goal cell 0 paying 5 on WAIT, every move -1.  By hand: V*(0) = 5 (WAIT),
 #: V*(1) = 4 and V*(2) = 3 (LEFT), V*(4) = 4 and V*(3) = 3 (RIGHT); Q*(s, a) = -1 + V*(s') for a move.
@@ -561,12 +561,12 @@ def test_a_fig3a_record_the_analysis_cannot_read_is_refused(change, message):
 # ---------------------------------------------------------------------- numba's bounds checks
 BOUNDS_SCRIPT = textwrap.dedent("""
     import numpy as np
-    from golemm_verify.diameter import default_penalty
+    from golemm_verify.core.diameter import default_penalty
     from golemm_verify.learning import (LearningConfig, Oracle, Simulator, init_cql, init_gol, init_iql, train,
                                         greedy_optimal)
     from golemm_verify.learning.evaluation import retrieved_task_optimal, task_q_optimal
     from golemm_verify.learning.validation import inferred_optimal
-    from golemm_verify.worlds import grid_task, grid_world
+    from golemm_verify.core.worlds import grid_task, grid_world
 
     world = grid_world(width=3, height=2, goals=[(0, 0), (2, 1)])
     task, other = grid_task(world, 3), grid_task(world, 1)
@@ -654,7 +654,7 @@ def test_iql_steps_must_be_a_count(two_agent_ring):
 
 
 def test_agent_specific_rewards_refuse_theorem_7_naming_the_witness():
-    from golemm_verify.errors import NotHomogeneousError
+    from golemm_verify.core.errors import NotHomogeneousError
 
     world = grid_world(width=3, height=1, goals=[(0, 0), (2, 0)])
     task = Task.from_rewards(world, [[10, 10], [10, -10]])  # agent 1 dislikes cell 2: not interchangeable

@@ -9,8 +9,9 @@ import pytest
 
 from golemm_verify.claims import Context, get_claim
 from golemm_verify.claims.lemmas import _agent_rewards, agent_policy_values
-from golemm_verify.claims.named import named_for
-from golemm_verify.world import Task, World
+from golemm_verify.claims.named import named_context
+from golemm_verify.core.world import Task, World
+from golemm_verify.instances.named import named_for
 
 STAY, RIGHT = 0, 1
 
@@ -65,8 +66,8 @@ def test_float_solutions_give_the_exact_verdicts(claim_id):
     # Regression: lem-2 compared exact per-agent sums with float values by equality and failed in float mode.
     claim = get_claim(claim_id)
     for inst in named_for(claim.instance_kind):
-        exact = claim.check(inst.context(claim.instance_kind))
-        approx = claim.check(inst.context(claim.instance_kind, "float"))
+        exact = claim.check(named_context(inst, claim.instance_kind))
+        approx = claim.check(named_context(inst, claim.instance_kind, "float"))
         assert exact.holds == approx.holds, (claim_id, inst.name, approx.witness)
 
 

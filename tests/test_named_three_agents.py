@@ -29,9 +29,10 @@ import numpy as np
 import pytest
 
 from golemm_verify.claims import get_claim
-from golemm_verify.claims.named import NAMED, NAMED_THREE_AGENT, _built
+from golemm_verify.claims.named import named_context
 from golemm_verify.claims.world_value import perturb_wvf
-from golemm_verify.solve import solve_wvf
+from golemm_verify.core.solve import solve_wvf
+from golemm_verify.instances.named import NAMED, NAMED_THREE_AGENT, _built
 
 BY_NAME = {inst.name: inst for inst in NAMED_THREE_AGENT}
 #: instance -> (goals per agent k, |G| = k^3, |G_b| = C(k + 2, 3), k P 3), by hand
@@ -68,7 +69,7 @@ def test_hand_counts_are_the_formulas():
 @pytest.mark.parametrize("name", sorted(COUNTS))
 def test_section_3_3_2_counts(name):
     k, joint, base, printed = COUNTS[name]
-    ctx = BY_NAME[name].context("homogeneous")
+    ctx = named_context(BY_NAME[name], "homogeneous")
     expected = {
         "sec-3.3.2-goal-count": (False, (joint, k)),
         "sec-3.3.2-goal-count-corrected": (True, None),
@@ -93,7 +94,7 @@ def _value_checks(name: str) -> None:
     for claim_id, holds in VALUE_CLAIMS.items():
         claim = get_claim(claim_id)
         kind = "homogeneous" if claim.instance_kind == "homogeneous" else "general"
-        ctx = inst.context(kind)
+        ctx = named_context(inst, kind)
         verdict = claim.check(ctx)
         assert verdict.holds is holds, (name, claim_id, verdict.witness)
         if holds:
@@ -113,7 +114,7 @@ def test_value_claims_on_the_three_agent_grids(name):
 @pytest.mark.parametrize("name", sorted(BY_NAME))
 def test_fast_equals_plain_on_three_agent_instances(name):
     world, task, _ = _built(name)
-    penalty = BY_NAME[name].context().penalty
+    penalty = named_context(BY_NAME[name]).penalty
     plain = solve_wvf(world, task, penalty, arithmetic="exact")
     fast = solve_wvf(world, task, penalty, arithmetic="exact", method="fast")
     assert plain.denominator == fast.denominator
@@ -121,7 +122,7 @@ def test_fast_equals_plain_on_three_agent_instances(name):
 
 
 def test_check_runs_the_three_agent_instances_in_thorough_mode_only():
-    from golemm_verify.claims.named import NAMED_THREE_AGENT, named_checked, named_for
+    from golemm_verify.instances.named import NAMED_THREE_AGENT, named_checked, named_for
 
     for kind in ("general", "policy", "homogeneous", "homogeneous-policy"):
         assert named_checked(kind, thorough=False) == named_for(kind)

@@ -12,9 +12,9 @@ import numpy as np
 import pytest
 
 from golemm_verify import Task
-from golemm_verify.solve import solve_task
-from golemm_verify.testing import assert_policy_optimal
-from golemm_verify.worlds import grid_task, grid_world
+from golemm_verify.core.solve import solve_task
+from golemm_verify.core.worlds import grid_task, grid_world
+from golemm_verify.interfaces.testing import assert_policy_optimal
 
 
 def small_grid():
@@ -44,7 +44,7 @@ def run_cli(capsys, *argv):
 
 def two_task_world_file(tmp_path):
     """A world file with two tasks and no reward_bounds (the bounds of M2 are wider than M1's)."""
-    from golemm_verify.world_file import save_world
+    from golemm_verify.files.world_file import save_world
 
     world = grid_world(width=3, height=2, goals=[(0, 0), (2, 1)], n_agents=2)
     tasks = [grid_task(world, 0b11, name="M1"), Task.from_rewards(world, [[50, -50]] * 2, name="M2")]
@@ -55,8 +55,8 @@ def two_task_world_file(tmp_path):
 
 
 def test_solve_and_compare_use_one_default_penalty(tmp_path, capsys):
-    from golemm_verify.diameter import d_state_count
-    from golemm_verify.rewards import penalty_bound
+    from golemm_verify.core.diameter import d_state_count
+    from golemm_verify.core.rewards import penalty_bound
 
     path, world, tasks = two_task_world_file(tmp_path)
     # Definition 1 over the world and *every* task: R_min = -50, R_max = 50, D = live joint states.
@@ -82,7 +82,7 @@ def test_compare_uses_the_penalty_stored_in_a_solution_file(tmp_path, capsys):
 
 
 def test_a_penalty_above_the_bound_is_warned_and_a_positive_one_refused(tmp_path, capsys):
-    from golemm_verify.solve import solve_wvf
+    from golemm_verify.core.solve import solve_wvf
 
     path, world, tasks = two_task_world_file(tmp_path)
     np.save(tmp_path / "weak.npy", solve_wvf(world, tasks[0], -1, arithmetic="float").q)
@@ -125,10 +125,10 @@ def distinct_cell_goals(world):
 
 
 def test_a_goal_subset_is_judged_on_itself_and_unreachable_left_out_goals_are_stated(tmp_path):
-    from golemm_verify.diameter import default_penalty
-    from golemm_verify.interfaces.answers import answer_from_array, load_answer, load_index_map
+    from golemm_verify.core.diameter import default_penalty
+    from golemm_verify.core.solve import solve_wvf
+    from golemm_verify.files.answers import answer_from_array, load_answer, load_index_map
     from golemm_verify.interfaces.compare import judge, judgement_to_dict, render_text
-    from golemm_verify.solve import solve_wvf
 
     world, (m1, m2) = authors_grid()
     kept = distinct_cell_goals(world)
@@ -157,9 +157,9 @@ def test_a_goal_subset_is_judged_on_itself_and_unreachable_left_out_goals_are_st
 
 def test_a_goal_subset_leaving_out_a_reachable_goal_is_warned(tmp_path, capsys):
     """Theorem 7's base-goal storage (homogeneous agents: one joint goal per multiset) drops permutations."""
-    from golemm_verify.diameter import default_penalty
-    from golemm_verify.solve import solve_wvf
-    from golemm_verify.world_file import save_world
+    from golemm_verify.core.diameter import default_penalty
+    from golemm_verify.core.solve import solve_wvf
+    from golemm_verify.files.world_file import save_world
 
     world, (m1, m2) = authors_grid()
     base = [g for g in range(world.n_joint_goals) if list(world.joint_goals[g]) == sorted(world.joint_goals[g])]
@@ -177,7 +177,7 @@ def test_a_goal_subset_leaving_out_a_reachable_goal_is_warned(tmp_path, capsys):
 
 
 def test_an_index_map_may_leave_out_all_terminated_states_but_not_live_ones(tmp_path):
-    from golemm_verify.interfaces.answers import AnswerFileError, load_answer, load_index_map
+    from golemm_verify.files.answers import AnswerFileError, load_answer, load_index_map
     from golemm_verify.interfaces.compare import judge
 
     world, task = small_grid()
@@ -196,10 +196,10 @@ def test_an_index_map_may_leave_out_all_terminated_states_but_not_live_ones(tmp_
 
 # ---------------------------------------------------------------------- point 3 (and 11: the penalty as a cause)
 def test_value_errors_are_broken_down_by_kind_of_entry_and_listed(tmp_path, capsys, monkeypatch):
-    from golemm_verify.diameter import default_penalty
+    from golemm_verify.core.diameter import default_penalty
+    from golemm_verify.core.solve import solve_wvf
+    from golemm_verify.files.world_file import save_world
     from golemm_verify.interfaces import compare
-    from golemm_verify.solve import solve_wvf
-    from golemm_verify.world_file import save_world
 
     world, (m1, m2) = authors_grid()
     save_world(tmp_path / "world.json", world, [m1, m2])
@@ -234,11 +234,11 @@ def test_value_errors_are_broken_down_by_kind_of_entry_and_listed(tmp_path, caps
 
 
 def test_the_penalty_paying_entries_are_those_a_penalty_moves_and_are_named_as_the_cause(tmp_path, capsys):
-    from golemm_verify.diameter import default_penalty
+    from golemm_verify.core.diameter import default_penalty
+    from golemm_verify.core.reachability import REACHABILITY_READINGS, entry_kinds
+    from golemm_verify.core.solve import solve_wvf
+    from golemm_verify.files.world_file import save_world
     from golemm_verify.interfaces.compare import PENALTY_KIND
-    from golemm_verify.reachability import REACHABILITY_READINGS, entry_kinds
-    from golemm_verify.solve import solve_wvf
-    from golemm_verify.world_file import save_world
 
     world, (m1, m2) = authors_grid()
     penalty = default_penalty(world, m1, m2)
@@ -258,10 +258,10 @@ def test_the_penalty_paying_entries_are_those_a_penalty_moves_and_are_named_as_t
 
 # ---------------------------------------------------------------------- point 4
 def test_the_kit_checks_zero_shot_inference_and_names_task_start_and_entries():
-    from golemm_verify.diameter import default_penalty
-    from golemm_verify.solve import solve_wvf
-    from golemm_verify.testing import assert_zero_shot_optimal
-    from golemm_verify.worlds import ring_world
+    from golemm_verify.core.diameter import default_penalty
+    from golemm_verify.core.solve import solve_wvf
+    from golemm_verify.core.worlds import ring_world
+    from golemm_verify.interfaces.testing import assert_zero_shot_optimal
 
     world = ring_world(n_agents=2, ring_size=4, goals=((0, 2), (1,)))  # the README's ring
     m1, m2 = Task.from_rewards(world, [[0, 0], [0]], name="M1"), Task.from_rewards(world, [[4, -4], [0]], name="M2")
@@ -304,7 +304,7 @@ def test_negative_values_work_with_and_without_an_equals_sign(tmp_path, capsys, 
 def test_the_stay_then_step_convention_pays_every_goal_one_step_later(tmp_path, capsys):
     """Every episode of the 2020 convention is ours with one more step (STAY into the last state) before the
     goal pays: V_2020(s) = V_ours(s) + step reward on every free-cell state, and V_2020 = R_hat(g) on (g, last)."""
-    from golemm_verify.worlds.grid import grid_joint_state_count
+    from golemm_verify.core.worlds.grid import grid_joint_state_count
 
     kwargs = dict(width=4, height=3, goals=[(0, 0), (3, 2)], n_agents=1, walls=[(1, 1)])
     ours, theirs = grid_world(**kwargs), grid_world(**kwargs, goal_convention="stay-then-step")
@@ -363,9 +363,9 @@ class _Terminal:
 
 def test_compare_shows_progress_on_a_terminal_only(tmp_path, capsys, monkeypatch):
     from golemm_verify.cli import main
-    from golemm_verify.diameter import default_penalty
-    from golemm_verify.solve import solve_wvf
-    from golemm_verify.world_file import save_world
+    from golemm_verify.core.diameter import default_penalty
+    from golemm_verify.core.solve import solve_wvf
+    from golemm_verify.files.world_file import save_world
 
     world, (m1, m2) = authors_grid()
     save_world(tmp_path / "world.json", world, [m1, m2])
@@ -384,10 +384,10 @@ def test_compare_shows_progress_on_a_terminal_only(tmp_path, capsys, monkeypatch
 
 
 def test_goal_subsets_of_v_tables_and_world_policies():
-    from golemm_verify.diameter import default_penalty
-    from golemm_verify.interfaces.answers import IndexMap, answer_from_array
+    from golemm_verify.core.diameter import default_penalty
+    from golemm_verify.core.solve import solve_wvf
+    from golemm_verify.files.answers import IndexMap, answer_from_array
     from golemm_verify.interfaces.compare import judge
-    from golemm_verify.solve import solve_wvf
 
     world, (m1, m2) = authors_grid()
     kept = np.array(distinct_cell_goals(world))
@@ -408,7 +408,7 @@ def test_goal_subsets_of_v_tables_and_world_policies():
 
 
 def test_a_long_answer_with_a_goal_outside_the_subset_is_refused(tmp_path):
-    from golemm_verify.interfaces.answers import AnswerFileError, load_answer, load_index_map
+    from golemm_verify.files.answers import AnswerFileError, load_answer, load_index_map
 
     world, _ = authors_grid()
     kept = distinct_cell_goals(world)
@@ -439,11 +439,11 @@ def test_a_subset_stated_harmless_keeps_theorems_1_and_5_on_the_exact_wvf():
     (exactly); dropping one more kept goal breaks them in generated worlds (the statement is not vacuous)."""
     from hypothesis import given, settings
 
-    from golemm_verify.diameter import default_penalty
-    from golemm_verify.interfaces.answers import IndexMap, answer_from_array
+    from golemm_verify.core.diameter import default_penalty
+    from golemm_verify.core.solve import solve_wvf
+    from golemm_verify.files.answers import IndexMap, answer_from_array
+    from golemm_verify.instances.strategies import instances
     from golemm_verify.interfaces.compare import judge
-    from golemm_verify.solve import solve_wvf
-    from golemm_verify.strategies import instances
 
     seen = {"left_out": 0, "broken": 0}
 

@@ -1,4 +1,4 @@
-"""Tests of golemm_verify.proof_algebra: step-by-step algebra of the appendix proofs.
+"""Tests of golemm_verify.claims.proof_algebra: step-by-step algebra of the appendix proofs.
 
 Verdicts are pinned per step id, each with the one-line reason by which it was checked by
 hand.  Counterexamples are re-evaluated exactly with sympy; certificates are re-verified
@@ -14,7 +14,7 @@ import pytest
 import sympy as sp
 from sympy.logic.boolalg import BooleanFalse, BooleanTrue
 
-from golemm_verify import proof_algebra as pa
+from golemm_verify.claims import proof_algebra as pa
 
 F, DNF, UND = "follows", "does not follow", "undecided"
 

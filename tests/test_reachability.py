@@ -9,7 +9,7 @@ from fractions import Fraction
 import numpy as np
 import pytest
 
-from golemm_verify.diameter import (
+from golemm_verify.core.diameter import (
     D_READINGS,
     d_diameter,
     d_longest_proper_path,
@@ -19,9 +19,9 @@ from golemm_verify.diameter import (
     default_penalty,
     diameter,
 )
-from golemm_verify.errors import GolemmError, NoTerminationError, WorldTooLargeError
-from golemm_verify.policies import rollout_wvf
-from golemm_verify.reachability import (
+from golemm_verify.core.errors import GolemmError, NoTerminationError, WorldTooLargeError
+from golemm_verify.core.policies import rollout_wvf
+from golemm_verify.core.reachability import (
     INDIVIDUAL,
     JOINT,
     JOINT_AT_NEXT,
@@ -32,9 +32,9 @@ from golemm_verify.reachability import (
     reachable_joint_goals,
     reachable_outcomes,
 )
-from golemm_verify.rewards import penalty_bound
-from golemm_verify.solve import solve_task, solve_wvf
-from golemm_verify.world import RewardBounds, Task, build_world
+from golemm_verify.core.rewards import penalty_bound
+from golemm_verify.core.solve import solve_task, solve_wvf
+from golemm_verify.core.world import RewardBounds, Task, build_world
 
 F = Fraction
 

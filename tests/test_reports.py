@@ -9,16 +9,17 @@ import pytest
 
 from golemm_verify.claims import VIOLATED, get_claim
 from golemm_verify.claims.base import Verdict, Witness
-from golemm_verify.claims.named import named_for
+from golemm_verify.claims.named import named_context
+from golemm_verify.claims.reports import render_claim, render_summary, same_result, verdict_sentence, write_reports
 from golemm_verify.claims.runner import ClaimResult, NamedResult, RunSettings
 from golemm_verify.cli import main
-from golemm_verify.reports import render_claim, render_summary, same_result, verdict_sentence, write_reports
+from golemm_verify.instances.named import named_for
 
 
 def _result(**changes) -> ClaimResult:
     claim = get_claim("thm-5-main")
     inst = next(i for i in named_for("general") if i.name == "line-two-goals")
-    ctx = inst.context()
+    ctx = named_context(inst)
     verdict = Verdict("thm-5-main", False, 8, Witness({"s": "(1,) (index 1)", "a": "('LEFT',) (index 0)"},
                                                         "Q*_M2(s, a)", "3", "max_G {...}", "-1"), margin=-4)
     base = ClaimResult(

@@ -21,10 +21,10 @@ from pathlib import Path
 
 import pytest
 
+from golemm_verify.cli import learn as learn_cli
 from golemm_verify.cli import main
-from golemm_verify.learning import cli as learn_cli
+from golemm_verify.files.sweep import Job, _record_line, run_sweep
 from golemm_verify.learning import experiments as E
-from golemm_verify.learning.sweep import Job, _record_line, run_sweep
 
 REPO = Path(__file__).resolve().parent.parent
 COMMITTED = REPO / "reports" / "experiments"

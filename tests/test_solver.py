@@ -1,10 +1,10 @@
 """Solver tests: hand-solved tiny worlds pinned exactly, and exact-vs-float-vs-naive agreement.
 
 Every world here is built from a label-level step function with
-:func:`golemm_verify.world.build_world`.  Values are derived by hand in the
+:func:`golemm_verify.core.world.build_world`.  Values are derived by hand in the
 comments next to the assertions; the naive reference solver at the top of the
 file is a dict-based Bellman-Ford over Fractions written directly from the
-paper's Section 2 / Definition 1 (it does not use ``golemm_verify.rewards``).
+paper's Section 2 / Definition 1 (it does not use ``golemm_verify.core.rewards``).
 """
 
 from __future__ import annotations
@@ -19,14 +19,14 @@ from fractions import Fraction
 import numpy as np
 import pytest
 
-import golemm_verify.solve as solve_module
-from golemm_verify.arithmetic import FLOAT_ATOL, FLOAT_RTOL, to_fraction_array
-from golemm_verify.diameter import default_penalty
-from golemm_verify.errors import WorldTooLargeError
-from golemm_verify.policies import rollout_task, rollout_wvf
-from golemm_verify.rewards import extended_team_reward, task_reward
-from golemm_verify.solve import METHODS, solve_task, solve_wvf, wvf_memory_estimate
-from golemm_verify.world import Task, World, build_world
+import golemm_verify.core.solve as solve_module
+from golemm_verify.core.arithmetic import FLOAT_ATOL, FLOAT_RTOL, to_fraction_array
+from golemm_verify.core.diameter import default_penalty
+from golemm_verify.core.errors import WorldTooLargeError
+from golemm_verify.core.policies import rollout_task, rollout_wvf
+from golemm_verify.core.rewards import extended_team_reward, task_reward
+from golemm_verify.core.solve import METHODS, solve_task, solve_wvf, wvf_memory_estimate
+from golemm_verify.core.world import Task, World, build_world
 
 F = Fraction
 

@@ -1,4 +1,4 @@
-"""Tests of the public Hypothesis strategies in :mod:`golemm_verify.strategies`."""
+"""Tests of the public Hypothesis strategies in :mod:`golemm_verify.instances.strategies`."""
 
 from __future__ import annotations
 
@@ -15,9 +15,11 @@ from hypothesis import HealthCheck, find, given, settings
 from hypothesis import strategies as st
 from hypothesis.errors import InvalidArgument
 
-import golemm_verify.strategies as strategies
-from golemm_verify.reachability import INDIVIDUAL, JOINT, reachable_joint_goals
-from golemm_verify.strategies import (
+import golemm_verify.instances.strategies as strategies
+from golemm_verify.core.reachability import INDIVIDUAL, JOINT, reachable_joint_goals
+from golemm_verify.core.world import RewardBounds, World, validate_world
+from golemm_verify.core.worlds import ring_world
+from golemm_verify.instances.strategies import (
     STEP_REWARDS,
     Instance,
     grid_worlds,
@@ -35,8 +37,6 @@ from golemm_verify.strategies import (
     tasks,
     worlds,
 )
-from golemm_verify.world import RewardBounds, World, validate_world
-from golemm_verify.worlds import ring_world
 
 
 # ====================================================================== helpers
@@ -473,7 +473,7 @@ def test_importing_and_registering_change_no_settings(ci_variable):
     code = (
         "import hypothesis\n"
         "before = repr(hypothesis.settings())\n"
-        "import golemm_verify.strategies as s\n"
+        "import golemm_verify.instances.strategies as s\n"
         "assert repr(hypothesis.settings()) == before, 'import changed the settings'\n"
         "s.register_profiles()\n"
         "assert repr(hypothesis.settings()) == before, 'register_profiles changed the settings'\n"

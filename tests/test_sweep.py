@@ -18,9 +18,9 @@ from pathlib import Path
 
 import pytest
 
-from golemm_verify.errors import GolemmError, SweepStoreError
-from golemm_verify.learning import _sweep_demo as demo
-from golemm_verify.learning.sweep import STORE_FORMAT, Job, read_store, run_sweep
+from golemm_verify.core.errors import GolemmError, SweepStoreError
+from golemm_verify.files import _sweep_demo as demo
+from golemm_verify.files.sweep import STORE_FORMAT, Job, read_store, run_sweep
 
 SWEEP = {"sweep_id": "demo", "sweep_params": {"size": 16}}
 
@@ -120,8 +120,8 @@ def test_a_dead_worker_process_is_a_named_error_keeping_finished_records(tmp_pat
 SCRIPT = textwrap.dedent(
     """
     import signal, sys
-    from golemm_verify.learning._sweep_demo import demo_jobs, seeded_record
-    from golemm_verify.learning.sweep import run_sweep
+    from golemm_verify.files._sweep_demo import demo_jobs, seeded_record
+    from golemm_verify.files.sweep import run_sweep
 
     if __name__ == "__main__":
         signal.signal(signal.SIGINT, signal.default_int_handler)
@@ -365,8 +365,8 @@ def test_progress_counts_the_runs_already_stored(tmp_path, capsys):
 STOPPED_SCRIPT = textwrap.dedent(
     """
     import sys
-    from golemm_verify.learning._sweep_demo import demo_jobs, seeded_record
-    from golemm_verify.learning.sweep import run_sweep
+    from golemm_verify.files._sweep_demo import demo_jobs, seeded_record
+    from golemm_verify.files.sweep import run_sweep
 
     if __name__ == "__main__":
         store, markers = sys.argv[1], sys.argv[2]

@@ -1,4 +1,4 @@
-"""The test kit (golemm_verify.testing): its assertions pass on right answers, fail on wrong ones with the
+"""The test kit (golemm_verify.interfaces.testing): its assertions pass on right answers, fail on wrong ones with the
 worst entry named, and our own float solver is checked through it on generated worlds."""
 
 from __future__ import annotations
@@ -11,12 +11,12 @@ import pytest
 from hypothesis import given, settings
 
 from golemm_verify import Task
-from golemm_verify.diameter import default_penalty
-from golemm_verify.errors import GolemmError
-from golemm_verify.rewards import task_reward
-from golemm_verify.solve import solve_task, solve_wvf
-from golemm_verify.testing import assert_matches_oracle, assert_policy_optimal, instances, worlds
-from golemm_verify.worlds import ring_world
+from golemm_verify.core.diameter import default_penalty
+from golemm_verify.core.errors import GolemmError
+from golemm_verify.core.rewards import task_reward
+from golemm_verify.core.solve import solve_task, solve_wvf
+from golemm_verify.core.worlds import ring_world
+from golemm_verify.interfaces.testing import assert_matches_oracle, assert_policy_optimal, instances, worlds
 
 # One agent, 3-cell ring, goal cell 0 worth 5, step -1 (derived in tests/test_compare.py):
 HAND_Q = [[3, 3, 5], [4, 3, 3], [3, 4, 3], [0, 0, 0]]

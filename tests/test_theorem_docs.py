@@ -3,8 +3,8 @@
 from pathlib import Path
 
 from golemm_verify.claims import REGISTRY
+from golemm_verify.claims.reports import load_exhaustive_records
 from golemm_verify.claims.theorem_docs import expected_docs, render_theorem_doc
-from golemm_verify.reports import load_exhaustive_records
 
 THEOREMS = Path(__file__).resolve().parent.parent / "theorems"
 EXHAUSTIVE = Path(__file__).resolve().parent.parent / "reports" / "exhaustive"

@@ -11,7 +11,7 @@ from fractions import Fraction
 
 import pytest
 
-from golemm_verify.errors import (
+from golemm_verify.core.errors import (
     GoalNotAbsorbingError,
     GolemmError,
     InvalidTaskError,
@@ -21,8 +21,8 @@ from golemm_verify.errors import (
     RewardBoundsError,
     TransitionOutOfRangeError,
 )
-from golemm_verify.solve import solve_task
-from golemm_verify.world import RewardBounds, Task, World, build_world
+from golemm_verify.core.solve import solve_task
+from golemm_verify.core.world import RewardBounds, Task, World, build_world
 
 F = Fraction
 

@@ -1,4 +1,4 @@
-"""World and solution files (golemm_verify.world_file, docs/file-format.md)."""
+"""World and solution files (golemm_verify.files.world_file, docs/file-format.md)."""
 
 from __future__ import annotations
 
@@ -9,16 +9,17 @@ from fractions import Fraction
 import numpy as np
 import pytest
 
-from golemm_verify.errors import (
+from golemm_verify.core.errors import (
     GoalNotAbsorbingError,
     InvalidWorldError,
     NonNegativeCycleError,
     TransitionOutOfRangeError,
     WorldFileError,
 )
-from golemm_verify.solve import solve_task, solve_wvf
-from golemm_verify.world import RewardBounds, Task, World
-from golemm_verify.world_file import (
+from golemm_verify.core.solve import solve_task, solve_wvf
+from golemm_verify.core.world import RewardBounds, Task, World
+from golemm_verify.core.worlds import grid_task, grid_world, random_world, ring_world
+from golemm_verify.files.world_file import (
     SOLUTION_FORMAT,
     WORLD_FORMAT,
     WORLD_KEYS,
@@ -30,7 +31,6 @@ from golemm_verify.world_file import (
     save_world,
     world_to_dict,
 )
-from golemm_verify.worlds import grid_task, grid_world, random_world, ring_world
 
 
 # ====================================================================== helpers
@@ -457,7 +457,7 @@ def test_object_label_refused(tmp_path, ring_doc):
 
 
 def test_bounds_that_exclude_a_reward(tmp_path, ring_doc):
-    from golemm_verify.errors import RewardBoundsError
+    from golemm_verify.core.errors import RewardBoundsError
 
     ring_doc["reward_bounds"] = {"r_min": "-1", "r_max": "1"}  # task pays 2 and -3
     with pytest.raises(RewardBoundsError, match="outside"):

@@ -20,17 +20,17 @@ from typing import Any
 
 import numpy as np
 
-from ..arithmetic import as_fraction
-from ..diameter import (
+from ..core.arithmetic import as_fraction
+from ..core.diameter import (
     LONGEST_PROPER_PATH,
     STATE_COUNT,
     diameter,
 )
-from ..errors import WorldTooLargeError
-from ..reachability import JOINT, reachable_joint_goals
-from ..rewards import penalty_bound
-from ..solve import TaskSolution, WVFSolution, solve_task, solve_wvf
-from ..world import RewardBounds, Task, World
+from ..core.errors import WorldTooLargeError
+from ..core.reachability import JOINT, reachable_joint_goals
+from ..core.rewards import penalty_bound
+from ..core.solve import TaskSolution, WVFSolution, solve_task, solve_wvf
+from ..core.world import RewardBounds, Task, World
 
 #: The claims' solver: the plain reference.  Their worlds are tiny (tens of joint states) and solved thousands
 #: of times, where the layered solver's per-call overhead makes it 2-6x slower (measured on the named
@@ -201,8 +201,8 @@ class Context:
 
     @cached_property
     def permutations(self):
-        """Index maps of every agent permutation (see :func:`symmetry.permutation_tables`), or None."""
-        from .symmetry import permutation_tables
+        """Index maps of every agent permutation (:func:`golemm_verify.core.symmetry.permutation_tables`), or None."""
+        from ..core.symmetry import permutation_tables
 
         return permutation_tables(self.world)
 
@@ -268,9 +268,9 @@ def compare_arrays(
 
     ``axes`` names the array axes among "s", "g", "a" so that the witness can be
     labelled.  Relations: "==", "<=", "<", ">=" (exact for Fractions; floats use
-    the tolerance of :mod:`golemm_verify.arithmetic`).
+    the tolerance of :mod:`golemm_verify.core.arithmetic`).
     """
-    from ..arithmetic import FLOAT_ATOL, FLOAT_RTOL, is_exact
+    from ..core.arithmetic import FLOAT_ATOL, FLOAT_RTOL, is_exact
 
     left = np.asarray(left)
     right = np.asarray(right)

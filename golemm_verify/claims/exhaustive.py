@@ -1,8 +1,8 @@
 """Bounded-exhaustive checking: every claim of the registry on every canonical world of a scope (issue 16).
 
 The canonical instances of a scope (:mod:`golemm_verify.claims.scopes`) are cut
-into chunks; each chunk is one :class:`~golemm_verify.learning.sweep.Job` of a
-resumable sweep (:func:`~golemm_verify.learning.sweep.run_sweep`), so a run is
+into chunks; each chunk is one :class:`~golemm_verify.files.sweep.Job` of a
+resumable sweep (:func:`~golemm_verify.files.sweep.run_sweep`), so a run is
 resumable, runs in worker processes or on a dask cluster, and its store keeps
 every finished chunk.  A chunk's record holds, per claim and penalty setting,
 how many instances were checked, on how many the claim's assumptions applied,
@@ -118,7 +118,7 @@ def served_worlds(scope_name: str, claim: Claim) -> int:
 
 def _base_context(claim: Claim, world, m1, m2) -> Context:
     if claim.instance_kind == "different-ranges":
-        from ..world import Task
+        from ..core.world import Task
 
         wide = Task(tuple(tuple(r * WIDE_FACTOR for r in row) for row in m2.goal_reward), name="M2")
         return Context(world, m1, wide, bounds_from="task")
@@ -213,7 +213,7 @@ def _order(where: dict, keys) -> tuple:
 # ====================================================================== sweeps
 def jobs(scope_name: str, claim_ids: Sequence[str], chunk: int = CHUNK):
     """One sweep job per chunk of canonical instances."""
-    from ..learning.sweep import Job
+    from ..files.sweep import Job
 
     n = enumerate_scope(scope_name).accepted
     return [Job(f"exhaustive/{scope_name}/items={start:06d}-{min(start + chunk, n):06d}",
@@ -264,7 +264,7 @@ class ScopeRun:
 def run_scope(scope_name: str, store, *, claim_ids: Sequence[str] | None = None, processes: int = 1,
               scheduler: str | None = None, progress: bool = False, chunk: int = CHUNK) -> ScopeRun:
     """Check every claim on every canonical instance of ``scope_name``, resumably (sweep store ``store``)."""
-    from ..learning.sweep import run_sweep
+    from ..files.sweep import run_sweep
 
     ids = list(claim_ids) if claim_ids is not None else [c.id for c in REGISTRY]
     enumeration = enumerate_scope(scope_name)

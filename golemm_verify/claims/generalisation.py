@@ -2,7 +2,7 @@
 
 Notation: ``I~ = {i : s^i not in G^i}``; the indicator ``1[s^i not in G^i]`` is
 evaluated at ``s`` as printed, or at ``s' = P(s, a)`` in the ``-at-next``
-readings.  ``G_R(s, a)`` is computed by :func:`golemm_verify.reachability.reachable_joint_goals`
+readings.  ``G_R(s, a)`` is computed by :func:`golemm_verify.core.reachability.reachable_joint_goals`
 under the reading named in the claim id.
 """
 
@@ -12,9 +12,9 @@ import dataclasses
 
 import numpy as np
 
-from ..reachability import JOINT
-from ..rewards import goal_reward_matrix
-from ..world import Task
+from ..core.reachability import JOINT
+from ..core.rewards import goal_reward_matrix
+from ..core.world import Task
 from .base import Context, Verdict, compare_arrays
 
 NEG_INF = float("-inf")
@@ -162,7 +162,7 @@ def make_zero_shot(claim_id: str, *, sign: int, live: bool, reading: str | None,
 def flip_goal_rewards(ctx: Context) -> Context:
     """Planted bug: the *task's* WVF replaced by the WVF of the other task (wrong goal rewards)."""
     flipped = Task(tuple(tuple(-r for r in row) for row in ctx.task.goal_reward), name="flipped")
-    from ..solve import solve_wvf
+    from ..core.solve import solve_wvf
     from .base import CLAIM_METHOD
 
     wrong = solve_wvf(ctx.world, flipped, ctx.penalty, arithmetic=ctx.arithmetic, method=CLAIM_METHOD)

@@ -1,6 +1,6 @@
 """Counterexamples checked by hand, keyed by claim id; written into the claim's report.
 
-Each entry names a pinned named instance (:mod:`golemm_verify.claims.named`)
+Each entry names a pinned named instance (:mod:`golemm_verify.instances.named`)
 and re-derives, without the solver, the two sides of the statement at the
 witness the check reports on it.  Pinned instances do not depend on the
 Hypothesis version, so the derivation always matches the tables printed

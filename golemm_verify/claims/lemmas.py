@@ -13,10 +13,10 @@ from fractions import Fraction
 
 import numpy as np
 
-from ..arithmetic import to_fraction_array
-from ..diameter import d_optimal_episode
-from ..policies import greedy_wvf_policy
-from ..rewards import agent_reward_contributions, scale_for
+from ..core.arithmetic import to_fraction_array
+from ..core.diameter import d_optimal_episode
+from ..core.policies import greedy_wvf_policy
+from ..core.rewards import agent_reward_contributions, scale_for
 from .base import Context, Verdict, compare_arrays
 
 
@@ -101,7 +101,7 @@ def lemma_policies(ctx: Context) -> list[tuple[str, np.ndarray, bool]]:
 
 def _team_values(ctx: Context, policy: np.ndarray, optimal: bool) -> tuple[np.ndarray, np.ndarray]:
     """(V-bar^pi (S, G), Q-bar^pi (S, G, A)): the solver's optimal values for pi-bar*, else exact evaluation."""
-    from ..solve import evaluate_wvf_policy
+    from ..core.solve import evaluate_wvf_policy
 
     if optimal:
         return ctx.wvf.v, ctx.wvf.q
@@ -380,8 +380,8 @@ def pay_goal_entry_twice(ctx: Context) -> Context:
     the terminating step); Lemma 4's split into pre-termination sum and
     terminal reward no longer matches the values.
     """
-    from ..solve import solve_wvf
-    from ..world import Task
+    from ..core.solve import solve_wvf
+    from ..core.world import Task
     from .base import CLAIM_METHOD
 
     world = ctx.world

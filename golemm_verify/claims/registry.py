@@ -8,8 +8,8 @@ that gives a different verdict makes ``golemm-verify check`` exit non-zero.
 
 from __future__ import annotations
 
-from ..diameter import DIAMETER, LONGEST_PROPER_PATH, LONGEST_SIMPLE_PATH, STATE_COUNT
-from ..reachability import INDIVIDUAL, JOINT, JOINT_AT_NEXT
+from ..core.diameter import DIAMETER, LONGEST_PROPER_PATH, LONGEST_SIMPLE_PATH, STATE_COUNT
+from ..core.reachability import INDIVIDUAL, JOINT, JOINT_AT_NEXT
 from . import wording as W
 from .base import HOLDS, VIOLATED, Claim
 from .generalisation import (
@@ -362,7 +362,7 @@ def _claims() -> list[Claim]:
             "Section 3.1, Definition 1; used in the proofs of Theorem 2, Lemma 7, Theorem 5", W.DEF1,
             "with R~_min = n((R_min - R_max) D + R_min) and D read as " + reading + ": mastery for every optimal "
             "JWP (thm-2-every), Lemma 7's separation and Theorem 5 (proof form) all hold",
-            (VALID_WORLD,), f"D: {reading} (see golemm_verify.diameter)",
+            (VALID_WORLD,), f"D: {reading} (see golemm_verify.core.diameter)",
             make_bound_suffices(f"def-1-bound-{reading}", reading, penalty_checks), naive_penalty_rule,
             family="Definition 1 penalty",
         ))
@@ -514,7 +514,7 @@ if len(_BY_ID) != len(REGISTRY):  # pragma: no cover - guards the registry's own
 
 def get_claim(claim_id: str) -> Claim:
     """The claim with id ``claim_id``; unknown ids raise with the list of known ones."""
-    from ..errors import GolemmError
+    from ..core.errors import GolemmError
 
     if claim_id not in _BY_ID:
         raise GolemmError(f"unknown claim {claim_id!r}; known claims: {', '.join(_BY_ID)}")

@@ -10,9 +10,10 @@ from __future__ import annotations
 import random
 from dataclasses import dataclass, field
 
+from ..instances.named import named_checked, named_for
 from .base import HOLDS, VIOLATED, Claim, Context, Verdict
 from .lemmas import weakest_penalty
-from .named import named_checked, named_for
+from .named import named_context
 
 QUICK_EXAMPLES = 30
 THOROUGH_EXAMPLES = 400
@@ -73,7 +74,7 @@ def context_strategy(kind: str, arithmetic: str = "exact"):
     """Hypothesis strategy of :class:`Context` for a claim's instance kind."""
     from hypothesis import strategies as st
 
-    from .. import strategies as gs
+    from ..instances import strategies as gs
 
     def to_context(instance, **kw) -> Context:
         return Context(instance.world, instance.task, instance.other_task, arithmetic=arithmetic, **kw)
@@ -93,7 +94,7 @@ def context_strategy(kind: str, arithmetic: str = "exact"):
             # M2's goal rewards leave M1's range by a drawn factor (shrinking towards the largest).
             inst = draw(st.one_of(gs.instances(jointly_unreachable=True), gs.instances(different_ranges=True)))
             factor = draw(st.sampled_from((1000, 100, 10)))
-            from ..world import Task
+            from ..core.world import Task
 
             scaled = Task(tuple(tuple(r * factor for r in row) for row in inst.other_task.goal_reward), name="M2")
             return Context(inst.world, inst.task, scaled, arithmetic=arithmetic, bounds_from="task")
@@ -125,7 +126,7 @@ def run_claim(claim: Claim, settings: RunSettings) -> ClaimResult:
         for inst in named_checked(claim.instance_kind, thorough=settings.thorough):
             if settings.thorough is False and not inst.quick:
                 continue
-            ctx = inst.context(claim.instance_kind, settings.arithmetic)
+            ctx = named_context(inst, claim.instance_kind, settings.arithmetic)
             verdict = claim.check(ctx)
             params = ctx.run_parameters() if claim.needs_penalty else {"arithmetic": "exact (integers)"}
             named.append(NamedResult(inst.name, inst.description, verdict, params))
@@ -138,7 +139,7 @@ def run_claim(claim: Claim, settings: RunSettings) -> ClaimResult:
         if failing:
             inst = next(i for i in named_checked(claim.instance_kind, thorough=settings.thorough)
                         if i.name == failing[0].name)
-            found = inst.context(claim.instance_kind, settings.arithmetic)
+            found = named_context(inst, claim.instance_kind, settings.arithmetic)
             found_verdict = failing[0].verdict
             source = f"named instance {failing[0].name} (the Hypothesis search found none)"
     study = _penalty_study(claim, settings, named) if settings.penalty_study else ()
@@ -192,7 +193,7 @@ def _penalty_study(claim: Claim, settings: RunSettings, named: list[NamedResult]
         return ()
     out = []
     for inst in named_for(claim.instance_kind):
-        ctx = inst.context(claim.instance_kind)
+        ctx = named_context(inst, claim.instance_kind)
         if not settings.thorough and ctx.world.n_states > QUICK_STUDY_STATES:
             continue
         if not any(r.name == inst.name and r.verdict.holds for r in named):

@@ -18,28 +18,28 @@ Two families of scopes:
     both share the local dynamics (homogeneous agents) and the tasks give both
     the same terminal rewards; the local states are cells and a *conflict rule*
     couples the agents: ``none`` (the product), ``same-cell`` / ``same-cell-soft``
-    (the Hypothesis strategies' exclusive cells, :mod:`golemm_verify.strategies`:
+    (the Hypothesis strategies' exclusive cells, :mod:`golemm_verify.instances.strategies`:
     a move into a cell another agent ends in is reverted, joint states with two
     agents on one cell removed / kept), ``same-cell-or-swap`` (the grid and
-    shared-ring rule of :mod:`golemm_verify.worlds._moves`).  Under every
+    shared-ring rule of :mod:`golemm_verify.core.worlds._moves`).  Under every
     rule a terminated agent keeps its cell and blocks it.  Worlds are built by
     the same code as the strategies' (``strategies._build``) and the ring/grid
     builders (``worlds._tables.cell_world``), and validated by
-    :class:`~golemm_verify.world.World`.
+    :class:`~golemm_verify.core.world.World`.
 
 *Cell-world scopes* (``2a-rings-grids``, ``3a-rings-grids``).
     Every goal placement on the shared rings of 2 and 3 cells and on the 2x2
-    and 3x1 grids (:func:`~golemm_verify.worlds.ring_world`,
-    :func:`~golemm_verify.worlds.grid_world`), with every pair of terminal
+    and 3x1 grids (:func:`~golemm_verify.core.worlds.ring_world`,
+    :func:`~golemm_verify.core.worlds.grid_world`), with every pair of terminal
     rewards per goal cell from a named set.
 
 Reductions, each counted: background rewards of steps that terminate the agent
-are never paid (Section 2; :class:`~golemm_verify.world.World`), so they are
+are never paid (Section 2; :class:`~golemm_verify.core.world.World`), so they are
 fixed to the first value of the set; one instance per isomorphism class
 (relabel live states, actions, goals; for cell worlds the symmetries of the
 ring or grid and the agents); classes whose world breaks an assumption of
 Section 2 are refused before any claim is checked, counted by the name of the
-error :class:`~golemm_verify.world.World` raises.
+error :class:`~golemm_verify.core.world.World` raises.
 """
 
 from __future__ import annotations
@@ -55,8 +55,8 @@ from functools import cache
 
 import numpy as np
 
-from ..errors import GolemmError, InvalidWorldError
-from ..world import Task, World
+from ..core.errors import GolemmError, InvalidWorldError
+from ..core.world import Task, World
 
 #: Named reward sets of the scopes.
 STEP_REWARD_SETS = {"step(-1,-2)": (Fraction(-1), Fraction(-2)), "step(-1)": (Fraction(-1),)}
@@ -214,7 +214,7 @@ def _local_canonical(scope: LocalScope) -> tuple[np.ndarray, int]:
 
 
 def _build_local(scope: LocalScope, digits: tuple[int, ...]) -> tuple[World, Task, Task]:
-    from .. import strategies
+    from ..instances import strategies
 
     L, K, A, n, t = scope.n_live, scope.n_goals, scope.n_actions, scope.n_agents, scope.n_transitions
     nxt = [[digits[x * A + a] for a in range(A)] for x in range(L)]
@@ -225,7 +225,7 @@ def _build_local(scope: LocalScope, digits: tuple[int, ...]) -> tuple[World, Tas
     t2 = [scope.terminals[d] for d in digits[2 * t + K:2 * t + 2 * K]]
     name = f"{scope.name}#" + "".join(map(str, digits))
     if scope.rule == "same-cell-or-swap":
-        from ..worlds._tables import cell_world
+        from ..core.worlds._tables import cell_world
 
         if len(set(step[x][a] for x in range(L) for a in range(A))) != 1:
             raise ScopeError("the same-cell-or-swap rule takes one step reward")  # pragma: no cover
@@ -325,7 +325,7 @@ class CellScope:
         return best[1]
 
     def build(self, item: tuple) -> tuple[World, Task, Task]:
-        from ..worlds import grid_world, ring_world
+        from ..core.worlds import grid_world, ring_world
 
         board, goals, t1, t2 = item
         r1, r2 = dict(t1), dict(t2)

@@ -9,13 +9,13 @@ action and goal sets for all agents.
 from __future__ import annotations
 
 import dataclasses
-import itertools
 import math
 
 import numpy as np
 
-from ..policies import greedy_wvf_policy
-from ..solve import evaluate_wvf_policy
+from ..core.policies import greedy_wvf_policy
+from ..core.solve import evaluate_wvf_policy
+from ..core.symmetry import permutation_taking
 from .base import Context, Verdict, Witness, compare_arrays, fmt, location, not_applicable
 
 
@@ -62,33 +62,6 @@ def change_terminated_goal_value(ctx: Context) -> Context:
         q_raw[states[0], goals[0], :] -= wvf.denominator
         return ctx.with_override(wvf=dataclasses.replace(wvf, q_raw=q_raw))
     return ctx
-
-
-# ---------------------------------------------------------------------- permutations
-def permutation_tables(world) -> dict[tuple[int, ...], tuple[np.ndarray, np.ndarray, np.ndarray]] | None:
-    """For every agent permutation: index maps of joint states, actions and goals; None if not closed.
-
-    ``sigma`` maps agent ``i`` to position ``sigma[i]``.
-    """
-    n = world.n_agents
-    if len({w for w in world.local_states}) != 1 or len(set(world.actions)) != 1:
-        return None
-    if len(set(world.goals)) != 1:
-        return None
-    lookup = {tuple(int(x) for x in row): s for s, row in enumerate(world.joint_states)}
-    sizes_a = [len(a) for a in world.actions]
-    sizes_g = [len(g) for g in world.goals]
-    out = {}
-    for sigma in itertools.permutations(range(n)):
-        inverse = np.argsort(sigma)  # position p holds agent inverse[p]
-        permuted_states = world.joint_states[:, inverse]
-        idx = [lookup.get(tuple(int(x) for x in row)) for row in permuted_states]
-        if any(x is None for x in idx):
-            return None
-        perm_a = np.ravel_multi_index(tuple(world.joint_actions[:, inverse].T), sizes_a)
-        perm_g = np.ravel_multi_index(tuple(world.joint_goals[:, inverse].T), sizes_g)
-        out[tuple(sigma)] = (np.array(idx, dtype=np.int64), perm_a, perm_g)
-    return out
 
 
 def symmetric_task(task) -> bool:
@@ -159,8 +132,8 @@ def asymmetric_policy(ctx: Context) -> np.ndarray:
     the skewed world stays valid and its optimal policy is proper in the
     original world too.
     """
-    from ..solve import solve_wvf
-    from ..world import World
+    from ..core.solve import solve_wvf
+    from ..core.world import World
     from .base import CLAIM_METHOD
 
     world = ctx.world
@@ -183,7 +156,7 @@ def check_homogeneity_assumption(ctx: Context) -> Verdict:
     """
     if ctx.permutations is None or not ctx.world.homogeneous:
         return not_applicable("sec-3.3.2-homogeneity", ctx, "the world is not homogeneous")
-    from ..rewards import agent_reward_contributions, scale_for
+    from ..core.rewards import agent_reward_contributions, scale_for
 
     world = ctx.world
     den = scale_for(world, *ctx.task.all_rewards())
@@ -349,15 +322,3 @@ def make_retrieval(claim_id: str, *, printed: bool):
         return Verdict(claim_id, True, checked, arithmetic=ctx.arithmetic)
 
     return check
-
-
-def permutation_taking(base: tuple[int, ...], goal: tuple[int, ...]) -> tuple[int, ...]:
-    """``sigma`` with ``(sigma g_b)^{sigma(i)} = g_b^i`` equal to ``goal``; lowest such."""
-    n = len(base)
-    for sigma in itertools.permutations(range(n)):
-        image = [None] * n
-        for i in range(n):
-            image[sigma[i]] = base[i]
-        if tuple(image) == goal:
-            return tuple(sigma)
-    raise AssertionError("goal is not a permutation of its base")  # pragma: no cover

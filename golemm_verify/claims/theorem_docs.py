@@ -9,7 +9,7 @@ from .registry import REGISTRY
 
 
 def render_theorem_doc(claim: Claim, exhaustive: dict | None = None) -> str:
-    """The page of ``claim``; ``exhaustive`` (scope records, see :func:`golemm_verify.reports.load_exhaustive_records`)
+    """The page of ``claim``; ``exhaustive`` (scope records, see :func:`golemm_verify.claims.reports.load_exhaustive_records`)
     adds the largest scope in which it holds exhaustively."""
     siblings = [c for c in REGISTRY if c.family == claim.family and c.id != claim.id]
     lines = [f"# `{claim.id}`: {claim.title}", "", f"**Location:** {claim.location}", "",
@@ -26,7 +26,7 @@ def render_theorem_doc(claim: Claim, exhaustive: dict | None = None) -> str:
     if claim.finding:
         lines += ["", claim.finding]
     if exhaustive:
-        from ..reports import exhaustive_by_claim, exhaustive_sentence
+        from .reports import exhaustive_by_claim, exhaustive_sentence
 
         lines += ["", "Bounded-exhaustive (every canonical world of a scope, `golemm-verify check --exhaustive "
                   f"SCOPE`, reports under `reports/exhaustive/`): "

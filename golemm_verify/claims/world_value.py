@@ -6,9 +6,9 @@ import dataclasses
 
 import numpy as np
 
-from ..arithmetic import to_fraction_array
-from ..reachability import best_goal_matches
-from ..rewards import extended_team_reward, task_reward
+from ..core.arithmetic import to_fraction_array
+from ..core.reachability import best_goal_matches
+from ..core.rewards import extended_team_reward, task_reward
 from .base import Context, Verdict, Witness, compare_arrays, fmt, location
 
 
@@ -61,7 +61,7 @@ def check_thm1_policy(ctx: Context) -> Verdict:
     Every retrieved action must be optimal for the task, and (so that any
     optimal policy can be retrieved) every optimal action must be retrieved.
     """
-    from ..policies import task_policy_from_wvf
+    from ..core.policies import task_policy_from_wvf
 
     q = ctx.task_solution.q
     retrieved_values = ctx.wvf.q.max(axis=1)

@@ -3,7 +3,7 @@
 Transitions are the world's ``next_state[s, a]``; agent ``i``'s reward on
 ``(s, a)`` is ``R^i_M(s, a, P(s, a))`` of the task (Section 2) or, for a
 joint goal ``g`` and a penalty, the extended ``R-bar^i(s, g^i, a, P(s, a))`` of
-Definition 1, both from :func:`golemm_verify.rewards.agent_reward_contributions`.
+Definition 1, both from :func:`golemm_verify.core.rewards.agent_reward_contributions`.
 """
 
 from __future__ import annotations
@@ -14,10 +14,10 @@ from functools import cached_property
 
 import numpy as np
 
-from ..arithmetic import as_fraction, to_fraction_array
-from ..errors import GolemmError
-from ..rewards import agent_reward_contributions, scale_for
-from ..world import Task, World
+from ..core.arithmetic import as_fraction, to_fraction_array
+from ..core.errors import GolemmError
+from ..core.rewards import agent_reward_contributions, scale_for
+from ..core.world import Task, World
 
 
 @dataclass(frozen=True, eq=False)

@@ -33,15 +33,15 @@ from types import SimpleNamespace
 
 import numpy as np
 
-from ..arithmetic import FLOAT_ATOL, FLOAT_RTOL, as_fraction, to_fraction_array, to_numerators
-from ..diameter import default_penalty, penalty_warning
-from ..errors import GolemmError
-from ..policies import task_policy_from_wvf
-from ..reachability import JOINT, REACHABILITY_READINGS, entry_kinds, reachable_joint_goals
-from ..rewards import goal_reward_matrix, task_reward
-from ..solve import TaskSolution, WVFSolution, evaluate_wvf_policy, solve_task, solve_wvf
-from ..world import Task, World
-from .answers import KINDS, POLICY_KINDS, WVF_KINDS, Answer, Axes
+from ..core.arithmetic import FLOAT_ATOL, FLOAT_RTOL, as_fraction, to_fraction_array, to_numerators
+from ..core.diameter import default_penalty, penalty_warning
+from ..core.errors import GolemmError
+from ..core.policies import task_policy_from_wvf
+from ..core.reachability import JOINT, REACHABILITY_READINGS, entry_kinds, reachable_joint_goals
+from ..core.rewards import goal_reward_matrix, task_reward
+from ..core.solve import TaskSolution, WVFSolution, evaluate_wvf_policy, solve_task, solve_wvf
+from ..core.world import Task, World
+from ..files.answers import KINDS, POLICY_KINDS, WVF_KINDS, Answer, Axes
 
 NEG_INF = float("-inf")
 #: Entries listed per section in the text report (the JSON report lists all).
@@ -111,7 +111,7 @@ class ValueComparison:
     max_error: float
     mean_error: float
     worst: dict
-    #: Per kind of entry (:func:`golemm_verify.reachability.entry_kinds`): count, beyond, max and mean |error|.
+    #: Per kind of entry (:func:`golemm_verify.core.reachability.entry_kinds`): count, beyond, max and mean |error|.
     breakdown: tuple = ()
     #: The entries beyond the tolerance, largest error first, at most :data:`BEYOND_LIMIT` of them.
     beyond_entries: tuple = ()
@@ -189,7 +189,7 @@ class Judgement:
 def evaluate_task_policy(world: World, task: Task, policy) -> np.ndarray:
     """``V^pi_M(s)`` of a deterministic joint policy ``policy[s]`` (Section 2), exactly.
 
-    The twin of :func:`golemm_verify.solve.evaluate_wvf_policy` for a task.  Returns an
+    The twin of :func:`golemm_verify.core.solve.evaluate_wvf_policy` for a task.  Returns an
     (S,) object array of Fractions, with ``float('-inf')`` where following ``pi``
     never terminates every agent (improper policies are unbounded from below).
     The chain ``s -> P(s, pi(s))`` is summed by pointer doubling: after ``k``
@@ -454,7 +454,7 @@ def goal_subset_report(world: World, goals: np.ndarray) -> dict:
     """What leaving out the joint goals outside ``goals`` means, under every reading of reachability.
 
     A left-out joint goal ``g`` counts as reachable when ``g in G_R(s, a)``
-    (Lemma 1) under the named reading (:mod:`golemm_verify.reachability`) for
+    (Lemma 1) under the named reading (:mod:`golemm_verify.core.reachability`) for
     some live joint state ``s``, action ``a``, where no kept joint goal assigns
     the agents live in ``s`` the same goals (``Q-bar(s, g, a)`` depends on ``g``
     only through them: terminated agents earn 0 under every goal, Definition 1).

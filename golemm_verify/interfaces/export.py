@@ -4,8 +4,8 @@ A *world spec* names a world the way ``golemm-verify export`` and
 ``golemm-verify compare`` take it:
 
 * ``named:NAME``: a named instance of the claim checks
-  (:data:`golemm_verify.claims.named.NAMED`), with its two tasks ``M1`` and ``M2``;
-* ``ring``, ``grid`` or ``random``: a builder of :mod:`golemm_verify.worlds`
+  (:data:`golemm_verify.instances.named.NAMED`), with its two tasks ``M1`` and ``M2``;
+* ``ring``, ``grid`` or ``random``: a builder of :mod:`golemm_verify.core.worlds`
   with its parameters (``ring_world(n_agents=..., ...)``) and tasks given by
   terminal rewards (default: the task ``golemm-verify solve`` uses);
 * anything else: the path of a world file.
@@ -24,10 +24,10 @@ from dataclasses import dataclass
 from fractions import Fraction
 from pathlib import Path
 
-from ..diameter import STATE_COUNT, default_penalty
-from ..errors import GolemmError
-from ..world import RewardBounds, Task, World
-from ..world_file import read_world_file, save_world
+from ..core.diameter import STATE_COUNT, default_penalty
+from ..core.errors import GolemmError
+from ..core.world import RewardBounds, Task, World
+from ..files.world_file import read_world_file, save_world
 
 BUILDERS = ("ring", "grid", "random")
 NAMED_PREFIX = "named:"
@@ -64,14 +64,14 @@ class SpecifiedWorld:
 
 
 def named_instances() -> tuple[str, ...]:
-    from ..claims.named import NAMED
+    from ..instances.named import NAMED
 
     return tuple(inst.name for inst in NAMED)
 
 
 def named_world(name: str) -> SpecifiedWorld:
     """The named claim instance ``name``: its world with the tasks ``M1`` and ``M2``."""
-    from ..claims.named import NAMED
+    from ..instances.named import NAMED
 
     found = [inst for inst in NAMED if inst.name == name]
     if not found:
@@ -91,7 +91,7 @@ def builtin_world(kind: str, params: dict, task_rewards: Sequence = (),
     every goal desirable (grid), every terminal reward 1 (ring), or rewards
     ``1, -1, ...`` per agent (random).
     """
-    from ..worlds import grid_task, grid_world, random_world, ring_world
+    from ..core.worlds import grid_task, grid_world, random_world, ring_world
 
     builders = {"ring": ring_world, "grid": grid_world, "random": random_world}
     if kind not in builders:

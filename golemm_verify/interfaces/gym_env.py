@@ -12,7 +12,7 @@ starts at ``s`` (an index or a label); by default the start is drawn uniformly
 from the joint states where no agent has terminated.
 
 >>> from golemm_verify import Task
->>> from golemm_verify.worlds import ring_world
+>>> from golemm_verify.core.worlds import ring_world
 >>> world = ring_world(n_agents=1, ring_size=3, goals=((0,),))
 >>> env = GolemmEnv(world, Task.from_rewards(world, [[5]]))
 >>> s, info = env.reset(options={"state": [(1, False)]})
@@ -29,7 +29,7 @@ from __future__ import annotations
 import gymnasium as gym
 from gymnasium import spaces
 
-from ..world import Task, World
+from ..core.world import Task, World
 from ._dynamics import Dynamics
 
 ENV_ID = "golemm-verify/World-v0"

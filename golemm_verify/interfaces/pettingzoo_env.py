@@ -13,7 +13,7 @@ agent's action may still change the others' transitions, and this view fixes
 it.  ``state()`` is the joint state index.
 
 >>> from golemm_verify import Task
->>> from golemm_verify.worlds import ring_world
+>>> from golemm_verify.core.worlds import ring_world
 >>> world = ring_world(n_agents=2, ring_size=3, goals=((0,), (1,)))
 >>> env = GolemmParallelEnv(world, Task.from_rewards(world, [[5], [2]]))
 >>> obs, infos = env.reset(options={"state": [(0, False), (2, False)]})
@@ -28,7 +28,7 @@ import numpy as np
 from gymnasium import spaces
 from pettingzoo import ParallelEnv
 
-from ..world import Task, World
+from ..core.world import Task, World
 from ._dynamics import Dynamics
 
 

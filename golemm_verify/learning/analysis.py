@@ -1,6 +1,6 @@
 """Analysis of stored experiment records: tables with 95 % confidence intervals, plots, markdown reports.
 
-Reads only the records of :func:`golemm_verify.learning.sweep.read_store`, keyed
+Reads only the records of :func:`golemm_verify.files.sweep.read_store`, keyed
 by job id, so a report is the same whether the sweep ran at once, resumed, in
 parallel or on a cluster.  The paper's numbers (Section 4, Appendix A.3) are
 quoted beside ours; plots use a log scale where the paper's do (Figure 3(a)).
@@ -17,8 +17,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import GolemmError
-from ..world_file import write_atomic
+from ..core.errors import GolemmError
+from ..files.world_file import write_atomic
 from .experiments import VARIANTS, Settings
 
 #: What Section 4 reports, quoted beside our numbers.

@@ -35,10 +35,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..reachability import JOINT, reachable_joint_goals
-from ..rewards import agent_reward_contributions, task_reward
-from ..solve import TaskSolution, WVFSolution, solve_task, solve_wvf
-from ..world import Task, World
+from ..core.reachability import JOINT, reachable_joint_goals
+from ..core.rewards import agent_reward_contributions, task_reward
+from ..core.solve import TaskSolution, WVFSolution, solve_task, solve_wvf
+from ..core.world import Task, World
 from . import kernels
 from .learners import LearningConfigError, _run_kernel, check_count, train
 from .simulator import start_states

@@ -2,7 +2,7 @@
 
 An experiment is its sweep (settings, goal counts, algorithms, runs per
 point) and one function, :func:`run_job`, that runs one setting and returns a
-record; :mod:`golemm_verify.learning.sweep` runs the jobs (resumable, parallel,
+record; :mod:`golemm_verify.files.sweep` runs the jobs (resumable, parallel,
 distributed) and :mod:`golemm_verify.learning.analysis` reads the records.
 Job ids read ``fig3a/goals=4/algorithm=gol/run=17``.
 
@@ -89,10 +89,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..arithmetic import as_fraction
-from ..diameter import default_penalty
-from ..errors import GolemmError
-from ..worlds import grid_joint_state_count, grid_task, grid_world
+from ..core.arithmetic import as_fraction
+from ..core.diameter import default_penalty
+from ..core.errors import GolemmError
+from ..core.worlds import grid_joint_state_count, grid_task, grid_world
+from ..files.sweep import Job
 from .evaluation import (
     GOL_CRITERIA,
     Oracle,
@@ -118,7 +119,6 @@ from .learners import (
 )
 from .simulator import Simulator
 from .storage import symmetry_label
-from .sweep import Job
 from .validation import _goal_rollout_states, explain_failure, goal_subset_covers_reachable, inferred_optimal
 
 EXPERIMENTS = ("fig3a", "fig3b", "fig4")
@@ -372,7 +372,7 @@ def _setting_fields(params: dict, run: RunSetup, state) -> dict:
 
 def run_fig3a_gol(params: dict, run: RunSetup) -> dict:
     """GOL under one step quota: learn the first task's WVF, then infer every task (Theorem 5)."""
-    from ..solve import solve_task
+    from ..core.solve import solve_task
 
     first = run.tasks[int(run.order[0])]
     oracle = Oracle.build(run.world, first, run.penalty)
@@ -448,7 +448,7 @@ def run_convergence(params: dict, run: RunSetup, task_index: int) -> dict:
         record["all_goals_optimal_at_end"] = bool(criterion_optimal(state, oracle, run.starts, "all-goals").all())
         record.update(_setting_fields(params, run, state))
         if params.get("penalty") is not None:
-            from ..solve import solve_task
+            from ..core.solve import solve_task
 
             solutions = [solve_task(run.world, t) for t in run.tasks]
             goal_set = state.goal_set

@@ -1,4 +1,4 @@
-"""The learners' hot loops, compiled with numba when it is installed (:mod:`golemm_verify._jit`).
+"""The learners' hot loops, compiled with numba when it is installed (:mod:`golemm_verify.core._jit`).
 
 Every kernel is a pure function of arrays: tables in, tables updated in place,
 and an explicit random state ``rng`` (one ``uint64``, advanced by SplitMix64)
@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .._jit import njit
+from ..core._jit import njit
 
 _GOLDEN = np.uint64(0x9E3779B97F4A7C15)
 _MIX1 = np.uint64(0xBF58476D1CE4E5B9)

@@ -11,7 +11,7 @@ parameter of :class:`LearningConfig` or of the learner:
 * **Penalty condition** (Algorithm 1, ``if s^i != s^i' in G \\ {g'}``): read as
   Definition 1's ``s^i != s^i' in G^i \\ {g'^i}``: agent ``i`` earns ``R~_min``
   when it terminates at a goal of its own other than its assigned ``g'^i``.
-  The extended reward table is :func:`golemm_verify.rewards.agent_reward_contributions`,
+  The extended reward table is :func:`golemm_verify.core.rewards.agent_reward_contributions`,
   the one the exact solver uses.
 * **The goal library** (Algorithm 1's input ``D_G``) is pre-filled with every
   joint goal ``G = G^1 x ... x G^n`` (the goal sets are part of the world,
@@ -74,8 +74,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .._jit import HAVE_NUMBA
-from ..errors import GolemmError, WorldTooLargeError
+from ..core._jit import HAVE_NUMBA
+from ..core.errors import GolemmError, WorldTooLargeError
 from . import kernels
 from .simulator import DEFAULT_LEARNER_BUDGET, Simulator, check_table_budget
 from .storage import StoragePlan, check_equivariant, storage_plan, task_plan

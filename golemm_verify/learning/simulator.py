@@ -3,7 +3,7 @@
 A :class:`Simulator` is built from a :class:`~golemm_verify.World` and a
 :class:`~golemm_verify.Task` (and, for goal-oriented learning, the penalty
 ``R~_min``) and holds nothing but arrays derived from them by the functions the
-exact solver uses (:func:`golemm_verify.rewards.agent_reward_contributions`), so
+exact solver uses (:func:`golemm_verify.core.rewards.agent_reward_contributions`), so
 "learned" and "exact" are about the identical MDP by construction:
 
 ``next_state[s, a]``          ``P(s, a)``; shape (S, A)
@@ -21,7 +21,7 @@ allows any placement of the agents).
 The step itself (:meth:`Simulator.step`) is what the compiled learners do
 inline; it is here for tests, adapters and readers.
 
->>> from golemm_verify.worlds import ring_world
+>>> from golemm_verify.core.worlds import ring_world
 >>> from golemm_verify import Task
 >>> w = ring_world(n_agents=1, ring_size=3, goals=((0,),), step_reward=-1)
 >>> sim = Simulator.build(w, Task.from_rewards(w, [[5]]), penalty=-20)
@@ -40,10 +40,10 @@ from fractions import Fraction
 
 import numpy as np
 
-from ..arithmetic import as_fraction
-from ..errors import GolemmError, InvalidTaskError, WorldTooLargeError
-from ..rewards import agent_reward_contributions, scale_for
-from ..world import Task, World
+from ..core.arithmetic import as_fraction
+from ..core.errors import GolemmError, InvalidTaskError, WorldTooLargeError
+from ..core.rewards import agent_reward_contributions, scale_for
+from ..core.world import Task, World
 
 #: Default cap, in bytes, on the tables a tabular learner allocates.
 DEFAULT_LEARNER_BUDGET = 4 * 2**30

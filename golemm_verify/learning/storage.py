@@ -26,7 +26,7 @@ The number of stored values is :attr:`StoragePlan.n_values`;
 :func:`predicted_value_count` gives the count the theory predicts from sizes
 alone, without building a plan.
 
->>> from golemm_verify.worlds import grid_world
+>>> from golemm_verify.core.worlds import grid_world
 >>> w = grid_world(width=2, height=2, goals=[(0, 0), (1, 1)])
 >>> [storage_plan(w, termination=t, homogeneity=h).n_values
 ...  for t, h in [(False, False), (True, False), (False, True), (True, True)]]
@@ -44,9 +44,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..claims.symmetry import permutation_taking
-from ..errors import NotHomogeneousError
-from ..world import World
+from ..core.errors import NotHomogeneousError
+from ..core.symmetry import permutation_taking
+from ..core.world import World
 
 
 @dataclass(frozen=True, eq=False)
@@ -111,7 +111,7 @@ def storage_plan(world: World, *, termination: bool = True, homogeneity: bool = 
 
     ``homogeneity=True`` needs a world whose agent permutations map joint
     states to joint states with identical goal sets; otherwise
-    :class:`~golemm_verify.errors.NotHomogeneousError` says why (the rewards'
+    :class:`~golemm_verify.core.errors.NotHomogeneousError` says why (the rewards'
     equivariance is checked by :func:`check_equivariant`).
     """
     n_s, n_g, n_a = world.n_states, world.n_joint_goals, world.n_actions
@@ -256,7 +256,7 @@ def agent_permutation_maps(world: World) -> dict[tuple[int, ...], tuple[np.ndarr
 
     ``state_map[s]`` is ``tau s``, the joint state in which agent ``i`` has
     agent ``sigma[i]``'s local state in ``s``; ``action_map[a]`` is ``tau a``.  Raises
-    :class:`~golemm_verify.errors.NotHomogeneousError` when a permuted joint
+    :class:`~golemm_verify.core.errors.NotHomogeneousError` when a permuted joint
     state is not a joint state or the dynamics are not equivariant,
     ``P(sigma s, sigma a) = sigma P(s, a)``.
     """

@@ -26,10 +26,10 @@ from fractions import Fraction
 
 import numpy as np
 
-from ..reachability import JOINT, entry_kinds, reachable_joint_goals
-from ..rewards import goal_reward_matrix, task_reward
-from ..solve import solve_task
-from ..world import Task, World
+from ..core.reachability import JOINT, entry_kinds, reachable_joint_goals
+from ..core.rewards import goal_reward_matrix, task_reward
+from ..core.solve import solve_task
+from ..core.world import Task, World
 from . import kernels
 from .evaluation import Oracle, goal_indices, greedy_optimal
 from .learners import GOLState, _run_kernel
@@ -39,7 +39,7 @@ def goal_subset_covers_reachable(world: World, goal_set: np.ndarray) -> bool:
     """Is zero-shot inference over the joint goals of ``goal_set`` ((G,) bool) as good as over all of ``G``?
 
     Yes when for every live ``s`` and action ``a`` every joint goal of ``G_R(s, a)`` (``joint`` reading,
-    :func:`golemm_verify.reachability.reachable_joint_goals`) agrees on the live agents' goals with a
+    :func:`golemm_verify.core.reachability.reachable_joint_goals`) agrees on the live agents' goals with a
     member of the subset: Theorem 6 makes their values (and Theorem 5's shifts) equal, so the max over the
     subset lies between ``max_{G_R}`` and ``max_G``, which are equal (Lemma 1).  A sufficient condition over
     every live state, hence over every start.
@@ -71,9 +71,9 @@ def zero_shot_q(world: World, wvf_q: np.ndarray, learned_task: Task, new_task: T
     Works on float arrays (learned tables) and on object arrays of Fractions
     (the exact WVF), in which case the result is exact.
 
-    >>> from golemm_verify.worlds import ring_world
-    >>> from golemm_verify.solve import solve_task, solve_wvf
-    >>> from golemm_verify.diameter import default_penalty
+    >>> from golemm_verify.core.worlds import ring_world
+    >>> from golemm_verify.core.solve import solve_task, solve_wvf
+    >>> from golemm_verify.core.diameter import default_penalty
     >>> w = ring_world(n_agents=2, ring_size=4, goals=((0, 2), (1,)))
     >>> m1, m2 = Task.from_rewards(w, [[1, 3], [2]]), Task.from_rewards(w, [[5, -5], [2]])
     >>> wvf = solve_wvf(w, m1, default_penalty(w, m1, m2))

@@ -1,0 +1,179 @@
+"""Exact rationals and their integer scaling.
+
+golemm-verify keeps every reward of a world as an exact rational.  The exact
+solver works on integers: all rewards of one solve are multiplied by the least
+common multiple of their denominators, value iteration runs on those integers
+(``int64`` when provably no overflow can occur, Python ``int`` objects otherwise),
+and results are divided back.  This is exact rational arithmetic, not a float
+approximation.
+
+Floats given by a user are read by their decimal meaning (``-0.01`` is
+``Fraction(-1, 100)``), not by their binary expansion.
+
+Text is read as a *bounded* rational: at most :data:`MAX_RATIONAL_TEXT`
+characters and a decimal exponent of magnitude at most :data:`MAX_EXPONENT`, so
+that a 15-byte string such as ``"-1e100000000"`` is refused at once instead of
+being expanded into a hundred-million-digit integer.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from collections.abc import Iterable
+from fractions import Fraction
+from numbers import Rational
+
+import numpy as np
+
+from .errors import GolemmError
+
+#: Relative tolerance at which float64 results are compared with exact ones.
+FLOAT_RTOL = 1e-9
+#: Absolute tolerance floor for values near zero.
+FLOAT_ATOL = 1e-9
+
+ARITHMETICS = ("float", "exact")
+
+#: Unit roundoff of float64 (half the machine epsilon): one rounding errs by at most this relative amount.
+FLOAT_UNIT_ROUNDOFF = 2.0**-53
+
+#: Longest text read as a rational number (characters).
+MAX_RATIONAL_TEXT = 200
+#: Largest magnitude of the decimal exponent of a rational given as text (``1e300`` is fine).
+MAX_EXPONENT = 400
+
+_RATIONAL = re.compile(
+    r"(?P<sign>[+-]?)(?:(?P<num>\d+)/(?P<den>\d+)|(?P<int>\d*)(?:\.(?P<frac>\d*))?(?:[eE](?P<exp>[+-]?\d+))?)"
+)
+
+
+def parse_rational_text(text: str) -> Fraction:
+    """A bounded rational from text: ``"-3/4"``, ``"-0.01"``, ``"2.5e-3"``, ``"10"``.
+
+    Refuses (with :class:`GolemmError`) text longer than :data:`MAX_RATIONAL_TEXT`
+    characters, exponents beyond :data:`MAX_EXPONENT`, a zero denominator and
+    anything that is not a finite rational, before any large integer is built.
+
+    >>> parse_rational_text("-2.5e-3")
+    Fraction(-1, 400)
+    >>> parse_rational_text("-1e100000000")
+    Traceback (most recent call last):
+    ...
+    golemm_verify.core.errors.GolemmError: the rational '-1e100000000' has the exponent 100000000, beyond the limit of 400
+    """
+    stripped = text.strip()
+    if len(stripped) > MAX_RATIONAL_TEXT:
+        raise GolemmError(
+            f"a rational number of {len(stripped)} characters is longer than the limit of {MAX_RATIONAL_TEXT}: "
+            f"{stripped[:20]!r}..."
+        )
+    match = _RATIONAL.fullmatch(stripped.replace("_", "x"))
+    if match is None or (match["num"] is None and not (match["int"] or match["frac"])):
+        raise GolemmError(f"cannot read {text!r} as a rational number")
+    if match["exp"] is not None and abs(int(match["exp"])) > MAX_EXPONENT:
+        raise GolemmError(
+            f"the rational {stripped!r} has the exponent {int(match['exp'])}, beyond the limit of {MAX_EXPONENT}"
+        )
+    try:
+        return Fraction(stripped)
+    except (ValueError, ZeroDivisionError) as exc:
+        raise GolemmError(f"cannot read {text!r} as a rational number ({exc})") from None
+
+
+def as_fraction(value: object) -> Fraction:
+    """Read ``value`` as an exact rational.
+
+    >>> as_fraction(-0.01)
+    Fraction(-1, 100)
+    >>> as_fraction("3/4")
+    Fraction(3, 4)
+    """
+    if isinstance(value, bool):
+        raise GolemmError(f"a reward must be a number, got the boolean {value!r}")
+    if isinstance(value, Fraction):
+        return value
+    if isinstance(value, (int, np.integer)):
+        return Fraction(int(value))
+    if isinstance(value, Rational):
+        return Fraction(value.numerator, value.denominator)
+    if isinstance(value, (float, np.floating)):
+        if not math.isfinite(float(value)):
+            raise GolemmError(f"a reward must be finite, got {value!r}")
+        return Fraction(repr(float(value)))
+    if isinstance(value, str):
+        return parse_rational_text(value)
+    try:  # sympy Rational and friends
+        return Fraction(int(value.p), int(value.q))  # type: ignore[attr-defined]
+    except AttributeError:
+        pass
+    raise GolemmError(f"cannot read {value!r} (type {type(value).__name__}) as a rational number")
+
+
+def common_denominator(values: Iterable[Fraction]) -> int:
+    """Least common multiple of the denominators of ``values`` (1 for none)."""
+    den = 1
+    for v in values:
+        den = math.lcm(den, v.denominator)
+    return den
+
+
+def check_arithmetic(arithmetic: str) -> str:
+    if arithmetic not in ARITHMETICS:
+        raise GolemmError(f"arithmetic must be one of {ARITHMETICS}, got {arithmetic!r}")
+    return arithmetic
+
+
+def to_fraction_array(numerators: np.ndarray, denominator: int) -> np.ndarray:
+    """Object array of :class:`Fraction` ``numerators / denominator``."""
+    flat = [Fraction(int(x), denominator) for x in np.asarray(numerators).ravel()]
+    out = np.empty(len(flat), dtype=object)
+    out[:] = flat
+    return out.reshape(np.shape(numerators))
+
+
+def to_numerators(values: np.ndarray) -> tuple[np.ndarray, int]:
+    """Python-int numerators over one common denominator of an array of Fractions (inverse of
+    :func:`to_fraction_array`), so that sums and maxima run on integers.
+
+    >>> to_numerators(np.array([Fraction(1, 2), Fraction(-1, 3)], dtype=object))
+    (array([3, -2], dtype=object), 6)
+    """
+    flat = np.asarray(values, dtype=object).ravel()
+    den = math.lcm(1, *{x.denominator for x in flat})
+    out = np.empty(len(flat), dtype=object)
+    out[:] = [x.numerator * (den // x.denominator) for x in flat]
+    return out.reshape(np.shape(values)), den
+
+
+def to_float_array(values: np.ndarray) -> np.ndarray:
+    """float64 copy of an array of floats or Fractions."""
+    return np.asarray(values, dtype=object).astype(np.float64)
+
+
+def is_exact(values: np.ndarray) -> bool:
+    """True for an object array (of Fractions), False for a float array."""
+    return np.asarray(values).dtype == object
+
+
+def float_error_bound(largest_reward, n_steps: int) -> float:
+    """Bound on ``|V_float(s) - V_exact(s)|`` of the float64 value iteration, for every state.
+
+    ``largest_reward`` is ``R``, the largest ``|team reward|`` of one step (terminal
+    rewards included) and ``n_steps`` is ``L``, the sweeps of the value iteration
+    (each sweep adds one step to the paths a value sums; take the larger of the
+    float and the exact solve's sweeps when both are known).  Each
+    reward is rounded once (error <= ``2 u R``) and sweep ``k`` adds a reward to a
+    value of magnitude <= ``(k - 1) R`` (error <= ``u k R``), so after ``L`` sweeps
+    the error is at most ``u R sum_k (k + 2) = u R L (L + 5) / 2`` with
+    ``u = 2**-53`` (taken 1% larger for second-order terms).  It is absolute: a
+    value much smaller than ``R`` (rewards spanning many orders of magnitude) can
+    be off by 100% of itself.
+
+    >>> float_error_bound(10**12, 3) > 1 / 998244353   # V* = -1/998244353 may come out as 0.0
+    True
+    >>> float_error_bound(1, 10) < 1e-13
+    True
+    """
+    L = max(int(n_steps), 1)
+    return 1.01 * FLOAT_UNIT_ROUNDOFF * float(abs(Fraction(largest_reward))) * L * (L + 5) / 2
