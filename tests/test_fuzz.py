@@ -757,7 +757,7 @@ def test_schema_accepts_every_valid_world_file():
     import jsonschema
 
     validator = jsonschema.Draft202012Validator(world_schema())
-    pinned = Path(__file__).resolve().parents[1] / "golemm_verify" / "claims" / "pinned"
+    pinned = Path(__file__).resolve().parents[1] / "golemm_verify" / "instances" / "pinned"
     for path in sorted(pinned.glob("*.world.json")):
         assert list(validator.iter_errors(json.loads(path.read_text()))) == [], path
     doc = json.loads(next(iter(sorted(pinned.glob("*.world.json")))).read_text())

@@ -362,7 +362,7 @@ def _claims() -> list[Claim]:
             "Section 3.1, Definition 1; used in the proofs of Theorem 2, Lemma 7, Theorem 5", W.DEF1,
             "with R~_min = n((R_min - R_max) D + R_min) and D read as " + reading + ": mastery for every optimal "
             "JWP (thm-2-every), Lemma 7's separation and Theorem 5 (proof form) all hold",
-            (VALID_WORLD,), f"D: {reading} (see golemm_verify.core.diameter)",
+            (VALID_WORLD,), f"D: {reading} (see golemm_verify.diameter)",
             make_bound_suffices(f"def-1-bound-{reading}", reading, penalty_checks), naive_penalty_rule,
             family="Definition 1 penalty",
         ))

@@ -119,7 +119,7 @@ def _self_loop() -> tuple[World, Task, Task]:
 
 
 def _pinned(file_name: str) -> Callable[[], tuple[World, Task, Task]]:
-    """A counterexample found by the search (seed 0), saved as a world file under ``claims/pinned/``."""
+    """A counterexample found by the search (seed 0), saved as a world file under ``instances/pinned/``."""
 
     def build():
         from importlib import resources
