@@ -29,7 +29,8 @@ VIOLATED_IDS = [c.id for c in REGISTRY if c.expected == VIOLATED]
 @pytest.mark.parametrize("claim_id", CLAIM_IDS)
 def test_named_instances_agree_with_the_recorded_verdict(claim_id):
     claim = get_claim(claim_id)
-    verdicts = {inst.name: claim.check(named_context(inst, claim.instance_kind)) for inst in named_for(claim.instance_kind)}
+    verdicts = {inst.name: claim.check(named_context(inst, claim.instance_kind))
+                for inst in named_for(claim.instance_kind)}
     assert verdicts, f"{claim_id} has no named instance"
     if claim.expected == HOLDS:
         failing = {name: v.witness for name, v in verdicts.items() if not v.holds}

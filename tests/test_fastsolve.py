@@ -402,7 +402,8 @@ def test_kernels_run_as_plain_python_and_say_so(block, env):
 
 def test_no_fallback_warning_with_numba():
     """The warning is the fallback's alone: an ordinary import (numba installed) is silent."""
-    code = "import warnings; warnings.simplefilter('error'); import golemm_verify.core.fastsolve, golemm_verify.learning"
+    code = ("import warnings; warnings.simplefilter('error'); import golemm_verify.core.fastsolve, "
+            "golemm_verify.learning")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300,
                          env={k: v for k, v in os.environ.items() if k != "GOLEMM_NO_NUMBA"})
     assert out.returncode == 0, out.stderr

@@ -9,7 +9,7 @@ from .registry import REGISTRY
 
 
 def render_theorem_doc(claim: Claim, exhaustive: dict | None = None) -> str:
-    """The page of ``claim``; ``exhaustive`` (scope records, see :func:`golemm_verify.claims.reports.load_exhaustive_records`)
+    """The page of ``claim``; ``exhaustive`` (scope records: :func:`.reports.load_exhaustive_records`)
     adds the largest scope in which it holds exhaustively."""
     siblings = [c for c in REGISTRY if c.family == claim.family and c.id != claim.id]
     lines = [f"# `{claim.id}`: {claim.title}", "", f"**Location:** {claim.location}", "",

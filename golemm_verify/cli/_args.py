@@ -177,7 +177,7 @@ def attach_negative_values(argv: list[str]) -> list[str]:
     return out
 
 
-# ====================================================================== worlds given by spec (compare, export, crosscheck)
+# ====================================================================== worlds by spec (compare, export, crosscheck)
 #: Builder options: option dest -> (keyword of the builder, builders it applies to).
 BUILDER_OPTIONS = {
     "agents": ("n_agents", ("ring", "grid", "random")),

@@ -57,10 +57,10 @@ def parse_rational_text(text: str) -> Fraction:
 
     >>> parse_rational_text("-2.5e-3")
     Fraction(-1, 400)
-    >>> parse_rational_text("-1e100000000")
+    >>> parse_rational_text("-1e100000000")  # doctest: +ELLIPSIS
     Traceback (most recent call last):
     ...
-    golemm_verify.core.errors.GolemmError: the rational '-1e100000000' has the exponent 100000000, beyond the limit of 400
+    golemm_verify.core.errors.GolemmError: the rational '-1e100000000' has the exponent 100000000, beyond ...
     """
     stripped = text.strip()
     if len(stripped) > MAX_RATIONAL_TEXT:

@@ -692,7 +692,7 @@ def _confirm(world: World, cfg: _Config, spec: _Spec, *, restricted: bool) -> No
     ]
     for wanted, check, what in checks:
         if wanted and not check(world):  # pragma: no cover - would be a bug
-            raise GolemmError(f"golemm_verify.instances.strategies bug: the drawn world lacks {what}: {world.description}")
+            raise GolemmError(f"{__name__} bug: the drawn world lacks {what}: {world.description}")
 
 
 def worlds(

@@ -150,7 +150,7 @@ def steps_bound(lay: Layers) -> int:
 # ====================================================================== rewards
 @dataclass(frozen=True)
 class ScaledRewards:
-    """Definition 1's per-agent rewards as int64 numerators over ``denominator`` (as :mod:`golemm_verify.core.rewards`)."""
+    """Definition 1's per-agent rewards as int64 numerators over ``denominator`` (as :mod:`..rewards`)."""
 
     denominator: int
     scale: int  # background numerators are multiplied by this

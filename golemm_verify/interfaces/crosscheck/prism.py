@@ -82,7 +82,7 @@ def storm_problem(world: World, task: Task, *, kind: str = "task", penalty=None,
     if (cost < 0).any():
         if oracle_values is None:
             raise GolemmError(f"{world.name}: a positive background reward leaves a negative cost under the credit "
-                              "shift; pass the oracle's values as the potential (see golemm_verify.interfaces.crosscheck)")
+                              "shift; pass the oracle's values as the potential (see golemm_verify.crosscheck)")
         values = np.asarray(oracle_values, dtype=object).reshape(world.n_states, n_goals)
         psi = np.array([[int(Fraction(v) * den) if (Fraction(v) * den).denominator == 1 else None
                          for v in row] for row in values], dtype=object)
