@@ -8,8 +8,8 @@ that gives a different verdict makes ``golemm-verify check`` exit non-zero.
 
 from __future__ import annotations
 
-from ..diameter import DIAMETER, LONGEST_PROPER_PATH, LONGEST_SIMPLE_PATH, STATE_COUNT
-from ..reachability import INDIVIDUAL, JOINT, JOINT_AT_NEXT
+from ..core.diameter import DIAMETER, LONGEST_PROPER_PATH, LONGEST_SIMPLE_PATH, STATE_COUNT
+from ..core.reachability import INDIVIDUAL, JOINT, JOINT_AT_NEXT
 from . import wording as W
 from .base import HOLDS, VIOLATED, Claim
 from .generalisation import (
@@ -514,7 +514,7 @@ if len(_BY_ID) != len(REGISTRY):  # pragma: no cover - guards the registry's own
 
 def get_claim(claim_id: str) -> Claim:
     """The claim with id ``claim_id``; unknown ids raise with the list of known ones."""
-    from ..errors import GolemmError
+    from ..core.errors import GolemmError
 
     if claim_id not in _BY_ID:
         raise GolemmError(f"unknown claim {claim_id!r}; known claims: {', '.join(_BY_ID)}")
