@@ -124,6 +124,43 @@ def check_arithmetic(arithmetic: str) -> str:
     return arithmetic
 
 
+#: The signed integer dtypes the world's tables are stored in, smallest first.
+INT_DTYPES = (np.int8, np.int16, np.int32, np.int64)
+
+
+def smallest_int_dtype(low: int, high: int):
+    """The smallest of :data:`INT_DTYPES` holding every integer in ``[low, high]``, or None beyond int64.
+
+    >>> smallest_int_dtype(-1, 0), smallest_int_dtype(0, 2**31), smallest_int_dtype(0, 2**63)
+    (<class 'numpy.int8'>, <class 'numpy.int64'>, None)
+    """
+    for dtype in INT_DTYPES:
+        info = np.iinfo(dtype)
+        if info.min <= low and high <= info.max:
+            return dtype
+    return None
+
+
+def compact_integers(values: np.ndarray, *, symmetric: bool = False) -> np.ndarray:
+    """``values`` (an integer array) in :func:`smallest_int_dtype` of its own extremes, never wrapped.
+
+    ``symmetric`` picks the dtype for ``[-m, m]`` with ``m`` the largest magnitude, so that negating or
+    taking the absolute value of an entry cannot overflow (int8 then holds -127..127, never -128).
+    Arrays whose values exceed int64, or that are not integer arrays, are returned unchanged.
+    """
+    values = np.asarray(values)
+    if values.dtype.kind not in "iu":
+        return values
+    if values.size == 0:
+        return np.ascontiguousarray(values, dtype=np.int64)
+    low, high = int(values.min()), int(values.max())
+    if symmetric:
+        high = max(high, -low)
+        low = -high
+    dtype = smallest_int_dtype(low, high)
+    return values if dtype is None else np.ascontiguousarray(values, dtype=dtype)
+
+
 def to_fraction_array(numerators: np.ndarray, denominator: int) -> np.ndarray:
     """Object array of :class:`Fraction` ``numerators / denominator``."""
     flat = [Fraction(int(x), denominator) for x in np.asarray(numerators).ravel()]

@@ -32,7 +32,8 @@ from functools import cached_property
 
 import numpy as np
 
-from .arithmetic import as_fraction, common_denominator, to_fraction_array
+from ._jit import HAVE_NUMBA, njit
+from .arithmetic import as_fraction, common_denominator, compact_integers, smallest_int_dtype, to_fraction_array
 from .errors import (
     GoalNotAbsorbingError,
     InvalidTaskError,
@@ -74,6 +75,12 @@ class World:
     description: str = ""
 
     def __post_init__(self) -> None:
+        # compact storage, never wrapped: int32 successors where they fit, rewards in the smallest dtype of
+        # their largest magnitude (int8 for the usual small step costs), before the checks read them
+        if isinstance(self.next_state, np.ndarray) and self.next_state.dtype.kind in "iu":
+            object.__setattr__(self, "next_state", _successor_table(self.next_state))
+        if isinstance(self.reward_numerator, np.ndarray):
+            object.__setattr__(self, "reward_numerator", compact_integers(self.reward_numerator, symmetric=True))
         validate_world(self)
 
     # ----------------------------------------------------------------- factories
@@ -108,7 +115,7 @@ class World:
         except (TypeError, ValueError) as exc:
             raise MalformedWorldError(f"goals must be lists of local-state indices: {exc}") from exc
         js = _int_array(joint_states, "joint_states", ndim=2)
-        ns = _int_array(next_state, "next_state", ndim=2)
+        ns = _int_array(next_state, "next_state", ndim=2, keep_dtype=True)
         if isinstance(background_reward, np.ndarray) and background_reward.dtype != object:
             rewards = background_reward
         else:
@@ -194,9 +201,11 @@ class World:
 
         The smallest signed integer dtype that holds every goal index (int8 up to 127 goals per agent).
         """
-        most = max(len(g) for g in self.goals)
-        dtype = np.int8 if most <= 127 else np.int16 if most <= 2**15 - 1 else np.int64
+        dtype = smallest_int_dtype(-1, max(len(g) for g in self.goals))
         out = np.empty((*self.next_state.shape, self.n_agents), dtype=dtype)
+        if HAVE_NUMBA:
+            _terminates_at_rows(self.next_state, self.terminated, self.goal_index, out)
+            return out
         for rows in state_chunks(self):
             out[rows] = np.where(self.terminated[rows, None, :], -1, self.goal_index[self.next_state[rows]])
         return out
@@ -282,7 +291,7 @@ def _scale_rewards(rewards: np.ndarray) -> tuple[np.ndarray, int]:
     if rewards.dtype.kind in "iu":  # the extremes, not one Python int per entry
         if rewards.size and max(int(rewards.max()), -int(rewards.min())) >= 2**62:
             return rewards.astype(object), 1
-        return rewards.astype(np.int64, copy=False), 1
+        return compact_integers(rewards, symmetric=True), 1
     flat = rewards.ravel()
     if rewards.dtype.kind == "f":
         distinct, inverse = np.unique(flat, return_inverse=True)
@@ -302,7 +311,7 @@ def _scale_rewards(rewards: np.ndarray) -> tuple[np.ndarray, int]:
     if max((abs(x) for x in nums), default=0) >= 2**62:
         table = np.array(nums, dtype=object)
     else:
-        table = np.array(nums, dtype=np.int64)
+        table = compact_integers(np.array(nums, dtype=np.int64), symmetric=True)
     return table[inverse].reshape(rewards.shape), den
 
 
@@ -424,6 +433,9 @@ def _payable_background_extremes(world: World) -> list[Fraction]:
     """The smallest and largest background reward actually paid (as :func:`_payable_mask`; none if nothing
     is paid), chunk by chunk."""
     nums = np.asarray(world.reward_numerator)
+    if HAVE_NUMBA and nums.dtype != object:
+        found, low, high = _payable_extremes(world.terminated, world.terminates_at, nums)
+        return [Fraction(int(x), world.reward_denominator) for x in (low, high)] if found else []
     low = high = None
     for rows in state_chunks(world):
         paid = nums[rows][~world.terminated[rows, None, :] & (world.terminates_at[rows] < 0)]
@@ -520,10 +532,16 @@ def check_size(
     max_joint_states: int = MAX_JOINT_STATES,
     memory_budget: int | None = None,
     what: str = "world",
+    reward_bytes: int = 8,
 ) -> None:
-    """Refuse, before allocation, a world whose tables would not fit in memory."""
+    """Refuse, before allocation, a world whose tables would not fit in memory.
+
+    The tables as :class:`World` stores them: ``next_state`` (4 bytes per (s, a) as int32, 8 from 2**31
+    joint states), and per agent a background numerator of ``reward_bytes`` (8 unless the caller knows its
+    rewards' compact dtype, as the cell builders do) and a ``terminates_at`` byte.
+    """
     memory_budget = DEFAULT_MEMORY_BUDGET if memory_budget is None else memory_budget
-    table_bytes = n_states * n_actions * (8 + 8 * max(n_agents, 1))
+    table_bytes = n_states * n_actions * ((4 if n_states < 2**31 else 8) + (reward_bytes + 1) * max(n_agents, 1))
     if n_states > max_joint_states:
         raise WorldTooLargeError(
             f"{what}: {n_states:,} joint states exceed the limit of {max_joint_states:,}; "
@@ -557,7 +575,14 @@ def validate_world(world: World) -> None:
     _check_cycles_negative(world)
 
 
-def _int_array(x, what: str, ndim: int) -> np.ndarray:
+def _successor_table(next_state: np.ndarray) -> np.ndarray:
+    """``next_state`` as int32 when its values fit (fewer than 2**31 joint states), else unchanged in int64."""
+    if next_state.size and (int(next_state.min()) < -(2**31) or int(next_state.max()) >= 2**31):
+        return np.ascontiguousarray(next_state, dtype=np.int64) if next_state.dtype.kind == "i" else next_state
+    return np.ascontiguousarray(next_state, dtype=np.int32)
+
+
+def _int_array(x, what: str, ndim: int, keep_dtype: bool = False) -> np.ndarray:
     try:
         arr = np.asarray(x)
     except Exception as exc:  # ragged input
@@ -569,6 +594,8 @@ def _int_array(x, what: str, ndim: int) -> np.ndarray:
             raise MalformedWorldError(f"{what} must hold integers, got dtype {arr.dtype}")
     if arr.ndim != ndim:
         raise MalformedWorldError(f"{what} must be a {ndim}-d table, got shape {arr.shape}")
+    if keep_dtype and arr.dtype.kind in "iu":  # no int64 copy of a table World compacts anyway
+        return np.ascontiguousarray(arr)
     return np.ascontiguousarray(arr, dtype=np.int64)
 
 
@@ -613,9 +640,8 @@ def _check_tables(world: World) -> None:
         raise MalformedWorldError(
             f"next_state must have shape (S, A) = ({js.shape[0]}, {n_actions}), got {ns.shape}"
         )
-    out = (ns < 0) | (ns >= js.shape[0])
-    if out.any():
-        s, a = (int(x) for x in np.argwhere(out)[0])
+    if ns.size and (int(ns.min()) < 0 or int(ns.max()) >= js.shape[0]):  # the extremes first: no (S, A) mask
+        s, a = (int(x) for x in np.argwhere((ns < 0) | (ns >= js.shape[0]))[0])
         raise TransitionOutOfRangeError(
             f"next_state[{s}, {a}] = {int(ns[s, a])} is not a joint state index (0..{js.shape[0] - 1})",
             witness=(s, a, int(ns[s, a])),
@@ -653,19 +679,24 @@ def _first_where(world: World, mask_of) -> tuple[int, ...] | None:
 def _check_goals_absorbing(world: World) -> None:
     term = world.terminated  # (S, n)
     js, ns = world.joint_states, world.next_state
-    first = _first_where(world, lambda r: term[r, None, :] & (js[ns[r]] != js[r, None, :]))
+    rn = np.asarray(world.reward_numerator)
+    if HAVE_NUMBA and rn.dtype != object:
+        found = _first_not_absorbing(ns, js, term, rn)
+        moved, earned = found[:3], found[3:]
+        first, first_earned = (None if moved[0] < 0 else moved), (None if earned[0] < 0 else earned)
+    else:
+        first = _first_where(world, lambda r: term[r, None, :] & (js[ns[r]] != js[r, None, :]))
+        first_earned = None if first is not None else _first_where(world, lambda r: term[r, None, :] & (rn[r] != 0))
     if first is not None:
-        s, a, i = first
+        s, a, i = (int(x) for x in first)
         raise GoalNotAbsorbingError(
             f"goals are not absorbing: agent {i} has terminated at {world.state_label(s)[i]!r} "
             f"in joint state {world.state_label(s)} but action {world.action_label(a)} moves it to "
             f"{world.state_label(int(world.next_state[s, a]))[i]!r}",
             witness=(s, a, i),
         )
-    rn = np.asarray(world.reward_numerator)
-    first = _first_where(world, lambda r: term[r, None, :] & (rn[r] != 0))
-    if first is not None:
-        s, a, i = first
+    if first_earned is not None:
+        s, a, i = (int(x) for x in first_earned)
         r = Fraction(int(world.reward_numerator[s, a, i]), world.reward_denominator)
         raise GoalNotAbsorbingError(
             f"goals are not absorbing: agent {i} has terminated in joint state "
@@ -677,6 +708,9 @@ def _check_goals_absorbing(world: World) -> None:
 def can_terminate(world: World) -> np.ndarray:
     """(S,) bool: some action sequence from ``s`` terminates every agent."""
     ok = world.all_terminated.copy()
+    if HAVE_NUMBA:
+        _can_terminate_rows(world.next_state, ok)
+        return ok
     while True:
         new = ok | ok[world.next_state].any(axis=1)
         if (new == ok).all():
@@ -739,6 +773,8 @@ def _every_cycle_edge_negative(world: World) -> bool:
     rn = np.asarray(world.reward_numerator)
     if rn.dtype == object or world.n_agents * max(int(rn.max(initial=0)), -int(rn.min(initial=0))) >= 2**62:
         return False  # sums could overflow int64: the exact path below
+    if HAVE_NUMBA:
+        return not _some_live_edge_nonnegative(world.next_state, world.all_terminated, world.terminates_at, rn)
     live = ~world.all_terminated
     for rows in state_chunks(world):
         edge = live[rows, None] & live[world.next_state[rows]] & (world.terminates_at[rows] < 0).all(axis=2)
@@ -775,3 +811,95 @@ def _find_nonnegative_cycle(src, dst, weight, comp) -> list[int] | None:
     except nx.NetworkXError:
         return None
     return [int(x) for x in cycle if x != source]
+
+
+# ====================================================================== compiled checks
+# One pass over the compact tables each, no temporaries; without numba the numpy chunks above run instead
+# (the reference: tests/test_fast_build.py compares both, witnesses included).
+@njit
+def _terminates_at_rows(next_state, terminated, goal_index, out):  # pragma: no cover - compiled
+    """:attr:`World.terminates_at` into ``out`` (S, A, n)."""
+    for s in range(next_state.shape[0]):
+        for a in range(next_state.shape[1]):
+            s2 = next_state[s, a]
+            for i in range(terminated.shape[1]):
+                out[s, a, i] = -1 if terminated[s, i] else goal_index[s2, i]
+
+
+@njit
+def _first_not_absorbing(next_state, joint_states, terminated, reward_numerator):  # pragma: no cover - compiled
+    """First ``(s, a, i)`` (row-major) where a terminated agent moves, then the first where one earns
+    a nonzero background reward; ``-1`` triples where there is none."""
+    move = (-1, -1, -1)
+    earn = (-1, -1, -1)
+    for s in range(next_state.shape[0]):
+        for a in range(next_state.shape[1]):
+            s2 = next_state[s, a]
+            for i in range(terminated.shape[1]):
+                if not terminated[s, i]:
+                    continue
+                if move[0] < 0 and joint_states[s2, i] != joint_states[s, i]:
+                    move = (s, a, i)
+                if earn[0] < 0 and reward_numerator[s, a, i] != 0:
+                    earn = (s, a, i)
+            if move[0] >= 0:
+                return move[0], move[1], move[2], earn[0], earn[1], earn[2]
+    return move[0], move[1], move[2], earn[0], earn[1], earn[2]
+
+
+@njit
+def _can_terminate_rows(next_state, ok):  # pragma: no cover - compiled
+    """:func:`can_terminate` in place (``ok`` starts as "all terminated"), Gauss-Seidel sweeps to the fixpoint."""
+    changed = True
+    while changed:
+        changed = False
+        for s in range(next_state.shape[0]):
+            if ok[s]:
+                continue
+            for a in range(next_state.shape[1]):
+                if ok[next_state[s, a]]:
+                    ok[s] = True
+                    changed = True
+                    break
+
+
+@njit
+def _some_live_edge_nonnegative(next_state, all_terminated, terminates_at, reward_numerator):  # pragma: no cover
+    """Some edge between live joint states on which nobody terminates has team reward >= 0 (int64 sums;
+    the caller checked they cannot overflow)."""
+    for s in range(next_state.shape[0]):
+        if all_terminated[s]:
+            continue
+        for a in range(next_state.shape[1]):
+            if all_terminated[next_state[s, a]]:
+                continue
+            team = 0
+            nobody = True
+            for i in range(terminates_at.shape[2]):
+                if terminates_at[s, a, i] >= 0:
+                    nobody = False
+                    break
+                team += np.int64(reward_numerator[s, a, i])
+            if nobody and team >= 0:
+                return True
+    return False
+
+
+@njit
+def _payable_extremes(terminated, terminates_at, reward_numerator):  # pragma: no cover - compiled
+    """``(found, low, high)``: the extremes of the background rewards actually paid (:func:`_payable_mask`)."""
+    found = False
+    low = np.int64(0)
+    high = np.int64(0)
+    for s in range(terminates_at.shape[0]):
+        for a in range(terminates_at.shape[1]):
+            for i in range(terminates_at.shape[2]):
+                if terminated[s, i] or terminates_at[s, a, i] >= 0:
+                    continue
+                x = np.int64(reward_numerator[s, a, i])
+                if not found or x < low:
+                    low = x
+                if not found or x > high:
+                    high = x
+                found = True
+    return found, low, high

@@ -48,10 +48,34 @@ BUILDS = [
 def test_worlds_identical_with_compiled_and_numpy_conflict_rule(name, build, monkeypatch):
     import golemm_verify.worlds._moves as moves
 
+    monkeypatch.setattr(tables_module, "HAVE_NUMBA", False)  # the chunked path, which calls resolve_moves
     monkeypatch.setattr(moves, "SMALL", 0)  # the compiled kernel even on small worlds
     fast = _tables(build())
     monkeypatch.setattr(tables_module, "resolve_moves", resolve_moves_numpy)
     assert _same(fast, _tables(build())), name
+
+
+@pytest.mark.parametrize("name,build", BUILDS, ids=[b.values[0] if hasattr(b, "values") else b[0] for b in BUILDS])
+def test_fused_successor_kernel_and_compiled_checks_equal_the_numpy_reference(name, build, monkeypatch):
+    """The default build (``_cell_successors``: conflict rule and state lookup fused, compiled validity checks
+    and ``terminates_at``) gives the tables, dtypes and derived tables of the numpy reference path."""
+    import golemm_verify.world as world_module
+
+    def unused(*args):
+        raise AssertionError("the fused kernel handed over to the reference path")
+
+    with monkeypatch.context() as patch:
+        patch.setattr(tables_module, "_next_local", unused)
+        fast = build()
+    monkeypatch.setattr(tables_module, "HAVE_NUMBA", False)
+    monkeypatch.setattr(tables_module, "resolve_moves", resolve_moves_numpy)
+    monkeypatch.setattr(world_module, "HAVE_NUMBA", False)
+    reference = build()
+    assert _same(_tables(fast), _tables(reference)), name
+    assert fast.terminates_at.dtype == reference.terminates_at.dtype
+    assert np.array_equal(fast.terminates_at, reference.terminates_at)
+    assert world_module.RewardBounds.of(fast) == world_module.RewardBounds.of(reference)
+    assert np.array_equal(world_module.can_terminate(fast), world_module.can_terminate(reference))
 
 
 def test_comparison_fails_with_a_wrong_conflict_rule(monkeypatch):
@@ -66,6 +90,7 @@ def test_comparison_fails_with_a_wrong_conflict_rule(monkeypatch):
         out[swap] = targets[swap]
         return out
 
+    monkeypatch.setattr(tables_module, "HAVE_NUMBA", False)
     monkeypatch.setattr(tables_module, "resolve_moves", swaps_allowed)
     assert not _same(reference, _tables(build()))
 
@@ -101,21 +126,27 @@ def test_chunked_build_and_checks_give_the_same_world(name, build, monkeypatch):
     assert world_module.RewardBounds.of(reference) == world_module.RewardBounds.of(again)
 
 
-@pytest.mark.parametrize("chunk", [1, 2**22])
-def test_chunked_checks_name_the_first_violation(chunk, monkeypatch):
-    """The first offending (s, a, i) in row-major order, whatever the chunking: a goal that moves at s = 2
-    and at s = 3 is reported at s = 2; a non-negative cycle edge found past the first chunk is still found."""
+@pytest.mark.parametrize("chunk,compiled", [(1, False), (2**22, False), (2**22, True)])
+def test_chunked_checks_name_the_first_violation(chunk, compiled, monkeypatch):
+    """The first offending (s, a, i) in row-major order, whatever the chunking and compiled or not: a goal that
+    moves at s = 2 and at s = 3 is reported at s = 2, a terminated agent paid at s = 2 and 3 likewise; a
+    non-negative cycle edge found past the first chunk is still found."""
     import golemm_verify.world as world_module
     from golemm_verify.errors import GoalNotAbsorbingError, NonNegativeCycleError
     from golemm_verify.world import World
 
     monkeypatch.setattr(world_module, "CHECK_CHUNK", chunk)
+    monkeypatch.setattr(world_module, "HAVE_NUMBA", world_module.HAVE_NUMBA and compiled)
     tables = dict(name="w", local_states=[[0, 1, 2, 3]], actions=[["x", "y"]], goals=[[2, 3]],
                   joint_states=[[0], [1], [2], [3]], background_reward=np.full((4, 2, 1), -1))
     rewards = np.full((4, 2, 1), -1)
     rewards[2:] = 0
     with pytest.raises(GoalNotAbsorbingError, match=r"\(2,\) but action \('y',\) moves it to 3"):
         World.from_tables(**{**tables, "background_reward": rewards}, next_state=[[2, 1], [2, 0], [2, 3], [2, 3]])
+    paid = rewards.copy()
+    paid[2, 1, 0] = paid[3, 0, 0] = -1  # terminated agents earning: the first is (2, 1)
+    with pytest.raises(GoalNotAbsorbingError, match=r"\(2,\) but earns -1 under action \('y',\)"):
+        World.from_tables(**{**tables, "background_reward": paid}, next_state=[[2, 1], [2, 0], [2, 2], [3, 3]])
     with pytest.raises(NonNegativeCycleError, match=r"team reward >= 0"):
         cycle = rewards.copy()
         cycle[1, 1, 0] = 5  # 0 -> 1 -> 0 pays -1 + 5 > 0

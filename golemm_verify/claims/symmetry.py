@@ -164,7 +164,8 @@ def asymmetric_policy(ctx: Context) -> np.ndarray:
     from .base import CLAIM_METHOD
 
     world = ctx.world
-    rewards = np.asarray(world.reward_numerator).copy()
+    rewards = np.asarray(world.reward_numerator)
+    rewards = rewards.astype(object if rewards.dtype == object else np.int64)  # x3 must not wrap a compact dtype
     rewards[:, :, 0] = np.where(rewards[:, :, 0] < 0, rewards[:, :, 0] * 3, rewards[:, :, 0])
     skewed = World(
         name=f"{world.name} (agent 0 costs x3)", local_states=world.local_states, actions=world.actions,

@@ -1,7 +1,9 @@
 """Compiled inner loops of the layered solver (numba through :func:`golemm_verify._jit.njit`).
 
 Every kernel works on one *value dtype*: ``int64`` numerators (exact mode) or
-``float64`` (float mode).  Rewards are always summed as ``int64`` numerators and
+``float64`` (float mode).  The world's tables come in their compact dtypes (``next_state``
+int32, background numerators as small as int8, :class:`~golemm_verify.world.World`); every
+reward is widened to ``int64`` before it is scaled.  Rewards are always summed as ``int64`` numerators and
 converted once per ``(s, g, a)`` by :func:`to_value`, exactly as the plain solver
 converts its integer team-reward table (``float64(r) / den``), so that both
 solvers add the same floats in the same order.
@@ -49,7 +51,7 @@ def step_reward(s, a, digits, live_mask, term_at, background, scale, goal_reward
         if k >= 0:
             r += goal_reward[i, k] if (k == digits[i] or digits[i] < 0) else penalty
         else:
-            r += background[s, a, i] * scale
+            r += np.int64(background[s, a, i]) * scale
     return r
 
 
@@ -85,7 +87,7 @@ def layer_edges(states, next_state, mask, pos, layer_mask, background, scale, de
             if mask[s2] == layer_mask and s2 != s:
                 r = 0
                 for i in range(background.shape[2]):
-                    r += background[s, a, i] * scale
+                    r += np.int64(background[s, a, i]) * scale
                 if r > 0:
                     positive = True
                 t = pos[s2]

@@ -166,10 +166,11 @@ def scaled_rewards(world: World, task: Task, penalty: Fraction) -> ScaledRewards
     background = np.asarray(world.reward_numerator)
     if background.dtype == object:
         raise UnsupportedBySolverError(f"{world.name}: background rewards exceed int64")
-    largest_bg = int(np.abs(background).max(initial=0)) * scale
+    magnitude = [max(int(background[:, :, i].max(initial=0)), -int(background[:, :, i].min(initial=0))) * scale
+                 for i in range(world.n_agents)]  # the extremes: no np.abs copy of the table
+    largest_bg = max(magnitude, default=0)
     per_agent = [max([largest_bg, abs(pen)] + [abs(r) for r in row]) for row in rows]
-    bound = sum(max(int(np.abs(background[:, :, i]).max(initial=0)) * scale, abs(pen),
-                    *(abs(r) for r in rows[i])) for i in range(world.n_agents))
+    bound = sum(max(magnitude[i], abs(pen), *(abs(r) for r in rows[i])) for i in range(world.n_agents))
     if max(per_agent) * world.n_agents >= 2**61 or bound * (world.n_states + 1) >= 2**61 or den >= 2**62:
         raise UnsupportedBySolverError(
             f"{world.name}: scaled rewards up to {bound} over denominator {den} could overflow int64 over "
@@ -338,7 +339,8 @@ class LayeredWVF:
 
 
 def _background(world: World) -> np.ndarray:
-    return np.ascontiguousarray(world.reward_numerator, dtype=np.int64)
+    """The background numerators in their compact dtype (the kernels widen each entry to int64), no copy."""
+    return np.ascontiguousarray(world.reward_numerator)
 
 
 # ====================================================================== solve

@@ -75,7 +75,9 @@ def symmetry_problem(world: World, task: Task) -> str | None:
         return "the task gives different agents different terminal rewards"
     from ._kernels import equivariance_violation
 
-    background = np.ascontiguousarray(world.reward_numerator, dtype=np.int64)
+    background = np.ascontiguousarray(world.reward_numerator)  # compact, no int64 copy
+    if background.dtype == object:
+        background = background.astype(np.int64)  # as before: the solvers refuse such worlds anyway
     for i in range(n - 1):
         sigma = tuple(range(i)) + (i + 1, i) + tuple(range(i + 2, n))
         ps = state_map(world, sigma)

@@ -88,26 +88,33 @@ def resolve_moves(cells, targets) -> np.ndarray:
 @njit
 def _resolve_rows(cells, final):  # pragma: no cover - compiled (the numpy version is the reference)
     """:func:`resolve_moves_numpy`'s rounds, one row (joint state and action) at a time, in place."""
-    n_rows, n = cells.shape
-    revert = np.zeros(n, dtype=np.bool_)
-    for r in range(n_rows):
-        while True:
-            changed = False
-            for i in range(n):
-                revert[i] = False
-                if final[r, i] == cells[r, i]:
-                    continue
-                for j in range(n):
-                    if j != i and (final[r, i] == final[r, j]
-                                   or (final[r, i] == cells[r, j] and final[r, j] == cells[r, i])):
-                        revert[i] = True
-                        changed = True
-                        break
-            if not changed:
-                break
-            for i in range(n):
-                if revert[i]:
-                    final[r, i] = cells[r, i]
+    revert = np.zeros(cells.shape[1], dtype=np.bool_)
+    for r in range(cells.shape[0]):
+        resolve_row(cells[r], final[r], revert)
+
+
+@njit
+def resolve_row(cells, final, revert):  # pragma: no cover - compiled
+    """The rule's rounds on one joint state and action: ``final`` (the targets) reverted in place to the fixpoint.
+
+    ``revert`` is scratch space of length n."""
+    n = len(cells)
+    while True:
+        changed = False
+        for i in range(n):
+            revert[i] = False
+            if final[i] == cells[i]:
+                continue
+            for j in range(n):
+                if j != i and (final[i] == final[j] or (final[i] == cells[j] and final[j] == cells[i])):
+                    revert[i] = True
+                    changed = True
+                    break
+        if not changed:
+            return
+        for i in range(n):
+            if revert[i]:
+                final[i] = cells[i]
 
 
 def resolve_moves_numpy(cells, targets) -> np.ndarray:

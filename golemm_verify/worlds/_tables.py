@@ -29,8 +29,10 @@ from ..errors import (
     TransitionOutOfRangeError,
     WorldTooLargeError,
 )
+from .._jit import HAVE_NUMBA, njit
+from ..arithmetic import smallest_int_dtype
 from ..world import World, check_size
-from ._moves import resolve_moves
+from ._moves import resolve_moves, resolve_row
 
 #: Largest number of agents for which the exact count of exclusive joint states
 #: is computed by the subset recursion; beyond it a lower bound is used.
@@ -216,7 +218,8 @@ def world_from_next_state(
     paid = ~np.broadcast_to(terminated[:, None, :], shape)
     step = as_fraction(live_reward) if np.ndim(live_reward) == 0 else None
     if step is not None and abs(step.numerator) < 2**62:  # one rational for all: integer tables, no objects
-        reward, denominator = np.where(paid, np.int64(step.numerator), np.int64(0)), step.denominator
+        dtype = smallest_int_dtype(-abs(step.numerator), abs(step.numerator))  # World's compact dtype, built so
+        reward, denominator = np.where(paid, dtype(step.numerator), dtype(0)), step.denominator
     else:
         reward, denominator = np.empty(shape, dtype=object), 1
         reward[...] = live_reward
@@ -271,7 +274,10 @@ def cell_world(
     sizes = [len(ls) for ls in local_states]
     n_actions = math.prod(len(a) for a in actions)
     n_states = exclusive_joint_state_count(local_cells) if exclusive else math.prod(sizes)
-    check_size(n_states, n_actions, len(sizes), max_joint_states=max_joint_states, what=name)
+    step = as_fraction(step_reward)
+    reward_bytes = np.dtype(smallest_int_dtype(-abs(step.numerator), abs(step.numerator)) or object).itemsize
+    check_size(n_states, n_actions, len(sizes), max_joint_states=max_joint_states, what=name,
+               reward_bytes=reward_bytes)
     check_product_encodable(sizes, name)
     if n_states == 0:
         raise MalformedWorldError(f"world {name} has no valid joint state")
@@ -279,12 +285,15 @@ def cell_world(
     joint_actions = joint_action_table([len(a) for a in actions])
     strides = np.array([math.prod(sizes[i + 1 :]) for i in range(len(sizes))], dtype=np.int64)
     codes = joint_states @ strides
-    next_state = np.empty((len(joint_states), n_actions), dtype=np.int64)
-    rows = max(1, BUILD_CHUNK // max(n_actions * len(sizes), 1))
-    for start in range(0, len(joint_states), rows):  # bounded temporaries: one chunk of joint states at a time
-        chunk = joint_states[start:start + rows]
-        next_local = _next_local(chunk, joint_actions, local_cells, proposals, exclusive)
-        next_state[start:start + rows] = state_indices(joint_states, sizes, next_local, codes)
+    next_state = np.empty((len(joint_states), n_actions), dtype=np.int32 if n_states < 2**31 else np.int64)
+    if not HAVE_NUMBA or _cell_successors(joint_states, joint_actions, *_padded(local_cells, proposals), codes,
+                                          strides, exclusive, next_state)[0] >= 0:
+        # the reference (numpy, in chunks), which also names a successor that is no joint state
+        rows = max(1, BUILD_CHUNK // max(n_actions * len(sizes), 1))
+        for start in range(0, len(joint_states), rows):  # bounded temporaries: one chunk of joint states at a time
+            chunk = joint_states[start:start + rows]
+            next_local = _next_local(chunk, joint_actions, local_cells, proposals, exclusive)
+            next_state[start:start + rows] = state_indices(joint_states, sizes, next_local, codes)
     return world_from_next_state(
         name=name,
         local_states=local_states,
@@ -300,6 +309,49 @@ def cell_world(
 
 #: (joint state, joint action, agent) entries of one chunk of :func:`cell_world`'s temporaries.
 BUILD_CHUNK = 2**22
+
+
+def _padded(local_cells, proposals) -> tuple[np.ndarray, np.ndarray]:
+    """Per-agent local tables as two padded int64 arrays, (n, L) cells and (n, L, B) proposals."""
+    n = len(local_cells)
+    cells = np.zeros((n, max(len(c) for c in local_cells)), dtype=np.int64)
+    shapes = [np.shape(p) for p in proposals]
+    moves = np.zeros((n, max(s[0] for s in shapes), max(s[1] for s in shapes)), dtype=np.int64)
+    for i in range(n):
+        cells[i, :len(local_cells[i])] = local_cells[i]
+        moves[i, :shapes[i][0], :shapes[i][1]] = proposals[i]
+    return cells, moves
+
+
+@njit
+def _cell_successors(joint_states, joint_actions, cells_of, proposal, codes, strides, exclusive, out):
+    """:func:`_next_local` and :func:`state_indices` fused, one (s, a) at a time with no temporaries:
+    ``out[s, a] = P(s, a)``.  Returns ``(-1, -1)``, or the first ``(s, a)`` whose successor is no joint state
+    (the caller then runs the reference, which names it)."""  # pragma: no cover - compiled
+    n = joint_states.shape[1]
+    cell = np.empty(n, dtype=np.int64)
+    proposed = np.empty(n, dtype=np.int64)
+    target = np.empty(n, dtype=np.int64)
+    final = np.empty(n, dtype=np.int64)
+    revert = np.zeros(n, dtype=np.bool_)
+    for s in range(joint_states.shape[0]):
+        for i in range(n):
+            cell[i] = cells_of[i, joint_states[s, i]]
+        for a in range(joint_actions.shape[0]):
+            for i in range(n):
+                proposed[i] = proposal[i, joint_states[s, i], joint_actions[a, i]]
+                target[i] = cells_of[i, proposed[i]]
+                final[i] = target[i]
+            if exclusive:
+                resolve_row(cell, final, revert)
+            code = 0
+            for i in range(n):
+                code += (proposed[i] if final[i] == target[i] else joint_states[s, i]) * strides[i]
+            k = np.searchsorted(codes, code)
+            if k >= len(codes) or codes[k] != code:
+                return s, a
+            out[s, a] = k
+    return -1, -1
 
 
 def _next_local(joint_states, joint_actions, local_cells, proposals, exclusive: bool) -> np.ndarray:
