@@ -268,7 +268,9 @@ def mdptoolbox_solve(world, task, penalty, goals):
 
 
 # ====================================================================== worker
-def worker(name: str, method: str, dump: str) -> dict:
+def worker(name: str, method: str, dump: str, start: str = "warm") -> dict:
+    """One method on one instance in this (fresh) process.  ``start="cold"``: no warm-up solve, so the solve
+    time includes loading numba's cache and the process time is the end-to-end cost (build + exact solve)."""
     import numpy as np
 
     _import_package()
@@ -290,7 +292,7 @@ def worker(name: str, method: str, dump: str) -> dict:
         return {**info, "skipped": f"|S||G||A| = {size:,} > {FULL_TABLE_LIMIT:,}"}
     if method in ("storm-exact", "storm-float", "mdptoolbox") and world.n_states * world.n_actions > 1_000_000:
         return {**info, "skipped": "model too large for the per-goal text export"}
-    if method.startswith("layered"):
+    if method.startswith("layered") and start == "warm":
         arithmetic = "exact" if method == "layered" else "float"
         solve_wvf_layered(world, task, penalty, arithmetic=arithmetic)  # compile / load numba's cache first
     rss0 = _rss_mib()
@@ -323,6 +325,7 @@ def worker(name: str, method: str, dump: str) -> dict:
             seconds *= world.n_joint_goals / len(goals)
             note = (note + ", " if note else "") + f"*{len(goals)} of {world.n_joint_goals} goals"
     peak = _rss_mib()
+    info["cpu_s"] = time.process_time()
     np.save(dump, values)
     if method == "storm-exact":
         from golemm_verify.fastsolve.solver import scaled_rewards
@@ -332,14 +335,14 @@ def worker(name: str, method: str, dump: str) -> dict:
     return {**info, "seconds": seconds, "peak_mib": peak, "delta_mib": peak - rss0, "goals": goals, "note": note}
 
 
-def _run(name: str, method: str, python: str | None = None) -> tuple[dict, object]:
+def _run(name: str, method: str, python: str | None = None, start: str = "warm") -> tuple[dict, object]:
     """One worker process (``python``: another interpreter, e.g. main's venv for the "before" columns)."""
     import numpy as np
 
     with tempfile.TemporaryDirectory() as tmp:
         dump = os.path.join(tmp, "v.npy")
         t0 = time.perf_counter()
-        proc = subprocess.run([python or sys.executable, __file__, "--worker", name, method, dump],
+        proc = subprocess.run([python or sys.executable, __file__, "--worker", name, method, dump, start],
                               capture_output=True, text=True, cwd=REPO)
         if proc.returncode != 0:
             last = proc.stderr.strip().splitlines()[-1] if proc.stderr.strip() else f"exit status {proc.returncode}"
@@ -380,7 +383,7 @@ def machine() -> str:
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--worker", nargs=3, help=argparse.SUPPRESS)
+    parser.add_argument("--worker", nargs=4, help=argparse.SUPPRESS)
     parser.add_argument("--full", action="store_true", help="every instance (default: --quick, two small ones)")
     parser.add_argument("--quick", action="store_true", help="two small instances (the default)")
     parser.add_argument("--instances", nargs="+", choices=sorted(INSTANCES))
@@ -392,6 +395,9 @@ def main(argv=None) -> int:
     parser.add_argument("--before", metavar="PYTHON",
                         help="with --scaling: also run every instance with this interpreter (e.g. main's "
                         "/work/main/.venv/bin/python, its golemm_verify) and show it side by side as 'before'")
+    parser.add_argument("--cold", action="store_true",
+                        help="with --scaling: no warm-up solve, so that solve includes loading numba's cache and "
+                        "'process s' is the end-to-end cost of a fresh process (imports, build, exact solve)")
     parser.add_argument("--markdown", help="write the tables to this file (refused if it exists, see --overwrite)")
     parser.add_argument("--overwrite", action="store_true",
                         help="replace an existing --markdown file atomically (with --scaling: only its "
@@ -404,7 +410,8 @@ def main(argv=None) -> int:
         print(f"error: {args.markdown} exists; pass --overwrite to replace it", file=sys.stderr)
         return 2
     if args.scaling:
-        return scaling(args.instances or list(SCALING_NAMES), args.markdown, argv, args.before)
+        return scaling(args.instances or list(SCALING_NAMES), args.markdown, argv, args.before,
+                       "cold" if args.cold else "warm")
     names = args.instances or ([n for n in INSTANCES if n not in LARGE and n not in SCALING] if args.full
                                else list(QUICK))
     methods = ["layered"] + [m for m in args.methods if m != "layered"]
@@ -456,14 +463,14 @@ def _write_atomically(path: str, text: str) -> None:
         raise
 
 
-def scaling(names, markdown, argv, before: str | None = None) -> int:
+def scaling(names, markdown, argv, before: str | None = None, start: str = "warm") -> int:
     """One layered (exact) solve per instance, each in its own process (and with ``before``'s interpreter);
     the table, then the largest grids within each of TARGET_GIB."""
     rows = []
     for name in names:
         outs = {}
         for label, python in (("before", before), ("after", None)) if before else (("after", None),):
-            out, _ = _run(name, "layered", python)
+            out, _ = _run(name, "layered", python, start)
             print(f"scaling {label:6s} {name:10s} {out.get('build_s', float('nan')):8.2f} s build  "
                   f"{out.get('seconds', float('nan')):8.3f} s solve  {out.get('peak_mib', float('nan')):8.0f} MiB "
                   f"{out.get('error', '')}", file=sys.stderr, flush=True)
@@ -474,8 +481,10 @@ def scaling(names, markdown, argv, before: str | None = None) -> int:
     if markdown:
         old = Path(markdown).read_text() if os.path.exists(markdown) else "# bench_scale results\n"
         head = old[:old.index(SCALING_HEADING)].rstrip("\n") if SCALING_HEADING in old else old.rstrip("\n")
+        rest = old[old.index(SCALING_HEADING) + len(SCALING_HEADING):] if SCALING_HEADING in old else ""
+        tail = rest[rest.index("\n## ") + 1:] if "\n## " in rest else ""  # later sections are kept
         _write_atomically(markdown, f"{head}\n\n{SCALING_HEADING}\n\nCommand: `python benchmarks/bench_scale.py "
-                          f"{' '.join(argv or sys.argv[1:])}` (same machine)\n\n{text}\n")
+                          f"{' '.join(argv or sys.argv[1:])}` (same machine)\n\n{text}\n" + (f"\n{tail}" if tail else ""))
     return 0
 
 
@@ -497,15 +506,16 @@ def render_scaling(rows) -> str:
     both = any("before" in outs for _, outs in rows)
     lines = ["Measured, one round, layered exact solver (Theorem 7 on), each instance in a fresh process: build = "
              "world construction and validation (s); solve = layered solve of V-bar* for every joint goal (s, after "
-             "one untimed warm-up solve that loads numba's cache); process = the worker's wall clock, imports "
-             "and warm-up included; peak = peak RSS of the process (MiB, the interpreter and numba included); "
+             "one untimed warm-up solve that loads numba's cache, unless --cold); process = the worker's wall clock, "
+             "imports and warm-up included (with --cold: the end-to-end cost of a fresh process); cpu = its CPU "
+             "time (user + system, what the load does not inflate); peak = peak RSS of the process (MiB, the interpreter and numba included); "
              "B/(s,a) = peak bytes per joint state-action; store = the solver's own estimate (V-bar store, one "
              "layer's edges, permutation maps).", ""]
     head = "| instance | n | \\|S\\| | \\|G\\| | \\|A\\| | (s, a) |"
     cols = ("build s", "solve s", "peak MiB", "B/(s,a)")
     if both:
         cols = tuple(f"{c} before" for c in cols) + tuple(f"{c} after" for c in cols)
-    cols += ("process s", "store MiB")
+    cols += ("process s", "cpu s", "store MiB")
     lines += [head + "".join(f" {c} |" for c in cols), "|" + "---|" * (6 + len(cols))]
     measured = {}
     for name, outs in rows:
@@ -518,7 +528,8 @@ def render_scaling(rows) -> str:
             measured[name] = after
         lead = (f"| {name} | {info['n_agents']} | {info['n_states']:,} | {info['n_goals']:,} | {info['n_actions']:,} "
                 f"| {info['n_states'] * info['n_actions'] / 1e6:.1f} M |")
-        tail = (f" {after.get('process_s', float('nan')):.1f} | {after.get('estimate_mib', float('nan')):.0f} |")
+        tail = (f" {after.get('process_s', float('nan')):.1f} | {after.get('cpu_s', float('nan')):.1f} "
+                f"| {after.get('estimate_mib', float('nan')):.0f} |")
         lines.append(lead + (f" {_cells(outs.get('before'))} |" if both else "") + f" {_cells(after)} |" + tail)
     lines += ["", "Largest square-ish grid with 4 goals whose build + layered solve fits a budget: **measured** when "
               "an instance at least that large ran under this run's address-space cap; otherwise *extrapolated*: the "

@@ -55,10 +55,12 @@ def test_worlds_identical_with_compiled_and_numpy_conflict_rule(name, build, mon
     assert _same(fast, _tables(build())), name
 
 
+@pytest.mark.parametrize("lookup", ["dense", "search"])
 @pytest.mark.parametrize("name,build", BUILDS, ids=[b.values[0] if hasattr(b, "values") else b[0] for b in BUILDS])
-def test_fused_successor_kernel_and_compiled_checks_equal_the_numpy_reference(name, build, monkeypatch):
-    """The default build (``_cell_successors``: conflict rule and state lookup fused, compiled validity checks
-    and ``terminates_at``) gives the tables, dtypes and derived tables of the numpy reference path."""
+def test_fused_successor_kernel_and_compiled_checks_equal_the_numpy_reference(name, build, lookup, monkeypatch):
+    """The default build (``_cell_successors``: conflict rule and state lookup fused, by a dense code table or
+    a binary search of the codes; compiled validity checks and ``terminates_at``) gives the tables, dtypes and
+    derived tables of the numpy reference path."""
     import golemm_verify.world as world_module
 
     def unused(*args):
@@ -66,6 +68,8 @@ def test_fused_successor_kernel_and_compiled_checks_equal_the_numpy_reference(na
 
     with monkeypatch.context() as patch:
         patch.setattr(tables_module, "_next_local", unused)
+        if lookup == "search":
+            patch.setattr(tables_module, "_code_lookup", lambda codes, n: np.zeros(0, dtype=np.int32))
         fast = build()
     monkeypatch.setattr(tables_module, "HAVE_NUMBA", False)
     monkeypatch.setattr(tables_module, "resolve_moves", resolve_moves_numpy)

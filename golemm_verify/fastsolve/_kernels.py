@@ -77,7 +77,7 @@ def layer_edges(states, next_state, mask, pos, layer_mask, background, scale, de
     for t in range(n_local):
         count[t + 1] += count[t]
     fill = count[:-1].copy()
-    pred = np.empty(count[n_local], dtype=np.int64)
+    pred = np.empty(count[n_local], dtype=np.int32)  # local indices: layers have fewer than 2**31 states
     w = np.full(count[n_local], like)  # the value dtype of like
     positive = False
     for ls in range(n_local):
@@ -91,7 +91,7 @@ def layer_edges(states, next_state, mask, pos, layer_mask, background, scale, de
                 if r > 0:
                     positive = True
                 t = pos[s2]
-                pred[fill[t]] = ls
+                pred[fill[t]] = np.int32(ls)
                 w[fill[t]] = to_value(r, den, like)
                 fill[t] += 1
     ptr, pred, w = _merge_parallel(n_local, count, pred, w)
@@ -118,7 +118,7 @@ def _merge_parallel(n_local, count, pred, w):
                 w[out] = w[k]
                 out += 1
         ptr[t + 1] = out
-    return ptr, pred[:out].copy(), w[:out].copy()
+    return ptr, pred[:out], w[:out]  # views: no second copy of the edges at the peak
 
 
 @njit
@@ -132,27 +132,28 @@ def exit_values(layer_states, goals, mask, layer_mask, next_state, pos, offset, 
     digit -1 and earns the task's reward at any goal."""
     n = len(sizes)
     live = ((1 << n) - 1) & ~layer_mask
-    digits = np.zeros(n, dtype=np.int64)
+    digits = np.zeros((len(goals), n), dtype=np.int64)
     for j in range(len(goals)):
-        g = goals[j]
         for i in range(n):
-            digits[i] = (g // stride[layer_mask, i]) % sizes[i] if stride[layer_mask, i] > 0 else -1
-        for ls in range(len(layer_states)):
-            s = layer_states[ls]
-            best = unknown
-            for a in range(next_state.shape[1]):
-                s2 = next_state[s, a]
-                m2 = mask[s2]
-                if m2 == layer_mask:
-                    continue
-                r = step_reward(s, a, digits, live, term_at, background, scale, goal_reward, penalty)
+            digits[j, i] = (goals[j] // stride[layer_mask, i]) % sizes[i] if stride[layer_mask, i] > 0 else -1
+    for ls in range(len(layer_states)):  # states and actions outside, goals inside: one scan of the actions
+        s = layer_states[ls]
+        for j in range(len(goals)):
+            v_layer[ls, goals[j]] = unknown
+        for a in range(next_state.shape[1]):
+            s2 = next_state[s, a]
+            m2 = mask[s2]
+            if m2 == layer_mask:
+                continue
+            base = offset[m2] + pos[s2] * n_goals[m2]
+            for j in range(len(goals)):
+                r = step_reward(s, a, digits[j], live, term_at, background, scale, goal_reward, penalty)
                 g2 = 0
                 for i in range(n):
-                    g2 += digits[i] * stride[m2, i]
-                cand = to_value(r, den, unknown) + v_flat[offset[m2] + pos[s2] * n_goals[m2] + g2]
-                if cand > best:
-                    best = cand
-            v_layer[ls, g] = best
+                    g2 += digits[j, i] * stride[m2, i]
+                cand = to_value(r, den, unknown) + v_flat[base + g2]
+                if cand > v_layer[ls, goals[j]]:
+                    v_layer[ls, goals[j]] = cand
 
 
 @njit
@@ -165,7 +166,7 @@ def label_setting(ptr, pred, w, goals, v_layer, unknown):
     n_local = len(ptr) - 1
     capacity = len(pred) + n_local + 1
     heap_key = np.empty(capacity, dtype=v_layer.dtype)
-    heap_node = np.empty(capacity, dtype=np.int64)
+    heap_node = np.empty(capacity, dtype=np.int32)
     settled = np.zeros(n_local, dtype=np.bool_)
     for j in range(len(goals)):
         g = goals[j]

@@ -192,7 +192,7 @@ def layered_memory_estimate(world: World, *, symmetry: bool = False, full_q: boo
     """
     layers = layers_of(world)
     largest = max(len(s) for s in layers.states.values())
-    per_layer = largest * world.n_actions * 8 * 6
+    per_layer = _layer_bytes(largest, world.n_actions)
     perms = math.factorial(world.n_agents) * world.n_states * 8 if symmetry else 0
     full = (world.n_states * world.n_joint_goals * (world.n_actions + 1) * 8) if full_q else 0
     return layers.size * 8 + per_layer + perms + full
@@ -218,7 +218,14 @@ def exclusive_memory_estimate(n_cells: int, n_goals: int, n_agents: int, n_actio
     store = sum(math.comb(n, t) * c * n_goals ** (n - t) for t, c in enumerate(sizes))
     n_states = sum(math.comb(n, t) * c for t, c in enumerate(sizes))
     perms = math.factorial(n) * n_states * 8 if symmetry else 0
-    return store * 8 + max(sizes) * n_actions * 8 * 6 + perms
+    return store * 8 + _layer_bytes(max(sizes), n_actions) + perms
+
+
+def _layer_bytes(largest: int, n_actions: int) -> int:
+    """One layer's solve of ``largest`` states: its internal edges (an int32 predecessor and an 8-byte weight)
+    and the label-setting heap (an 8-byte key and an int32 node), at most one of each per (s, a); its CSR
+    pointers and fill counters."""
+    return largest * n_actions * 24 + largest * 8 * 3
 
 
 def _exclusive_sizes(world: World) -> tuple[int, int] | None:

@@ -287,7 +287,8 @@ def cell_world(
     codes = joint_states @ strides
     next_state = np.empty((len(joint_states), n_actions), dtype=np.int32 if n_states < 2**31 else np.int64)
     if not HAVE_NUMBA or _cell_successors(joint_states, joint_actions, *_padded(local_cells, proposals), codes,
-                                          strides, exclusive, next_state)[0] >= 0:
+                                          _code_lookup(codes, math.prod(sizes)), strides, exclusive,
+                                          next_state)[0] >= 0:
         # the reference (numpy, in chunks), which also names a successor that is no joint state
         rows = max(1, BUILD_CHUNK // max(n_actions * len(sizes), 1))
         for start in range(0, len(joint_states), rows):  # bounded temporaries: one chunk of joint states at a time
@@ -311,6 +312,17 @@ def cell_world(
 BUILD_CHUNK = 2**22
 
 
+def _code_lookup(codes: np.ndarray, n_codes: int) -> np.ndarray:
+    """``lookup[code] = s`` (-1 for codes of no joint state) when the product of local-state counts is at most
+    four times the joint states (or 2**22); else empty, and :func:`_cell_successors` searches ``codes``."""
+    if n_codes > max(4 * len(codes), 2**22):
+        return np.zeros(0, dtype=np.int32)
+    dtype = np.int32 if len(codes) < 2**31 else np.int64
+    lookup = np.full(n_codes, -1, dtype=dtype)
+    lookup[codes] = np.arange(len(codes), dtype=dtype)
+    return lookup
+
+
 def _padded(local_cells, proposals) -> tuple[np.ndarray, np.ndarray]:
     """Per-agent local tables as two padded int64 arrays, (n, L) cells and (n, L, B) proposals."""
     n = len(local_cells)
@@ -324,7 +336,7 @@ def _padded(local_cells, proposals) -> tuple[np.ndarray, np.ndarray]:
 
 
 @njit
-def _cell_successors(joint_states, joint_actions, cells_of, proposal, codes, strides, exclusive, out):
+def _cell_successors(joint_states, joint_actions, cells_of, proposal, codes, lookup, strides, exclusive, out):
     """:func:`_next_local` and :func:`state_indices` fused, one (s, a) at a time with no temporaries:
     ``out[s, a] = P(s, a)``.  Returns ``(-1, -1)``, or the first ``(s, a)`` whose successor is no joint state
     (the caller then runs the reference, which names it)."""  # pragma: no cover - compiled
@@ -347,9 +359,14 @@ def _cell_successors(joint_states, joint_actions, cells_of, proposal, codes, str
             code = 0
             for i in range(n):
                 code += (proposed[i] if final[i] == target[i] else joint_states[s, i]) * strides[i]
-            k = np.searchsorted(codes, code)
-            if k >= len(codes) or codes[k] != code:
-                return s, a
+            if len(lookup):
+                k = lookup[code]
+                if k < 0:
+                    return s, a
+            else:
+                k = np.searchsorted(codes, code)
+                if k >= len(codes) or codes[k] != code:
+                    return s, a
             out[s, a] = k
     return -1, -1
 
