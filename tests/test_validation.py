@@ -584,3 +584,55 @@ def test_every_error_is_a_golemm_error_and_a_value_error():
     )  # fmt: skip
     for cls in errors:
         assert issubclass(cls, GolemmError) and issubclass(cls, ValueError)
+
+
+# ====================================================================== compact tables (issue 13)
+def _two_state_world(next_state, rewards):
+    return World.from_tables(name="compact", local_states=[[0, 1, 2, 3]], actions=[["x", "y"]], goals=[[3]],
+                             joint_states=[[0], [1], [2], [3]], next_state=next_state, background_reward=rewards)
+
+
+def test_compact_dtypes_hold_every_value_exactly():
+    """int32 successors, and rewards in the smallest dtype of their largest magnitude: -127..127 in int8,
+    -128 (whose negation int8 cannot hold) in int16, 2**40 in int64; the values read back unchanged."""
+    import numpy as np
+
+    ns = [[1, 3], [2, 3], [0, 3], [3, 3]]
+    for step, dtype in ((-1, np.int8), (-127, np.int8), (-128, np.int16), (-(2**40), np.int64)):
+        rewards = np.where(np.arange(4)[:, None, None] < 3, step, 0) * np.ones((4, 2, 1), dtype=np.int64)
+        world = _two_state_world(ns, rewards)
+        assert world.next_state.dtype == np.int32
+        assert world.reward_numerator.dtype == dtype, step
+        assert int(world.reward_numerator[0, 0, 0]) == step
+        assert RewardBounds.of(world).r_min == step
+
+
+def test_out_of_range_successors_are_refused_not_wrapped():
+    """A successor 2**32 + 1 would wrap to the valid state 1 in int32: it is refused, naming its value."""
+    import numpy as np
+
+    rewards = np.where(np.arange(4)[:, None, None] < 3, -1, 0) * np.ones((4, 2, 1), dtype=np.int64)
+    ns = np.array([[1, 3], [2, 3], [0, 3], [3, 3]], dtype=np.int64)
+    ns[0, 0] = 2**32 + 1
+    with pytest.raises(TransitionOutOfRangeError, match="4294967297"):
+        _two_state_world(ns, rewards)
+
+
+def test_skewed_costs_do_not_wrap_in_a_compact_dtype():
+    """Tripling agent 0's costs of -50 (int8 numerators) gives -150, not the int8 wrap-around +106 (which
+    would make the skewed world's policy take the costly loop, or the world invalid)."""
+    import numpy as np
+
+    from golemm_verify.claims.base import Context
+    from golemm_verify.claims.symmetry import asymmetric_policy
+
+    world = World.from_tables(
+        name="costly-loop", local_states=[[0, 1], [0, 1]], actions=[["loop", "go"], ["loop", "go"]],
+        goals=[[1], [1]], joint_states=[[0, 0], [1, 1]],
+        next_state=[[0, 1, 1, 1], [1, 1, 1, 1]],
+        background_reward=[[[-50, -50], [-50, -50], [-50, -50], [-50, -50]], [[0, 0]] * 4],
+    )
+    assert world.reward_numerator.dtype == np.int8
+    ctx = Context(world, Task.from_rewards(world, [[0], [0]]), Task.from_rewards(world, [[1], [1]]))
+    policy = asymmetric_policy(ctx)
+    assert world.action_label(int(policy[0, 0])) != ("loop", "loop")
