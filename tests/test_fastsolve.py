@@ -373,6 +373,14 @@ for ar in ('exact', 'float'):
     assert np.array_equal(a.q_raw, b.q_raw), ar
     a, b = solve_task(w, t, arithmetic=ar), solve_task(w, t, arithmetic=ar, method='plain')
     assert np.array_equal(a.q_raw, b.q_raw), ar
+# int8 background numerators (-1) scaled by 1000 (the penalty's denominator): widened before they are scaled
+from fractions import Fraction
+w2 = grid_world(width=3, height=2, goals=2, n_agents=2, step_reward=-1)
+assert w2.reward_numerator.dtype == np.int8
+for ar in ('exact', 'float'):
+    a = solve_wvf(w2, grid_task(w2, 3), Fraction(-100001, 1000), arithmetic=ar)
+    b = solve_wvf(w2, grid_task(w2, 3), Fraction(-100001, 1000), arithmetic=ar, method='plain')
+    assert np.array_equal(a.q_raw, b.q_raw), ar
 np.save(sys.stdout.buffer, solve_wvf(w, t, -100).q_raw)
 print(HAVE_NUMBA, file=sys.stderr)
 """
