@@ -141,6 +141,18 @@ def smallest_int_dtype(low: int, high: int):
     return None
 
 
+def numerator_bytes(value) -> int:
+    """Bytes per entry of a table holding ``value``'s numerator in :func:`compact_integers`' dtype (8 beyond
+    int64, as int64 or a pointer), e.g. a world whose only nonzero reward is ``value`` (the memory checks).
+
+    >>> numerator_bytes(Fraction(-1, 100)), numerator_bytes(-200), numerator_bytes(2**70)
+    (1, 2, 8)
+    """
+    m = abs(as_fraction(value).numerator)
+    dtype = smallest_int_dtype(-m, m)
+    return 8 if dtype is None else np.dtype(dtype).itemsize
+
+
 def compact_integers(values: np.ndarray, *, symmetric: bool = False) -> np.ndarray:
     """``values`` (an integer array) in :func:`smallest_int_dtype` of its own extremes, never wrapped.
 

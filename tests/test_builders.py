@@ -646,3 +646,17 @@ def test_every_builder_error_is_a_golemm_error():
     ):
         with pytest.raises(GolemmError, match="must be >= 1"):
             call()
+
+
+def test_check_size_counts_the_compact_tables():
+    """4 agents on a 5x5 grid with 4 goals: 536,472 joint states x 625 joint actions.  Stored compactly (int32
+    successors, int8 step costs, an int8 ``terminates_at`` per agent: 4 + 4 * 2 = 12 bytes per (s, a), 3.75 GiB)
+    the tables fit the default 8 GiB; counted as int64 (4 + 4 * 9 = 40 bytes, 12.49 GiB) they would not."""
+    from golemm_verify.world import check_size
+
+    n_states, n_actions = 536_472, 625
+    check_size(n_states, n_actions, 4, max_joint_states=10**6, reward_bytes=1)
+    with pytest.raises(WorldTooLargeError, match=r"12\.49 GiB"):
+        check_size(n_states, n_actions, 4, max_joint_states=10**6)
+    with pytest.raises(WorldTooLargeError, match=r"3\.75 GiB .* over the budget of 3\.00 GiB"):
+        check_size(n_states, n_actions, 4, max_joint_states=10**6, reward_bytes=1, memory_budget=3 * 2**30)

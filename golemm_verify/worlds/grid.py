@@ -34,7 +34,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from ..arithmetic import as_fraction
+from ..arithmetic import as_fraction, numerator_bytes
 from ..errors import GolemmError, InvalidTaskError, MalformedWorldError, NoTerminationError
 from ..world import MAX_JOINT_STATES, Task, World, check_size
 from ._tables import (
@@ -328,7 +328,7 @@ def grid_world(
     if n_agents <= width * height - len(walls_set):  # refuse a too-large grid before listing its cells
         check_size(grid_joint_state_count(width, height, goals, n_agents, walls_set, seed, convention),
                    len(GRID_ACTIONS) ** n_agents, n_agents, max_joint_states=max_joint_states,
-                   what=f"grid {width}x{height} with {n_agents} agents")
+                   what=f"grid {width}x{height} with {n_agents} agents", reward_bytes=numerator_bytes(reward))
     cells = free_cells(width, height, walls_set)
     if len(cells) < n_agents:
         raise MalformedWorldError(
