@@ -6,9 +6,15 @@ of the world.  Everything is stored as small integer tables:
 
 ``joint_states[s]``      the local-state index of each agent in joint state ``s``; shape (S, n)
 ``joint_actions[a]``     the local action index of each agent in joint action ``a``; shape (A, n)
-``next_state[s, a]``     deterministic transition ``P(s, a)``; shape (S, A)
-``background_reward``    ``R_B^i(s, a, P(s, a))`` as exact rationals; shape (S, A, n)
+``next_state[s, a]``     deterministic transition ``P(s, a)``; shape (S, A), int32 (int64 from 2**31 states)
+``background_reward``    ``R_B^i(s, a, P(s, a))`` as exact rationals; shape (S, A, n), stored as integer
+                         ``reward_numerator`` over one ``reward_denominator``, in the smallest signed dtype
+                         that holds the largest magnitude (int8 for the usual small step costs; Python
+                         integers in an object array beyond 2**62)
 ``goals[i]``             ``G^i`` as local-state indices of agent ``i``
+
+The compact dtypes are chosen from the values themselves, never by wrapping; code that does arithmetic on
+``reward_numerator`` widens it first (``astype(np.int64)``, ``np.int64(x)`` in the compiled kernels).
 
 Agent ``i`` is *terminated* in joint state ``s`` when ``s^i`` is in ``G^i``.
 A terminated agent never changes state and earns 0 (agent-level termination).

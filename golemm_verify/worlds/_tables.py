@@ -30,7 +30,7 @@ from ..errors import (
     WorldTooLargeError,
 )
 from .._jit import HAVE_NUMBA, njit
-from ..arithmetic import smallest_int_dtype
+from ..arithmetic import numerator_bytes, smallest_int_dtype
 from ..world import World, check_size
 from ._moves import resolve_moves, resolve_row
 
@@ -274,10 +274,8 @@ def cell_world(
     sizes = [len(ls) for ls in local_states]
     n_actions = math.prod(len(a) for a in actions)
     n_states = exclusive_joint_state_count(local_cells) if exclusive else math.prod(sizes)
-    step = as_fraction(step_reward)
-    reward_bytes = np.dtype(smallest_int_dtype(-abs(step.numerator), abs(step.numerator)) or object).itemsize
     check_size(n_states, n_actions, len(sizes), max_joint_states=max_joint_states, what=name,
-               reward_bytes=reward_bytes)
+               reward_bytes=numerator_bytes(step_reward))
     check_product_encodable(sizes, name)
     if n_states == 0:
         raise MalformedWorldError(f"world {name} has no valid joint state")
