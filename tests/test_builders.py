@@ -8,7 +8,7 @@ from fractions import Fraction
 import numpy as np
 import pytest
 
-from golemm_verify.errors import (
+from golemm_verify.core.errors import (
     GolemmError,
     InvalidTaskError,
     MalformedWorldError,
@@ -16,8 +16,8 @@ from golemm_verify.errors import (
     NoTerminationError,
     WorldTooLargeError,
 )
-from golemm_verify.world import Task, build_world, can_terminate
-from golemm_verify.worlds import (
+from golemm_verify.core.world import Task, build_world, can_terminate
+from golemm_verify.core.worlds import (
     GRID_ACTIONS,
     RING_ACTIONS,
     grid_joint_state_count,
@@ -28,7 +28,7 @@ from golemm_verify.worlds import (
     resolve_moves,
     ring_world,
 )
-from golemm_verify.worlds.grid import free_cells
+from golemm_verify.core.worlds.grid import free_cells
 
 
 # ====================================================================== helpers
@@ -652,7 +652,7 @@ def test_check_size_counts_the_compact_tables():
     """4 agents on a 5x5 grid with 4 goals: 536,472 joint states x 625 joint actions.  Stored compactly (int32
     successors, int8 step costs, an int8 ``terminates_at`` per agent: 4 + 4 * 2 = 12 bytes per (s, a), 3.75 GiB)
     the tables fit the default 8 GiB; counted as int64 (4 + 4 * 9 = 40 bytes, 12.49 GiB) they would not."""
-    from golemm_verify.world import check_size
+    from golemm_verify.core.world import check_size
 
     n_states, n_actions = 536_472, 625
     check_size(n_states, n_actions, 4, max_joint_states=10**6, reward_bytes=1)
