@@ -215,15 +215,16 @@ def world_from_next_state(
     for i, gs in enumerate(goals):
         terminated[:, i] = np.isin(joint_states[:, i], np.asarray(gs, dtype=np.int64))
     shape = (*next_state.shape, len(local_states))
-    paid = ~np.broadcast_to(terminated[:, None, :], shape)
+    unpaid = np.broadcast_to(terminated[:, None, :], shape)  # a view: no (S, A, n) mask is materialised
     step = as_fraction(live_reward) if np.ndim(live_reward) == 0 else None
     if step is not None and abs(step.numerator) < 2**62:  # one rational for all: integer tables, no objects
         dtype = smallest_int_dtype(-abs(step.numerator), abs(step.numerator))  # World's compact dtype, built so
-        reward, denominator = np.where(paid, dtype(step.numerator), dtype(0)), step.denominator
+        reward, denominator = np.full(shape, step.numerator, dtype=dtype), step.denominator
+        np.copyto(reward, dtype(0), where=unpaid)
     else:
         reward, denominator = np.empty(shape, dtype=object), 1
         reward[...] = live_reward
-        reward[~paid] = Fraction(0)
+        reward[unpaid] = Fraction(0)
     return World.from_tables(
         name=name,
         local_states=local_states,
