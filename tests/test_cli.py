@@ -211,6 +211,21 @@ def test_wvf_over_the_memory_budget_is_refused_before_building(capsys):
     assert peak < 20 * 2**20
 
 
+def test_grid_precheck_counts_the_compact_tables(capsys):
+    """4 agents on a 5x5 grid with 4 goals: its tables (int32 successors, int8 step costs and terminations,
+    3.75 GiB) pass the 8 GiB check, so the refusal (still before building) is the world value function's
+    (640 GiB of Q-bar), not the 12.49 GiB that int64 tables would need."""
+    tracemalloc.start()
+    try:
+        code, _, err = run(capsys, ["solve", "--width", "5", "--height", "5", "--agents", "4"])
+        _, peak = tracemalloc.get_traced_memory()
+    finally:
+        tracemalloc.stop()
+    assert code == 2 and "transition and reward tables" not in err
+    assert re.search(r"world value function .* needs about 640\.\d\d GiB", err), err
+    assert peak < 20 * 2**20
+
+
 def test_memory_budget_checked_for_built_worlds(capsys):
     code, _, err = run(capsys, [*GRID, "--memory-budget", "0.0001"])
     assert code == 2 and "over the budget" in err

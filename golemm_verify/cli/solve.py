@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..core.arithmetic import ARITHMETICS, FLOAT_ATOL, FLOAT_RTOL
+from ..core.arithmetic import ARITHMETICS, FLOAT_ATOL, FLOAT_RTOL, numerator_bytes
 from ..core.diameter import D_READINGS, STATE_COUNT, diameter, penalty_warning
 from ..core.errors import GolemmError, WorldTooLargeError
 from ..core.rewards import default_bounds, penalty_bound
@@ -302,7 +302,12 @@ def precheck_grid(kwargs: dict, args) -> None:
     n_agents = full["n_agents"]
     n_actions = len(GRID_ACTIONS) ** n_agents
     name = f"grid {full['width']}x{full['height']} with {n_agents} agents"
-    check_size(n_states, n_actions, n_agents, max_joint_states=args.max_joint_states, what=name)
+    try:  # the step cost's compact numerator, as the builder counts it (a bad step cost: the builder says so)
+        reward_bytes = numerator_bytes(full["step_reward"])
+    except GolemmError:
+        reward_bytes = 8
+    check_size(n_states, n_actions, n_agents, max_joint_states=args.max_joint_states, what=name,
+               reward_bytes=reward_bytes)
     goals = full["goals"]
     n_goals = goals if isinstance(goals, int) else len(goals)
     if args.kind == "wvf":
