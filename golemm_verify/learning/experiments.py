@@ -119,7 +119,14 @@ from .learners import (
 )
 from .simulator import Simulator
 from .storage import symmetry_label
-from .validation import _goal_rollout_states, explain_failure, goal_subset_covers_reachable, inferred_optimal
+from .validation import (  # noqa: F401  (exact_table: part of this module's interface)
+    TaskOptima,
+    _goal_rollout_states,
+    exact_table,
+    explain_failure,
+    goal_subset_covers_reachable,
+    judge_inference,
+)
 
 EXPERIMENTS = ("fig3a", "fig3b", "fig4")
 #: Figure 4's variants: (termination, homogeneity).
@@ -310,39 +317,22 @@ def _learner(algorithm: str, run: RunSetup, task, params: dict, seed: int):
     return init_iql(sim, cfg, seed=seed, observation=params["iql_observation"], reward=params["iql_reward"])
 
 
-@dataclass(frozen=True)
-class _TableView:
-    """A WVF stored per a plan (what the inference kernels read): the exact WVF seen as a learned table."""
-
-    plan: object
-    q: np.ndarray
-    goal_set: np.ndarray | None = None
-
-
-def exact_table(world, wvf, goal_set: np.ndarray | None = None) -> _TableView:
-    """The exact ``Q-bar*`` (float64 of exact rationals) in the no-symmetry storage plan (over ``goal_set``)."""
-    from .storage import storage_plan
-
-    plan = storage_plan(world, termination=False, homogeneity=False)
-    q = np.zeros((plan.n_rows, plan.n_actions))
-    s_idx, g_idx = np.nonzero(plan.row >= 0)
-    q[plan.row[s_idx, g_idx]] = wvf.q_float[s_idx, g_idx]
-    return _TableView(plan, q, goal_set)
-
-
-def _exact_inference_ok(run: RunSetup, oracle: Oracle, solutions, goal_set: np.ndarray | None = None) -> bool:
+def _exact_inference_ok(run: RunSetup, optima: TaskOptima, goal_set: np.ndarray | None = None) -> bool:
     """Zero-shot inference from the exact WVF is optimal for every task from every start (sanity of the penalty)."""
-    table = exact_table(run.world, oracle.wvf, goal_set)
-    return all(bool(inferred_optimal(table, run.world, oracle.task, t, run.starts, sol)[0].all())
-               for t, sol in zip(run.tasks, solutions, strict=True))
+    table = exact_table(run.world, optima.oracle.wvf, goal_set)
+    return all(bool(judge_inference(table, optima, t)[0].all()) for t in run.tasks)
 
 
-def _count_inferred(state, run: RunSetup, oracle: Oracle, solutions, explain: int = 0) -> tuple[int, list]:
+def _count_inferred(state, run: RunSetup, optima: TaskOptima, explain: int = 0) -> tuple[int, list]:
+    """Tasks inferred optimally from every start, one task at a time; the first ``explain`` failures explained."""
+    from ..core.solve import solve_task
+
+    oracle = optima.oracle
     ok_tasks = 0
     failures: list = []
     evaluated = dense = visits = None
-    for t, sol in zip(run.tasks, solutions, strict=True):
-        ok, _ = inferred_optimal(state, run.world, oracle.task, t, run.starts, sol)
+    for t in run.tasks:
+        ok, _ = judge_inference(state, optima, t)
         if ok.all():
             ok_tasks += 1
         elif len(failures) < explain:
@@ -350,6 +340,7 @@ def _count_inferred(state, run: RunSetup, oracle: Oracle, solutions, explain: in
                 evaluated = _goal_rollout_states(state, run.starts)
                 dense, visits = state.dense(), state.dense_visits()
             s0 = int(run.starts[~ok][0])
+            sol = solve_task(run.world, t)
             failures.append({"task": t.name, **explain_failure(state, oracle, t, sol, s0, evaluated, dense=dense,
                                                                visits=visits)})
     return ok_tasks, failures
@@ -372,18 +363,15 @@ def _setting_fields(params: dict, run: RunSetup, state) -> dict:
 
 def run_fig3a_gol(params: dict, run: RunSetup) -> dict:
     """GOL under one step quota: learn the first task's WVF, then infer every task (Theorem 5)."""
-    from ..core.solve import solve_task
-
     first = run.tasks[int(run.order[0])]
     oracle = Oracle.build(run.world, first, run.penalty)
-    solutions = [solve_task(run.world, t) for t in run.tasks]
+    optima = TaskOptima.build(oracle, run.starts)
     state = _learner("gol", run, first, params, run.learner_seed)
     quota, every, criterion = int(params["quota"]), int(params["eval_every"]), params["criterion"]
     reachable = goals_reachable_from(run.world, run.starts) & state.goal_set[None, :]
     goal_set = state.goal_set
     record: dict = {"tasks_total": len(run.tasks),
-                    "exact_inference_ok": _exact_inference_ok(run, oracle, solutions,
-                                                              None if goal_set.all() else goal_set)}
+                    "exact_inference_ok": _exact_inference_ok(run, optima, None if goal_set.all() else goal_set)}
     authors = params.get("evaluation", "exact") == "authors"
     eval_rng = seed_state(_eval_seed(run)) if authors else None
     points = {}
@@ -395,7 +383,7 @@ def run_fig3a_gol(params: dict, run: RunSetup) -> dict:
                   "reachable-goals": bool(ok[reachable].all()), "all-goals": bool(ok[:, goal_set].all())}
         for name in GOL_CRITERIA:
             if checks[name] and name not in points:
-                count, failures = _count_inferred(state, run, oracle, solutions, explain=2)
+                count, failures = _count_inferred(state, run, optima, explain=2)
                 points[name] = {"step": state.steps, "tasks_inferred": count, "failures": failures}
     record["checkpoints"] = points
     if criterion in points:
@@ -403,7 +391,7 @@ def run_fig3a_gol(params: dict, run: RunSetup) -> dict:
         record["steps_used"] = points[criterion]["step"]
         record["converged"] = True
     else:
-        count, failures = _count_inferred(state, run, oracle, solutions, explain=2)
+        count, failures = _count_inferred(state, run, optima, explain=2)
         record.update(tasks_optimal=count, steps_used=state.steps, converged=False, failures_at_quota=failures)
     record.update(_setting_fields(params, run, state))
     return record
@@ -448,11 +436,8 @@ def run_convergence(params: dict, run: RunSetup, task_index: int) -> dict:
         record["all_goals_optimal_at_end"] = bool(criterion_optimal(state, oracle, run.starts, "all-goals").all())
         record.update(_setting_fields(params, run, state))
         if params.get("penalty") is not None:
-            from ..core.solve import solve_task
-
-            solutions = [solve_task(run.world, t) for t in run.tasks]
             goal_set = state.goal_set
-            record["exact_inference_ok"] = _exact_inference_ok(run, oracle, solutions,
+            record["exact_inference_ok"] = _exact_inference_ok(run, TaskOptima.build(oracle, run.starts),
                                                                None if goal_set.all() else goal_set)
     if evaluation == "authors":
         record["per_start_success"] = curve.per_start
