@@ -120,12 +120,12 @@ from .learners import (
 from .simulator import Simulator
 from .storage import symmetry_label
 from .validation import (  # noqa: F401  (exact_table: part of this module's interface)
-    TaskOptima,
     _goal_rollout_states,
     exact_table,
     explain_failure,
     goal_subset_covers_reachable,
-    judge_inference,
+    inferred_attains,
+    optimal_start_returns,
 )
 
 EXPERIMENTS = ("fig3a", "fig3b", "fig4")
@@ -317,22 +317,23 @@ def _learner(algorithm: str, run: RunSetup, task, params: dict, seed: int):
     return init_iql(sim, cfg, seed=seed, observation=params["iql_observation"], reward=params["iql_reward"])
 
 
-def _exact_inference_ok(run: RunSetup, optima: TaskOptima, goal_set: np.ndarray | None = None) -> bool:
+def _exact_inference_ok(run: RunSetup, oracle: Oracle, optima: list, goal_set: np.ndarray | None = None) -> bool:
     """Zero-shot inference from the exact WVF is optimal for every task from every start (sanity of the penalty)."""
-    table = exact_table(run.world, optima.oracle.wvf, goal_set)
-    return all(bool(judge_inference(table, optima, t)[0].all()) for t in run.tasks)
+    table = exact_table(run.world, oracle.wvf, goal_set)
+    return all(bool(inferred_attains(table, run.world, oracle.task, t, run.starts, v).all())
+               for t, v in zip(run.tasks, optima, strict=True))
 
 
-def _count_inferred(state, run: RunSetup, optima: TaskOptima, explain: int = 0) -> tuple[int, list]:
-    """Tasks inferred optimally from every start, one task at a time; the first ``explain`` failures explained."""
+def _count_inferred(state, run: RunSetup, oracle: Oracle, optima: list, explain: int = 0) -> tuple[int, list]:
+    """Tasks inferred optimally from every start (``optima``: :func:`optimal_start_returns`); the first
+    ``explain`` failures explained (their tasks solved again)."""
     from ..core.solve import solve_task
 
-    oracle = optima.oracle
     ok_tasks = 0
     failures: list = []
     evaluated = dense = visits = None
-    for t in run.tasks:
-        ok, _ = judge_inference(state, optima, t)
+    for t, v in zip(run.tasks, optima, strict=True):
+        ok = inferred_attains(state, run.world, oracle.task, t, run.starts, v)
         if ok.all():
             ok_tasks += 1
         elif len(failures) < explain:
@@ -340,9 +341,8 @@ def _count_inferred(state, run: RunSetup, optima: TaskOptima, explain: int = 0) 
                 evaluated = _goal_rollout_states(state, run.starts)
                 dense, visits = state.dense(), state.dense_visits()
             s0 = int(run.starts[~ok][0])
-            sol = solve_task(run.world, t)
-            failures.append({"task": t.name, **explain_failure(state, oracle, t, sol, s0, evaluated, dense=dense,
-                                                               visits=visits)})
+            failures.append({"task": t.name, **explain_failure(state, oracle, t, solve_task(run.world, t), s0,
+                                                               evaluated, dense=dense, visits=visits)})
     return ok_tasks, failures
 
 
@@ -365,13 +365,14 @@ def run_fig3a_gol(params: dict, run: RunSetup) -> dict:
     """GOL under one step quota: learn the first task's WVF, then infer every task (Theorem 5)."""
     first = run.tasks[int(run.order[0])]
     oracle = Oracle.build(run.world, first, run.penalty)
-    optima = TaskOptima.build(oracle, run.starts)
+    optima = optimal_start_returns(run.world, run.tasks, run.starts)
     state = _learner("gol", run, first, params, run.learner_seed)
     quota, every, criterion = int(params["quota"]), int(params["eval_every"]), params["criterion"]
     reachable = goals_reachable_from(run.world, run.starts) & state.goal_set[None, :]
     goal_set = state.goal_set
     record: dict = {"tasks_total": len(run.tasks),
-                    "exact_inference_ok": _exact_inference_ok(run, optima, None if goal_set.all() else goal_set)}
+                    "exact_inference_ok": _exact_inference_ok(run, oracle, optima,
+                                                              None if goal_set.all() else goal_set)}
     authors = params.get("evaluation", "exact") == "authors"
     eval_rng = seed_state(_eval_seed(run)) if authors else None
     points = {}
@@ -383,7 +384,7 @@ def run_fig3a_gol(params: dict, run: RunSetup) -> dict:
                   "reachable-goals": bool(ok[reachable].all()), "all-goals": bool(ok[:, goal_set].all())}
         for name in GOL_CRITERIA:
             if checks[name] and name not in points:
-                count, failures = _count_inferred(state, run, optima, explain=2)
+                count, failures = _count_inferred(state, run, oracle, optima, explain=2)
                 points[name] = {"step": state.steps, "tasks_inferred": count, "failures": failures}
     record["checkpoints"] = points
     if criterion in points:
@@ -391,7 +392,7 @@ def run_fig3a_gol(params: dict, run: RunSetup) -> dict:
         record["steps_used"] = points[criterion]["step"]
         record["converged"] = True
     else:
-        count, failures = _count_inferred(state, run, optima, explain=2)
+        count, failures = _count_inferred(state, run, oracle, optima, explain=2)
         record.update(tasks_optimal=count, steps_used=state.steps, converged=False, failures_at_quota=failures)
     record.update(_setting_fields(params, run, state))
     return record
@@ -437,8 +438,9 @@ def run_convergence(params: dict, run: RunSetup, task_index: int) -> dict:
         record.update(_setting_fields(params, run, state))
         if params.get("penalty") is not None:
             goal_set = state.goal_set
-            record["exact_inference_ok"] = _exact_inference_ok(run, TaskOptima.build(oracle, run.starts),
-                                                               None if goal_set.all() else goal_set)
+            record["exact_inference_ok"] = _exact_inference_ok(
+                run, oracle, optimal_start_returns(run.world, run.tasks, run.starts),
+                None if goal_set.all() else goal_set)
     if evaluation == "authors":
         record["per_start_success"] = curve.per_start
         record["exact_optimal_at_stop"] = bool(criterion_optimal(state, oracle, run.starts, params["criterion"]).all())

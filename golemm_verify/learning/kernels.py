@@ -233,20 +233,24 @@ def gol_greedy_returns(next_state, done, reward_num, joint_goals, row, perm, act
 def _inferred_action(q, row, perm, action_map, live, shift, s, n_actions, goals):
     """argmax_a max_{g in goals} {Q-bar(s, g, a) + sum_i shift[g, i] 1[s^i live]} (Theorem 5, proof form).
 
-    First on ties.
+    First on ties (the smallest action whose max over goals is the largest).
     """
     n_agents = live.shape[1]
-    best = -np.inf
-    choice = 0
-    for a in range(n_actions):
-        for g in goals:
-            v = q[row[s, g], action_map[perm[s, g], a]]
+    best_of = np.full(n_actions, -np.inf)
+    for g in goals:
+        r = row[s, g]
+        m = perm[s, g]
+        for a in range(n_actions):
+            v = q[r, action_map[m, a]]
             for i in range(n_agents):
                 if live[s, i]:
                     v += shift[g, i]
-            if v > best:
-                best = v
-                choice = a
+            if v > best_of[a]:
+                best_of[a] = v
+    choice = 0
+    for a in range(1, n_actions):
+        if best_of[a] > best_of[choice]:
+            choice = a
     return choice
 
 
@@ -256,21 +260,47 @@ def inferred_greedy_returns(next_state, done, live, team_reward_num, shift, row,
     """Exact returns under task ``M2`` of the policy inferred zero-shot from a learned WVF, per start.
 
     The max runs over the joint goals ``goals`` (indices; every joint goal for the paper's ``G``).
+    ``proper[j]`` is False when the rollout from ``starts[j]`` does not end every agent within ``max_len``
+    steps (``out[j]`` is then 0).  The inferred policy is deterministic and stationary, so a rollout that
+    revisits a state never ends: each state's action and return-to-go is computed once for all starts.
     """
     n_actions = next_state.shape[1]
+    n_states = next_state.shape[0]
     out = np.zeros(starts.shape[0], dtype=np.int64)
     proper = np.zeros(starts.shape[0], dtype=np.bool_)
+    status = np.zeros(n_states, dtype=np.int8)  # 0 unseen, 1 on the current rollout, 2 ends, 3 never ends
+    to_go = np.zeros(n_states, dtype=np.int64)  # return-to-go of a state with status 2
+    length = np.zeros(n_states, dtype=np.int64)  # its steps until every agent has ended
+    path = np.empty(n_states, dtype=np.int64)
+    action = np.empty(n_states, dtype=np.int64)
     for j in range(starts.shape[0]):
         s = starts[j]
-        total = 0
-        for _ in range(max_len):
-            if done[s]:
-                break
-            a = _inferred_action(q, row, perm, action_map, live, shift, s, n_actions, goals)
-            total += team_reward_num[s, a]
-            s = next_state[s, a]
-        out[j] = total
-        proper[j] = done[s]
+        n = 0
+        while not done[s] and status[s] == 0:
+            status[s] = 1
+            path[n] = s
+            n += 1
+            action[s] = _inferred_action(q, row, perm, action_map, live, shift, s, n_actions, goals)
+            s = next_state[s, action[s]]
+        ends = done[s] or status[s] == 2
+        total = to_go[s] if status[s] == 2 else 0
+        steps = length[s] if status[s] == 2 else 0
+        for k in range(n - 1, -1, -1):
+            p = path[k]
+            if ends:
+                total += team_reward_num[p, action[p]]
+                steps += 1
+                to_go[p] = total
+                length[p] = steps
+                status[p] = 2
+            else:
+                status[p] = 3
+        s = starts[j]
+        if not done[s] and status[s] == 2 and length[s] <= max_len:
+            out[j] = to_go[s]
+            proper[j] = True
+        elif done[s]:
+            proper[j] = True
     return out, proper
 
 

@@ -23,7 +23,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from fractions import Fraction
-from math import gcd
 
 import numpy as np
 
@@ -180,12 +179,24 @@ def inferred_optimal(state: GOLState, world: World, learned_task: Task, new_task
                      new_solution=None) -> tuple[np.ndarray, object]:
     """Per start: does the policy inferred from ``state``'s table attain ``V*_M2`` exactly?  Also the solution.
 
-    The reference judgement: ``V*_M2`` from an exact solve of ``new_task`` (``new_solution`` when given).
-    :func:`judge_inference` gives the same answer without a solve per task.
+    ``V*_M2`` from an exact solve of ``new_task`` (``new_solution`` when given; the layered solver makes
+    the solve cheaper than the rollouts, so tasks are solved one at a time rather than held).
     """
     sol = new_solution if new_solution is not None else solve_task(world, new_task, arithmetic="exact")
+    return inferred_attains(state, world, learned_task, new_task, starts, np.asarray(sol.v_raw)[starts]), sol
+
+
+def optimal_start_returns(world: World, tasks: list[Task], starts: np.ndarray) -> list[np.ndarray]:
+    """``V*_M`` numerators (over :func:`~golemm_verify.core.rewards.task_reward`'s denominator) at ``starts``
+    for each task, solving one task at a time: (tasks x starts) integers held, not ``2^k`` solutions."""
+    return [np.asarray(solve_task(world, t, arithmetic="exact").v_raw)[starts] for t in tasks]
+
+
+def inferred_attains(state, world: World, learned_task: Task, new_task: Task, starts: np.ndarray,
+                     optimal_returns: np.ndarray) -> np.ndarray:
+    """Per start: the inferred policy's exact return under ``new_task`` is ``optimal_returns`` (``V*_M2``)."""
     returns, proper, _ = _inferred_returns(state, world, learned_task, new_task, starts)
-    return proper & (returns == np.asarray(sol.v_raw)[starts]), sol
+    return proper & (returns == optimal_returns)
 
 
 @dataclass(frozen=True)
@@ -206,88 +217,6 @@ def exact_table(world, wvf, goal_set: np.ndarray | None = None) -> _TableView:
     s_idx, g_idx = np.nonzero(plan.row >= 0)
     q[plan.row[s_idx, g_idx]] = wvf.q_float[s_idx, g_idx]
     return _TableView(plan, q, goal_set)
-
-
-#: Magnitude below which the integer comparisons of :class:`TaskOptima` run in int64 (else Python integers).
-_INT64_SAFE = 2**62
-
-
-@dataclass(frozen=True)
-class TaskOptima:
-    """Exact ``V*_M2`` at the evaluation starts of any task ``M2`` of the world, from the exact WVF of ``M1``.
-
-    Bounds, both exact and valid for any penalty:
-
-    * ``V*_M2(s) <= U(s) = max_g {V-bar*_M1(s, g) + sum_i (R_hat_M2^i - R_hat_M1^i)(g^i) 1[s^i not in G^i]}``:
-      an optimal policy of ``M2`` from ``s`` terminates every live agent at some joint goal ``g*``; under
-      ``g*`` it collects no penalty (Definition 2), so its return under ``M2`` is its extended return under
-      ``M1`` and ``g*`` (at most ``V-bar*_M1(s, g*)``) plus Theorem 5's shift of ``g*``.
-    * the exact return of any policy is at most ``V*_M2(s)``, in particular the policy inferred from the
-      exact WVF (:func:`exact_table`; Theorem 5 says it attains ``U`` under Definition 1's penalty).
-
-    So a start where some policy's exact return equals ``U`` has ``V*_M2 = U``; :func:`judge_inference`
-    solves ``M2`` exactly only when neither the learned nor the exact-WVF policy reaches ``U``.
-    """
-
-    oracle: Oracle
-    starts: np.ndarray
-    vbar: np.ndarray  # (starts, G) numerators of V-bar*_M1 over oracle.wvf.denominator
-    live: np.ndarray  # (starts, n) bool
-    table: _TableView
-
-    @classmethod
-    def build(cls, oracle: Oracle, starts: np.ndarray) -> TaskOptima:
-        world, wvf = oracle.world, oracle.wvf
-        if wvf is None:
-            raise ValueError("TaskOptima needs an oracle built with a penalty (the exact WVF)")
-        starts = np.asarray(starts, dtype=np.int64)
-        return cls(oracle, starts, np.asarray(wvf.v_raw)[starts], ~world.terminated[starts],
-                   exact_table(world, wvf))
-
-    def upper_bound(self, shift: np.ndarray) -> tuple[np.ndarray, int]:
-        """``U`` at the starts (numerators over the second value; see the class docstring) for Theorem 5's
-        ``shift`` (:func:`zero_shot_shift`)."""
-        wvf_den = self.oracle.wvf.denominator
-        den = wvf_den
-        for x in shift.ravel():
-            den = den * Fraction(x).denominator // gcd(den, Fraction(x).denominator)
-        shift_num = [[int(Fraction(x) * den) for x in row] for row in shift]  # (G, n)
-        scale = den // wvf_den
-        v_max = max(abs(int(self.vbar.max())), abs(int(self.vbar.min()))) if self.vbar.size else 0
-        s_max = max((abs(x) for row in shift_num for x in row), default=0)
-        dtype = np.int64 if v_max * scale + len(shift_num[0]) * s_max < _INT64_SAFE else object
-        correction = self.live.astype(dtype) @ np.array(shift_num, dtype=dtype).T  # (starts, G)
-        return (self.vbar.astype(dtype) * scale + correction).max(axis=1), den
-
-
-def _attains(returns: np.ndarray, proper: np.ndarray, den: int, bound: np.ndarray, bound_den: int) -> np.ndarray:
-    """Per start: a terminating rollout whose exact return (over ``den``) equals ``bound`` (over ``bound_den``)."""
-    lcm = den * bound_den // gcd(den, bound_den)
-    left, right = returns.astype(object) * (lcm // den), np.asarray(bound).astype(object) * (lcm // bound_den)
-    if (left[proper] > right[proper]).any():
-        raise AssertionError("a policy's exact return exceeds the upper bound on V*_M2")  # pragma: no cover
-    return proper & (left == right)
-
-
-def judge_inference(state, optima: TaskOptima, new_task: Task) -> tuple[np.ndarray, bool]:
-    """Per start of ``optima``: does the policy inferred from ``state``'s table attain ``V*_M2`` exactly?
-
-    The same answer as :func:`inferred_optimal` (exact returns, no tolerance), from :class:`TaskOptima`'s
-    bounds; the second value says whether ``new_task`` had to be solved (the bounds did not meet).
-    """
-    oracle, starts = optima.oracle, optima.starts
-    world = oracle.world
-    shift = zero_shot_shift(world, oracle.task, new_task)
-    bound, bound_den = optima.upper_bound(shift)
-    returns, proper, den = _inferred_returns(state, world, oracle.task, new_task, starts, shift)
-    ok = _attains(returns, proper, den, bound, bound_den)
-    if ok.all():
-        return ok, False
-    exact_returns, exact_proper, _ = _inferred_returns(optima.table, world, oracle.task, new_task, starts, shift)
-    if _attains(exact_returns, exact_proper, den, bound, bound_den)[~ok].all():
-        return ok, False  # V*_M2 = U at every start the learned policy misses
-    sol = solve_task(world, new_task, arithmetic="exact")
-    return proper & (returns == np.asarray(sol.v_raw)[starts]), True
 
 
 def _goal_rollout_states(state: GOLState, starts: np.ndarray) -> set[tuple[int, int]]:
@@ -398,31 +327,23 @@ EXPLAINED_TASKS = 8
 
 def zero_shot_report(state: GOLState, oracle: Oracle, tasks: list[Task], starts: np.ndarray, *,
                      explain: bool = True, solutions: list | None = None,
-                     max_explained: int = EXPLAINED_TASKS, reference: bool = False) -> list[ZeroShotResult]:
+                     max_explained: int = EXPLAINED_TASKS) -> list[ZeroShotResult]:
     """Zero-shot inference of every task in ``tasks`` from the learned WVF, judged exactly from ``starts``.
 
-    Tasks are judged one at a time by :func:`judge_inference` (no solve per task, nothing held per task), or
-    with ``reference=True`` or ``solutions`` by :func:`inferred_optimal` against an exact solve of each task.
-    The failures of the first ``max_explained`` failing tasks are explained (three starts each; each of these
-    tasks is solved exactly for its optimal actions).
+    Each task is solved (unless ``solutions`` holds its solution), judged and dropped before the next.
+    The failures of the first ``max_explained`` failing tasks are explained (three starts each).
     """
     out = []
     evaluated = dense = visits = None
-    optima = None if reference or solutions is not None else TaskOptima.build(oracle, starts)
     explained = 0
     for j, task in enumerate(tasks):
-        sol = None if solutions is None else solutions[j]
-        if optima is None:
-            ok, sol = inferred_optimal(state, oracle.world, oracle.task, task, starts, sol)
-        else:
-            ok, _ = judge_inference(state, optima, task)
+        ok, sol = inferred_optimal(state, oracle.world, oracle.task, task, starts,
+                                   None if solutions is None else solutions[j])
         result = ZeroShotResult(task.name, ok)
         if explain and not ok.all() and explained < max_explained:
             if evaluated is None:
                 evaluated = _goal_rollout_states(state, starts)
                 dense, visits = state.dense(), state.dense_visits()
-            if sol is None:
-                sol = solve_task(oracle.world, task, arithmetic="exact")
             result.failures = [explain_failure(state, oracle, task, sol, int(s0), evaluated, dense=dense,
                                                visits=visits) for s0 in starts[~ok][:3]]
             explained += 1
