@@ -92,3 +92,40 @@ def test_inference_kernel_follows_the_rollout(seed, steps):
     assert np.array_equal(got[1], want[1]) and np.array_equal(got[0], want[0])
     if steps == 300:
         assert 0 < want[1].sum() < len(starts)  # rollouts that end and rollouts that loop
+
+
+@pytest.mark.parametrize("seed,steps", [(0, None), (2, 300)])
+def test_goal_greedy_kernel_follows_the_rollout(seed, steps):
+    # The convergence check's kernel: the greedy policy of each joint goal, memoised per goal, against a
+    # naive rollout of every (start, goal) up to n_states + 1 steps.
+    from golemm_verify.learning import kernels
+    from golemm_verify.learning.learners import _run_kernel
+
+    world = grid_world(width=2, height=2, goals=2, seed=1)
+    task = grid_task(world, 3)
+    oracle = Oracle.build(world, task, -20)
+    state = init_gol(Simulator.build(world, task, -20), seed=seed, homogeneity=seed % 2 == 0)
+    if steps is None:
+        state.q[:] = np.random.default_rng(seed).integers(-4, 2, size=state.q.shape)
+    else:
+        train(state, steps)
+    plan, reward = state.plan, oracle.wvf_reward_num
+    starts = np.flatnonzero(~world.all_terminated)
+    got = _run_kernel(kernels.gol_greedy_returns, world.next_state, world.all_terminated, reward,
+                      world.joint_goals, plan.row, plan.perm, plan.action_map, state.q, starts, world.n_states + 1)
+    want = np.zeros(got[0].shape, dtype=np.int64), np.zeros(got[1].shape, dtype=bool)
+    for j, s0 in enumerate(starts):
+        for g in range(world.n_joint_goals):
+            s, total = int(s0), 0
+            for _ in range(world.n_states + 1):
+                if world.all_terminated[s]:
+                    break
+                a = int(np.argmax([state.q[plan.row[s, g], plan.action_map[plan.perm[s, g], b]]
+                                   for b in range(world.n_actions)]))
+                total += sum(int(reward[i, s, a, world.joint_goals[g, i]]) for i in range(world.n_agents))
+                s = int(world.next_state[s, a])
+            want[1][j, g] = world.all_terminated[s]
+            want[0][j, g] = total if want[1][j, g] else 0
+    assert np.array_equal(got[1], want[1]) and np.array_equal(got[0], want[0])
+    if steps == 300:
+        assert 0 < want[1].sum() < want[1].size

@@ -206,26 +206,52 @@ def gol_greedy_returns(next_state, done, reward_num, joint_goals, row, perm, act
 
     ``reward_num[i, s, a, k]`` are the exact numerators of ``R-bar^i``; ties go
     to the smallest joint action.  ``proper[j, g]`` is False when the rollout
-    did not terminate every agent within ``max_len`` steps (a greedy cycle).
+    did not terminate every agent within ``max_len`` steps (a greedy cycle; ``out[j, g]`` is then 0).
+    The greedy policy of one goal is deterministic and stationary, so a rollout that revisits a state never
+    ends: each state's action and return-to-go is computed once per goal for all starts.
     """
     n_agents = reward_num.shape[0]
     n_actions = next_state.shape[1]
     n_goals = joint_goals.shape[0]
+    n_states = next_state.shape[0]
     out = np.zeros((starts.shape[0], n_goals), dtype=np.int64)
     proper = np.zeros((starts.shape[0], n_goals), dtype=np.bool_)
-    for j in range(starts.shape[0]):
-        for g in range(n_goals):
+    status = np.zeros(n_states, dtype=np.int8)  # 0 unseen, 1 on the current rollout, 2 ends, 3 never ends
+    to_go = np.zeros(n_states, dtype=np.int64)
+    length = np.zeros(n_states, dtype=np.int64)
+    path = np.empty(n_states, dtype=np.int64)
+    action = np.empty(n_states, dtype=np.int64)
+    for g in range(n_goals):
+        status[:] = 0
+        for j in range(starts.shape[0]):
             s = starts[j]
-            total = 0
-            for _ in range(max_len):
-                if done[s]:
-                    break
-                a = _greedy_first(q, row[s, g], action_map[perm[s, g]], n_actions)
-                for i in range(n_agents):
-                    total += reward_num[i, s, a, joint_goals[g, i]]
-                s = next_state[s, a]
-            out[j, g] = total
-            proper[j, g] = done[s]
+            n = 0
+            while not done[s] and status[s] == 0:
+                status[s] = 1
+                path[n] = s
+                n += 1
+                action[s] = _greedy_first(q, row[s, g], action_map[perm[s, g]], n_actions)
+                s = next_state[s, action[s]]
+            ends = done[s] or status[s] == 2
+            total = to_go[s] if status[s] == 2 else 0
+            steps = length[s] if status[s] == 2 else 0
+            for k in range(n - 1, -1, -1):
+                p = path[k]
+                if ends:
+                    for i in range(n_agents):
+                        total += reward_num[i, p, action[p], joint_goals[g, i]]
+                    steps += 1
+                    to_go[p] = total
+                    length[p] = steps
+                    status[p] = 2
+                else:
+                    status[p] = 3
+            s = starts[j]
+            if done[s]:
+                proper[j, g] = True
+            elif status[s] == 2 and length[s] <= max_len:
+                out[j, g] = to_go[s]
+                proper[j, g] = True
     return out, proper
 
 
