@@ -159,19 +159,64 @@ class ZeroShotResult:
                 "failures": self.failures}
 
 
-def inferred_optimal(state: GOLState, world: World, learned_task: Task, new_task: Task, starts: np.ndarray,
-                     new_solution=None) -> tuple[np.ndarray, object]:
-    """Per start: does the policy inferred from ``state``'s table attain ``V*_M2`` exactly?  Also the solution."""
-    sol = new_solution if new_solution is not None else solve_task(world, new_task, arithmetic="exact")
+def _inferred_returns(state, world: World, learned_task: Task, new_task: Task, starts: np.ndarray,
+                      shift: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray, int]:
+    """Exact returns under ``new_task`` (numerators over the third value) of the policy inferred from ``state``'s
+    table (Theorem 5, proof form), per start, and whether each rollout terminated every agent."""
     reward, den = task_reward(world, new_task)
-    shift = zero_shot_shift(world, learned_task, new_task).astype(np.float64)
+    if shift is None:
+        shift = zero_shot_shift(world, learned_task, new_task)
     plan = state.plan
     returns, proper = _run_kernel(
         kernels.inferred_greedy_returns, world.next_state, world.all_terminated, ~world.terminated,
-        np.ascontiguousarray(reward, dtype=np.int64), shift, plan.row, plan.perm, plan.action_map, state.q, starts,
-        world.n_states + 1, goal_indices(state),
+        np.ascontiguousarray(reward, dtype=np.int64), shift.astype(np.float64), plan.row, plan.perm,
+        plan.action_map, state.q, starts, world.n_states + 1, goal_indices(state),
     )
-    return proper & (returns == np.asarray(sol.v_raw)[starts]), sol
+    return returns, proper, den
+
+
+def inferred_optimal(state: GOLState, world: World, learned_task: Task, new_task: Task, starts: np.ndarray,
+                     new_solution=None) -> tuple[np.ndarray, object]:
+    """Per start: does the policy inferred from ``state``'s table attain ``V*_M2`` exactly?  Also the solution.
+
+    ``V*_M2`` from an exact solve of ``new_task`` (``new_solution`` when given; the layered solver makes
+    the solve cheaper than the rollouts, so tasks are solved one at a time rather than held).
+    """
+    sol = new_solution if new_solution is not None else solve_task(world, new_task, arithmetic="exact")
+    return inferred_attains(state, world, learned_task, new_task, starts, np.asarray(sol.v_raw)[starts]), sol
+
+
+def optimal_start_returns(world: World, tasks: list[Task], starts: np.ndarray) -> list[np.ndarray]:
+    """``V*_M`` numerators (over :func:`~golemm_verify.core.rewards.task_reward`'s denominator) at ``starts``
+    for each task, solving one task at a time: (tasks x starts) integers held, not ``2^k`` solutions."""
+    return [np.asarray(solve_task(world, t, arithmetic="exact").v_raw)[starts] for t in tasks]
+
+
+def inferred_attains(state, world: World, learned_task: Task, new_task: Task, starts: np.ndarray,
+                     optimal_returns: np.ndarray) -> np.ndarray:
+    """Per start: the inferred policy's exact return under ``new_task`` is ``optimal_returns`` (``V*_M2``)."""
+    returns, proper, _ = _inferred_returns(state, world, learned_task, new_task, starts)
+    return proper & (returns == optimal_returns)
+
+
+@dataclass(frozen=True)
+class _TableView:
+    """A WVF stored per a plan (what the inference kernels read): the exact WVF seen as a learned table."""
+
+    plan: object
+    q: np.ndarray
+    goal_set: np.ndarray | None = None
+
+
+def exact_table(world, wvf, goal_set: np.ndarray | None = None) -> _TableView:
+    """The exact ``Q-bar*`` (float64 of exact rationals) in the no-symmetry storage plan (over ``goal_set``)."""
+    from .storage import storage_plan
+
+    plan = storage_plan(world, termination=False, homogeneity=False)
+    q = np.zeros((plan.n_rows, plan.n_actions))
+    s_idx, g_idx = np.nonzero(plan.row >= 0)
+    q[plan.row[s_idx, g_idx]] = wvf.q_float[s_idx, g_idx]
+    return _TableView(plan, q, goal_set)
 
 
 def _goal_rollout_states(state: GOLState, starts: np.ndarray) -> set[tuple[int, int]]:
@@ -285,6 +330,7 @@ def zero_shot_report(state: GOLState, oracle: Oracle, tasks: list[Task], starts:
                      max_explained: int = EXPLAINED_TASKS) -> list[ZeroShotResult]:
     """Zero-shot inference of every task in ``tasks`` from the learned WVF, judged exactly from ``starts``.
 
+    Each task is solved (unless ``solutions`` holds its solution), judged and dropped before the next.
     The failures of the first ``max_explained`` failing tasks are explained (three starts each).
     """
     out = []
