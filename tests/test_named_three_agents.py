@@ -121,11 +121,48 @@ def test_fast_equals_plain_on_three_agent_instances(name):
     assert np.array_equal(plain.q_raw, fast.q_raw) and np.array_equal(plain.v_raw, fast.v_raw)
 
 
-def test_check_runs_the_three_agent_instances_in_thorough_mode_only():
+def test_check_runs_the_three_agent_instances_in_thorough_mode_or_where_three_agents_matter():
     from golemm_verify.instances.named import NAMED_THREE_AGENT, named_checked, named_for
 
     for kind in ("general", "policy", "homogeneous", "homogeneous-policy"):
         assert named_checked(kind, thorough=False) == named_for(kind)
+        assert named_checked(kind, thorough=False, three_agents=True) == named_checked(kind, thorough=True)
         extra = [i.name for i in named_checked(kind, thorough=True)[len(named_for(kind)):]]
         served = "general" if kind == "policy" else kind
         assert extra == [i.name for i in NAMED_THREE_AGENT if served in i.kinds] and "ring-3x3" in extra
+
+
+def test_quick_check_lists_the_affordable_three_agent_instances_where_three_agents_matter():
+    """Quick mode: the counts on every three-agent instance (no solve), the symmetry claims and the separation
+    lemma on the ring only (the grids' exact checks take minutes), the other claims on none."""
+    from golemm_verify.claims.runner import RunSettings, named_instances
+
+    quick, thorough = RunSettings(), RunSettings(thorough=True)
+    three = set(BY_NAME)
+    expected_quick = {"sec-3.3.2-base-count": three, "sec-3.3.2-goal-count-corrected": three,
+                      "thm-7": {"ring-3x3"}, "thm-7-any-policy": {"ring-3x3"}, "thm-6": {"ring-3x3"},
+                      "sec-3.3.2-retrieval": {"ring-3x3"}, "lem-7-proof-separation-individual": {"ring-3x3"},
+                      "thm-1-i": set(), "thm-3": set(), "lem-5": set()}
+    for claim_id, names in expected_quick.items():
+        claim = get_claim(claim_id)
+        assert {i.name for i in named_instances(claim, quick)} & three == names, claim_id
+        served = "general" if claim.instance_kind == "policy" else claim.instance_kind
+        assert {i.name for i in named_instances(claim, thorough)} & three == \
+            {i.name for i in NAMED_THREE_AGENT if served in i.kinds}, claim_id
+
+
+@pytest.mark.parametrize("kind", ["general", "homogeneous", "homogeneous-policy", "policy", "different-ranges"])
+def test_three_agent_strategy_draws_three_agents(kind):
+    from hypothesis import HealthCheck, given, settings
+
+    from golemm_verify.claims.runner import context_strategy
+
+    @settings(max_examples=5, database=None, deadline=None, derandomize=True,
+              suppress_health_check=list(HealthCheck))
+    @given(context_strategy(kind, min_agents=3))
+    def drawn(ctx):
+        assert ctx.world.n_agents == 3
+        if kind.startswith("homogeneous"):
+            assert ctx.world.homogeneous
+
+    drawn()

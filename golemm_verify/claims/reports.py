@@ -39,7 +39,7 @@ from ..files.world_file import dumps_world, world_to_dict, write_atomic
 from .base import HOLDS, VIOLATED, Context
 from .hand_checks import HAND_CHECKS
 from .named import named_context
-from .runner import ClaimResult
+from .runner import ClaimResult, three_agent_examples, three_agents_matter
 
 #: Largest world whose full transition table is printed in a report.
 MAX_TABLE_STATES = 40
@@ -131,6 +131,8 @@ def render_claim(result: ClaimResult, *, case_file: str | None = None, world_fil
     params = {
         "seed": settings.seed,
         "examples requested from Hypothesis": settings.max_examples,
+        **({"then, if none failed, examples requested among worlds of three agents": three_agent_examples(settings)}
+           if three_agents_matter(claim) else {}),
         "examples run by Hypothesis (generation, plus shrinking after a failure)": result.generated,
         "mode": "thorough" if settings.thorough else "quick",
         "arithmetic": f"{settings.arithmetic} (rationals as scaled integers; comparisons exact)"

@@ -17,6 +17,9 @@ from .named import named_context
 
 QUICK_EXAMPLES = 30
 THOROUGH_EXAMPLES = 400
+#: A claim where three agents matter (:func:`three_agents_matter`) gets, after its search, a second search
+#: over worlds of exactly three agents with this fraction of the run's examples (at least one).
+THREE_AGENT_SHARE = 3
 #: Named instances larger than this are skipped by the penalty study in quick mode.
 QUICK_STUDY_STATES = 30
 
@@ -70,8 +73,21 @@ class ClaimResult:
         return len(self.named) + self.generated
 
 
-def context_strategy(kind: str, arithmetic: str = "exact"):
-    """Hypothesis strategy of :class:`Context` for a claim's instance kind."""
+def three_agents_matter(claim: Claim) -> bool:
+    """Claims where three agents say more than two (issue 16): Section 3.3.2's counts (``|G^j| P n`` and the
+    multiset count differ), Theorems 6/7's symmetry (permutations that are not involutions) and the separation
+    lemma (its random-search counterexample has three agents)."""
+    return claim.family in ("Symmetry", "Counts") or claim.id.startswith("lem-7-proof-separation")
+
+
+def three_agent_examples(settings: RunSettings) -> int:
+    """Examples of the three-agent search of a claim where three agents matter."""
+    return max(1, settings.max_examples // THREE_AGENT_SHARE)
+
+
+def context_strategy(kind: str, arithmetic: str = "exact", *, min_agents: int = 1):
+    """Hypothesis strategy of :class:`Context` for a claim's instance kind; ``min_agents=3``: exactly three
+    agents (the strategies draw at most three)."""
     from hypothesis import strategies as st
 
     from ..instances import strategies as gs
@@ -81,18 +97,19 @@ def context_strategy(kind: str, arithmetic: str = "exact"):
 
     if kind == "general":
         return st.one_of(
-            gs.instances(),
-            gs.instances(jointly_unreachable=True),
-            gs.instances(several_terminate_at_once=True),
-            gs.instances(blocked_goal=True),
+            gs.instances(min_agents=min_agents),
+            gs.instances(min_agents=min_agents, jointly_unreachable=True),
+            gs.instances(min_agents=min_agents, several_terminate_at_once=True),
+            gs.instances(min_agents=min_agents, blocked_goal=True),
         ).map(to_context)
     if kind == "homogeneous":
-        return gs.instances(min_agents=2, homogeneous=True, symmetric=True).map(to_context)
+        return gs.instances(min_agents=max(2, min_agents), homogeneous=True, symmetric=True).map(to_context)
     if kind == "different-ranges":
         @st.composite
         def wider(draw):
             # M2's goal rewards leave M1's range by a drawn factor (shrinking towards the largest).
-            inst = draw(st.one_of(gs.instances(jointly_unreachable=True), gs.instances(different_ranges=True)))
+            inst = draw(st.one_of(gs.instances(min_agents=min_agents, jointly_unreachable=True),
+                                  gs.instances(min_agents=min_agents, different_ranges=True)))
             factor = draw(st.sampled_from((1000, 100, 10)))
             from ..core.world import Task
 
@@ -101,7 +118,7 @@ def context_strategy(kind: str, arithmetic: str = "exact"):
 
         return wider()
     if kind in ("policy", "homogeneous-policy"):
-        base = context_strategy("general" if kind == "policy" else "homogeneous", arithmetic)
+        base = context_strategy("general" if kind == "policy" else "homogeneous", arithmetic, min_agents=min_agents)
 
         @st.composite
         def with_policy(draw):
@@ -119,13 +136,20 @@ def context_strategy(kind: str, arithmetic: str = "exact"):
     raise ValueError(f"unknown instance kind {kind!r}")
 
 
+def named_instances(claim: Claim, settings: RunSettings) -> tuple:
+    """The named instances ``claim`` is checked on: :func:`named_checked`'s, in quick mode without the
+    three-agent instances not marked ``quick`` (except for the counts of Section 3.3.2, which need no solve)."""
+    chosen = named_checked(claim.instance_kind, thorough=settings.thorough, three_agents=three_agents_matter(claim))
+    return tuple(inst for inst in chosen if settings.thorough or inst.quick or claim.family == "Counts")
+
+
 def run_claim(claim: Claim, settings: RunSettings) -> ClaimResult:
-    """Check ``claim`` on its named instances, then search for a minimal counterexample."""
+    """Check ``claim`` on its named instances, then search for a minimal counterexample (where three agents
+    matter, then among worlds of three agents if the first search found none)."""
     named = []
+    three = three_agents_matter(claim)
     try:
-        for inst in named_checked(claim.instance_kind, thorough=settings.thorough):
-            if settings.thorough is False and not inst.quick:
-                continue
+        for inst in named_instances(claim, settings):
             ctx = named_context(inst, claim.instance_kind, settings.arithmetic)
             verdict = claim.check(ctx)
             params = ctx.run_parameters() if claim.needs_penalty else {"arithmetic": "exact (integers)"}
@@ -134,11 +158,15 @@ def run_claim(claim: Claim, settings: RunSettings) -> ClaimResult:
         return ClaimResult(claim, settings, tuple(named), error=f"{type(exc).__name__}: {exc}")
     generated, first, found, found_verdict, error = _search(claim, settings)
     source = "Hypothesis search, shrunk to a minimal example" if found is not None else ""
+    if three and found is None and error is None:
+        more, first3, found, found_verdict, error = _search(claim, settings, min_agents=3)
+        first = None if first3 is None else generated + first3
+        generated += more
+        source = "Hypothesis search among worlds of three agents, shrunk to a minimal example" if found is not None else ""
     if found is None and error is None:
         failing = [r for r in named if not r.verdict.holds]
         if failing:
-            inst = next(i for i in named_checked(claim.instance_kind, thorough=settings.thorough)
-                        if i.name == failing[0].name)
+            inst = next(i for i in named_instances(claim, settings) if i.name == failing[0].name)
             found = named_context(inst, claim.instance_kind, settings.arithmetic)
             found_verdict = failing[0].verdict
             source = f"named instance {failing[0].name} (the Hypothesis search found none)"
@@ -148,7 +176,7 @@ def run_claim(claim: Claim, settings: RunSettings) -> ClaimResult:
     )
 
 
-def _search(claim: Claim, settings: RunSettings):
+def _search(claim: Claim, settings: RunSettings, *, min_agents: int = 1):
     from hypothesis import HealthCheck, find
     from hypothesis import settings as hyp_settings
     from hypothesis.errors import NoSuchExample
@@ -168,14 +196,14 @@ def _search(claim: Claim, settings: RunSettings):
     # the run settings.
     config = hyp_settings(
         parent=hyp_settings.get_profile("default"),
-        max_examples=settings.max_examples,
+        max_examples=settings.max_examples if min_agents == 1 else three_agent_examples(settings),
         database=None,
         deadline=None,
         suppress_health_check=list(HealthCheck),
     )
     try:
         found = find(
-            context_strategy(claim.instance_kind, settings.arithmetic),
+            context_strategy(claim.instance_kind, settings.arithmetic, min_agents=min_agents),
             fails,
             settings=config,
             random=random.Random(settings.seed),

@@ -197,8 +197,9 @@ def _grid_three(goals) -> Callable[[], tuple[World, Task, Task]]:
 #: Three-agent instances, where Section 3.3.2's counts and Theorem 7's permutations say the most
 #: (permutations that are not involutions, ``|G^j| P n`` differing from the multiset count).  They are
 #: not in :data:`NAMED` (the tests' loops over named instances stay fast); ``golemm-verify check --thorough``
-#: runs them after the others (:func:`named_checked`) and its reports list them (the quick check leaves them
-#: out: their exact checks take minutes); ``tests/test_named_three_agents.py`` checks them too.
+#: runs them for every claim after the others (:func:`named_checked`), the quick check for the claims where
+#: three agents matter those marked ``quick`` (the grids' exact checks take minutes; their counts are quick),
+#: and the reports list them; ``tests/test_named_three_agents.py`` checks them too.
 NAMED_THREE_AGENT: tuple[NamedInstance, ...] = (
     NamedInstance("ring-3x3", "3 agents on separate 3-cell rings, all with goals {0, 2} (125 joint states)",
                   _ring_three, kinds=("general", "homogeneous", "homogeneous-policy")),
@@ -223,9 +224,11 @@ def named_for(kind: str) -> tuple[NamedInstance, ...]:
     return tuple(inst for inst in NAMED if served in inst.kinds)
 
 
-def named_checked(kind: str, *, thorough: bool) -> tuple[NamedInstance, ...]:
+def named_checked(kind: str, *, thorough: bool, three_agents: bool = False) -> tuple[NamedInstance, ...]:
     """Named instances ``golemm-verify check`` runs a claim of instance kind ``kind`` on: those of
-    :func:`named_for`, then (``thorough``) the three-agent instances of :data:`NAMED_THREE_AGENT` serving it."""
+    :func:`named_for`, then (``thorough``, or ``three_agents``: a claim where three agents matter) the
+    three-agent instances of :data:`NAMED_THREE_AGENT` serving it."""
     served = "general" if kind == "policy" else kind
-    three = tuple(inst for inst in NAMED_THREE_AGENT if served in inst.kinds) if thorough else ()
+    with_three = thorough or three_agents
+    three = tuple(inst for inst in NAMED_THREE_AGENT if served in inst.kinds) if with_three else ()
     return named_for(kind) + three
