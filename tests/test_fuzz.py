@@ -39,7 +39,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from golemm_verify.cli.check import load_case
+from golemm_verify.cli.reproduce import load_case
 from golemm_verify.core.errors import GolemmError
 from golemm_verify.core.solve import solve_task
 from golemm_verify.files._sweep_demo import demo_jobs, seeded_record

@@ -21,7 +21,7 @@ from pathlib import Path
 
 import pytest
 
-from golemm_verify.cli import learn as learn_cli
+from golemm_verify.cli import experiment as experiment_cli
 from golemm_verify.cli import main
 from golemm_verify.files.sweep import Job, _record_line, run_sweep
 from golemm_verify.learning import experiments as E
@@ -60,7 +60,7 @@ def _regenerate(src: Path, dst: Path, name: str = "fig4", args=TINY) -> None:
 
 # ---------------------------------------------------------------------- the report's inputs
 def test_report_only_rewrites_the_same_bytes_whatever_the_versions(tiny_sweep, tmp_path, monkeypatch):
-    monkeypatch.setattr(learn_cli, "_versions", lambda: {"python": "0.0", "numpy": "9.9", "numba": "none"})
+    monkeypatch.setattr(experiment_cli, "_versions", lambda: {"python": "0.0", "numpy": "9.9", "numba": "none"})
     _regenerate(tiny_sweep, tmp_path)
     for ext in ("md", "png"):
         assert (tmp_path / f"fig4.{ext}").read_bytes() == (tiny_sweep / f"fig4.{ext}").read_bytes(), ext
@@ -152,10 +152,11 @@ def test_committed_quick_report_and_plot_regenerate_from_the_store(name, tmp_pat
     # runs reach a store in the order they finish: regenerate from the reversed order
     (tmp_path / f"{name}.jsonl").write_text("\n".join([json.dumps(header, separators=(",", ":")), *lines[::-1]])
                                             + "\n", encoding="utf-8")
-    learn_cli.write_report(s, tmp_path / f"{name}.jsonl", tmp_path, name, f"golemm-verify/{name}", require_all=True)
+    experiment_cli.write_report(s, tmp_path / f"{name}.jsonl", tmp_path, name, f"golemm-verify/{name}",
+                                require_all=True)
     assert (tmp_path / f"{name}.md").read_bytes() == (STORES / f"{name}.md").read_bytes()
     drawn_by = json.loads((STORES / f"{name}.provenance.jsonl").read_text().splitlines()[-1])["versions"]
-    here = learn_cli._versions()
+    here = experiment_cli._versions()
     if any(drawn_by.get(k) != here.get(k) for k in ("matplotlib", "freetype")):
         pytest.skip(f"{name}.png was drawn by matplotlib {drawn_by.get('matplotlib')} / freetype "
                     f"{drawn_by.get('freetype')}; its bytes are compared under the same versions only")

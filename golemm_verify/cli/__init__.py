@@ -9,8 +9,18 @@ Subcommands
     sweeps and times, and at a few joint states ``V*(s)``, the greedy action,
     ``max_g V-bar*(s, g)`` (equal to ``V*(s)`` by Theorem 1 (ii)) and the
     greedy rollout.
-``check``, ``reproduce``, ``claims``, ``theorems``
-    Claim checking and reports, from :mod:`golemm_verify.cli.check`.
+``check``, ``scopes``, ``reproduce``, ``claims``, ``theorems``
+    Claim checking (Section 3, Appendix A.1) and its reports.
+``compare``, ``export``
+    Judging another implementation's answer; writing world files.
+``learn``, ``experiment``
+    The learners of Section 3.4 judged by the oracle; the experiments of Section 4.
+``crosscheck``
+    A second opinion from Storm's exact engine.
+
+Each verb is the module of its name in this package (``add_parser(subparsers)`` and ``run(args)``); what
+verbs share is in :mod:`._args` (argument syntax, world options, progress bar, exit statuses) and
+:mod:`._learning` (the learning options of ``learn`` and ``experiment``).
 
 Joint-state syntax of ``--state``
 ---------------------------------
@@ -40,7 +50,7 @@ import argparse
 import sys
 
 from ..core.errors import GolemmError
-from . import check, compare, crosscheck, learn, solve
+from . import check, claims, compare, crosscheck, experiment, export, learn, reproduce, scopes, solve, theorems
 from ._args import (  # noqa: F401  (re-exported: documented and tested here)
     EXIT_INTERNAL_ERROR,
     CommandLineError,
@@ -50,8 +60,9 @@ from ._args import (  # noqa: F401  (re-exported: documented and tested here)
     progress_bar,
 )
 
-#: The verbs' modules, in the order ``golemm-verify --help`` lists them; each has ``add_parser(subparsers)``.
-_VERBS = (solve, check, compare, learn, crosscheck)
+#: The verbs' modules, in the order ``golemm-verify --help`` lists them; each has ``add_parser(subparsers)``,
+#: which sets ``run`` as the parsed arguments' ``func``.
+_VERBS = (solve, check, scopes, reproduce, claims, theorems, compare, export, learn, experiment, crosscheck)
 
 
 # ====================================================================== parser

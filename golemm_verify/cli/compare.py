@@ -1,10 +1,8 @@
-"""``golemm-verify compare`` and ``golemm-verify export`` (registered by :func:`add_parser`).
-
-``compare WORLD THEIRS`` judges another implementation's answer ``THEIRS``
-for ``WORLD`` (a world file, ``named:NAME`` or a builder ``ring`` / ``grid`` /
-``random`` with its options) against the exact solution and exits 0 when it is
-within the tolerance, 1 beyond it, 2 for bad input, 70 for an internal error (a bug).  ``export WORLD --out PATH``
-writes a built-in or named world with its tasks as a world file.
+"""``golemm-verify compare WORLD THEIRS``: judge another implementation's answer ``THEIRS`` for ``WORLD`` (a
+world file, ``named:NAME`` or a builder ``ring`` / ``grid`` / ``random`` with its options) against the exact
+solution (Section 2; Definitions 1-3 for a world value function, whose zero-shot inference of the other tasks
+is judged by Theorem 5, Section 3.2).  Exit status 0 within the tolerance, 1 beyond it, 2 for bad input, 70
+for an internal error (a bug).
 """
 
 from __future__ import annotations
@@ -16,14 +14,7 @@ import numpy as np
 
 from ..core.errors import GolemmError
 from ..files.answers import KINDS, WVF_KINDS, load_answer, load_index_map
-from ..interfaces.export import BUILDERS, NAMED_PREFIX, named_instances
-from ._args import (
-    add_world_options,
-    progress_bar,
-    rational_arg,
-    specified_world,
-    world_spec_help,
-)
+from ._args import add_world_options, progress_bar, rational_arg, specified_world, world_spec_help
 
 
 def add_parser(subparsers) -> None:
@@ -60,24 +51,10 @@ def add_parser(subparsers) -> None:
     c.add_argument("--no-progress", action="store_true",
                    help="no progress bar (shown on stderr only when it is a terminal)")
     add_world_options(c)
-    c.set_defaults(func=run_compare)
-
-    e = subparsers.add_parser(
-        "export",
-        help="write a built-in world or a named claim instance, with its tasks, as a world file",
-        description="Write WORLD (a builder with its options, or a named claim instance) and its tasks as a "
-        "golemm-verify/world file with the reward bounds over all its tasks, so that other implementations "
-        "load the very worlds the claims use.",
-    )
-    e.add_argument("world", metavar="WORLD", nargs="?", help=world_spec_help())
-    e.add_argument("--out", type=Path, default=None, metavar="PATH", help="the world file to write")
-    e.add_argument("--overwrite", action="store_true", help="allow replacing a different existing file")
-    e.add_argument("--list", action="store_true", help="list the builders and the named instances")
-    add_world_options(e)
-    e.set_defaults(func=run_export)
+    c.set_defaults(func=run)
 
 
-def run_compare(args) -> int:
+def run(args) -> int:
     from ..files.world_file import write_atomic
     from ..interfaces.compare import Tolerance, dumps_judgement, judge, render_text
 
@@ -161,22 +138,3 @@ def _refuse_existing(path: Path | None, overwrite: bool) -> None:
     if path.exists() and not overwrite:
         raise GolemmError(f"{path} already exists; refusing to overwrite the report (pass --overwrite)")
 
-
-def run_export(args) -> int:
-    if args.list:
-        print("builders:        " + ", ".join(BUILDERS))
-        print("named instances: " + ", ".join(NAMED_PREFIX + n for n in named_instances()))
-        return 0
-    if args.world is None or args.out is None:
-        raise GolemmError("export needs WORLD and --out PATH (or --list)")
-    if args.world not in BUILDERS and not args.world.startswith(NAMED_PREFIX):
-        raise GolemmError(f"export takes a builder ({', '.join(BUILDERS)}) or '{NAMED_PREFIX}NAME', "
-                          f"got {args.world!r}")
-    from ..interfaces.export import export_world
-
-    specified = specified_world(args)
-    path = export_world(args.out, specified, overwrite=args.overwrite)
-    tasks = ", ".join(f"{t.name!r}" for t in specified.tasks)
-    print(f"wrote {path}: {specified.world.summary()}; tasks {tasks}; penalty at the bound "
-          f"R~_min = {specified.penalty()}")
-    return 0

@@ -38,10 +38,10 @@ def add_parser(subparsers) -> None:
     p.add_argument("--penalty", type=rational_arg, default=None, metavar="R",
                    help="R~_min of the WVF (default: Definition 1's bound over the world's tasks)")
     add_world_options(p)
-    p.set_defaults(func=run_crosscheck)
+    p.set_defaults(func=run)
 
 
-def run_crosscheck(args) -> int:
+def run(args) -> int:
     from ..core.solve import solve_task, solve_wvf
     from ..interfaces.crosscheck.prism import storm_problem, write_prism
     from ..interfaces.crosscheck.storm import crosscheck

@@ -215,7 +215,7 @@ def add_parser(subparsers) -> None:
         action="store_true",
         help="allow --out / --save-world to replace existing files",
     )
-    p.set_defaults(func=run_solve)
+    p.set_defaults(func=run)
 
 
 # ====================================================================== solve: world and task
@@ -444,7 +444,7 @@ def _refuse_existing(path: Path | None, overwrite: bool, what: str) -> None:
         )
 
 
-def run_solve(args) -> int:
+def run(args) -> int:
     out = sys.stdout
     _refuse_existing(args.out, args.overwrite, "solution file")
     _refuse_existing(args.save_world, args.overwrite, "world file")
