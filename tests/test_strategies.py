@@ -15,7 +15,6 @@ from hypothesis import HealthCheck, find, given, settings
 from hypothesis import strategies as st
 from hypothesis.errors import InvalidArgument
 
-import golemm_verify.instances.strategies as strategies
 from golemm_verify.core.reachability import INDIVIDUAL, JOINT, reachable_joint_goals
 from golemm_verify.core.world import RewardBounds, World, validate_world
 from golemm_verify.core.worlds import ring_world
@@ -487,9 +486,12 @@ def test_importing_and_registering_change_no_settings(ci_variable):
 def _repo_root():
     import pathlib
 
-    return pathlib.Path(strategies.__file__).resolve().parent.parent
+    return pathlib.Path(__file__).resolve().parent.parent
 
 
 def test_docstring_examples():
-    result = doctest.testmod(strategies, optionflags=doctest.ELLIPSIS)
-    assert result.failed == 0 and result.attempted > 0
+    from golemm_verify.instances.strategies import profiles, random_tasks, random_worlds
+
+    for module in (random_worlds, random_tasks, profiles):
+        result = doctest.testmod(module, optionflags=doctest.ELLIPSIS)
+        assert result.failed == 0 and result.attempted > 0, module.__name__

@@ -23,7 +23,7 @@ Two families of scopes:
     agents on one cell removed / kept), ``same-cell-or-swap`` (the grid and
     shared-ring rule of :mod:`golemm_verify.core.worlds._moves`).  Under every
     rule a terminated agent keeps its cell and blocks it.  Worlds are built by
-    the same code as the strategies' (``strategies._build``) and the ring/grid
+    the same code as the strategies' (``strategies.random_worlds._build``) and the ring/grid
     builders (``worlds._tables.cell_world``), and validated by
     :class:`~golemm_verify.core.world.World`.
 
@@ -214,7 +214,7 @@ def _local_canonical(scope: LocalScope) -> tuple[np.ndarray, int]:
 
 
 def _build_local(scope: LocalScope, digits: tuple[int, ...]) -> tuple[World, Task, Task]:
-    from ..instances import strategies
+    from ..instances.strategies.random_worlds import _build, _Spec
 
     L, K, A, n, t = scope.n_live, scope.n_goals, scope.n_actions, scope.n_agents, scope.n_transitions
     nxt = [[digits[x * A + a] for a in range(A)] for x in range(L)]
@@ -245,12 +245,12 @@ def _build_local(scope: LocalScope, digits: tuple[int, ...]) -> tuple[World, Tas
                 for i in range(n):
                     if joint[i] < L and step[joint[i]][acts[i]] != scope.steps[0]:
                         overrides.append(((joint, acts, i), step[joint[i]][acts[i]]))
-        spec = strategies._Spec(
+        spec = _Spec(
             n=n, k=(cells,) * n, goals=(goals,) * n, n_actions=(A,) * n, parent=(parent,) * n,
             alt=(alt,) * n, cost=(scope.steps[0],) * n, exclusive=exclusive, hard=scope.rule == "same-cell",
             gadget_agents=frozenset(), blocked=(None,) * n, homogeneous=n > 1,
             reward_overrides=tuple(overrides))
-        built = strategies._build(spec)
+        built = _build(spec)
         world = dataclasses.replace(built, name=name, description=scope.definition())
     return world, Task((tuple(t1),) * n, name="M1"), Task((tuple(t2),) * n, name="M2")
 
