@@ -95,17 +95,17 @@ def test_a_signal_during_a_report_rewrite_leaves_old_or_new(tmp_path, occurrence
 
 def test_without_holding_signals_the_check_fails(tmp_path, monkeypatch):
     # planted bug: no signal held, the replace interrupted -> a leftover temporary file (the check can fail)
-    import golemm_verify.files.world_file as wf
+    import golemm_verify.files.atomic as atomic
 
-    monkeypatch.setattr(wf, "_HELD_SIGNALS", ())
-    monkeypatch.setattr(wf.tempfile, "mkstemp", wf.tempfile.mkstemp)
+    monkeypatch.setattr(atomic, "_HELD_SIGNALS", ())
+    monkeypatch.setattr(atomic.tempfile, "mkstemp", atomic.tempfile.mkstemp)
     target = tmp_path / "r.md"
     target.write_bytes(b"old")
 
     def interrupted(src, dst):
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(wf.os, "replace", interrupted)
+    monkeypatch.setattr(atomic.os, "replace", interrupted)
     with pytest.raises(KeyboardInterrupt):
         write_atomic(target, b"new")
     assert target.read_bytes() == b"old"

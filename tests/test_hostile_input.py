@@ -532,14 +532,14 @@ def _ring_and_answer(tmp_path: Path) -> tuple[Path, Path]:
 
 
 def test_an_unwritable_output_directory_is_one_error_line_not_a_verdict(tmp_path, capsys, monkeypatch):
-    import golemm_verify.files.world_file as wf
+    import golemm_verify.files.atomic as atomic
 
     world, answer = _ring_and_answer(tmp_path)
 
     def refused(*args, **kwargs):
         raise PermissionError(13, "Permission denied", str(tmp_path / ".out.txt.tmp"))
 
-    monkeypatch.setattr(wf.tempfile, "mkstemp", refused)  # as a directory without write permission does
+    monkeypatch.setattr(atomic.tempfile, "mkstemp", refused)  # as a directory without write permission does
     capsys.readouterr()
     code, _, err = run(capsys, ["compare", str(world), str(answer), "--out", str(tmp_path / "out.txt")])
     assert code == 2 and err.strip().splitlines() == [f"error: {tmp_path / '.out.txt.tmp'}: Permission denied"]
