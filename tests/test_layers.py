@@ -171,7 +171,9 @@ def test_old_import_paths_give_the_moved_modules():
     from golemm_verify.world_file import load_world  # the README's and the test kit's documented names
     from golemm_verify.worlds.grid import grid_world
 
-    assert load_world.__module__ == "golemm_verify.files.world_file"
+    from golemm_verify.files.world_file import load_world as documented
+
+    assert load_world is documented and load_world.__module__ == "golemm_verify.files.world_format"
     assert grid_world.__module__ == "golemm_verify.core.worlds.grid"
 
 
