@@ -198,6 +198,12 @@ def test_intended_steps_follow(run):
             assert v.follows is True, step_id
 
 
+def test_step_ids_name_their_proof():
+    # reports.proof_counts files a verdict under its proof by the id's prefix ("thm2-..." for "thm-2")
+    for s in pa.PROOF_STEPS:
+        assert s.id.split("-")[0] == s.claim_id.replace("-", ""), s.id
+
+
 def test_check_all_filters_by_claim():
     only = pa.check_all("thm-5")
     assert only and all(_step(v.step_id).claim_id == "thm-5" for v in only)
@@ -509,3 +515,11 @@ def test_integer_rounding_only_for_integers():
 def test_unknown_claim_rejected():
     with pytest.raises(ValueError):
         pa.ProofStep("x", "thm-9", "", "", (), sp.Le(W, 0), "", ())
+
+
+def test_premises_and_domain_must_be_tuples():
+    # a table row written with a list (or "(x)" for "(x,)") is refused with the row's id
+    with pytest.raises(ValueError, match="row-1: premises must be a tuple"):
+        pa.ProofStep("row-1", "thm-2", "", "", [sp.Le(W, 0)], sp.Le(W, 0), "", ())
+    with pytest.raises(ValueError, match="row-2: domain must be a tuple"):
+        pa.ProofStep("row-2", "thm-2", "", "", (), sp.Le(W, 0), "", sp.Ge(W, 0))
