@@ -3,7 +3,9 @@
 Notation: ``I~ = {i : s^i not in G^i}``; the indicator ``1[s^i not in G^i]`` is
 evaluated at ``s`` as printed, or at ``s' = P(s, a)`` in the ``-at-next``
 readings.  ``G_R(s, a)`` is computed by :func:`golemm_verify.core.reachability.reachable_joint_goals`
-under the reading named in the claim id.
+under the reading named in the claim id.  The building blocks (indicator, shift
+table, corrected table) are :mod:`golemm_verify.core.inference`'s; the proof form of
+Theorem 5 is its :func:`~golemm_verify.core.inference.zero_shot_table` itself.
 """
 
 from __future__ import annotations
@@ -12,34 +14,13 @@ import dataclasses
 
 import numpy as np
 
+from ..core.inference import goal_reward_shift, indicator, reward_shift, zero_shot_table
 from ..core.reachability import JOINT
 from ..core.rewards import goal_reward_matrix
 from ..core.world import Task
 from .base import Context, Verdict, compare_arrays
 
 NEG_INF = float("-inf")
-
-
-def goal_reward_table(ctx: Context, task: Task) -> np.ndarray:
-    """(G, n) Fractions ``R_hat^i(g^i)`` for every joint goal."""
-    return goal_reward_matrix(ctx.world, task)
-
-
-def indicator(ctx: Context, *, at: str, live: bool) -> np.ndarray:
-    """(S, A, n) ``1[s^i not in G^i]`` (``live=True``) or ``1[s^i in G^i]``, at ``s`` or at ``s'``."""
-    world = ctx.world
-    if at == "s":
-        mask = ~world.terminated if live else world.terminated
-        return np.broadcast_to(mask[:, None, :], (world.n_states, world.n_actions, world.n_agents))
-    term_next = world.terminated[world.next_state]  # (S, A, n)
-    return ~term_next if live else term_next
-
-
-def reward_shift(ctx: Context, coeff: np.ndarray, ind: np.ndarray) -> np.ndarray:
-    """(S, G, A) ``sum_i coeff[g, i] * ind[s, a, i]`` as Fractions."""
-    ind_obj = ind.astype(np.int64).astype(object)  # (S, A, n)
-    coeff = np.asarray(coeff, dtype=object)  # (G, n)
-    return np.einsum("san,gn->sga", ind_obj, coeff)
 
 
 def masked_max(values: np.ndarray, mask: np.ndarray) -> np.ndarray:
@@ -108,17 +89,17 @@ def make_decomposition(claim_id: str, reading: str | None, *, at: str, relative_
     """
 
     def check(ctx: Context) -> Verdict:
-        ind = indicator(ctx, at=at, live=True)
+        ind = indicator(ctx.world, at=at, live=True)
         if relative_to == "background":
             target, base = ctx.wvf.q, ctx.background_wvf.q
-            coeff = goal_reward_table(ctx, ctx.task)
+            coeff = goal_reward_matrix(ctx.world, ctx.task)
             left_name, right_name = "Q-bar*_M(s, g, a)", "Q-bar*_MB(s, g, a) + sum_i R_hat_M^i(g^i) 1[...]"
         else:
             target, base = ctx.other_wvf.q, ctx.wvf.q
-            coeff = goal_reward_table(ctx, ctx.other_task) - goal_reward_table(ctx, ctx.task)
+            coeff = goal_reward_shift(ctx.world, ctx.task, ctx.other_task)
             left_name = "Q-bar*_M2(s, g, a)"
             right_name = "Q-bar*_M1(s, g, a) + sum_i (R_hat_M2^i - R_hat_M1^i)(g^i) 1[...]"
-        right = base + reward_shift(ctx, coeff, ind)
+        right = base + reward_shift(coeff, ind)
         mask = None if reading is None else ctx.reachable(reading).transpose(0, 2, 1)
         return compare_arrays(
             claim_id, ctx, target, right, left_name=left_name, right_name=right_name,
@@ -130,11 +111,17 @@ def make_decomposition(claim_id: str, reading: str | None, *, at: str, relative_
 
 # ---------------------------------------------------------------------- Theorem 5
 def inferred_wvf(ctx: Context, *, sign: int, at: str, live: bool) -> np.ndarray:
-    """``Q-bar*_M1(s, g, a) + sum_i sign (R_hat_M2^i - R_hat_M1^i)(g^i) 1[...]`` as Fractions (S, G, A)."""
-    coeff = goal_reward_table(ctx, ctx.other_task) - goal_reward_table(ctx, ctx.task)
+    """``Q-bar*_M1(s, g, a) + sum_i sign (R_hat_M2^i - R_hat_M1^i)(g^i) 1[...]`` (S, G, A), Theorem 5's variants.
+
+    The proof form (``sign=+1, at="s", live=True``) is :func:`golemm_verify.core.inference.zero_shot_table`
+    itself; the printed variants are built from the same pieces (shift table, indicator, correction).
+    """
+    if (sign, at, live) == (+1, "s", True):
+        return zero_shot_table(ctx.world, ctx.task, ctx.other_task, ctx.wvf.q)
+    coeff = goal_reward_shift(ctx.world, ctx.task, ctx.other_task)
     if sign < 0:
         coeff = -coeff
-    return ctx.wvf.q + reward_shift(ctx, coeff, indicator(ctx, at=at, live=live))
+    return ctx.wvf.q + reward_shift(coeff, indicator(ctx.world, at=at, live=live))
 
 
 def make_zero_shot(claim_id: str, *, sign: int, live: bool, reading: str | None, printed: str):

@@ -33,12 +33,13 @@ from types import SimpleNamespace
 
 import numpy as np
 
-from ..core.arithmetic import FLOAT_ATOL, FLOAT_RTOL, as_fraction, to_fraction_array, to_numerators
+from ..core.arithmetic import FLOAT_ATOL, FLOAT_RTOL, as_fraction
 from ..core.diameter import default_penalty, penalty_warning
 from ..core.errors import GolemmError
+from ..core.inference import left_out_reachable, zero_shot_table, zero_shot_values
 from ..core.policies import task_policy_from_wvf
-from ..core.reachability import JOINT, REACHABILITY_READINGS, entry_kinds, reachable_joint_goals
-from ..core.rewards import goal_reward_matrix, task_reward
+from ..core.reachability import JOINT, REACHABILITY_READINGS, entry_kinds
+from ..core.rewards import task_reward
 from ..core.solve import TaskSolution, WVFSolution, evaluate_wvf_policy, solve_task, solve_wvf
 from ..core.world import Task, World
 from ..files.answers import KINDS, POLICY_KINDS, WVF_KINDS, Answer, Axes
@@ -371,43 +372,6 @@ def _losses(v_star: np.ndarray, v_pi: np.ndarray, tolerance: Tolerance) -> list:
     return out
 
 
-def zero_shot_values(world: World, learnt: Task, other: Task, wvf_values: np.ndarray,
-                     goals: np.ndarray | None = None, *, table: np.ndarray | None = None) -> np.ndarray:
-    """``Q~_M2(s, a) = max_g {Q-bar_M1(s, g, a) + sum_i (R_hat_M2^i - R_hat_M1^i)(g^i) 1[s^i not in G^i]}``.
-
-    Theorem 5 in the form its proof uses (``thm-5-proof``), applied to any
-    (S, G, A) table, the maximum over ``goals`` when a subset is declared;
-    floats stay floats, Fractions stay exact.  ``table``: :func:`zero_shot_table`, when already computed.
-    """
-    if table is not None:
-        inferred = (table if goals is None else table[:, goals, :]).max(axis=1)
-        return inferred if wvf_values.dtype == object else _floats(inferred)
-    scaled, den = _zero_shot_scaled(world, learnt, other, wvf_values)
-    scaled = scaled if goals is None else scaled[:, goals, :]
-    return scaled.max(axis=1) if den is None else to_fraction_array(scaled.max(axis=1), den)
-
-
-def _zero_shot_scaled(world: World, learnt: Task, other: Task, wvf_values: np.ndarray):
-    """Theorem 5's corrected table before the max: ``(floats, None)``, or exact ``(integer numerators, den)``.
-
-    Exact values run on integers over one common denominator, so the max needs no Fraction per entry.
-    """
-    coeff = goal_reward_matrix(world, other) - goal_reward_matrix(world, learnt)  # (G, n) Fractions
-    shift = (~world.terminated).astype(np.int64).astype(object).dot(coeff.T)  # (S, G): the sum over live i
-    if wvf_values.dtype != object:  # as float + Fraction does: the shift rounded once, then added
-        return np.asarray(wvf_values, dtype=np.float64) + _floats(shift)[:, :, None], None
-    q_num, q_den = to_numerators(wvf_values)
-    s_num, s_den = to_numerators(shift)
-    den = math.lcm(q_den, s_den)
-    return q_num * (den // q_den) + (s_num * (den // s_den))[:, :, None], den
-
-
-def zero_shot_table(world: World, learnt: Task, other: Task, wvf_values: np.ndarray) -> np.ndarray:
-    """``Q-bar_M1(s, g, a) + sum_i (R_hat_M2^i - R_hat_M1^i)(g^i) 1[s^i not in G^i]`` (S, G, A), before the max."""
-    scaled, den = _zero_shot_scaled(world, learnt, other, wvf_values)
-    return scaled if den is None else to_fraction_array(scaled, den)
-
-
 def _won_by(axes: Axes, table_s, held, theirs_s, exact_s, s: int, action: int) -> dict:
     """The joint goal whose corrected value wins ``max_g`` for ``action`` at ``s``, with both ``Q-bar_M1`` there."""
     k = int(np.argmax(table_s[:, action]))
@@ -460,19 +424,13 @@ def goal_subset_report(world: World, goals: np.ndarray) -> dict:
     only through them: terminated agents earn 0 under every goal, Definition 1).
     Theorem 1's retrieval and Theorem 5's inference take a maximum over *all*
     joint goals; over a subset they are guaranteed only when no left-out goal
-    is reachable in this sense.
+    is reachable in this sense (:func:`golemm_verify.core.inference.left_out_reachable`).
     """
     axes = Axes(world)
     left_out = np.setdiff1d(np.arange(world.n_joint_goals), goals)
-    live = ~world.all_terminated
-    agents_live = ~world.terminated  # (S, n)
-    covered = np.zeros((world.n_states, world.n_joint_goals), dtype=bool)
-    for mask in np.unique(agents_live[live], axis=0):
-        same = (world.joint_goals[:, None, mask] == world.joint_goals[None, goals][:, :, mask]).all(axis=2)
-        covered[(agents_live == mask).all(axis=1)] = same.any(axis=1)
     reachable = {}
     for reading in REACHABILITY_READINGS:
-        hit = (reachable_joint_goals(world, reading).any(axis=1) & ~covered)[live].any(axis=0)[left_out]
+        hit = left_out_reachable(world, goals, reading)[left_out]
         reachable[reading] = [_label_json(axes.label("g", g)) for g in left_out[hit]]
     joint = reachable[JOINT]
     warning = None

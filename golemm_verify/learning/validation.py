@@ -26,8 +26,9 @@ from fractions import Fraction
 
 import numpy as np
 
-from ..core.reachability import JOINT, entry_kinds, reachable_joint_goals
-from ..core.rewards import goal_reward_matrix, task_reward
+from ..core.inference import goal_reward_shift, goal_subset_suffices, live_correction, zero_shot_values
+from ..core.reachability import entry_kinds
+from ..core.rewards import task_reward
 from ..core.solve import solve_task
 from ..core.world import Task, World
 from . import kernels
@@ -38,38 +39,22 @@ from .learners import GOLState, _run_kernel
 def goal_subset_covers_reachable(world: World, goal_set: np.ndarray) -> bool:
     """Is zero-shot inference over the joint goals of ``goal_set`` ((G,) bool) as good as over all of ``G``?
 
-    Yes when for every live ``s`` and action ``a`` every joint goal of ``G_R(s, a)`` (``joint`` reading,
-    :func:`golemm_verify.core.reachability.reachable_joint_goals`) agrees on the live agents' goals with a
-    member of the subset: Theorem 6 makes their values (and Theorem 5's shifts) equal, so the max over the
-    subset lies between ``max_{G_R}`` and ``max_G``, which are equal (Lemma 1).  A sufficient condition over
-    every live state, hence over every start.
+    :func:`golemm_verify.core.inference.goal_subset_suffices` (Lemma 1 with Theorem 6), under the learner's name.
     """
-    from .storage import storage_plan
-
-    goal_set = np.asarray(goal_set, dtype=bool)
-    if goal_set.all():
-        return True
-    if not goal_set.any():
-        return False
-    needed = reachable_joint_goals(world, JOINT).any(axis=1)  # (S, G): in G_R(s, a) for some a
-    row = storage_plan(world, termination=True, homogeneity=False).row  # (s, live agents' goals) -> row
-    for s in np.flatnonzero(~world.all_terminated):
-        covered = set(row[s, goal_set].tolist())
-        if any(int(r) not in covered for r in row[s, needed[s]]):
-            return False
-    return True
+    return goal_subset_suffices(world, goal_set)
 
 
 def zero_shot_shift(world: World, learned_task: Task, new_task: Task) -> np.ndarray:
-    """(G, n) Fractions ``R_hat_M2^i(g^i) - R_hat_M1^i(g^i)``: Theorem 5's per-agent correction."""
-    return goal_reward_matrix(world, new_task) - goal_reward_matrix(world, learned_task)
+    """(G, n) Fractions ``R_hat_M2^i(g^i) - R_hat_M1^i(g^i)``: Theorem 5's per-agent correction
+    (:func:`golemm_verify.core.inference.goal_reward_shift`)."""
+    return goal_reward_shift(world, learned_task, new_task)
 
 
 def zero_shot_q(world: World, wvf_q: np.ndarray, learned_task: Task, new_task: Task) -> np.ndarray:
     """``Q_M2(s, a)`` inferred from ``wvf_q[s, g, a]`` of ``M1`` (Theorem 5, proof form); same dtype family.
 
-    Works on float arrays (learned tables) and on object arrays of Fractions
-    (the exact WVF), in which case the result is exact.
+    :func:`golemm_verify.core.inference.zero_shot_values` with the learner's argument order: float arrays
+    (learned tables) and object arrays of Fractions (the exact WVF, then the result is exact).
 
     >>> from golemm_verify.core.worlds import ring_world
     >>> from golemm_verify.core.solve import solve_task, solve_wvf
@@ -80,13 +65,7 @@ def zero_shot_q(world: World, wvf_q: np.ndarray, learned_task: Task, new_task: T
     >>> bool((zero_shot_q(w, wvf.q, m1, m2) == solve_task(w, m2).q).all())
     True
     """
-    shift = zero_shot_shift(world, learned_task, new_task)  # (G, n)
-    live = (~world.terminated).astype(np.int64)  # (S, n)
-    if wvf_q.dtype == object:
-        correction = np.einsum("sn,gn->sg", live.astype(object), shift)
-    else:
-        correction = live @ shift.astype(np.float64).T
-    return (wvf_q + correction[:, :, None]).max(axis=1)
+    return zero_shot_values(world, learned_task, new_task, wvf_q)
 
 
 @dataclass
@@ -207,7 +186,6 @@ def explain_failure(state: GOLState, oracle: Oracle, new_task: Task, new_solutio
     dense = state.dense() if dense is None else dense
     visits = state.dense_visits() if visits is None else visits
     shift = zero_shot_shift(world, oracle.task, new_task)
-    live = ~world.terminated
     mask = new_solution.optimal_action_mask
     q_raw, den = oracle.wvf.q_raw, oracle.wvf.denominator  # exact numerators; Fractions only along the rollout
     outside = np.ones(world.n_joint_goals, dtype=bool)
@@ -216,8 +194,7 @@ def explain_failure(state: GOLState, oracle: Oracle, new_task: Task, new_solutio
     for t in range(world.n_states + 1):
         if world.all_terminated[s]:
             break
-        corr = np.array([sum((shift[g, i] for i in range(world.n_agents) if live[s, i]), 0)
-                         for g in range(world.n_joint_goals)], dtype=object)
+        corr = live_correction(world, shift, s)  # (G,)
         learned = dense[s] + corr.astype(np.float64)[:, None]  # (G, A)
         exact_s = np.array([[Fraction(int(x), den) for x in row] for row in q_raw[s]], dtype=object)  # (G, A)
         exact = exact_s + corr[:, None]
