@@ -60,8 +60,24 @@ def state_map(world: World, sigma: tuple[int, ...]) -> np.ndarray:
 
 
 def action_map(world: World, sigma: tuple[int, ...]) -> np.ndarray:
+    """``pa[a]`` = index of the joint action ``sigma a`` (agent ``i``'s action moved to position ``sigma[i]``)."""
     sizes = [len(a) for a in world.actions]
     return np.ravel_multi_index(tuple(_permuted(world.joint_actions, sigma).T), sizes)
+
+
+def goal_map(world: World, sigma: tuple[int, ...]) -> np.ndarray:
+    """``pg[g]`` = index of the joint goal ``sigma g`` (agent ``i``'s goal moved to position ``sigma[i]``)."""
+    sizes = [len(g) for g in world.goals]
+    return np.ravel_multi_index(tuple(_permuted(world.joint_goals, sigma).T), sizes)
+
+
+def inverse_permutation(sigma: tuple[int, ...]) -> tuple[int, ...]:
+    """``sigma^-1``: position ``p`` holds agent ``sigma^-1[p]``.
+
+    >>> inverse_permutation((1, 2, 0))
+    (2, 0, 1)
+    """
+    return tuple(int(x) for x in np.argsort(sigma))
 
 
 def symmetry_problem(world: World, task: Task) -> str | None:
@@ -112,26 +128,18 @@ def all_permutations(n: int) -> list[tuple[int, ...]]:
 def permutation_tables(world) -> dict[tuple[int, ...], tuple[np.ndarray, np.ndarray, np.ndarray]] | None:
     """For every agent permutation: index maps of joint states, actions and goals; None if not closed.
 
-    ``sigma`` maps agent ``i`` to position ``sigma[i]``.
+    ``sigma`` maps agent ``i`` to position ``sigma[i]`` (Theorem 7): the maps are :func:`state_map`,
+    :func:`action_map` and :func:`goal_map`.  None when the agents do not share local states, actions and
+    goals, or some ``sigma s`` is no joint state.
     """
-    n = world.n_agents
-    if len({w for w in world.local_states}) != 1 or len(set(world.actions)) != 1:
+    if len(set(world.local_states)) != 1 or len(set(world.actions)) != 1 or len(set(world.goals)) != 1:
         return None
-    if len(set(world.goals)) != 1:
-        return None
-    lookup = {tuple(int(x) for x in row): s for s, row in enumerate(world.joint_states)}
-    sizes_a = [len(a) for a in world.actions]
-    sizes_g = [len(g) for g in world.goals]
     out = {}
-    for sigma in itertools.permutations(range(n)):
-        inverse = np.argsort(sigma)  # position p holds agent inverse[p]
-        permuted_states = world.joint_states[:, inverse]
-        idx = [lookup.get(tuple(int(x) for x in row)) for row in permuted_states]
-        if any(x is None for x in idx):
+    for sigma in all_permutations(world.n_agents):
+        ps = state_map(world, sigma)
+        if (ps < 0).any():
             return None
-        perm_a = np.ravel_multi_index(tuple(world.joint_actions[:, inverse].T), sizes_a)
-        perm_g = np.ravel_multi_index(tuple(world.joint_goals[:, inverse].T), sizes_g)
-        out[tuple(sigma)] = (np.array(idx, dtype=np.int64), perm_a, perm_g)
+        out[sigma] = (ps.astype(np.int64), action_map(world, sigma), goal_map(world, sigma))
     return out
 
 

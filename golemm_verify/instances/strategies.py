@@ -79,7 +79,6 @@ live joint states is negative.
 
 from __future__ import annotations
 
-import itertools
 import math
 import numbers
 from collections.abc import Sequence
@@ -94,6 +93,7 @@ from hypothesis.errors import InvalidArgument
 from ..core.arithmetic import as_fraction
 from ..core.errors import GolemmError
 from ..core.reachability import INDIVIDUAL, JOINT, reachable_joint_goals, reachable_outcomes
+from ..core.symmetry import action_map, all_permutations, state_map
 from ..core.world import RewardBounds, Task, World, build_world
 
 __all__ = [
@@ -296,7 +296,7 @@ class _Spec:
 
 def _perms(n: int, homogeneous: bool):
     if homogeneous:
-        return list(itertools.permutations(range(n)))
+        return all_permutations(n)
     return [tuple(range(n))]
 
 
@@ -869,21 +869,14 @@ def is_permutation_equivariant(world: World) -> bool:
     n = world.n_agents
     if len(set(world.local_states)) > 1 or len(set(world.actions)) > 1 or len(set(world.goals)) > 1:
         return False
-    lookup = {tuple(row): s for s, row in enumerate(world.joint_states.tolist())}
-    sizes = [len(a) for a in world.actions]
     payable = (~world.terminated[:, None, :]) & (world.terminates_at < 0)
     rewards = np.where(payable, np.asarray(world.reward_numerator), 0)
-    for perm in itertools.permutations(range(n)):
+    for perm in all_permutations(n):
         cols = list(perm)
-        moved = np.empty_like(world.joint_states)
-        moved[:, cols] = world.joint_states
-        ps = [lookup.get(tuple(row)) for row in moved.tolist()]
-        if any(p is None for p in ps):
+        ps_arr = state_map(world, perm)
+        if (ps_arr < 0).any():
             return False
-        ps_arr = np.array(ps, dtype=np.int64)
-        acts = np.empty_like(world.joint_actions)
-        acts[:, cols] = world.joint_actions
-        pa = np.ravel_multi_index(tuple(acts.T), sizes)
+        pa = action_map(world, perm)
         if not (world.next_state[np.ix_(ps_arr, pa)] == ps_arr[world.next_state]).all():
             return False
         if not (rewards[np.ix_(ps_arr, pa)][:, :, cols] == rewards).all():

@@ -38,14 +38,15 @@ alone, without building a plan.
 
 from __future__ import annotations
 
-import itertools
 import math
 from dataclasses import dataclass
 
 import numpy as np
 
 from ..core.errors import NotHomogeneousError
-from ..core.symmetry import permutation_taking
+from ..core.symmetry import action_map as symmetry_action_map
+from ..core.symmetry import all_permutations, inverse_permutation, permutation_taking
+from ..core.symmetry import state_map as symmetry_state_map
 from ..core.world import World
 
 
@@ -261,22 +262,18 @@ def agent_permutation_maps(world: World) -> dict[tuple[int, ...], tuple[np.ndarr
     ``P(sigma s, sigma a) = sigma P(s, a)``.
     """
     _require_homogeneous_goals(world)
-    lookup = {tuple(int(x) for x in row): s for s, row in enumerate(world.joint_states)}
-    sizes = [len(a) for a in world.actions]
     out = {}
-    for sigma in itertools.permutations(range(world.n_agents)):
-        sigma_arr = np.asarray(sigma)
-        # sigma^-1 s: agent i takes the local state at position sigma[i]
-        moved = world.joint_states[:, sigma_arr]
-        idx = [lookup.get(tuple(int(x) for x in r)) for r in moved]
-        if any(x is None for x in idx):
-            bad = idx.index(None)
+    for sigma in all_permutations(world.n_agents):
+        # tau = sigma^-1 in Theorem 7's convention: agent i takes the local state at position sigma[i]
+        tau = inverse_permutation(sigma)
+        state_map = symmetry_state_map(world, tau).astype(np.int64)
+        if (state_map < 0).any():
+            bad = int(np.argmax(state_map < 0))
             raise NotHomogeneousError(
                 f"{world.name}: permuting the agents of joint state {world.state_label(bad)} by {sigma} "
                 "gives no joint state, so Theorem 7's reduction does not apply"
             )
-        state_map = np.asarray(idx, dtype=np.int64)
-        action_map = np.ravel_multi_index(tuple(world.joint_actions[:, sigma_arr].T), sizes).astype(np.int64)
+        action_map = symmetry_action_map(world, tau).astype(np.int64)
         permuted_next = state_map[world.next_state]  # sigma^-1 P(s, a)
         if not np.array_equal(world.next_state[state_map][:, action_map], permuted_next):
             s, a = np.argwhere(world.next_state[state_map][:, action_map] != permuted_next)[0]
