@@ -39,6 +39,8 @@ from golemm_verify.files.world_file import (
 )
 from golemm_verify.instances import strategies as gs
 
+from proc_util import alive, children
+
 ROOT = Path(__file__).resolve().parents[1]
 #: Address-space limit of a child process (bytes): far below what the old code allocated.
 CHILD_MEMORY = 1536 * 2**20
@@ -314,29 +316,9 @@ def test_a_closed_pipe_ends_quietly():
     assert proc.wait(timeout=30) == 141 and err == ""
 
 
-def _children(pid: int) -> list[int]:
-    out = []
-    for stat in Path("/proc").glob("[0-9]*/stat"):
-        try:
-            fields = stat.read_text().rsplit(")", 1)[1].split()
-        except OSError:
-            continue
-        if int(fields[1]) == pid:
-            out.append(int(stat.parent.name))
-    return out
-
-
-def _running(pid: int) -> bool:
-    """True while ``pid`` exists and is not a zombie waiting to be reaped."""
-    try:
-        return Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0] != "Z"
-    except OSError:
-        return False
-
-
 def _wait_for_children(pid: int, timeout: float = 30) -> None:
     end = time.monotonic() + timeout
-    while time.monotonic() < end and not _children(pid):
+    while time.monotonic() < end and not children(pid):
         time.sleep(0.05)
     time.sleep(0.3)
 
@@ -347,7 +329,7 @@ def test_interrupting_a_check_prints_one_line(tmp_path, signum, status):
                              "--no-progress", "--jobs", "2"], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                             cwd=ROOT, text=True)
     _wait_for_children(proc.pid)  # main() runs (its handlers are installed) once the workers exist
-    workers = _children(proc.pid)
+    workers = children(proc.pid)
     proc.send_signal(signum)
     _, err = proc.communicate(timeout=60)
     assert proc.returncode == status, err
@@ -355,9 +337,9 @@ def test_interrupting_a_check_prints_one_line(tmp_path, signum, status):
     leftovers = [p for p in tmp_path.rglob("*") if p.name.endswith(".tmp")]
     assert leftovers == []
     end = time.monotonic() + 10
-    while time.monotonic() < end and any(_running(w) for w in workers):
+    while time.monotonic() < end and any(alive(w) for w in workers):
         time.sleep(0.1)
-    assert workers and not any(_running(w) for w in workers)  # stopped with the parent
+    assert workers and not any(alive(w) for w in workers)  # stopped with the parent
 
 
 # ====================================================================== defect 5: silent guesses

@@ -22,6 +22,8 @@ from golemm_verify.core.errors import GolemmError, SweepStoreError
 from golemm_verify.files import _sweep_demo as demo
 from golemm_verify.files.sweep import STORE_FORMAT, Job, read_store, run_sweep
 
+from proc_util import alive, children
+
 SWEEP = {"sweep_id": "demo", "sweep_params": {"size": 16}}
 
 
@@ -380,27 +382,6 @@ STOPPED_SCRIPT = textwrap.dedent(
 )
 
 
-def _children(pid: int) -> set[int]:
-    """Processes whose parent is ``pid`` (Linux /proc)."""
-    out = set()
-    for stat in Path("/proc").glob("[0-9]*/stat"):
-        try:
-            fields = stat.read_text().rsplit(")", 1)[1].split()
-        except OSError:
-            continue
-        if int(fields[1]) == pid:
-            out.add(int(stat.parent.name))
-    return out
-
-
-def _alive(pid: int) -> bool:
-    try:
-        state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
-    except OSError:
-        return False
-    return state not in ("Z", "X")
-
-
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc")
 @pytest.mark.parametrize(("sig", "returncode"), [(signal.SIGKILL, -9), (signal.SIGINT, 130), (signal.SIGTERM, 143)])
 def test_a_stopped_parent_leaves_no_process_and_says_what_it_kept(tmp_path, sig, returncode):
@@ -420,19 +401,19 @@ def test_a_stopped_parent_leaves_no_process_and_says_what_it_kept(tmp_path, sig,
             set(demo.calls_per_run(markers)) >= {4, 5} and store.exists() and store.read_text().count("\n") == 5
         ):
             time.sleep(0.02)
-        helpers = _children(child.pid)  # the two workers and the resource tracker
+        helpers = children(child.pid)  # the two workers and the resource tracker
         assert len(helpers) == 3, helpers
         child.send_signal(sig)
         assert child.wait(timeout=15) == returncode
         err = log.read_text()
     finally:
         child.kill()
-        for pid in _children(child.pid) if child.poll() is None else ():
+        for pid in children(child.pid) if child.poll() is None else ():
             os.kill(pid, signal.SIGKILL)
     deadline = time.monotonic() + 10
-    while time.monotonic() < deadline and any(_alive(p) for p in helpers):
+    while time.monotonic() < deadline and any(alive(p) for p in helpers):
         time.sleep(0.05)
-    left = [p for p in helpers if _alive(p)]
+    left = [p for p in helpers if alive(p)]
     for pid in left:  # the test's own processes: never leave them behind, even when it fails
         os.kill(pid, signal.SIGKILL)
     assert not left, "processes left running after their parent stopped"

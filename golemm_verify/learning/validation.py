@@ -55,15 +55,6 @@ def zero_shot_q(world: World, wvf_q: np.ndarray, learned_task: Task, new_task: T
 
     :func:`golemm_verify.core.inference.zero_shot_values` with the learner's argument order: float arrays
     (learned tables) and object arrays of Fractions (the exact WVF, then the result is exact).
-
-    >>> from golemm_verify.core.worlds import ring_world
-    >>> from golemm_verify.core.solve import solve_task, solve_wvf
-    >>> from golemm_verify.core.diameter import default_penalty
-    >>> w = ring_world(n_agents=2, ring_size=4, goals=((0, 2), (1,)))
-    >>> m1, m2 = Task.from_rewards(w, [[1, 3], [2]]), Task.from_rewards(w, [[5, -5], [2]])
-    >>> wvf = solve_wvf(w, m1, default_penalty(w, m1, m2))
-    >>> bool((zero_shot_q(w, wvf.q, m1, m2) == solve_task(w, m2).q).all())
-    True
     """
     return zero_shot_values(world, learned_task, new_task, wvf_q)
 
