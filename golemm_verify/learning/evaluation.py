@@ -283,22 +283,18 @@ def learn_until_optimal(state, oracle: Oracle, *, max_steps: int, eval_every: in
     """
     if evaluation not in EVALUATIONS:
         raise LearningConfigError(f"evaluation must be one of {', '.join(EVALUATIONS)}, got {evaluation!r}")
-    if evaluation == "authors":
-        return _learn_until_authors(state, oracle, max_steps=max_steps, eval_every=eval_every, starts=starts,
-                                    criterion=criterion, stop_at_optimal=stop_at_optimal, progress=progress,
-                                    eval_seed=eval_seed)
     max_steps = check_count(max_steps, "steps")
     eval_every = check_count(eval_every, "eval_every", minimum=1)
+    judge = (_authors_judge(state, oracle, starts, criterion, eval_seed) if evaluation == "authors"
+             else _exact_judge(state, oracle, starts, criterion))
     curve = LearningCurve()
-    reachable = None
-    if state.algorithm == "gol" and check_criterion(criterion) == "reachable-goals":
-        reachable = goals_reachable_from(oracle.world, starts)
     while state.steps < max_steps:
         train(state, min(eval_every, max_steps - state.steps))
-        ok = criterion_optimal(state, oracle, starts, criterion, reachable)
-        frac = float(ok.mean())
+        frac, per_start = judge()
         curve.steps.append(state.steps)
         curve.fraction_optimal.append(frac)
+        if per_start is not None:
+            curve.per_start = per_start
         if progress is not None:
             progress(state.steps)
         if frac == 1.0 and curve.first_optimal_step is None:
@@ -308,33 +304,35 @@ def learn_until_optimal(state, oracle: Oracle, *, max_steps: int, eval_every: in
     return curve
 
 
-def _learn_until_authors(state, oracle: Oracle, *, max_steps, eval_every, starts, criterion, stop_at_optimal,
-                         progress, eval_seed) -> LearningCurve:
+def _exact_judge(state, oracle: Oracle, starts: np.ndarray, criterion: str):
+    """``() -> (fraction optimal, None)``: exact returns under ``criterion`` (:func:`criterion_optimal`)."""
+    reachable = None
+    if state.algorithm == "gol" and check_criterion(criterion) == "reachable-goals":
+        reachable = goals_reachable_from(oracle.world, starts)
+
+    def judge():
+        return float(criterion_optimal(state, oracle, starts, criterion, reachable).mean()), None
+
+    return judge
+
+
+def _authors_judge(state, oracle: Oracle, starts: np.ndarray, criterion: str, eval_seed: int):
+    """``() -> (fraction optimal, per-start rates)``: the authors' evaluation (:func:`authors_greedy_optimal`),
+    random ties drawn from ``eval_seed``, one generator across the evaluation points."""
     from .learners import seed_state
 
-    max_steps = check_count(max_steps, "steps")
-    eval_every = check_count(eval_every, "eval_every", minimum=1)
     rng = seed_state(eval_seed)
-    curve = LearningCurve()
     judged = None
     if state.algorithm == "gol":
         check_criterion(criterion)
         if criterion == "task":
             raise LearningConfigError("the authors' evaluation judges goal-conditioned policies, not criterion 'task'")
         judged = judged_pairs(state, oracle, starts, criterion)
-    while state.steps < max_steps:
-        train(state, min(eval_every, max_steps - state.steps))
+
+    def judge():
         ok = authors_greedy_optimal(state, oracle, starts, rng)
         flat = ok[judged] if judged is not None else ok
-        frac = float(flat.mean())
-        curve.steps.append(state.steps)
-        curve.fraction_optimal.append(frac)
-        curve.per_start = per_start_rates(ok, judged)
-        if progress is not None:
-            progress(state.steps)
-        if frac == 1.0 and curve.first_optimal_step is None:
-            curve.first_optimal_step = state.steps
-            if stop_at_optimal:
-                break
-    return curve
+        return float(flat.mean()), per_start_rates(ok, judged)
+
+    return judge
 
