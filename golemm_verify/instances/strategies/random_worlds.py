@@ -47,7 +47,6 @@ live joint states is negative.
 
 from __future__ import annotations
 
-import itertools
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from fractions import Fraction
@@ -56,6 +55,7 @@ from hypothesis import strategies as st
 from hypothesis.errors import InvalidArgument
 
 from ...core.errors import GolemmError
+from ...core.symmetry import all_permutations
 from ...core.world import World, build_world
 from ._checks import _check_bool, _check_flag, _check_int
 from .properties import (
@@ -228,7 +228,7 @@ class _Spec:
 
 def _perms(n: int, homogeneous: bool):
     if homogeneous:
-        return list(itertools.permutations(range(n)))
+        return all_permutations(n)
     return [tuple(range(n))]
 
 
