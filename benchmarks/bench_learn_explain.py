@@ -18,19 +18,19 @@ import time
 
 import numpy as np
 
+from golemm_verify.core._jit import njit
 from golemm_verify.core.diameter import default_penalty
+from golemm_verify.core.rewards import task_reward
 from golemm_verify.core.solve import solve_task
 from golemm_verify.core.worlds import grid_task, grid_world
-from golemm_verify.core._jit import njit
-from golemm_verify.core.rewards import task_reward
 from golemm_verify.learning import Oracle, Simulator, evaluation_starts, init_gol, kernels, train
 from golemm_verify.learning.learners import _run_kernel
 from golemm_verify.learning.validation import (
     _goal_rollout_states,
     explain_failure,
-    zero_shot_shift,
     inferred_optimal,
     zero_shot_report,
+    zero_shot_shift,
 )
 
 

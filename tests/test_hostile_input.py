@@ -22,6 +22,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from proc_util import alive, children
 
 from golemm_verify.cli import main
 from golemm_verify.core.arithmetic import float_error_bound, parse_rational_text
@@ -38,8 +39,6 @@ from golemm_verify.files.world_file import (
     world_to_dict,
 )
 from golemm_verify.instances import strategies as gs
-
-from proc_util import alive, children
 
 ROOT = Path(__file__).resolve().parents[1]
 #: Address-space limit of a child process (bytes): far below what the old code allocated.

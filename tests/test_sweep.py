@@ -17,12 +17,11 @@ import time
 from pathlib import Path
 
 import pytest
+from proc_util import alive, children
 
 from golemm_verify.core.errors import GolemmError, SweepStoreError
 from golemm_verify.files import _sweep_demo as demo
 from golemm_verify.files.sweep import STORE_FORMAT, Job, read_store, run_sweep
-
-from proc_util import alive, children
 
 SWEEP = {"sweep_id": "demo", "sweep_params": {"size": 16}}
 

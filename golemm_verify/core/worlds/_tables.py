@@ -21,7 +21,8 @@ from fractions import Fraction
 
 import numpy as np
 
-from ..arithmetic import as_fraction
+from .._jit import HAVE_NUMBA, njit
+from ..arithmetic import as_fraction, numerator_bytes, smallest_int_dtype
 from ..errors import (
     GolemmError,
     MalformedWorldError,
@@ -29,8 +30,6 @@ from ..errors import (
     TransitionOutOfRangeError,
     WorldTooLargeError,
 )
-from .._jit import HAVE_NUMBA, njit
-from ..arithmetic import numerator_bytes, smallest_int_dtype
 from ..world import World, check_size
 from ._moves import resolve_moves, resolve_row
 
