@@ -70,6 +70,7 @@ def test_inference_kernel_follows_the_rollout(seed, steps):
     # kernel computes each state once, the naive rollout walks every start to the end.
     from golemm_verify.core.rewards import task_reward
     from golemm_verify.learning import kernels
+    from golemm_verify.learning.evaluation import row_maxima
     from golemm_verify.learning.learners import _run_kernel
     from golemm_verify.learning.validation import zero_shot_shift
 
@@ -87,7 +88,8 @@ def test_inference_kernel_follows_the_rollout(seed, steps):
     goals = np.arange(world.n_joint_goals, dtype=np.int64)
     got = _run_kernel(kernels.inferred_greedy_returns, world.next_state, world.all_terminated, ~world.terminated,
                       np.ascontiguousarray(reward, dtype=np.int64), shift, state.plan.row, state.plan.perm,
-                      state.plan.action_map, state.q, starts, world.n_states + 1, goals)
+                      state.plan.action_map, state.q, row_maxima(state.plan, state.q), starts,
+                      world.n_states + 1, goals)
     want = _naive_inferred_returns(world, reward, shift, state.plan, state.q, starts, goals)
     assert np.array_equal(got[1], want[1]) and np.array_equal(got[0], want[0])
     if steps == 300:

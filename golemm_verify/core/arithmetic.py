@@ -118,6 +118,18 @@ def common_denominator(values: Iterable[Fraction]) -> int:
     return den
 
 
+def scaled_integer(value: Fraction, denominator: int) -> int:
+    """``value * denominator`` as an exact integer; ``denominator`` must be a multiple of ``value``'s.
+
+    >>> scaled_integer(Fraction(-3, 4), 8)
+    -6
+    """
+    factor, rest = divmod(denominator, value.denominator)
+    if rest:
+        raise ValueError(f"{value} times {denominator} is not an integer")
+    return value.numerator * factor
+
+
 def check_arithmetic(arithmetic: str) -> str:
     if arithmetic not in ARITHMETICS:
         raise GolemmError(f"arithmetic must be one of {ARITHMETICS}, got {arithmetic!r}")

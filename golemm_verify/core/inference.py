@@ -29,19 +29,44 @@ import numpy as np
 
 from .arithmetic import to_fraction_array, to_numerators
 from .reachability import JOINT, reachable_joint_goals
-from .rewards import goal_reward_matrix
 from .world import Task, World
 
 
 def goal_reward_shift(world: World, learned_task: Task, new_task: Task) -> np.ndarray:
     """(G, n) Fractions ``R_hat_M2^i(g^i) - R_hat_M1^i(g^i)``: Theorem 5's per-agent correction.
 
+    :func:`~golemm_verify.core.rewards.goal_reward_matrix` of ``new_task`` minus that of ``learned_task``,
+    one subtraction per goal of each agent.
+
     >>> from golemm_verify.core.worlds import ring_world
     >>> w = ring_world(n_agents=1, ring_size=3, goals=((0, 2),))
     >>> goal_reward_shift(w, Task.from_rewards(w, [[1, 3]]), Task.from_rewards(w, [[2, -1]])).tolist()
     [[Fraction(1, 1)], [Fraction(-4, 1)]]
     """
-    return goal_reward_matrix(world, new_task) - goal_reward_matrix(world, learned_task)
+    out = np.empty((world.n_joint_goals, world.n_agents), dtype=object)
+    for i, diff in enumerate(_goal_reward_differences(world, learned_task, new_task)):
+        out[:, i] = diff[world.joint_goals[:, i]]  # one difference per goal of agent i, read by every joint goal
+    return out
+
+
+def goal_reward_shift_float(world: World, learned_task: Task, new_task: Task) -> np.ndarray:
+    """:func:`goal_reward_shift` rounded to float64 (each Fraction rounded once, as ``astype(float)`` does)."""
+    out = np.empty((world.n_joint_goals, world.n_agents), dtype=np.float64)
+    for i, diff in enumerate(_goal_reward_differences(world, learned_task, new_task)):
+        out[:, i] = np.array([float(d) for d in diff], dtype=np.float64)[world.joint_goals[:, i]]
+    return out
+
+
+def _goal_reward_differences(world: World, learned_task: Task, new_task: Task) -> list[np.ndarray]:
+    """Per agent ``i``: (|G^i|,) Fractions ``R_hat_M2^i(k) - R_hat_M1^i(k)`` of its goals ``k``."""
+    new_task.check_matches(world)
+    learned_task.check_matches(world)
+    out = []
+    for new_row, old_row in zip(new_task.goal_reward, learned_task.goal_reward, strict=True):
+        diff = np.empty(len(new_row), dtype=object)
+        diff[:] = [new - old for new, old in zip(new_row, old_row, strict=True)]
+        out.append(diff)
+    return out
 
 
 def indicator(world: World, *, at: str = "s", live: bool = True) -> np.ndarray:

@@ -13,7 +13,7 @@ from fractions import Fraction
 
 import numpy as np
 
-from .arithmetic import as_fraction, common_denominator
+from .arithmetic import as_fraction, common_denominator, scaled_integer
 from .world import RewardBounds, Task, World
 
 
@@ -50,17 +50,18 @@ def agent_reward_contributions(
     ``R^i_M(s, a, P(s, a))`` of Section 2 is returned (no extended penalty).
     """
     scale = denominator // world.reward_denominator
-    pen = None if penalty is None else int(penalty * denominator)
+    pen = None if penalty is None else scaled_integer(penalty, denominator)
+    numerator = np.asarray(world.reward_numerator)
     largest = max(
-        [int(np.abs(np.asarray(world.reward_numerator, dtype=object)).max()) * scale]
-        + [abs(int(r * denominator)) for r in task.all_rewards()]
+        [max(int(numerator.max(initial=0)), -int(numerator.min(initial=0))) * scale]  # no |x| copy of the table
+        + [abs(scaled_integer(r, denominator)) for r in task.all_rewards()]
         + [abs(pen) if pen is not None else 0]
     )
     dtype = np.int64 if largest * world.n_agents < 2**61 else object
     background = np.asarray(world.reward_numerator).astype(dtype) * scale
     out = []
     for i in range(world.n_agents):
-        goal_reward = np.array([int(r * denominator) for r in task.goal_reward[i]], dtype=dtype)
+        goal_reward = np.array([scaled_integer(r, denominator) for r in task.goal_reward[i]], dtype=dtype)
         base = np.where(world.terminated[:, i][:, None], 0, background[:, :, i]).astype(dtype)
         entered = world.terminates_at[:, :, i]  # (S, A) goal index or -1
         terminal = goal_reward[np.maximum(entered, 0)]
@@ -80,12 +81,25 @@ def agent_reward_contributions(
 
 
 def task_reward(world: World, task: Task) -> tuple[np.ndarray, int]:
-    """Team reward ``R_M(s, a, P(s, a)) = sum_i R^i_M`` (Section 2), scaled; shape (S, A)."""
+    """Team reward ``R_M(s, a, P(s, a)) = sum_i R^i_M`` (Section 2), scaled; shape (S, A).
+
+    The sum over agents of :func:`agent_reward_contributions` (same values and dtype), built from the
+    world's task-independent part (:attr:`World.team_background_numerator`, scaled) plus each agent's
+    terminal reward where it terminates (:attr:`World.goal_entries`), so a task costs one (S, A) table.
+    """
     task.check_matches(world)
     den = scale_for(world, *task.all_rewards())
-    parts = agent_reward_contributions(world, task, None, den)
-    total = sum(p[:, :, 0] for p in parts)
-    return np.asarray(total), den
+    scale = den // world.reward_denominator
+    goal_num = [[scaled_integer(r, den) for r in row] for row in task.goal_reward]
+    numerator = np.asarray(world.reward_numerator)
+    largest = max([max(int(numerator.max(initial=0)), -int(numerator.min(initial=0))) * scale]
+                  + [abs(r) for row in goal_num for r in row])
+    dtype = np.int64 if largest * world.n_agents < 2**61 else object  # agent_reward_contributions' rule
+    total = np.asarray(world.team_background_numerator).astype(dtype) * scale
+    flat = total.reshape(-1)
+    for (where, goal), row in zip(world.goal_entries, goal_num, strict=True):
+        flat[where] += np.array(row, dtype=dtype)[goal]
+    return total, den
 
 
 def extended_team_reward(world: World, task: Task, penalty) -> tuple[np.ndarray, int]:

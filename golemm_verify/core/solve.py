@@ -88,7 +88,8 @@ def _check_method(method: str) -> None:
         raise GolemmError(f"method must be 'fast' or 'plain', got {method!r}")
 
 
-def solve_task(world: World, task: Task, *, arithmetic: str = "exact", method: str = "fast") -> TaskSolution:
+def solve_task(world: World, task: Task, *, arithmetic: str = "exact", method: str = "fast",
+               shared=None) -> TaskSolution:
     """Optimal ``Q*_M`` and ``V*_M`` of task ``task`` (Section 2).
 
     ``method="fast"`` (the default) solves by layers of terminated agents
@@ -96,7 +97,8 @@ def solve_task(world: World, task: Task, *, arithmetic: str = "exact", method: s
     falling back to ``"plain"`` (the reference sweeps) where int64 could
     overflow.  ``sweeps`` is then a bound on the steps a value sums
     (:func:`golemm_verify.core.fastsolve.steps_bound`), the ``L`` of
-    :func:`golemm_verify.core.arithmetic.float_error_bound`.
+    :func:`golemm_verify.core.arithmetic.float_error_bound`.  ``shared``: the world's
+    :func:`golemm_verify.core.fastsolve.task_layers`, built once when many of its tasks are solved.
 
     >>> from golemm_verify.core.worlds import ring_world
     >>> w = ring_world(n_agents=1, ring_size=3, goals=((0,),), step_reward=-1)
@@ -111,12 +113,23 @@ def solve_task(world: World, task: Task, *, arithmetic: str = "exact", method: s
         from .fastsolve import UnsupportedBySolverError, solve_task_layered
 
         try:
-            return solve_task_layered(world, task, arithmetic=arithmetic)
+            return solve_task_layered(world, task, arithmetic=arithmetic, shared=shared)
         except UnsupportedBySolverError:
             pass
     reward, den = task_reward(world, task)  # (S, A)
     q, v, sweeps = _solve(world, reward[:, None, :], den, arithmetic)
     return TaskSolution(world, task, arithmetic, q[:, 0, :], v[:, 0], _out_den(den, arithmetic), sweeps)
+
+
+def shared_task_structure(world: World):
+    """What :func:`solve_task` (``method="fast"``) can share between the tasks of ``world``
+    (:func:`golemm_verify.core.fastsolve.task_layers`), or None where the layered solver cannot take it."""
+    from .fastsolve import UnsupportedBySolverError, task_layers
+
+    try:
+        return task_layers(world)
+    except UnsupportedBySolverError:
+        return None
 
 
 def solve_wvf(

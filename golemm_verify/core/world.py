@@ -217,6 +217,31 @@ class World:
         return out
 
     # --------------------------------------------------------------- rewards
+    @cached_property
+    def team_background_numerator(self) -> np.ndarray:
+        """(S, A) ``sum_i R_B^i(s, a)`` numerators (over ``reward_denominator``) of the agents live in ``s`` that do
+        not terminate on ``(s, a)``: the part of every task's team reward no terminal reward replaces (Section 2).
+
+        Python integers (object) when an int64 sum could overflow.
+        """
+        numerator = np.asarray(self.reward_numerator)
+        paid = ~self.terminated[:, None, :] & (self.terminates_at < 0)  # (S, A, n)
+        largest = max(int(numerator.max(initial=0)), -int(numerator.min(initial=0)))
+        wide = numerator.dtype == object or largest * self.n_agents >= 2**62
+        out = np.where(paid, numerator.astype(object if wide else np.int64), 0).sum(axis=2)
+        return out.astype(object) if wide else out
+
+    @cached_property
+    def goal_entries(self) -> tuple[tuple[np.ndarray, np.ndarray], ...]:
+        """Per agent ``i``: the flat indices ``s * A + a`` of the pairs on which it terminates and the goal index it
+        enters there (:attr:`terminates_at`), in increasing index order."""
+        out = []
+        for i in range(self.n_agents):
+            entered = self.terminates_at[:, :, i].ravel()
+            where = np.flatnonzero(entered >= 0)
+            out.append((where, entered[where].astype(np.int64)))
+        return tuple(out)
+
     @property
     def background_reward(self) -> np.ndarray:
         """(S, A, n) background rewards ``R_B^i`` as an object array of Fractions."""

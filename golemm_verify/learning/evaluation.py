@@ -116,9 +116,19 @@ def retrieved_task_optimal(state, oracle: Oracle, starts: np.ndarray) -> np.ndar
     returns, proper = _run_kernel(
         kernels.inferred_greedy_returns, world.next_state, world.all_terminated, ~world.terminated,
         oracle.task_reward_num, np.zeros((world.n_joint_goals, world.n_agents)), plan.row, plan.perm,
-        plan.action_map, state.q, starts, world.n_states + 1, goal_indices(state),
+        plan.action_map, state.q, row_maxima(plan, state.q), starts, world.n_states + 1, goal_indices(state),
     )
     return proper & (returns == oracle.optimal_task_return(starts))
+
+
+def row_maxima(plan: StoragePlan, q: np.ndarray) -> np.ndarray:
+    """(rows,) ``max_a q[r, a]``: each stored row's largest entry, which the inference kernel
+    (:func:`~.kernels.inferred_greedy_returns`) reads as ``max_a Q-bar(s, g, a)`` of every ``(s, g)`` stored in
+    row ``r``; that needs every action map of ``plan`` to permute the joint actions (Theorem 7's relabelling)."""
+    n_actions = plan.action_map.shape[1]
+    if not (np.sort(plan.action_map, axis=1) == np.arange(n_actions)).all():
+        raise ValueError("a storage plan's action map is not a permutation of the joint actions")
+    return np.asarray(q, dtype=np.float64).max(axis=1, initial=-np.inf)
 
 
 def goal_indices(state) -> np.ndarray:

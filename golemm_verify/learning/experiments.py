@@ -124,6 +124,7 @@ from .validation import (  # noqa: F401  (exact_table: part of this module's int
     exact_table,
     explain_failure,
     goal_subset_covers_reachable,
+    inference_table,
     inferred_attains,
     optimal_start_returns,
 )
@@ -332,8 +333,9 @@ def _count_inferred(state, run: RunSetup, oracle: Oracle, optima: list, explain:
     ok_tasks = 0
     failures: list = []
     evaluated = dense = visits = None
+    table = inference_table(state)
     for t, v in zip(run.tasks, optima, strict=True):
-        ok = inferred_attains(state, run.world, oracle.task, t, run.starts, v)
+        ok = inferred_attains(table, run.world, oracle.task, t, run.starts, v)
         if ok.all():
             ok_tasks += 1
         elif len(failures) < explain:

@@ -256,36 +256,50 @@ def gol_greedy_returns(next_state, done, reward_num, joint_goals, row, perm, act
 
 
 @njit
-def _inferred_action(q, row, perm, action_map, live, shift, s, n_actions, goals):
-    """argmax_a max_{g in goals} {Q-bar(s, g, a) + sum_i shift[g, i] 1[s^i live]} (Theorem 5, proof form).
-
-    First on ties (the smallest action whose max over goals is the largest).
-    """
-    n_agents = live.shape[1]
-    best_of = np.full(n_actions, -np.inf)
-    for g in goals:
-        r = row[s, g]
-        m = perm[s, g]
-        for a in range(n_actions):
-            v = q[r, action_map[m, a]]
-            for i in range(n_agents):
-                if live[s, i]:
-                    v += shift[g, i]
-            if v > best_of[a]:
-                best_of[a] = v
-    choice = 0
-    for a in range(1, n_actions):
-        if best_of[a] > best_of[choice]:
-            choice = a
-    return choice
+def _shifted(value, live, shift, s, g):
+    """``value + sum_i shift[g, i] 1[s^i live]``, added agent by agent (Theorem 5's correction, proof form)."""
+    for i in range(live.shape[1]):
+        if live[s, i]:
+            value += shift[g, i]
+    return value
 
 
 @njit
-def inferred_greedy_returns(next_state, done, live, team_reward_num, shift, row, perm, action_map, q, starts,
-                            max_len, goals):
+def _inferred_action(q, row_max, row, perm, action_map, live, shift, s, n_actions, goals):
+    """argmax_a max_{g in goals} {Q-bar(s, g, a) + sum_i shift[g, i] 1[s^i live]} (Theorem 5, proof form).
+
+    First on ties (the smallest action whose max over goals is the largest).  Adding a constant rounds
+    monotonically, so the largest inferred value is the largest shifted row maximum ``row_max[row[s, g]]``
+    (each action map permutes the joint actions), and only the joint goals attaining it can hold the chosen
+    action: the max over every ``(g, a)`` reads ``|goals|`` row maxima and the entries of those goals only.
+    """
+    best = -np.inf
+    for g in goals:
+        v = _shifted(row_max[row[s, g]], live, shift, s, g)
+        if v > best:
+            best = v
+    choice = n_actions
+    for g in goals:
+        if choice == 0:
+            break
+        if _shifted(row_max[row[s, g]], live, shift, s, g) != best:
+            continue
+        r = row[s, g]
+        m = perm[s, g]
+        for a in range(choice):  # an action after the current choice cannot be the first to attain best
+            if _shifted(q[r, action_map[m, a]], live, shift, s, g) == best:
+                choice = a
+                break
+    return choice if choice < n_actions else 0
+
+
+@njit
+def inferred_greedy_returns(next_state, done, live, team_reward_num, shift, row, perm, action_map, q, row_max,
+                            starts, max_len, goals):
     """Exact returns under task ``M2`` of the policy inferred zero-shot from a learned WVF, per start.
 
-    The max runs over the joint goals ``goals`` (indices; every joint goal for the paper's ``G``).
+    The max runs over the joint goals ``goals`` (indices; every joint goal for the paper's ``G``);
+    ``row_max[r]`` is ``max_a q[r, a]``.
     ``proper[j]`` is False when the rollout from ``starts[j]`` does not end every agent within ``max_len``
     steps (``out[j]`` is then 0).  The inferred policy is deterministic and stationary, so a rollout that
     revisits a state never ends: each state's action and return-to-go is computed once for all starts.
@@ -306,7 +320,7 @@ def inferred_greedy_returns(next_state, done, live, team_reward_num, shift, row,
             status[s] = 1
             path[n] = s
             n += 1
-            action[s] = _inferred_action(q, row, perm, action_map, live, shift, s, n_actions, goals)
+            action[s] = _inferred_action(q, row_max, row, perm, action_map, live, shift, s, n_actions, goals)
             s = next_state[s, action[s]]
         ends = done[s] or status[s] == 2
         total = to_go[s] if status[s] == 2 else 0

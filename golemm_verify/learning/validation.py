@@ -21,18 +21,25 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
-from fractions import Fraction
 
 import numpy as np
 
-from ..core.inference import goal_reward_shift, goal_subset_suffices, live_correction, zero_shot_values
+from ..core.inference import (
+    goal_reward_shift,
+    goal_reward_shift_float,
+    goal_subset_suffices,
+    live_correction,
+    zero_shot_values,
+)
+from ..core.arithmetic import to_numerators
 from ..core.reachability import entry_kinds
 from ..core.rewards import task_reward
-from ..core.solve import solve_task
+from ..core.solve import shared_task_structure, solve_task
 from ..core.world import Task, World
 from . import kernels
-from .evaluation import Oracle, goal_indices, greedy_optimal
+from .evaluation import Oracle, goal_indices, greedy_optimal, row_maxima
 from .learners import GOLState, _run_kernel
 
 
@@ -129,18 +136,40 @@ class ZeroShotResult:
                 "failures": self.failures}
 
 
+@dataclass(frozen=True)
+class InferenceTable:
+    """A WVF table as the inference kernel reads it: stored rows per a plan, the joint goals of the max
+    (``goal_set``, None for all of ``G``) and each row's maximum (:func:`~.evaluation.row_maxima`).
+
+    Built once per table by :func:`inference_table` and shared by the tasks judged from it; it reads ``q``
+    without copying, so it is valid while the table does not change.
+    """
+
+    plan: object
+    q: np.ndarray
+    goal_set: np.ndarray | None
+    row_max: np.ndarray
+
+
+def inference_table(state) -> InferenceTable:
+    """``state``'s table (a :class:`GOLState` or an :class:`InferenceTable`) as the inference kernel reads it."""
+    if isinstance(state, InferenceTable):
+        return state
+    return InferenceTable(state.plan, state.q, getattr(state, "goal_set", None), row_maxima(state.plan, state.q))
+
+
 def _inferred_returns(state, world: World, learned_task: Task, new_task: Task, starts: np.ndarray,
                       shift: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray, int]:
     """Exact returns under ``new_task`` (numerators over the third value) of the policy inferred from ``state``'s
     table (Theorem 5, proof form), per start, and whether each rollout terminated every agent."""
     reward, den = task_reward(world, new_task)
-    if shift is None:
-        shift = zero_shot_shift(world, learned_task, new_task)
-    plan = state.plan
+    shift = goal_reward_shift_float(world, learned_task, new_task) if shift is None else shift.astype(np.float64)
+    table = inference_table(state)
+    plan = table.plan
     returns, proper = _run_kernel(
         kernels.inferred_greedy_returns, world.next_state, world.all_terminated, ~world.terminated,
-        np.ascontiguousarray(reward, dtype=np.int64), shift.astype(np.float64), plan.row, plan.perm,
-        plan.action_map, state.q, starts, world.n_states + 1, goal_indices(state),
+        np.ascontiguousarray(reward, dtype=np.int64), shift, plan.row, plan.perm,
+        plan.action_map, table.q, table.row_max, starts, world.n_states + 1, goal_indices(table),
     )
     return returns, proper, den
 
@@ -149,6 +178,7 @@ def inferred_optimal(state: GOLState, world: World, learned_task: Task, new_task
                      new_solution=None) -> tuple[np.ndarray, object]:
     """Per start: does the policy inferred from ``state``'s table attain ``V*_M2`` exactly?  Also the solution.
 
+    ``state``: a learner or an :class:`InferenceTable` (build one per table when judging many tasks).
     ``V*_M2`` from an exact solve of ``new_task`` (``new_solution`` when given; the layered solver makes
     the solve cheaper than the rollouts, so tasks are solved one at a time rather than held).
     """
@@ -159,7 +189,8 @@ def inferred_optimal(state: GOLState, world: World, learned_task: Task, new_task
 def optimal_start_returns(world: World, tasks: list[Task], starts: np.ndarray) -> list[np.ndarray]:
     """``V*_M`` numerators (over :func:`~golemm_verify.core.rewards.task_reward`'s denominator) at ``starts``
     for each task, solving one task at a time: (tasks x starts) integers held, not ``2^k`` solutions."""
-    return [np.asarray(solve_task(world, t, arithmetic="exact").v_raw)[starts] for t in tasks]
+    shared = shared_task_structure(world)
+    return [np.asarray(solve_task(world, t, arithmetic="exact", shared=shared).v_raw)[starts] for t in tasks]
 
 
 def inferred_attains(state, world: World, learned_task: Task, new_task: Task, starts: np.ndarray,
@@ -169,16 +200,7 @@ def inferred_attains(state, world: World, learned_task: Task, new_task: Task, st
     return proper & (returns == optimal_returns)
 
 
-@dataclass(frozen=True)
-class _TableView:
-    """A WVF stored per a plan (what the inference kernels read): the exact WVF seen as a learned table."""
-
-    plan: object
-    q: np.ndarray
-    goal_set: np.ndarray | None = None
-
-
-def exact_table(world, wvf, goal_set: np.ndarray | None = None) -> _TableView:
+def exact_table(world, wvf, goal_set: np.ndarray | None = None) -> InferenceTable:
     """The exact ``Q-bar*`` (float64 of exact rationals) in the no-symmetry storage plan (over ``goal_set``)."""
     from .storage import storage_plan
 
@@ -186,7 +208,7 @@ def exact_table(world, wvf, goal_set: np.ndarray | None = None) -> _TableView:
     q = np.zeros((plan.n_rows, plan.n_actions))
     s_idx, g_idx = np.nonzero(plan.row >= 0)
     q[plan.row[s_idx, g_idx]] = wvf.q_float[s_idx, g_idx]
-    return _TableView(plan, q, goal_set)
+    return InferenceTable(plan, q, goal_set, row_maxima(plan, q))
 
 
 def _goal_rollout_states(state: GOLState, starts: np.ndarray) -> set[tuple[int, int]]:
@@ -223,38 +245,43 @@ def explain_failure(state: GOLState, oracle: Oracle, new_task: Task, new_solutio
     visits = state.dense_visits() if visits is None else visits
     shift = zero_shot_shift(world, oracle.task, new_task)
     mask = new_solution.optimal_action_mask
-    q_raw, den = oracle.wvf.q_raw, oracle.wvf.denominator  # exact numerators; Fractions only along the rollout
+    q_raw, den = oracle.wvf.q_raw, oracle.wvf.denominator  # exact numerators, read on the rollout's states
+    inside = goal_indices(state)
     outside = np.ones(world.n_joint_goals, dtype=bool)
-    outside[goal_indices(state)] = False
+    outside[inside] = False
     s = int(start)
     for t in range(world.n_states + 1):
         if world.all_terminated[s]:
             break
-        corr = live_correction(world, shift, s)  # (G,)
+        corr = live_correction(world, shift, s)  # (G,) Fractions
         learned = dense[s] + corr.astype(np.float64)[:, None]  # (G, A)
-        exact_s = np.array([[Fraction(int(x), den) for x in row] for row in q_raw[s]], dtype=object)  # (G, A)
-        exact = exact_s + corr[:, None]
         if outside.any():
             learned[outside] = -np.inf
-            exact = np.where(outside[:, None], Fraction(-(10**30)), exact)
         a = int(np.argmax(learned.max(axis=0)))
         if not mask[s, a]:
             g = int(np.argmax(learned[:, a]))
             optimal = np.flatnonzero(mask[s])
             a_opt = int(optimal[np.argmax(learned.max(axis=0)[optimal])])
-            g_opt = int(np.argmax(exact[:, a_opt]))
-            chosen_exact = max(exact[:, a])
+            corr_num, corr_den = to_numerators(corr)
+            common = math.lcm(den, corr_den)
+
+            def inferred_exact(b):  # numerators over common of Q-bar*(s, g, b) + corr[g], g over the learner's goals
+                return [int(q_raw[s, k, b]) * (common // den) + int(corr_num[k]) * (common // corr_den) for k in inside]
+
+            column = inferred_exact(a_opt)
+            best_opt = max(column)
+            g_opt = int(inside[column.index(best_opt)])
             return {
                 "start": str(world.state_label(int(start))), "step": t, "s": str(world.state_label(s)),
                 "chosen_action": str(world.action_label(a)), "optimal_action": str(world.action_label(a_opt)),
                 "entry": {"g": str(world.joint_goal_label(g)), "a": str(world.action_label(a)),
-                          "learned": float(dense[s, g, a]), "exact": float(exact_s[g, a]),
-                          "inferred_learned": float(learned[g, a]), "inferred_exact": float(chosen_exact),
+                          "learned": float(dense[s, g, a]), "exact": int(q_raw[s, g, a]) / den,
+                          "inferred_learned": float(learned[g, a]), "inferred_exact": max(inferred_exact(a)) / common,
                           "visits": int(visits[s, g, a]), "in_convergence_check": bool((s, g) in evaluated)},
                 "optimal_entry": {"g": str(world.joint_goal_label(g_opt)), "a": str(world.action_label(a_opt)),
-                                  "learned": float(dense[s, g_opt, a_opt]), "exact": float(exact_s[g_opt, a_opt]),
+                                  "learned": float(dense[s, g_opt, a_opt]), "exact": int(q_raw[s, g_opt, a_opt]) / den,
                                   "inferred_learned": float(learned[:, a_opt].max()),
-                                  "inferred_exact": float(exact[g_opt, a_opt]),
+                                  "inferred_exact": best_opt / common,
                                   "visits": int(visits[s, g_opt, a_opt]),
                                   "in_convergence_check": bool((s, g_opt) in evaluated)},
             }
@@ -304,9 +331,11 @@ def zero_shot_report(state: GOLState, oracle: Oracle, tasks: list[Task], starts:
     out = []
     evaluated = dense = visits = None
     explained = 0
+    table = inference_table(state)
+    shared = shared_task_structure(oracle.world) if solutions is None else None
     for j, task in enumerate(tasks):
-        ok, sol = inferred_optimal(state, oracle.world, oracle.task, task, starts,
-                                   None if solutions is None else solutions[j])
+        sol = solve_task(oracle.world, task, arithmetic="exact", shared=shared) if solutions is None else solutions[j]
+        ok, _ = inferred_optimal(table, oracle.world, oracle.task, task, starts, sol)
         result = ZeroShotResult(task.name, ok)
         if explain and not ok.all() and explained < max_explained:
             if evaluated is None:

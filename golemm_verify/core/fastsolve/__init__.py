@@ -8,6 +8,7 @@
 from ..symmetry import require_symmetry, symmetry_problem
 from .solver import (
     LayeredWVF,
+    TaskLayers,
     UnsupportedBySolverError,
     exclusive_memory_estimate,
     largest_fitting,
@@ -16,10 +17,12 @@ from .solver import (
     solve_task_layered,
     solve_wvf_layered,
     steps_bound,
+    task_layers,
 )
 
 __all__ = [
     "LayeredWVF",
+    "TaskLayers",
     "UnsupportedBySolverError",
     "exclusive_memory_estimate",
     "largest_fitting",
@@ -30,4 +33,5 @@ __all__ = [
     "solve_wvf_layered",
     "steps_bound",
     "symmetry_problem",
+    "task_layers",
 ]

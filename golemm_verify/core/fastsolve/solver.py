@@ -36,12 +36,12 @@ Python integers, and ``solve_wvf(method="fast")`` falls back to it).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from fractions import Fraction
 
 import numpy as np
 
-from ..arithmetic import as_fraction, check_arithmetic, to_fraction_array
+from ..arithmetic import as_fraction, check_arithmetic, scaled_integer, to_fraction_array
 from ..errors import GolemmError, NonNegativeCycleError, WorldTooLargeError
 from ..rewards import scale_for
 from ..solution import TaskSolution, WVFSolution
@@ -162,8 +162,8 @@ def scaled_rewards(world: World, task: Task, penalty: Fraction) -> ScaledRewards
     """The plain solver's integer scaling; refused when it would not run in int64 there."""
     den = scale_for(world, penalty, *task.all_rewards())
     scale = den // world.reward_denominator
-    pen = int(penalty * den)
-    rows = [[int(r * den) for r in row] for row in task.goal_reward]
+    pen = scaled_integer(penalty, den)
+    rows = [[scaled_integer(r, den) for r in row] for row in task.goal_reward]
     background = np.asarray(world.reward_numerator)
     if background.dtype == object:
         raise UnsupportedBySolverError(f"{world.name}: background rewards exceed int64")
@@ -395,12 +395,35 @@ def solve_wvf_layered(
                       v_flat, rw, use_symmetry, counts["ls"], counts["bf"], counts["cols"])
 
 
-def solve_task_layered(world: World, task: Task, *, arithmetic: str = "exact", label_setting="auto"):
+@dataclass(frozen=True, eq=False)
+class TaskLayers:
+    """What the layered solves of one world's tasks share: its layers without a goal axis
+    (:func:`layers_of`), their steps bound, and each layer's internal edges per reward scaling.
+
+    Built by :func:`task_layers`; ``edges`` fills on first use (a layer's internal edges carry background
+    rewards only, the same for every task with the same scaling).
+    """
+
+    world: World
+    layers: Layers
+    steps: int
+    edges: dict = field(default_factory=dict)  # (layer mask, scale, denominator, arithmetic) -> layer_edges(...)
+
+
+def task_layers(world: World) -> TaskLayers:
+    """The task-independent part of :func:`solve_task_layered` for ``world``, to share between its tasks."""
+    lay = layers_of(world, goal_axis=False)
+    return TaskLayers(world, lay, steps_bound(lay))
+
+
+def solve_task_layered(world: World, task: Task, *, arithmetic: str = "exact", label_setting="auto",
+                       shared: TaskLayers | None = None):
     """Optimal ``Q*_M`` and ``V*_M`` of a task (Section 2) by layers, as a
     :class:`~golemm_verify.core.solution.TaskSolution` equal to the plain solver's.
 
     The layers of :func:`layers_of` without a goal axis: one value column per layer, every goal paying
     the task's terminal reward.  Raises :class:`UnsupportedBySolverError` where int64 could overflow.
+    ``shared``: :func:`task_layers` of ``world`` when many of its tasks are solved (the same values).
 
     >>> from golemm_verify.core.worlds import ring_world
     >>> w = ring_world(n_agents=1, ring_size=3, goals=((0,),), step_reward=-1)
@@ -411,8 +434,12 @@ def solve_task_layered(world: World, task: Task, *, arithmetic: str = "exact", l
     check_arithmetic(arithmetic)
     task.check_matches(world)
     rw = scaled_rewards(world, task, Fraction(0))  # the task reward's denominator (rewards.task_reward)
-    lay = layers_of(world, goal_axis=False)
-    v_flat, _ = _solve_layers(world, lay, rw, arithmetic, False, label_setting)
+    if shared is None:
+        shared = task_layers(world)
+    elif shared.world is not world:
+        raise GolemmError(f"task layers of {shared.world.name} passed to a solve of {world.name}")
+    lay = shared.layers
+    v_flat, _ = _solve_layers(world, lay, rw, arithmetic, False, label_setting, shared.edges)
     den = 1 if arithmetic == "float" else rw.denominator
     q = np.empty((world.n_states, 1, world.n_actions), dtype=v_flat.dtype)
     K.q_entries(np.arange(world.n_states), np.zeros(1, dtype=np.int64), world.next_state, lay.mask, lay.pos,
@@ -420,12 +447,15 @@ def solve_task_layered(world: World, task: Task, *, arithmetic: str = "exact", l
                 world.terminates_at, _background(world), rw.scale, rw.goal_reward, rw.penalty, v_flat,
                 rw.denominator, q)
     v = v_flat[lay.offset[lay.mask] + lay.pos]
-    return TaskSolution(world, task, arithmetic, q[:, 0, :], v, den, steps_bound(lay))
+    return TaskSolution(world, task, arithmetic, q[:, 0, :], v, den, shared.steps)
 
 
 def _solve_layers(world: World, lay: Layers, rw: ScaledRewards, arithmetic: str, use_symmetry: bool,
-                  label_setting) -> tuple[np.ndarray, dict]:
-    """The layered store ``v_flat`` of ``lay``, solved from "all terminated" upward, and pass counts."""
+                  label_setting, edges: dict | None = None) -> tuple[np.ndarray, dict]:
+    """The layered store ``v_flat`` of ``lay``, solved from "all terminated" upward, and pass counts.
+
+    ``edges``: a cache of the layers' internal edges (:class:`TaskLayers`), else they are built per layer.
+    """
     dtype = np.float64 if arithmetic == "float" else np.int64
     unknown = np.float64(-np.inf) if arithmetic == "float" else INT_UNKNOWN
     v_flat = np.empty(lay.size, dtype=dtype)
@@ -452,9 +482,10 @@ def _solve_layers(world: World, lay: Layers, rw: ScaledRewards, arithmetic: str,
         rep_mask, rep_sigma, rep_goal = reps[m]
         if rep_mask == m:
             own = np.flatnonzero(rep_goal == np.arange(len(rep_goal)))  # goals that represent their orbit
-            _solve_layer(world, lay, m, own, view, v_flat, rw, background, unknown, label_setting, counts)
+            _solve_layer(world, lay, m, own, view, v_flat, rw, background, unknown, label_setting, counts, edges)
             counts["cols"] += len(own)
-        _fill_by_permutation(lay, m, reps[m], state_maps, view, layer_view(rep_mask))
+        if use_symmetry:
+            _fill_by_permutation(lay, m, reps[m], state_maps, view, layer_view(rep_mask))
     return v_flat, counts
 
 
@@ -465,11 +496,12 @@ def _representatives(lay: Layers, m: int, perms) -> tuple[int, np.ndarray, np.nd
     permutations (mask first, then the full joint-goal index); with only the
     identity every goal is its own representative.
     """
+    if len(perms) == 1:
+        k = int(lay.n_goals[m])
+        return m, np.zeros(k, dtype=np.int64), np.arange(k, dtype=np.int64)
     digits = lay.digits(m)  # (k, n)
     n = lay.n_agents
     k = len(digits)
-    if len(perms) == 1:
-        return m, np.zeros(k, dtype=np.int64), np.arange(k, dtype=np.int64)
     keys, masks, goals = [], [], []
     n_joint = int(np.prod(lay.sizes))
     for sigma in perms:
@@ -496,7 +528,8 @@ def _fill_by_permutation(lay: Layers, m: int, rep, state_maps, view: np.ndarray,
         view[:, cols] = rep_view[rows][:, rep_goal[cols]]
 
 
-def _solve_layer(world, lay, m, goals, view, v_flat, rw, background, unknown, label_setting, counts) -> None:
+def _solve_layer(world, lay, m, goals, view, v_flat, rw, background, unknown, label_setting, counts,
+                 edges: dict | None = None) -> None:
     """Exit values, then the label-setting pass or sweeps, for the given goal columns of layer ``m``."""
     if len(goals) == 0:
         return
@@ -504,8 +537,14 @@ def _solve_layer(world, lay, m, goals, view, v_flat, rw, background, unknown, la
     K.exit_values(states, goals.astype(np.int64), lay.mask, np.int64(m), world.next_state, lay.pos, lay.offset,
                   lay.n_goals, lay.stride, lay.sizes, world.terminates_at, background, rw.scale, rw.goal_reward,
                   rw.penalty, v_flat, view, unknown, rw.denominator)
-    ptr, pred, w, positive = K.layer_edges(states, world.next_state, lay.mask, lay.pos, np.int64(m), background,
-                                           rw.scale, rw.denominator, unknown)
+    key = (m, rw.scale, rw.denominator, np.asarray(unknown).dtype.str)
+    if edges is None or key not in edges:
+        built = K.layer_edges(states, world.next_state, lay.mask, lay.pos, np.int64(m), background, rw.scale,
+                              rw.denominator, unknown)
+        if edges is None:
+            edges = {}
+        edges[key] = built
+    ptr, pred, w, positive = edges[key]
     if label_setting == "auto" and not positive:
         K.label_setting(ptr, pred, w, goals.astype(np.int64), view, unknown)
         counts["ls"] += 1
