@@ -136,10 +136,11 @@ def _returns_by_definition(world, reward, shift, plan, q, starts, goals):
     return out, proper
 
 
-@pytest.mark.parametrize("seed", range(6))
+@pytest.mark.parametrize("seed", range(8))
 def test_inference_kernel_takes_the_max_over_every_goal_and_action(seed):
     # Float tables whose sums round (tenths, large magnitudes), fractional shifts, ties (values drawn from a
-    # few), goal subsets, tables stored with and without Theorem 7's action maps.
+    # few), goal subsets, tables stored with and without Theorem 7's action maps; seeds 6 and 7 tie across
+    # goals with different best actions (no shift, as the retrieval of Theorem 1 reads the table).
     rng = np.random.default_rng(seed)
     world = grid_world(width=2, height=2, goals=2, seed=seed % 2)
     task = grid_task(world, 3)
@@ -147,6 +148,9 @@ def test_inference_kernel_takes_the_max_over_every_goal_and_action(seed):
     values = rng.choice([-1e16, -3.3, -0.1, 0.0, 0.1, 0.2, 0.3, 1e16], size=state.q.shape)
     state.q[:] = values if seed < 4 else np.round(values)  # rounding-sensitive, then integers (more ties)
     shift = rng.choice([-0.1, 0.2, 0.7, 1e16, -1e16], size=(world.n_joint_goals, world.n_agents))
+    if seed >= 6:
+        state.q[:] = rng.random(state.q.shape) < 0.1  # each row's few maxima at different actions
+        shift[:] = 0
     goals = np.arange(world.n_joint_goals) if seed % 3 == 0 else np.sort(
         rng.choice(world.n_joint_goals, size=max(1, world.n_joint_goals // 2), replace=False))
     reward = rng.integers(-5, 5, size=(world.n_states, world.n_actions))
@@ -157,6 +161,11 @@ def test_inference_kernel_takes_the_max_over_every_goal_and_action(seed):
                       world.n_states + 1, goals.astype(np.int64))
     want = _returns_by_definition(world, reward, shift, plan, state.q, starts, goals)
     assert np.array_equal(got[0], want[0]) and np.array_equal(got[1], want[1])
+    live, row_max = ~world.terminated, row_maxima(plan, state.q)  # the action of every state, not only the visited
+    for s in starts:
+        assert _run_kernel(kernels._inferred_action, state.q, row_max, plan.row, plan.perm, plan.action_map, live,
+                           shift, s, world.n_actions, goals.astype(np.int64)) == \
+            _kernel_action_by_definition(state.q, plan, live, shift, s, goals)
 
 
 def test_row_maxima_refuses_an_action_map_that_is_not_a_permutation():
@@ -248,7 +257,7 @@ def test_explain_failure_reads_the_exact_values_it_names(joint_goals):
     checked = 0
     for t in all_tasks:
         sol = solve_task(world, t)
-        for s0 in starts[~inferred_optimal(state, world, task, t, starts, sol)[0]][:4]:
+        for s0 in starts[~inferred_optimal(state, world, task, t, starts, sol)[0]]:
             got = explain_failure(state, oracle, t, sol, int(s0), evaluated, dense=dense, visits=visits)
             want = _explanation_by_fractions(state, oracle, t, sol, int(s0), evaluated, dense, visits)
             if want is None:
