@@ -81,3 +81,14 @@ def test_failure_examples_skip_an_unexplained_failure_and_list_the_next():
               "checkpoints": {"task": {"step": 10, "tasks_inferred": 3, "failures": [{"s": None}, failure]}}}
     lines = A.failure_examples(s, A.group({job.id: record}, {job.id: job.params}))
     assert len(lines) == 1 and lines[0].startswith("- at the `task` check, 2 goals, task m2: from S0")
+
+
+def test_a_failure_entry_that_is_not_an_object_is_refused_naming_the_field():
+    p = {"experiment": "fig3a", "algorithm": "gol"}
+    failure = {"task": "m2", "start": "S0", "step": 0, "s": "S0", "chosen_action": "R", "optimal_action": "L",
+               "entry": 3, "optimal_entry": {}}
+    record = {"tasks_total": 4, "tasks_optimal": 3, "steps_used": 10, "exact_inference_ok": True,
+              "checkpoints": {"task": {"step": 10, "tasks_inferred": 3, "failures": [failure]}}}
+    with pytest.raises(A.RecordError, match=r"^job 'j': the record's field checkpoints\.'task'\.failures\[0\]\."
+                                            r"'entry' must be an object, got 3$"):
+        A.check_record("j", p, record)
