@@ -209,6 +209,63 @@ def tables(s: Settings, grouped) -> tuple[list[str], dict[str, list[Point]]]:
     return lines, dict(series)
 
 
+#: The paired comparisons of each steps experiment: (variant, baseline), the runs paired by run index.
+PAIRS = {
+    "fig3b": (("gol", "cql"), ("iql", "gol")),
+    "fig4": (("termination", "none"), ("homogeneity", "none"), ("both", "none"), ("both", "homogeneity")),
+}
+
+
+def paired_steps(variant: dict[int, dict], baseline: dict[int, dict]) -> tuple[list[int], int]:
+    """Per-run differences of steps to optimal convergence, ``variant - baseline``, and the number of pairs.
+
+    Both map a run index to its record.  Runs of the two algorithms with the same index share the world, the
+    task, the evaluation starts and the learner's seed (``experiments._seeds``), so they pair; a pair needs
+    both runs stored, and a difference is taken where both converged.
+
+    >>> paired_steps({0: {"steps_to_optimal": 5}, 1: {"steps_to_optimal": None}, 2: {"steps_to_optimal": 1}},
+    ...              {0: {"steps_to_optimal": 7}, 1: {"steps_to_optimal": 3}})
+    ([-2], 2)
+    """
+    runs = sorted(set(variant) & set(baseline))
+    diffs = [variant[r]["steps_to_optimal"] - baseline[r]["steps_to_optimal"] for r in runs
+             if variant[r]["steps_to_optimal"] is not None and baseline[r]["steps_to_optimal"] is not None]
+    return diffs, len(runs)
+
+
+def by_run(records: dict[str, dict], jobs_params: dict[str, dict]) -> dict[tuple[int, str], dict[int, dict]]:
+    """Records keyed by (goal count, algorithm), then by run index (checked by :func:`check_record` first)."""
+    out: dict[tuple[int, str], dict[int, dict]] = defaultdict(dict)
+    for job_id, p in jobs_params.items():
+        if job_id in records:
+            check_record(job_id, p, records[job_id])
+            out[(int(p["goals"]), p["algorithm"])][int(p["run"])] = records[job_id]
+    return out
+
+
+def paired_table(s: Settings, runs: dict[tuple[int, str], dict[int, dict]]) -> list[str]:
+    """Markdown lines: per goal count and pair of :data:`PAIRS`, the mean paired difference, its 95 % CI, counts.
+
+    ``runs`` is :func:`by_run`'s.  A difference whose interval excludes 0 is a gain (negative) or a loss
+    (positive) that the paired runs resolve even where the two means' own intervals overlap.
+    """
+    pairs = [(v, b) for v, b in PAIRS.get(s.experiment, ()) if v in s.algorithms and b in s.algorithms]
+    if not pairs:
+        return []
+    lines = ["| goals | variant - baseline | paired difference of steps (mean ± 95 % CI) | runs with fewer / equal / "
+             "more steps | pairs where both converged |", "|---|---|---|---|---|"]
+    for k in s.goal_counts:
+        for v, b in pairs:
+            if (k, v) not in runs or (k, b) not in runs:
+                continue
+            diffs, n = paired_steps(runs[(k, v)], runs[(k, b)])
+            m, h, _ = mean_ci(diffs)
+            fewer, equal = sum(d < 0 for d in diffs), sum(d == 0 for d in diffs)
+            lines.append(f"| {k} | {v} - {b} | {_fmt(m, h)} | {fewer} / {equal} / {len(diffs) - fewer - equal} | "
+                         f"{len(diffs)} of {n} |")
+    return lines
+
+
 def gol_checkpoints(s: Settings, grouped) -> list[str]:
     """Figure 3(a): tasks inferred from the WVF at the moment each convergence check first passed."""
     lines = ["| goals | check that first passed | runs where it passed | runs then inferring every task | "
@@ -435,6 +492,12 @@ def report(s: Settings, records: dict[str, dict], jobs_params: dict[str, dict], 
                 paper = PAPER_IQL_FAILURE.get(k, "0 (more than 8 goals)" if k > 8 else "-")
                 out.append(f"| {k} | {fail:.1f} % of {len(recs)} | {paper} |")
         out += [""]
+    paired = paired_table(s, by_run(records, jobs_params))
+    if paired:
+        out += ["## Paired runs", "",
+                "Runs with the same index share the world, task, evaluation starts and learner seed, so each "
+                "variant's steps can be compared run by run with its baseline's (differences where both "
+                "converged; Student-t 95 % interval of the mean difference).", ""] + paired + [""]
     out += ["## The paper", "", PAPER[s.experiment], ""]
     out += ["## Parameters", "", "| setting | value |", "|---|---|"]
     for key, value in s.as_params().items():
