@@ -1,0 +1,35 @@
+"""Identities between the experiments that docs/reproduction.md relies on (so one sweep can stand for another).
+
+* Figure 3(b)'s GOL run is Figure 3(a)'s GOL run up to convergence: same seeds (``experiments._seeds`` leaves out
+  the experiment and the algorithm), same learner, same criterion, so its ``steps_to_optimal`` is fig3a's
+  ``steps_used``;
+* CQL and IQL never read the goal library or the joint-goal set, so their records are the same under the
+  authors' ``--library growing --joint-goals distinct-cells`` as under the paper's setting.
+"""
+
+from __future__ import annotations
+
+import pytest
+
+from golemm_verify.learning import experiments as E
+
+TINY = {"width": 3, "height": 3, "goal_counts": (2,), "runs": 1, "quota": 400_000, "max_steps": 400_000}
+AUTHORS = {"library": "growing", "joint_goals": "distinct-cells"}
+
+
+def _record(name: str, algorithm: str, **changes) -> dict:
+    s = E.settings(name, **{**TINY, **changes}, algorithms=(algorithm,))
+    (job,) = E.jobs(s)
+    return E.run_job(job)
+
+
+@pytest.mark.parametrize("setting", [{}, AUTHORS], ids=["paper", "authors"])
+def test_fig3b_gol_steps_are_fig3a_gol_steps_used(setting):
+    a = _record("fig3a", "gol", **setting)
+    b = _record("fig3b", "gol", **setting)
+    assert b["converged"] and b["steps_to_optimal"] == a["steps_used"]
+
+
+@pytest.mark.parametrize("algorithm", ["cql", "iql"])
+def test_baselines_do_not_depend_on_the_library_or_the_joint_goal_set(algorithm):
+    assert _record("fig3b", algorithm, **AUTHORS) == _record("fig3b", algorithm)
