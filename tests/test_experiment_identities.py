@@ -3,8 +3,10 @@
 * Figure 3(b)'s GOL run is Figure 3(a)'s GOL run up to convergence: same seeds (``experiments._seeds`` leaves out
   the experiment and the algorithm), same learner, same criterion, so its ``steps_to_optimal`` is fig3a's
   ``steps_used``;
-* CQL and IQL never read the goal library or the joint-goal set, so their records are the same under the
-  authors' ``--library growing --joint-goals distinct-cells`` as under the paper's setting.
+* its ``--criterion task`` run stops at fig3a's ``task`` checkpoint;
+* CQL and IQL never read the goal library, the joint-goal set or GOL's criterion, so their records are the same
+  under the authors' ``--library growing --joint-goals distinct-cells`` and under ``--criterion task`` as under
+  the paper's setting.
 """
 
 from __future__ import annotations
@@ -33,3 +35,15 @@ def test_fig3b_gol_steps_are_fig3a_gol_steps_used(setting):
 @pytest.mark.parametrize("algorithm", ["cql", "iql"])
 def test_baselines_do_not_depend_on_the_library_or_the_joint_goal_set(algorithm):
     assert _record("fig3b", algorithm, **AUTHORS) == _record("fig3b", algorithm)
+
+
+def test_fig3a_task_checkpoint_is_fig3b_gol_under_the_task_criterion():
+    """Figure 3(b) with ``--criterion task`` (GOL judged on its task alone) is read off fig3a's checkpoints."""
+    a = _record("fig3a", "gol")
+    b = _record("fig3b", "gol", criterion="task")
+    assert b["converged"] and b["steps_to_optimal"] == a["checkpoints"]["task"]["step"]
+
+
+@pytest.mark.parametrize("algorithm", ["cql", "iql"])
+def test_baselines_do_not_depend_on_gols_criterion(algorithm):
+    assert _record("fig3b", algorithm, criterion="task") == _record("fig3b", algorithm)
