@@ -33,6 +33,8 @@ def _error_line(capsys) -> str:
     (["experiment", "fig4", "--eval-every", "0", "--out-dir", "."], "eval_every must be an integer >= 1"),
     (["experiment", "fig4", "--max-steps", HUGE, "--out-dir", "."], "max_steps must be at most"),
     (["experiment", "fig4", "--evaluation", "authors", "--criterion", "task", "--out-dir", "."], "not 'task'"),
+    (["experiment", "fig4", "--algorithms", "none,gol", "--out-dir", "."], "fig4 runs none, termination"),
+    (["experiment", "fig3a", "--algorithms", "gol,cql,gol", "--out-dir", "."], "must be distinct"),
 ])
 def test_bad_input_exits_2_with_one_error_line(argv, message, capsys, tmp_path):
     argv = [str(tmp_path) if a == "." else a for a in argv]
@@ -64,3 +66,18 @@ def test_learn_reports_the_joint_goal_settings(capsys):
     assert status == (0 if record["validated"] else 1)
     assert record["joint_goals"] == "distinct-cells" and record["library"] == "growing"
     assert record["goal_subset_covers_reachable"] is True and record["library_goals_at_end"] <= 6
+
+
+def test_experiment_algorithms_reports_a_subset_of_a_shared_store(tmp_path, capsys):
+    """``--algorithms`` picks runs of the store that holds them all (here the committed quick fig4 store)."""
+    from pathlib import Path
+
+    store = Path(__file__).resolve().parents[1] / "reports" / "experiments" / "fig4.jsonl"
+    (tmp_path / "fig4.jsonl").write_bytes(store.read_bytes())
+    assert main(["experiment", "fig4", "--algorithms", "homogeneity,none", "--report-only",
+                 "--out-dir", str(tmp_path)]) == 0
+    text = (tmp_path / "fig4.md").read_text()
+    rows = [line.split(" | ")[1] for line in text.splitlines() if line.startswith("| 2 | ") and "%" in line]
+    assert rows == ["homogeneity", "none"]
+    assert "| 2 | homogeneity - none |" in text and "termination - none" not in text
+    assert "48 runs of 48" in text

@@ -21,6 +21,13 @@ def _int_list(text: str) -> tuple[int, ...]:
         raise argparse.ArgumentTypeError(f"expected integers separated by ',', got {text!r}") from exc
 
 
+def _name_list(text: str) -> tuple[str, ...]:
+    names = tuple(x.strip() for x in text.split(","))
+    if not all(names):
+        raise argparse.ArgumentTypeError(f"expected names separated by ',', got {text!r}")
+    return names
+
+
 def add_parser(subparsers) -> None:
     """Register ``experiment``."""
     e = subparsers.add_parser(
@@ -31,6 +38,9 @@ def add_parser(subparsers) -> None:
     e.add_argument("--full", action="store_true", help="the paper's sweep: 512 runs per point, 8 goal counts")
     e.add_argument("--runs", type=int, default=None, help="runs per point")
     e.add_argument("--goal-counts", type=_int_list, default=None, metavar="K,K,...")
+    e.add_argument("--algorithms", type=_name_list, default=None, metavar="A,A,...",
+                   help="only these algorithms of the experiment (fig3a/fig3b: gol, cql, iql; fig4: none, "
+                   "termination, homogeneity, both); the store is shared with the other algorithms' runs")
     e.add_argument("--grid", type=grid_arg, default=None, metavar="WxH")
     e.add_argument("--quota", type=int, default=None, help="fig3a: shared step quota per run")
     e.add_argument("--max-steps", type=int, default=None, help="fig3b/fig4: step cap per run")
@@ -135,7 +145,7 @@ def run(args) -> int:
     from ..learning import experiments
 
     started, clock = datetime.now(UTC), time.perf_counter()
-    changes = {"runs": args.runs, "goal_counts": args.goal_counts, "quota": args.quota,
+    changes = {"runs": args.runs, "goal_counts": args.goal_counts, "algorithms": args.algorithms, "quota": args.quota,
                "max_steps": args.max_steps, "seed": args.seed, "alpha": args.alpha, "epsilon": args.epsilon,
                "q_init": args.q_init, "max_episode_steps": args.max_episode_steps, "eval_every": args.eval_every,
                "eval_starts": args.eval_starts, "criterion": args.criterion,

@@ -199,6 +199,8 @@ class Settings:
         for a in self.algorithms:
             if a not in allowed:
                 raise ExperimentError(f"{self.experiment} runs {', '.join(allowed)}; got {a!r}")
+        if not self.algorithms or len(set(self.algorithms)) != len(self.algorithms):
+            raise ExperimentError(f"algorithms must be distinct and at least one, got {', '.join(self.algorithms)}")
         check_criterion(self.criterion)
         if self.evaluation == "authors" and self.criterion == "task":
             raise ExperimentError("evaluation 'authors' judges goal-conditioned policies; use criterion "
