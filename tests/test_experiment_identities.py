@@ -6,7 +6,7 @@
 * its ``--criterion task`` run stops at fig3a's ``task`` checkpoint;
 * CQL and IQL never read the goal library, the joint-goal set or GOL's criterion, so their records are the same
   under the authors' ``--library growing --joint-goals distinct-cells`` and under ``--criterion task`` as under
-  the paper's setting.
+  the paper's setting, in Figure 3(a) as in Figure 3(b).
 """
 
 from __future__ import annotations
@@ -32,9 +32,10 @@ def test_fig3b_gol_steps_are_fig3a_gol_steps_used(setting):
     assert b["converged"] and b["steps_to_optimal"] == a["steps_used"]
 
 
+@pytest.mark.parametrize("name", ["fig3a", "fig3b"])
 @pytest.mark.parametrize("algorithm", ["cql", "iql"])
-def test_baselines_do_not_depend_on_the_library_or_the_joint_goal_set(algorithm):
-    assert _record("fig3b", algorithm, **AUTHORS) == _record("fig3b", algorithm)
+def test_baselines_do_not_depend_on_the_library_or_the_joint_goal_set(name, algorithm):
+    assert _record(name, algorithm, **AUTHORS) == _record(name, algorithm)
 
 
 def test_fig3a_task_checkpoint_is_fig3b_gol_under_the_task_criterion():
