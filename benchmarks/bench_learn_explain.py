@@ -24,6 +24,7 @@ from golemm_verify.core.rewards import task_reward
 from golemm_verify.core.solve import solve_task
 from golemm_verify.core.worlds import grid_task, grid_world
 from golemm_verify.learning import Oracle, Simulator, evaluation_starts, init_gol, kernels, train
+from golemm_verify.learning.evaluation import row_maxima
 from golemm_verify.learning.learners import _run_kernel
 from golemm_verify.learning.validation import (
     _goal_rollout_states,
@@ -72,9 +73,10 @@ def _rollouts(kernel, state, world, learned_task, tasks, starts):
         reward, _ = task_reward(world, t)
         shift = zero_shot_shift(world, learned_task, t).astype(np.float64)
         plan = state.plan
+        row_max = (row_maxima(plan, state.q),) if kernel is kernels.inferred_greedy_returns else ()  # since 2184e2b
         returns, proper = _run_kernel(kernel, world.next_state, world.all_terminated, ~world.terminated,
                                       np.ascontiguousarray(reward, dtype=np.int64), shift, plan.row, plan.perm,
-                                      plan.action_map, state.q, starts, world.n_states + 1,
+                                      plan.action_map, state.q, *row_max, starts, world.n_states + 1,
                                       np.arange(world.n_joint_goals, dtype=np.int64))
         out.append(np.where(proper, returns, 0) * 2 + proper)  # returns only count where the rollout ends
     return out
