@@ -209,7 +209,8 @@ def main() -> None:
         ok.append(proper & (returns == np.asarray(sol.v_raw)[starts]))
     t4 = time.process_time()
     for a, b in zip(old_solutions, solutions, strict=True):
-        if not (np.array_equal(a.q_raw, b.q_raw) and np.array_equal(a.v_raw, b.v_raw) and a.denominator == b.denominator):
+        same = np.array_equal(a.q_raw, b.q_raw) and np.array_equal(a.v_raw, b.v_raw)
+        if not (same and a.denominator == b.denominator):
             raise SystemExit("the solves disagree")
     if not all(np.array_equal(a, b) for a, b in zip(old_ok, ok, strict=True)):
         raise SystemExit("the verdicts disagree")

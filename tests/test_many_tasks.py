@@ -198,7 +198,8 @@ def test_a_shared_solve_after_a_task_with_another_denominator():
     shared = shared_task_structure(world)
     for rewards in ([[1, 3], [2]], [[Fraction(1, 3), 3], [2]], [[1, Fraction(-5, 2)], [Fraction(1, 7)]]):
         task = Task.from_rewards(world, rewards)
-        assert np.array_equal(solve_task(world, task, shared=shared).q_raw, solve_task(world, task, method="plain").q_raw)
+        plain = solve_task(world, task, method="plain")
+        assert np.array_equal(solve_task(world, task, shared=shared).q_raw, plain.q_raw)
 
 
 # ====================================================================== judging and explaining
@@ -237,8 +238,10 @@ def _explanation_by_fractions(state, oracle, new_task, new_solution, start, eval
             inferred = {int(k): exact_q[s, k] + corr[k] for k in inside}
             g_opt = max(inside, key=lambda k: (inferred[int(k)][a_opt], -k))
             return {"step": t, "a": a, "g": g, "a_opt": a_opt, "g_opt": int(g_opt),
-                    "exact": float(exact_q[s, g, a]), "inferred_exact": float(max(inferred[int(k)][a] for k in inside)),
-                    "opt_exact": float(exact_q[s, g_opt, a_opt]), "opt_inferred_exact": float(inferred[int(g_opt)][a_opt])}
+                    "exact": float(exact_q[s, g, a]),
+                    "inferred_exact": float(max(inferred[int(k)][a] for k in inside)),
+                    "opt_exact": float(exact_q[s, g_opt, a_opt]),
+                    "opt_inferred_exact": float(inferred[int(g_opt)][a_opt])}
         s = int(world.next_state[s, a])
     return None
 
@@ -265,7 +268,8 @@ def test_explain_failure_reads_the_exact_values_it_names(joint_goals):
                 continue
             e, o = got["entry"], got["optimal_entry"]
             assert got["step"] == want["step"] and got["chosen_action"] == str(world.action_label(want["a"]))
-            assert e["g"] == str(world.joint_goal_label(want["g"])) and o["g"] == str(world.joint_goal_label(want["g_opt"]))
+            assert e["g"] == str(world.joint_goal_label(want["g"]))
+            assert o["g"] == str(world.joint_goal_label(want["g_opt"]))
             assert got["optimal_action"] == str(world.action_label(want["a_opt"]))
             assert (e["exact"], e["inferred_exact"]) == (want["exact"], want["inferred_exact"])
             assert (o["exact"], o["inferred_exact"]) == (want["opt_exact"], want["opt_inferred_exact"])

@@ -26,6 +26,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..core.arithmetic import to_numerators
 from ..core.inference import (
     goal_reward_shift,
     goal_reward_shift_float,
@@ -33,7 +34,6 @@ from ..core.inference import (
     live_correction,
     zero_shot_values,
 )
-from ..core.arithmetic import to_numerators
 from ..core.reachability import entry_kinds
 from ..core.rewards import task_reward
 from ..core.solve import shared_task_structure, solve_task
@@ -264,11 +264,9 @@ def explain_failure(state: GOLState, oracle: Oracle, new_task: Task, new_solutio
             a_opt = int(optimal[np.argmax(learned.max(axis=0)[optimal])])
             corr_num, corr_den = to_numerators(corr)
             common = math.lcm(den, corr_den)
-
-            def inferred_exact(b):  # numerators over common of Q-bar*(s, g, b) + corr[g], g over the learner's goals
-                return [int(q_raw[s, k, b]) * (common // den) + int(corr_num[k]) * (common // corr_den) for k in inside]
-
-            column = inferred_exact(a_opt)
+            # numerators over common of Q-bar*(s, g, b) + corr[g], g over the learner's goals, for b = a, a_opt
+            chosen, column = ([int(q_raw[s, k, b]) * (common // den) + int(corr_num[k]) * (common // corr_den)
+                               for k in inside] for b in (a, a_opt))
             best_opt = max(column)
             g_opt = int(inside[column.index(best_opt)])
             return {
@@ -276,7 +274,7 @@ def explain_failure(state: GOLState, oracle: Oracle, new_task: Task, new_solutio
                 "chosen_action": str(world.action_label(a)), "optimal_action": str(world.action_label(a_opt)),
                 "entry": {"g": str(world.joint_goal_label(g)), "a": str(world.action_label(a)),
                           "learned": float(dense[s, g, a]), "exact": int(q_raw[s, g, a]) / den,
-                          "inferred_learned": float(learned[g, a]), "inferred_exact": max(inferred_exact(a)) / common,
+                          "inferred_learned": float(learned[g, a]), "inferred_exact": max(chosen) / common,
                           "visits": int(visits[s, g, a]), "in_convergence_check": bool((s, g) in evaluated)},
                 "optimal_entry": {"g": str(world.joint_goal_label(g_opt)), "a": str(world.action_label(a_opt)),
                                   "learned": float(dense[s, g_opt, a_opt]), "exact": int(q_raw[s, g_opt, a_opt]) / den,
