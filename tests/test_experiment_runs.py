@@ -59,3 +59,27 @@ def test_fig3a_gol_with_the_authors_evaluation_uses_their_check(monkeypatch):
     calls.clear()
     _fig3a("gol", quota=4 * EVERY)
     assert not calls  # the default is the exact check
+
+
+def _run_params(**changes):
+    s = E.settings("fig3b", width=2, height=2, goal_counts=(2,), runs=1, algorithms=("gol",), **changes)
+    params = E.jobs(s)[0].params
+    return params, E.setup(params)
+
+
+def test_a_run_config_reads_q_init_as_a_number_or_the_pessimistic_floor():
+    params, run = _run_params(q_init=-3.5)
+    assert E._config(params, run).q_init == -3.5
+    params, run = _run_params()
+    assert E._config(params, run).q_init == E.pessimistic_value(run.world, run.penalty) == 4 * float(run.penalty)
+
+
+def test_a_run_learner_takes_the_joint_goal_set_and_library_of_the_settings():
+    from golemm_verify.learning.storage import joint_goal_set
+
+    params, run = _run_params(joint_goals="distinct-cells", library="growing")
+    state = E._learner("gol", run, run.tasks[0], params, seed=0)
+    assert np.array_equal(state.goal_set, joint_goal_set(run.world, "distinct-cells")) and not state.goal_set.all()
+    assert state.library.kind == "growing"
+    params, run = _run_params()
+    assert E._learner("gol", run, run.tasks[0], params, seed=0).goal_set.all()
