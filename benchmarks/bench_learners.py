@@ -11,10 +11,16 @@ from __future__ import annotations
 import argparse
 import random
 import time
+from dataclasses import dataclass
 
+import numpy as np
+
+from golemm_verify.core._jit import njit
 from golemm_verify.core.diameter import default_penalty
 from golemm_verify.core.worlds import grid_task, grid_world
 from golemm_verify.learning import LearningConfig, Simulator, init_cql, init_gol, init_iql, train
+from golemm_verify.learning.kernels import next_index, next_uniform
+from golemm_verify.learning.learners import seed_state
 
 
 def dict_gol_steps(sim: Simulator, n_steps: int, seed: int = 0) -> float:
@@ -43,6 +49,91 @@ def dict_gol_steps(sim: Simulator, n_steps: int, seed: int = 0) -> float:
         else:
             s = s2
     return n_steps / (time.perf_counter() - t0)
+
+
+@njit
+def plain_gol_train(next_state, done, ext_reward, q, starts, alpha, epsilon, max_episode_steps, n_steps, rng,
+                    walker):
+    """Algorithm 1 as a plain compiled loop over a precomputed extended-reward table (issue 13, point 4).
+
+    ``ext_reward[s, a, g]`` is the team's ``R-bar(s, g, a, P(s, a))``; ``q[s, g, a]`` dense, no symmetry.
+    The same SplitMix64 draws in the same order as ``kernels.gol_train`` (start, episode goal, epsilon,
+    random ties), the same episode logic, every joint goal updated per step, the target's max computed
+    from the row (no kept row maximum).
+    """
+    n_actions = next_state.shape[1]
+    n_goals = ext_reward.shape[2]
+    episodes = 0
+    s, g, t = walker[0], walker[1], walker[2]
+    for _ in range(n_steps):
+        if s < 0:
+            s = starts[next_index(rng, starts.shape[0])]
+            g = next_index(rng, n_goals)
+            t = 0
+        if next_uniform(rng) < epsilon:
+            a = next_index(rng, n_actions)
+        else:
+            best = -np.inf
+            a = 0
+            ties = 0
+            for b in range(n_actions):
+                v = q[s, g, b]
+                if v > best:
+                    best = v
+                    a = b
+                    ties = 1
+                elif v == best:
+                    ties += 1
+                    if next_index(rng, ties) == 0:
+                        a = b
+        s2 = next_state[s, a]
+        terminal = done[s2]
+        for gg in range(n_goals):
+            target = ext_reward[s, a, gg]
+            if not terminal:
+                m = q[s2, gg, 0]
+                for b in range(1, n_actions):
+                    if q[s2, gg, b] > m:
+                        m = q[s2, gg, b]
+                target += m
+            q[s, gg, a] += alpha * (target - q[s, gg, a])
+        t += 1
+        if terminal or t >= max_episode_steps:
+            episodes += 1
+            s = -1
+        else:
+            s = s2
+    walker[0], walker[1], walker[2] = s, g, t
+    return episodes
+
+
+@dataclass
+class PlainGOL:
+    """The baseline's tables: ``q[s, g, a]``, ``ext_reward[s, a, g]`` and the kernel's state."""
+
+    sim: Simulator
+    config: LearningConfig
+    ext_reward: np.ndarray
+    q: np.ndarray
+    rng: np.ndarray
+    walker: np.ndarray
+
+
+def init_plain_gol(sim: Simulator, cfg: LearningConfig, seed: int) -> PlainGOL:
+    """The baseline with the learners' initial value, seed and summation order of the extended reward."""
+    world = sim.world
+    ext = np.zeros((world.n_states, world.n_actions, world.n_joint_goals))
+    for i in range(world.n_agents):  # left to right over agents, as gol_train sums
+        ext += sim.agent_reward[i][:, :, world.joint_goals[:, i]]
+    q0 = cfg.initial_value(sim, extended=True)
+    return PlainGOL(sim, cfg, ext, np.full((world.n_states, world.n_joint_goals, world.n_actions), q0),
+                    seed_state(seed), np.array([-1, 0, 0], dtype=np.int64))
+
+
+def train_plain(state: PlainGOL, n_steps: int) -> None:
+    sim, cfg = state.sim, state.config
+    plain_gol_train(sim.next_state, sim.done, state.ext_reward, state.q, sim.starts, float(cfg.alpha),
+                    float(cfg.epsilon), int(cfg.max_episode_steps), n_steps, state.rng, state.walker)
 
 
 def ours(state, n_steps: int) -> float:

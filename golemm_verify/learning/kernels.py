@@ -11,8 +11,8 @@ training for ``a + b`` steps equals training ``a`` then ``b``.
 Shapes: ``next_state[s, a]``; ``done[s]``; ``agent_reward[i, s, a, k]``
 (Definition 1's ``R-bar^i``, or the task reward with one goal slot);
 ``joint_goals[g, i]``; the storage plan's ``row[s, g]``, ``perm[s, g]``,
-``action_map[p, a]``, ``update_ptr``, ``update_goals``
-(:mod:`golemm_verify.learning.storage`); ``q[row, a]``, ``vmax[row]`` (the
+``action_map[p, a]``, ``update_ptr``, ``update_goals`` and, per update slot,
+``update_rows``, ``update_perms`` (:mod:`golemm_verify.learning.storage`); ``q[row, a]``, ``vmax[row]`` (the
 row maximum, kept up to date), ``visits[row, a]``.
 """
 
@@ -70,6 +70,25 @@ def _greedy_random(q, r, amap, n_actions, rng):
 
 
 @njit
+def _greedy_random_row(q, r, n_actions, rng):
+    """argmax_a q[r, a], ties broken uniformly at random (``_greedy_random`` with the identity action map)."""
+    best = -np.inf
+    choice = 0
+    ties = 0
+    for a in range(n_actions):
+        v = q[r, a]
+        if v > best:
+            best = v
+            choice = a
+            ties = 1
+        elif v == best:
+            ties += 1
+            if next_index(rng, ties) == 0:
+                choice = a
+    return choice
+
+
+@njit
 def _row_max(q, r):
     m = q[r, 0]
     for a in range(1, q.shape[1]):
@@ -106,8 +125,9 @@ def _rebuild_library(found, joint_goals, goal_ok, slot_of, members, library, slo
 
 @njit
 def gol_train(next_state, done, agent_reward, joint_goals, row, perm, action_map, update_ptr, update_goals,
-              q, vmax, visits, starts, alpha, epsilon, max_episode_steps, n_steps, rng, walker,
-              members, library, slot_active, growing, terminated, goal_index, found, goal_ok, slot_of):
+              update_rows, update_perms, q, vmax, visits, starts, alpha, epsilon, max_episode_steps, n_steps, rng, walker,
+              members, library, slot_active, growing, terminated, goal_index, found, goal_ok, slot_of,
+              identity_actions):
     """Algorithm 1 (goal-oriented learning) for ``n_steps`` environment steps; returns episodes finished.
 
     Per episode: a start from ``starts`` and a joint goal ``g`` uniformly from
@@ -124,7 +144,8 @@ def gol_train(next_state, done, agent_reward, joint_goals, row, perm, action_map
     (``found[i, k]``, before the step's updates, as the authors' ``add_goal``);
     the library is then every joint goal with ``goal_ok`` whose agents' goals
     are all found, and ``slot_active`` the update slots (``slot_of[s, g]``) its
-    goals use.
+    goals use.  ``identity_actions``: ``action_map`` is the identity (no Theorem 7 permutation; the same
+    columns, read without the indirection).
     """
     n_agents = agent_reward.shape[0]
     n_actions = next_state.shape[1]
@@ -142,6 +163,8 @@ def gol_train(next_state, done, agent_reward, joint_goals, row, perm, action_map
             a = next_index(rng, n_actions)
         elif next_uniform(rng) < epsilon:
             a = next_index(rng, n_actions)
+        elif identity_actions:
+            a = _greedy_random_row(q, row[s, g], n_actions, rng)
         else:
             a = _greedy_random(q, row[s, g], action_map[perm[s, g]], n_actions, rng)
         s2 = next_state[s, a]
@@ -166,8 +189,8 @@ def gol_train(next_state, done, agent_reward, joint_goals, row, perm, action_map
             target = r
             if not terminal:
                 target += vmax[row[s2, gg]]
-            rr = row[s, gg]
-            col = action_map[perm[s, gg], a]
+            rr = update_rows[j]
+            col = a if identity_actions else action_map[update_perms[j], a]
             old = q[rr, col]
             new = old + alpha * (target - old)
             q[rr, col] = new

@@ -322,10 +322,11 @@ def train_gol(state: GOLState, n_steps: int) -> GOLState:
     world = sim.world
     state.episodes += _run_kernel(
         kernels.gol_train, sim.next_state, sim.done, sim.agent_reward, world.joint_goals, plan.row, plan.perm,
-        plan.action_map, plan.update_ptr, plan.update_goals, state.q, state.vmax, state.visits, sim.starts,
+        plan.action_map, plan.update_ptr, plan.update_goals, plan.update_rows, plan.update_perms, state.q,
+        state.vmax, state.visits, sim.starts,
         float(cfg.alpha), float(cfg.epsilon), int(cfg.max_episode_steps), n_steps, state.rng, state.walker,
         lib.members, lib.size, lib.slot_active, lib.growing, world.terminated, world.goal_index, lib.found,
-        lib.goal_ok, lib.slot_of,
+        lib.goal_ok, lib.slot_of, plan.identity_actions,
     )
     state.steps += n_steps
     return state
@@ -378,11 +379,12 @@ def train_cql(state: CQLState, n_steps: int) -> CQLState:
     world = sim.world
     state.episodes += _run_kernel(
         kernels.gol_train, sim.next_state, sim.done, sim.task_reward[None, :, :, None], np.zeros((1, 1), np.int64),
-        plan.row, plan.perm, plan.action_map, plan.update_ptr, plan.update_goals, state.q, state.vmax, state.visits,
+        plan.row, plan.perm, plan.action_map, plan.update_ptr, plan.update_goals, plan.update_rows,
+        plan.update_perms, state.q, state.vmax, state.visits,
         sim.starts, float(cfg.alpha), float(cfg.epsilon), int(cfg.max_episode_steps), n_steps, state.rng,
         state.walker, np.zeros(1, np.int64), np.ones(1, np.int64), np.ones(len(plan.update_goals), dtype=bool),
         False, world.terminated, world.goal_index, np.zeros((world.n_agents, 1), dtype=bool), np.ones(1, dtype=bool),
-        np.zeros((0, 1), np.int64),
+        np.zeros((0, 1), np.int64), True,
     )
     state.steps += n_steps
     return state

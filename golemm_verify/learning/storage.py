@@ -40,6 +40,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -64,10 +65,28 @@ class StoragePlan:
     n_rows: int
     n_actions: int
 
+    @cached_property
+    def update_rows(self) -> np.ndarray:
+        """``row[s, update_goals[j]]`` for every update slot ``j`` of state ``s`` (read in slot order)."""
+        return self.row[self._slot_states(), self.update_goals]
+
+    @cached_property
+    def update_perms(self) -> np.ndarray:
+        """``perm[s, update_goals[j]]`` for every update slot ``j`` of state ``s``."""
+        return self.perm[self._slot_states(), self.update_goals]
+
+    def _slot_states(self) -> np.ndarray:
+        return np.repeat(np.arange(self.row.shape[0]), np.diff(self.update_ptr))
+
     @property
     def n_values(self) -> int:
         """Stored ``Q-bar`` values: rows times joint actions."""
         return self.n_rows * self.n_actions
+
+    @property
+    def identity_actions(self) -> bool:
+        """Whether every ``(s, g)`` reads its row's columns in joint-action order (no Theorem 7 permutation)."""
+        return self.action_map.shape[0] == 1 and bool((self.action_map[0] == np.arange(self.n_actions)).all())
 
     @property
     def label(self) -> str:
@@ -154,6 +173,7 @@ def storage_plan(world: World, *, termination: bool = True, homogeneity: bool = 
             if r is None:
                 r = keys[key] = len(keys)
             row[s, g] = r
+    row = state_major_rows(row)
     ptr = np.zeros(n_s + 1, dtype=np.int64)
     chosen: list[int] = []
     for s in range(n_s):
@@ -176,6 +196,21 @@ def storage_plan(world: World, *, termination: bool = True, homogeneity: bool = 
         n_rows=len(keys),
         n_actions=n_a,
     )
+
+
+def state_major_rows(row: np.ndarray) -> np.ndarray:
+    """``row`` renumbered in order of first use by ``(s, g)`` in row-major order (``-1`` kept).
+
+    The rows one transition from ``s`` updates are then adjacent in the table (the learner's memory
+    locality); which entries share a row is unchanged.
+    """
+    used = row[row >= 0]
+    if used.size == 0:
+        return row
+    _, first = np.unique(used, return_index=True)
+    new_id = np.empty(len(first), dtype=np.int64)
+    new_id[np.argsort(first)] = np.arange(len(first))
+    return np.where(row >= 0, new_id[np.maximum(row, 0)], -1)
 
 
 #: The joint goal sets a goal-oriented learner can range over: the paper's product ``G`` (default) or, as the
