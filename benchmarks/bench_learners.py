@@ -1,15 +1,21 @@
 """Learner throughput: environment steps per second of GOL (with and without the symmetries), CQL and IQL.
 
-Side by side in one process on Section 4's grid (4x4, 2 agents, 4 goals): our compiled learners against a
-learner of the authors' kind, GOL written with Python dictionaries of tables (one dict per joint goal, the
-extended reward computed per step).  Run ``python benchmarks/bench_learners.py [--steps N]``; the numbers
-depend on the machine and its load, the ratios less so.
+Side by side in one process on Section 4's grid (4x4, 2 agents, 4 goals), in interleaved rounds: our
+compiled learners against two baselines: a plain compiled loop over a precomputed ``(S, A, G)``
+extended-reward table (issue 13, point 4: the same SplitMix64 draws, epsilon-greedy with random ties and
+episode logic, every joint goal updated per step, no symmetry; it learns the table GOL without symmetries
+learns, bit for bit, which the script checks) and a learner of the authors' kind, GOL written with Python
+dictionaries of tables (one dict per joint goal, the extended reward computed per step).  Run ``python
+benchmarks/bench_learners.py [--steps N] [--rounds R]``; steps per CPU second (``time.process_time``) and
+the per-round ratios depend least on the machine's load.
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import random
+import statistics
 import time
 from dataclasses import dataclass
 
@@ -136,16 +142,17 @@ def train_plain(state: PlainGOL, n_steps: int) -> None:
                     float(cfg.epsilon), int(cfg.max_episode_steps), n_steps, state.rng, state.walker)
 
 
-def ours(state, n_steps: int) -> float:
-    train(state, 1000)  # compile
-    t0 = time.perf_counter()
-    train(state, n_steps)
-    return n_steps / (time.perf_counter() - t0)
+def timed(step, n_steps: int) -> tuple[float, float]:
+    """Wall and CPU (``time.process_time``) seconds of ``step(n_steps)``."""
+    t0, c0 = time.perf_counter(), time.process_time()
+    step(n_steps)
+    return time.perf_counter() - t0, time.process_time() - c0
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--steps", type=int, default=2_000_000, help="steps for the compiled learners")
+    parser.add_argument("--steps", type=int, default=1_000_000, help="steps per round for the compiled learners")
+    parser.add_argument("--rounds", type=int, default=5, help="interleaved rounds (medians are reported)")
     parser.add_argument("--dict-steps", type=int, default=20_000, help="steps for the dictionary learner")
     args = parser.parse_args()
     world = grid_world(width=4, height=4, goals=4, seed=0)
@@ -154,19 +161,45 @@ def main() -> None:
     sim = Simulator.build(world, tasks[5], penalty)
     task_sim = Simulator.build(world, tasks[5])
     cfg = LearningConfig()
-    reference = dict_gol_steps(sim, args.dict_steps)
-    rows = [("GOL, dictionaries of tables (authors' kind)", reference)]
+    plain = init_plain_gol(sim, cfg, seed=0)
+    learners = {"GOL plain compiled loop, (S, A, G) extended-reward table (baseline)":
+                lambda n: train_plain(plain, n)}
+    states = {}
     for label, t, h in [("none", False, False), ("termination", True, False), ("homogeneity", False, True),
                         ("both", True, True)]:
-        rows.append((f"GOL compiled, symmetries: {label}", ours(init_gol(sim, cfg, seed=0, termination=t,
-                                                                         homogeneity=h), args.steps)))
-    rows.append(("CQL compiled", ours(init_cql(task_sim, cfg, seed=0), args.steps)))
-    rows.append(("IQL compiled", ours(init_iql(task_sim, cfg, seed=0), args.steps)))
-    print(f"{world.name}: |S|={world.n_states}, |A|={world.n_actions}, |G|={world.n_joint_goals}")
-    print("| learner | steps/s | ratio to the dictionary GOL |")
-    print("|---|---|---|")
-    for label, rate in rows:
-        print(f"| {label} | {rate:,.0f} | {rate / reference:,.0f}x |")
+        states[label] = init_gol(sim, cfg, seed=0, termination=t, homogeneity=h)
+        learners[f"GOL compiled, symmetries: {label}"] = lambda n, st=states[label]: train(st, n)
+    cql, iql = init_cql(task_sim, cfg, seed=0), init_iql(task_sim, cfg, seed=0)
+    learners["CQL compiled"] = lambda n: train(cql, n)
+    learners["IQL compiled"] = lambda n: train(iql, n)
+    for step in learners.values():
+        step(1000)  # compile (or load numba's cache)
+    wall: dict[str, list[float]] = {k: [] for k in learners}
+    cpu: dict[str, list[float]] = {k: [] for k in learners}
+    for _ in range(args.rounds):
+        for label, step in learners.items():
+            w, c = timed(step, args.steps)
+            wall[label].append(args.steps / w)
+            cpu[label].append(args.steps / c)
+    same = np.array_equal(states["none"].dense()[~sim.done], plain.q[~sim.done])
+    t0, c0 = time.perf_counter(), time.process_time()
+    reference = dict_gol_steps(sim, args.dict_steps)
+    dict_cpu = args.dict_steps / (time.process_time() - c0)
+    base = list(learners)[0]
+    print(f"{world.name}: |S|={world.n_states}, |A|={world.n_actions}, |G|={world.n_joint_goals}; "
+          f"{args.rounds} interleaved rounds of {args.steps:,} steps, medians; load average "
+          f"{' '.join(f'{x:.1f}' for x in os.getloadavg())}")
+    print(f"GOL without symmetries learns the same table as the baseline, bit for bit: {same}")
+    print("| learner | steps/s (wall) | steps per CPU s | ratio to the baseline (per round, CPU) |")
+    print("|---|---|---|---|")
+    print(f"| GOL, dictionaries of tables (authors' kind) | {reference:,.0f} | {dict_cpu:,.0f} | "
+          f"{dict_cpu / statistics.median(cpu[base]):.4f} |")
+    for label in learners:
+        ratio = statistics.median(c / b for c, b in zip(cpu[label], cpu[base]))
+        print(f"| {label} | {statistics.median(wall[label]):,.0f} | {statistics.median(cpu[label]):,.0f} | "
+              f"{ratio:.2f} |")
+    if not same:
+        raise SystemExit("error: GOL without symmetries and the plain baseline learned different tables")
 
 
 if __name__ == "__main__":

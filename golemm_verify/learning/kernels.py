@@ -13,7 +13,9 @@ Shapes: ``next_state[s, a]``; ``done[s]``; ``agent_reward[i, s, a, k]``
 ``joint_goals[g, i]``; the storage plan's ``row[s, g]``, ``perm[s, g]``,
 ``action_map[p, a]``, ``update_ptr``, ``update_goals`` and, per update slot,
 ``update_rows``, ``update_perms`` (:mod:`golemm_verify.learning.storage`); ``q[row, a]``, ``vmax[row]`` (the
-row maximum, kept up to date), ``visits[row, a]``.
+row maximum, kept up to date), ``visits[row, a]`` (GOL and CQL count the steps taken per ``(s, a)`` in
+``pending`` and add them to ``visits`` through the update slots at the end of a call and whenever the
+library changes: :func:`flush_visits`).
 """
 
 from __future__ import annotations
@@ -124,8 +126,29 @@ def _rebuild_library(found, joint_goals, goal_ok, slot_of, members, library, slo
 
 
 @njit
+def flush_visits(pending, touched, n_touched, visits, update_ptr, update_rows, update_perms, action_map,
+                 slot_active, identity_actions):
+    """Add the pending step counts to ``visits``: each step at ``(s, a)`` updated, once per active slot
+    ``j`` of ``s``, the entry ``(update_rows[j], action_map[update_perms[j], a])``.
+
+    ``touched[:n_touched[0]]`` lists the flat ``s * A + a`` with a nonzero count; they are reset to 0.
+    """
+    n_actions = pending.shape[1]
+    for t in range(n_touched[0]):
+        s = touched[t] // n_actions
+        a = touched[t] - s * n_actions
+        c = pending[s, a]
+        pending[s, a] = 0
+        for j in range(update_ptr[s], update_ptr[s + 1]):
+            if slot_active[j]:
+                col = a if identity_actions else action_map[update_perms[j], a]
+                visits[update_rows[j], col] += c
+    n_touched[0] = 0
+
+
+@njit
 def gol_train(next_state, done, agent_reward, joint_goals, row, perm, action_map, update_ptr, update_goals,
-              update_rows, update_perms, q, vmax, visits, starts, alpha, epsilon, max_episode_steps, n_steps, rng, walker,
+              update_rows, update_perms, q, vmax, visits, pending, touched, n_touched, starts, alpha, epsilon, max_episode_steps, n_steps, rng, walker,
               members, library, slot_active, growing, terminated, goal_index, found, goal_ok, slot_of,
               identity_actions):
     """Algorithm 1 (goal-oriented learning) for ``n_steps`` environment steps; returns episodes finished.
@@ -178,6 +201,8 @@ def gol_train(next_state, done, agent_reward, joint_goals, row, perm, action_map
                         found[i, k] = True
                         changed = True
             if changed:
+                flush_visits(pending, touched, n_touched, visits, update_ptr, update_rows, update_perms, action_map,
+                             slot_active, identity_actions)
                 _rebuild_library(found, joint_goals, goal_ok, slot_of, members, library, slot_active)
         for j in range(update_ptr[s], update_ptr[s + 1]):
             if not slot_active[j]:
@@ -194,17 +219,23 @@ def gol_train(next_state, done, agent_reward, joint_goals, row, perm, action_map
             old = q[rr, col]
             new = old + alpha * (target - old)
             q[rr, col] = new
-            visits[rr, col] += 1
             if new >= vmax[rr]:
                 vmax[rr] = new
             elif old == vmax[rr]:
                 vmax[rr] = _row_max(q, rr)
+        c = pending[s, a]
+        if c == 0:
+            touched[n_touched[0]] = s * n_actions + a
+            n_touched[0] += 1
+        pending[s, a] = c + 1
         t += 1
         if terminal or t >= max_episode_steps:
             episodes += 1
             s = -1
         else:
             s = s2
+    flush_visits(pending, touched, n_touched, visits, update_ptr, update_rows, update_perms, action_map,
+                 slot_active, identity_actions)
     walker[0] = s
     walker[1] = g
     walker[2] = t

@@ -262,6 +262,7 @@ class GOLState:
     rng: np.ndarray
     walker: np.ndarray
     library: GoalLibrary
+    pending: tuple[np.ndarray, np.ndarray, np.ndarray]  # step counts not yet in visits (visit_buffers)
     steps: int = 0
     episodes: int = 0
     algorithm: str = field(default="gol", init=False)
@@ -303,7 +304,7 @@ def init_gol(sim: Simulator, config: LearningConfig = LearningConfig(), *, seed:
     if homogeneity:
         check_equivariant(world, sim.agent_reward)
     plan = storage_plan(world, termination=termination, homogeneity=homogeneity)
-    check_table_budget(world, plan.n_values, "goal-oriented learner")
+    check_table_budget(world, plan.n_values + world.n_states * world.n_actions, "goal-oriented learner")
     q_init = config.initial_value(sim, extended=True)
     return GOLState(
         sim=sim, plan=plan, config=config,
@@ -312,7 +313,19 @@ def init_gol(sim: Simulator, config: LearningConfig = LearningConfig(), *, seed:
         visits=np.zeros((plan.n_rows, plan.n_actions), dtype=np.int64),
         rng=seed_state(seed), walker=np.array([-1, 0, 0], dtype=np.int64),
         library=goal_library(world, plan, joint_goals=joint_goals, library=library),
+        pending=visit_buffers(world),
     )
+
+
+def visit_buffers(world) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The kernel's per-``(s, a)`` step counts, the list of counted pairs and its length, all zero.
+
+    Counting steps instead of updates keeps the hot loop's memory small; :func:`kernels.flush_visits`
+    turns them into the per-entry update counts at the end of every call (16 bytes per ``(s, a)``).
+    """
+    n = world.n_states * world.n_actions
+    return (np.zeros((world.n_states, world.n_actions), dtype=np.int64), np.zeros(n, dtype=np.int64),
+            np.zeros(1, dtype=np.int64))
 
 
 def train_gol(state: GOLState, n_steps: int) -> GOLState:
@@ -323,7 +336,7 @@ def train_gol(state: GOLState, n_steps: int) -> GOLState:
     state.episodes += _run_kernel(
         kernels.gol_train, sim.next_state, sim.done, sim.agent_reward, world.joint_goals, plan.row, plan.perm,
         plan.action_map, plan.update_ptr, plan.update_goals, plan.update_rows, plan.update_perms, state.q,
-        state.vmax, state.visits, sim.starts,
+        state.vmax, state.visits, *state.pending, sim.starts,
         float(cfg.alpha), float(cfg.epsilon), int(cfg.max_episode_steps), n_steps, state.rng, state.walker,
         lib.members, lib.size, lib.slot_active, lib.growing, world.terminated, world.goal_index, lib.found,
         lib.goal_ok, lib.slot_of, plan.identity_actions,
@@ -348,6 +361,7 @@ class CQLState:
     visits: np.ndarray
     rng: np.ndarray
     walker: np.ndarray
+    pending: tuple[np.ndarray, np.ndarray, np.ndarray]  # step counts not yet in visits (visit_buffers)
     steps: int = 0
     episodes: int = 0
     algorithm: str = field(default="cql", init=False)
@@ -362,13 +376,13 @@ class CQLState:
 def init_cql(sim: Simulator, config: LearningConfig = LearningConfig(), *, seed: int) -> CQLState:
     """A fresh centralised Q-learner on ``sim``'s task."""
     world = sim.world
-    check_table_budget(world, world.n_states * world.n_actions, "centralised Q-learner")
+    check_table_budget(world, 2 * world.n_states * world.n_actions, "centralised Q-learner")
     n_s, n_a = world.n_states, world.n_actions
     q_init = config.initial_value(sim, extended=False)
     return CQLState(
         sim=sim, plan=task_plan(world), config=config, q=np.full((n_s, n_a), q_init),
         vmax=np.full(n_s, q_init), visits=np.zeros((n_s, n_a), dtype=np.int64),
-        rng=seed_state(seed), walker=np.array([-1, 0, 0], dtype=np.int64),
+        rng=seed_state(seed), walker=np.array([-1, 0, 0], dtype=np.int64), pending=visit_buffers(world),
     )
 
 
@@ -380,9 +394,8 @@ def train_cql(state: CQLState, n_steps: int) -> CQLState:
     state.episodes += _run_kernel(
         kernels.gol_train, sim.next_state, sim.done, sim.task_reward[None, :, :, None], np.zeros((1, 1), np.int64),
         plan.row, plan.perm, plan.action_map, plan.update_ptr, plan.update_goals, plan.update_rows,
-        plan.update_perms, state.q, state.vmax, state.visits,
-        sim.starts, float(cfg.alpha), float(cfg.epsilon), int(cfg.max_episode_steps), n_steps, state.rng,
-        state.walker, np.zeros(1, np.int64), np.ones(1, np.int64), np.ones(len(plan.update_goals), dtype=bool),
+        plan.update_perms, state.q, state.vmax, state.visits, *state.pending, sim.starts, float(cfg.alpha),
+        float(cfg.epsilon), int(cfg.max_episode_steps), n_steps, state.rng, state.walker, np.zeros(1, np.int64), np.ones(1, np.int64), np.ones(len(plan.update_goals), dtype=bool),
         False, world.terminated, world.goal_index, np.zeros((world.n_agents, 1), dtype=bool), np.ones(1, dtype=bool),
         np.zeros((0, 1), np.int64), True,
     )
