@@ -660,3 +660,30 @@ def test_check_size_counts_the_compact_tables():
         check_size(n_states, n_actions, 4, max_joint_states=10**6)
     with pytest.raises(WorldTooLargeError, match=r"3\.75 GiB .* over the budget of 3\.00 GiB"):
         check_size(n_states, n_actions, 4, max_joint_states=10**6, reward_bytes=1, memory_budget=3 * 2**30)
+
+
+@pytest.mark.parametrize("ring_size, fits", [(53, True), (54, False)])
+def test_the_ring_builder_counts_the_compact_tables_before_enumerating(monkeypatch, ring_size, fits):
+    """4 agents, each on its own ring with one goal: (ring_size + 1)^4 joint states x 3^4 joint actions, stored as
+    an int32 successor and, per agent, an int8 step cost and an int8 ``terminates_at``: 4 + 4 * 2 = 12 bytes per
+    (s, a).  ring_size 53: 54^4 * 81 * 12 bytes = 7.70 GiB, within the default 8 GiB; 54: 55^4 * 81 * 12 = 8.28 GiB,
+    refused before any local state is listed (the builder below is never reached)."""
+    import golemm_verify.core.worlds.ring as ring
+
+    n_states, n_actions = (ring_size + 1) ** 4, 3**4
+    assert (n_states * n_actions * 12 <= 8 * 2**30) == fits
+
+    class Reached(Exception):
+        pass
+
+    def builder(**kwargs):
+        raise Reached
+
+    monkeypatch.setattr(ring, "cell_world", builder)
+    call = lambda: ring_world(n_agents=4, ring_size=ring_size, goals=[[0]] * 4, max_joint_states=10**8)  # noqa: E731
+    if fits:
+        with pytest.raises(Reached):
+            call()
+    else:
+        with pytest.raises(WorldTooLargeError, match=r"8\.28 GiB .* over the budget of 8\.00 GiB"):
+            call()

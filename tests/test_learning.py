@@ -239,6 +239,33 @@ def test_training_in_chunks_equals_training_at_once(small_grid):
     assert not np.array_equal(once.q, other.q)
 
 
+@pytest.mark.parametrize("termination, homogeneity", [(False, False), (True, True)])
+def test_visit_counts_of_a_growing_library_match_step_by_step_counting(small_grid, termination, homogeneity):
+    """The kernel counts steps per (s, a) and turns them into per-entry visits through the slots active
+    when the steps were taken: one run at once (library changes inside the call) must count as one step per
+    call does (every call ends with the step's counts added through the slots it used)."""
+    world, tasks, penalty = small_grid
+    sim = Simulator.build(world, tasks[1], penalty)
+    make = lambda: init_gol(sim, seed=3, termination=termination, homogeneity=homogeneity, library="growing")  # noqa: E731
+    once = train(make(), 3_000)
+    stepwise = make()
+    sizes = []
+    for _ in range(3_000):
+        train(stepwise, 1)
+        sizes.append(int(stepwise.library.size[0]))
+    assert len(set(sizes)) > 2  # the library grew during the run (else the test shows nothing)
+    assert np.array_equal(once.q, stepwise.q) and np.array_equal(once.visits, stepwise.visits)
+    assert once.visits.sum() > 0
+
+
+def test_the_simulator_steps_through_the_worlds_own_successor_table(small_grid):
+    """No int64 copy of ``next_state``: the simulator holds the world's compact (int32) table itself."""
+    world, tasks, penalty = small_grid
+    sim = Simulator.build(world, tasks[1], penalty)
+    assert world.next_state.dtype == np.int32
+    assert sim.next_state.dtype == np.int32 and np.shares_memory(sim.next_state, world.next_state)
+
+
 def test_no_global_random_state_is_used(small_grid):
     world, tasks, _ = small_grid
     sim = Simulator.build(world, tasks[1])

@@ -6,7 +6,7 @@ A :class:`Simulator` is built from a :class:`~golemm_verify.World` and a
 exact solver uses (:func:`golemm_verify.core.rewards.agent_reward_contributions`), so
 "learned" and "exact" are about the identical MDP by construction:
 
-``next_state[s, a]``          ``P(s, a)``; shape (S, A)
+``next_state[s, a]``          ``P(s, a)``; shape (S, A), the world's table itself (int32 where it fits)
 ``done[s]``                   every agent has terminated in ``s``; shape (S,)
 ``agent_reward[i, s, a, k]``  ``R-bar^i(s, g^i = goals[i][k], a, P(s, a))`` as float64; shape (n, S, A, K)
 ``agent_reward_num``          the same as exact integer numerators over ``denominator``
@@ -98,7 +98,7 @@ class Simulator:
             world=world,
             task=task,
             penalty=pen,
-            next_state=np.ascontiguousarray(world.next_state, dtype=np.int64),
+            next_state=np.ascontiguousarray(world.next_state),  # the world's own table (int32): no copy
             done=np.ascontiguousarray(world.all_terminated),
             agent_reward=ext_num / den,
             agent_reward_num=ext_num,

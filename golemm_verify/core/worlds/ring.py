@@ -14,9 +14,11 @@ from __future__ import annotations
 import math
 import numbers
 from collections.abc import Sequence
+from fractions import Fraction
 
 import numpy as np
 
+from ..arithmetic import numerator_bytes
 from ..errors import MalformedWorldError
 from ..world import MAX_JOINT_STATES, World, check_size
 from ._tables import cell_world, check_int, negative_reward
@@ -69,21 +71,26 @@ def _ring_goals(goals, n_agents: int, ring_size: int) -> tuple[tuple[int, ...], 
     return tuple(out)
 
 
-def _check_ring_size(n_agents: int, ring_size: int, goal_cells, shared_ring: bool, max_joint_states: int) -> None:
+def _check_ring_size(n_agents: int, ring_size: int, goal_cells, shared_ring: bool, max_joint_states: int,
+                     step_reward: Fraction) -> None:
     """Refuse a too-large ring from a count or a lower bound, before any local state is listed.
 
     Separate rings: the product of ``ring_size + |G^i|``.  One shared ring: at
     least ``ring_size! / (ring_size - n)!`` (one local state per cell and agent).
+    The tables are counted as the world stores them (the step reward's compact numerator dtype), as
+    :func:`~golemm_verify.core.worlds._tables.cell_world` counts them once the exact count is known.
     """
+    reward_bytes = numerator_bytes(step_reward)
     name = f"ring(n={n_agents}, size={ring_size})"
     if shared_ring:
         at_least = math.perm(ring_size, n_agents) if n_agents <= 64 else ring_size ** 64
         if at_least > max_joint_states:
             check_size(at_least, len(RING_ACTIONS) ** n_agents, n_agents, max_joint_states=max_joint_states,
-                       what=f"{name} (at least this many joint states)")
+                       what=f"{name} (at least this many joint states)", reward_bytes=reward_bytes)
         return
     count = math.prod(ring_size + len(gs) for gs in goal_cells)
-    check_size(count, len(RING_ACTIONS) ** n_agents, n_agents, max_joint_states=max_joint_states, what=name)
+    check_size(count, len(RING_ACTIONS) ** n_agents, n_agents, max_joint_states=max_joint_states, what=name,
+               reward_bytes=reward_bytes)
 
 
 def ring_local_states(ring_size: int, goal_cells: Sequence[int]) -> tuple[tuple[int, bool], ...]:
@@ -186,7 +193,7 @@ def ring_world(
             f"{n_agents} agents do not fit on one shared ring of {ring_size} cells",
             witness=(n_agents, ring_size),
         )
-    _check_ring_size(n_agents, ring_size, goal_cells, shared_ring, max_joint_states)
+    _check_ring_size(n_agents, ring_size, goal_cells, shared_ring, max_joint_states, reward)
     local_states = [ring_local_states(ring_size, gs) for gs in goal_cells]
     goal_index = [
         tuple(range(ring_size, ring_size + len(gs))) for gs in goal_cells
