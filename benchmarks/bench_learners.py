@@ -27,6 +27,7 @@ from golemm_verify.core.worlds import grid_task, grid_world
 from golemm_verify.learning import LearningConfig, Simulator, init_cql, init_gol, init_iql, train
 from golemm_verify.learning.kernels import next_index, next_uniform
 from golemm_verify.learning.learners import seed_state
+from golemm_verify.learning.simulator import extended_reward_table
 
 
 def dict_gol_steps(sim: Simulator, n_steps: int, seed: int = 0) -> float:
@@ -128,9 +129,7 @@ class PlainGOL:
 def init_plain_gol(sim: Simulator, cfg: LearningConfig, seed: int) -> PlainGOL:
     """The baseline with the learners' initial value, seed and summation order of the extended reward."""
     world = sim.world
-    ext = np.zeros((world.n_states, world.n_actions, world.n_joint_goals))
-    for i in range(world.n_agents):  # left to right over agents, as gol_train sums
-        ext += sim.agent_reward[i][:, :, world.joint_goals[:, i]]
+    ext = extended_reward_table(sim)
     q0 = cfg.initial_value(sim, extended=True)
     return PlainGOL(sim, cfg, ext, np.full((world.n_states, world.n_joint_goals, world.n_actions), q0),
                     seed_state(seed), np.array([-1, 0, 0], dtype=np.int64))

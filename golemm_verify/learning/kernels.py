@@ -9,7 +9,8 @@ seed, in chunks, whether compiled or not.  The walker state ``walker =
 training for ``a + b`` steps equals training ``a`` then ``b``.
 
 Shapes: ``next_state[s, a]``; ``done[s]``; ``agent_reward[i, s, a, k]``
-(Definition 1's ``R-bar^i``, or the task reward with one goal slot);
+(Definition 1's ``R-bar^i``, or the task reward with one goal slot); ``team_reward[s, a, g]`` (Definition
+2's ``R-bar(s, g, a, P(s, a))``, precomputed: :func:`~golemm_verify.learning.simulator.extended_reward_table`);
 ``joint_goals[g, i]``; the storage plan's ``row[s, g]``, ``perm[s, g]``,
 ``action_map[p, a]``, ``update_ptr``, ``update_goals`` and, per update slot,
 ``update_rows``, ``update_perms`` (:mod:`golemm_verify.learning.storage`); ``q[row, a]``, ``vmax[row]`` (the
@@ -147,10 +148,10 @@ def flush_visits(pending, touched, n_touched, visits, update_ptr, update_rows, u
 
 
 @njit
-def gol_train(next_state, done, agent_reward, joint_goals, row, perm, action_map, update_ptr, update_goals,
+def gol_train(next_state, done, team_reward, joint_goals, row, perm, action_map, update_ptr, update_goals,
               update_rows, update_perms, q, vmax, visits, pending, touched, n_touched, starts, alpha, epsilon, max_episode_steps, n_steps, rng, walker,
               members, library, slot_active, growing, terminated, goal_index, found, goal_ok, slot_of,
-              identity_actions):
+              identity_actions, check_active):
     """Algorithm 1 (goal-oriented learning) for ``n_steps`` environment steps; returns episodes finished.
 
     Per episode: a start from ``starts`` and a joint goal ``g`` uniformly from
@@ -168,9 +169,10 @@ def gol_train(next_state, done, agent_reward, joint_goals, row, perm, action_map
     the library is then every joint goal with ``goal_ok`` whose agents' goals
     are all found, and ``slot_active`` the update slots (``slot_of[s, g]``) its
     goals use.  ``identity_actions``: ``action_map`` is the identity (no Theorem 7 permutation; the same
-    columns, read without the indirection).
+    columns, read without the indirection).  ``check_active``: False when every slot is and stays active
+    (a pre-filled library of every joint goal), so ``slot_active`` need not be read.
     """
-    n_agents = agent_reward.shape[0]
+    n_agents = joint_goals.shape[1]
     n_actions = next_state.shape[1]
     episodes = 0
     s = walker[0]
@@ -205,13 +207,10 @@ def gol_train(next_state, done, agent_reward, joint_goals, row, perm, action_map
                              slot_active, identity_actions)
                 _rebuild_library(found, joint_goals, goal_ok, slot_of, members, library, slot_active)
         for j in range(update_ptr[s], update_ptr[s + 1]):
-            if not slot_active[j]:
+            if check_active and not slot_active[j]:
                 continue
             gg = update_goals[j]
-            r = 0.0
-            for i in range(n_agents):
-                r += agent_reward[i, s, a, joint_goals[gg, i]]
-            target = r
+            target = team_reward[s, a, gg]
             if not terminal:
                 target += vmax[row[s2, gg]]
             rr = update_rows[j]

@@ -77,7 +77,7 @@ import numpy as np
 from ..core._jit import HAVE_NUMBA
 from ..core.errors import GolemmError, WorldTooLargeError
 from . import kernels
-from .simulator import DEFAULT_LEARNER_BUDGET, Simulator, check_table_budget
+from .simulator import DEFAULT_LEARNER_BUDGET, Simulator, check_table_budget, extended_reward_table
 from .storage import StoragePlan, check_equivariant, storage_plan, task_plan
 
 ALGORITHMS = ("gol", "cql", "iql")
@@ -163,11 +163,13 @@ def check_learner_size(n_states: int, n_goals: int, n_actions: int, *, what: str
                        budget: int = DEFAULT_LEARNER_BUDGET) -> None:
     """Refuse, from sizes alone and before any table is built, a learner of ``n_states x n_goals x n_actions``.
 
-    The learner's table and its exact oracle (``Q-bar*`` or ``Q*`` as exact rationals, about 100 bytes
-    a value) hold that many values each; with more than ``budget`` bytes the run cannot finish.
+    The learner's table (a value and an update count, 16 bytes), GOL's precomputed extended-reward table
+    (8 bytes, :func:`~golemm_verify.learning.simulator.extended_reward_table`) and the exact oracle
+    (``Q-bar*`` or ``Q*`` as exact rationals, about 100 bytes a value) hold that many values each; with more
+    than ``budget`` bytes the run cannot finish.
     """
     values = n_states * n_goals * n_actions
-    needed = values * (16 + 100)
+    needed = values * (16 + 8 + 100)
     if needed > budget:
         raise WorldTooLargeError(
             f"{what} would hold {values:,} values ({n_states:,} joint states x {n_goals:,} joint goals x "
@@ -263,6 +265,7 @@ class GOLState:
     walker: np.ndarray
     library: GoalLibrary
     pending: tuple[np.ndarray, np.ndarray, np.ndarray]  # step counts not yet in visits (visit_buffers)
+    team_reward: np.ndarray  # (S, A, G) simulator.extended_reward_table
     steps: int = 0
     episodes: int = 0
     algorithm: str = field(default="gol", init=False)
@@ -304,7 +307,8 @@ def init_gol(sim: Simulator, config: LearningConfig = LearningConfig(), *, seed:
     if homogeneity:
         check_equivariant(world, sim.agent_reward)
     plan = storage_plan(world, termination=termination, homogeneity=homogeneity)
-    check_table_budget(world, plan.n_values + world.n_states * world.n_actions, "goal-oriented learner")
+    check_table_budget(world, plan.n_values + world.n_states * world.n_actions, "goal-oriented learner",
+                       extra_bytes=8 * world.n_states * world.n_actions * world.n_joint_goals)
     q_init = config.initial_value(sim, extended=True)
     return GOLState(
         sim=sim, plan=plan, config=config,
@@ -313,7 +317,7 @@ def init_gol(sim: Simulator, config: LearningConfig = LearningConfig(), *, seed:
         visits=np.zeros((plan.n_rows, plan.n_actions), dtype=np.int64),
         rng=seed_state(seed), walker=np.array([-1, 0, 0], dtype=np.int64),
         library=goal_library(world, plan, joint_goals=joint_goals, library=library),
-        pending=visit_buffers(world),
+        pending=visit_buffers(world), team_reward=extended_reward_table(sim),
     )
 
 
@@ -334,12 +338,12 @@ def train_gol(state: GOLState, n_steps: int) -> GOLState:
     sim, plan, cfg, lib = state.sim, state.plan, state.config, state.library
     world = sim.world
     state.episodes += _run_kernel(
-        kernels.gol_train, sim.next_state, sim.done, sim.agent_reward, world.joint_goals, plan.row, plan.perm,
+        kernels.gol_train, sim.next_state, sim.done, state.team_reward, world.joint_goals, plan.row, plan.perm,
         plan.action_map, plan.update_ptr, plan.update_goals, plan.update_rows, plan.update_perms, state.q,
         state.vmax, state.visits, *state.pending, sim.starts,
         float(cfg.alpha), float(cfg.epsilon), int(cfg.max_episode_steps), n_steps, state.rng, state.walker,
         lib.members, lib.size, lib.slot_active, lib.growing, world.terminated, world.goal_index, lib.found,
-        lib.goal_ok, lib.slot_of, plan.identity_actions,
+        lib.goal_ok, lib.slot_of, plan.identity_actions, lib.growing or not lib.slot_active.all(),
     )
     state.steps += n_steps
     return state
@@ -392,12 +396,12 @@ def train_cql(state: CQLState, n_steps: int) -> CQLState:
     sim, plan, cfg = state.sim, state.plan, state.config
     world = sim.world
     state.episodes += _run_kernel(
-        kernels.gol_train, sim.next_state, sim.done, sim.task_reward[None, :, :, None], np.zeros((1, 1), np.int64),
+        kernels.gol_train, sim.next_state, sim.done, sim.task_reward[:, :, None], np.zeros((1, 1), np.int64),
         plan.row, plan.perm, plan.action_map, plan.update_ptr, plan.update_goals, plan.update_rows,
         plan.update_perms, state.q, state.vmax, state.visits, *state.pending, sim.starts, float(cfg.alpha),
         float(cfg.epsilon), int(cfg.max_episode_steps), n_steps, state.rng, state.walker, np.zeros(1, np.int64), np.ones(1, np.int64), np.ones(len(plan.update_goals), dtype=bool),
         False, world.terminated, world.goal_index, np.zeros((world.n_agents, 1), dtype=bool), np.ones(1, dtype=bool),
-        np.zeros((0, 1), np.int64), True,
+        np.zeros((0, 1), np.int64), True, False,
     )
     state.steps += n_steps
     return state

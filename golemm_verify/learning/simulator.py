@@ -126,6 +126,24 @@ class Simulator:
         return int(self.starts[rng.integers(len(self.starts))])
 
 
+def extended_reward_table(sim: Simulator) -> np.ndarray:
+    """``R-bar(s, g, a, P(s, a))`` of Definition 2 for every joint goal, as float64 of shape (S, A, G).
+
+    The sum of the agents' ``R-bar^i`` (:attr:`Simulator.agent_reward`) over agents left to right from 0.0,
+    the order :meth:`Simulator.extended_reward` and the learners have always summed in, so that every
+    learned value is unchanged.  ``8 S A G`` bytes: a caller charges them to its budget before calling.
+    """
+    world = sim.world
+    out = np.empty((world.n_states, world.n_actions, world.n_joint_goals))
+    column = np.empty((world.n_states, world.n_actions))
+    for g, parts in enumerate(world.joint_goals):
+        column[:] = 0.0
+        for i, k in enumerate(parts):
+            column += sim.agent_reward[i, :, :, k]
+        out[:, :, g] = column
+    return out
+
+
 def start_states(world: World, starts=None) -> np.ndarray:
     """Joint-state indices of the episode starts: ``starts`` (indices or labels) or every state with no agent done."""
     if starts is None:
@@ -151,13 +169,14 @@ def start_states(world: World, starts=None) -> np.ndarray:
 
 
 def check_table_budget(world: World, n_entries: int, what: str, budget: int = DEFAULT_LEARNER_BUDGET, *,
-                       bytes_per_entry: int = 16) -> None:
+                       bytes_per_entry: int = 16, extra_bytes: int = 0) -> None:
     """Refuse, before allocating, a learner whose ``n_entries`` entries exceed ``budget``.
 
     An entry costs ``bytes_per_entry`` (a float64 value and an int64 update count by default); the
-    simulator's own tables (four (n, S, A) float64 and int64 tables) are added.
+    simulator's own tables (four (n, S, A) float64 and int64 tables) and the learner's ``extra_bytes``
+    (e.g. its :func:`extended_reward_table`) are added.
     """
-    needed = n_entries * bytes_per_entry + world.n_states * world.n_actions * world.n_agents * 8 * 4
+    needed = n_entries * bytes_per_entry + world.n_states * world.n_actions * world.n_agents * 8 * 4 + extra_bytes
     if needed > budget:
         raise WorldTooLargeError(
             f"{world.name}: a tabular {what} would store {n_entries:,} values and need about "
