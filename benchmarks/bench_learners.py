@@ -181,7 +181,7 @@ def main() -> None:
             wall[label].append(args.steps / w)
             cpu[label].append(args.steps / c)
     same = np.array_equal(states["none"].dense()[~sim.done], plain.q[~sim.done])
-    t0, c0 = time.perf_counter(), time.process_time()
+    c0 = time.process_time()
     reference = dict_gol_steps(sim, args.dict_steps)
     dict_cpu = args.dict_steps / (time.process_time() - c0)
     base = list(learners)[0]
@@ -194,7 +194,7 @@ def main() -> None:
     print(f"| GOL, dictionaries of tables (authors' kind) | {reference:,.0f} | {dict_cpu:,.0f} | "
           f"{dict_cpu / statistics.median(cpu[base]):.4f} |")
     for label in learners:
-        ratio = statistics.median(c / b for c, b in zip(cpu[label], cpu[base]))
+        ratio = statistics.median(c / b for c, b in zip(cpu[label], cpu[base], strict=True))
         print(f"| {label} | {statistics.median(wall[label]):,.0f} | {statistics.median(cpu[label]):,.0f} | "
               f"{ratio:.2f} |")
     if not same:

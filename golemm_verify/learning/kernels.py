@@ -149,9 +149,9 @@ def flush_visits(pending, touched, n_touched, visits, update_ptr, update_rows, u
 
 @njit
 def gol_train(next_state, done, team_reward, joint_goals, row, perm, action_map, update_ptr, update_goals,
-              update_rows, update_perms, q, vmax, visits, pending, touched, n_touched, starts, alpha, epsilon, max_episode_steps, n_steps, rng, walker,
-              members, library, slot_active, growing, terminated, goal_index, found, goal_ok, slot_of,
-              identity_actions, check_active):
+              update_rows, update_perms, q, vmax, visits, pending, touched, n_touched, starts, alpha, epsilon,
+              max_episode_steps, n_steps, rng, walker, members, library, slot_active, growing, terminated,
+              goal_index, found, goal_ok, slot_of, identity_actions, check_active):
     """Algorithm 1 (goal-oriented learning) for ``n_steps`` environment steps; returns episodes finished.
 
     Per episode: a start from ``starts`` and a joint goal ``g`` uniformly from

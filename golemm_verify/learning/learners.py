@@ -399,9 +399,9 @@ def train_cql(state: CQLState, n_steps: int) -> CQLState:
         kernels.gol_train, sim.next_state, sim.done, sim.task_reward[:, :, None], np.zeros((1, 1), np.int64),
         plan.row, plan.perm, plan.action_map, plan.update_ptr, plan.update_goals, plan.update_rows,
         plan.update_perms, state.q, state.vmax, state.visits, *state.pending, sim.starts, float(cfg.alpha),
-        float(cfg.epsilon), int(cfg.max_episode_steps), n_steps, state.rng, state.walker, np.zeros(1, np.int64), np.ones(1, np.int64), np.ones(len(plan.update_goals), dtype=bool),
-        False, world.terminated, world.goal_index, np.zeros((world.n_agents, 1), dtype=bool), np.ones(1, dtype=bool),
-        np.zeros((0, 1), np.int64), True, False,
+        float(cfg.epsilon), int(cfg.max_episode_steps), n_steps, state.rng, state.walker, np.zeros(1, np.int64),
+        np.ones(1, np.int64), np.ones(len(plan.update_goals), dtype=bool), False, world.terminated, world.goal_index,
+        np.zeros((world.n_agents, 1), dtype=bool), np.ones(1, dtype=bool), np.zeros((0, 1), np.int64), True, False,
     )
     state.steps += n_steps
     return state
