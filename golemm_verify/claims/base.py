@@ -12,6 +12,7 @@ replaced (``overrides``), so that every check can be shown to reject it.
 from __future__ import annotations
 
 import dataclasses
+import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from fractions import Fraction
@@ -284,7 +285,15 @@ def compare_arrays(
     lv = left[mask]
     rv = right[mask]
     exact = is_exact(lv) and is_exact(rv) if lv.dtype == object or rv.dtype == object else False
-    if exact:
+    scaled = _common_numerators(lv, rv) if exact else None
+    if scaled is not None:  # only exact numbers: the same relations on integer numerators over one denominator
+        ln, rn, den = scaled
+        ok = np.asarray(_RELATIONS[relation](ln, rn), dtype=bool)
+        diff = None
+        d = ln - rn
+        slack = -abs(d) if relation == "==" else (-d if relation in ("<=", "<") else d)
+        margin = Fraction(int(slack.min()), den) if len(slack) else None  # rendered alike for ints (_fmt)
+    elif exact:
         # Entries may be float('-inf') (improper continuations): compare them directly, never subtract.
         ok = np.array([_RELATIONS[relation](x, y) for x, y in zip(lv, rv, strict=True)], dtype=bool)
         diff = np.array([x - y for x, y in zip(lv, rv, strict=True) if _finite(x) and _finite(y)], dtype=object)
@@ -296,8 +305,9 @@ def compare_arrays(
         tol = FLOAT_ATOL + FLOAT_RTOL * np.maximum(np.abs(lf), np.abs(rf))
         ok = _relation_float(np.where(both_infinite, 0.0, full_diff), np.where(both_infinite, 0.0, tol), relation)
         diff = full_diff[np.isfinite(full_diff)]
-    slack = _slack(diff, relation)
-    margin = min(slack) if len(slack) else None
+    if diff is not None:
+        slack = _slack(diff, relation)
+        margin = min(slack) if len(slack) else None
     if ok.all():
         return Verdict(claim_id, True, int(len(idx)), margin=margin, arithmetic=ctx.arithmetic)
     first = int(np.argmax(~ok))
@@ -323,6 +333,29 @@ _RELATIONS = {
     ">=": lambda x, y: x >= y,
     ">": lambda x, y: x > y,
 }
+
+
+def _common_numerators(left: np.ndarray, right: np.ndarray):
+    """``(left numerators, right numerators, denominator)`` when every entry of both is a Fraction or a Python
+    int, else None (floats such as ``-inf`` take the entry-by-entry comparison).
+
+    The work per distinct object (:func:`~golemm_verify.core.arithmetic.distinct_objects`) is done once;
+    numerators are int64 when they fit, Python ints otherwise, so the relations stay exact.
+    """
+    from ..core.arithmetic import distinct_objects
+
+    both = np.concatenate([np.asarray(left, dtype=object).ravel(), np.asarray(right, dtype=object).ravel()])
+    distinct, inverse = distinct_objects(both)
+    if not all(type(x) is Fraction or type(x) is int for x in distinct):
+        return None
+    den = math.lcm(1, *{x.denominator for x in distinct})
+    numerators = [x.numerator * (den // x.denominator) for x in distinct]
+    table = np.empty(len(numerators), dtype=object)
+    table[:] = numerators
+    if all(abs(x) < 2**62 for x in numerators):
+        table = table.astype(np.int64)
+    scaled = table[inverse]
+    return scaled[: len(left)], scaled[len(left):], den
 
 
 def _finite(x) -> bool:

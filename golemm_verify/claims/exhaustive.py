@@ -43,6 +43,9 @@ PENALTIES = ("bound", "r-min")
 MAX_POLICIES = 16
 #: Canonical instances per sweep job.
 CHUNK = 40
+#: Canonical instances per sweep job in scopes of three or more agents (about a CPU-minute per world on the
+#: development machine), so that a run records its progress every few minutes.
+CHUNK_MANY_AGENTS = 2
 #: Factor applied to M2's terminal rewards for the ``different-ranges`` instance kind (as the strategy's largest).
 WIDE_FACTOR = 1000
 #: Version of what a chunk record means (policies, penalties, kinds); part of the store's sweep params, so
@@ -211,6 +214,14 @@ def _order(where: dict, keys) -> tuple:
 
 
 # ====================================================================== sweeps
+def default_chunk(scope_name: str) -> int:
+    """Canonical instances per sweep job of ``scope_name``: :data:`CHUNK`, or :data:`CHUNK_MANY_AGENTS` with
+    three or more agents."""
+    from .scopes import get_scope
+
+    return CHUNK if get_scope(scope_name).n_agents < 3 else CHUNK_MANY_AGENTS
+
+
 def jobs(scope_name: str, claim_ids: Sequence[str], chunk: int = CHUNK):
     """One sweep job per chunk of canonical instances."""
     from ..files.sweep import Job
@@ -262,10 +273,14 @@ class ScopeRun:
 
 
 def run_scope(scope_name: str, store, *, claim_ids: Sequence[str] | None = None, processes: int = 1,
-              scheduler: str | None = None, progress: bool = False, chunk: int = CHUNK) -> ScopeRun:
-    """Check every claim on every canonical instance of ``scope_name``, resumably (sweep store ``store``)."""
+              scheduler: str | None = None, progress: bool = False, chunk: int | None = None) -> ScopeRun:
+    """Check every claim on every canonical instance of ``scope_name``, resumably (sweep store ``store``).
+
+    ``chunk``: canonical instances per sweep job (default :func:`default_chunk`).
+    """
     from ..files.sweep import run_sweep
 
+    chunk = default_chunk(scope_name) if chunk is None else chunk
     ids = list(claim_ids) if claim_ids is not None else [c.id for c in REGISTRY]
     enumeration = enumerate_scope(scope_name)
     params = {"method": METHOD, "scope": scope_name, "canonical": enumeration.accepted, "chunk": chunk, "claims": ids,

@@ -14,6 +14,7 @@ import dataclasses
 
 import numpy as np
 
+from ..core.arithmetic import add_exact, exact_numerators, to_fraction_array
 from ..core.inference import goal_reward_shift, indicator, reward_shift, zero_shot_table
 from ..core.reachability import JOINT
 from ..core.rewards import goal_reward_matrix
@@ -24,9 +25,20 @@ NEG_INF = float("-inf")
 
 
 def masked_max(values: np.ndarray, mask: np.ndarray) -> np.ndarray:
-    """``max_g values[s, g, a]`` over ``mask[s, a, g]``; minus infinity where the mask is empty."""
-    masked = np.where(mask.transpose(0, 2, 1), values, NEG_INF)
-    return masked.max(axis=1)
+    """``max_g values[s, g, a]`` over ``mask[s, a, g]``; minus infinity where the mask is empty.
+
+    Fractions are compared as integer numerators over one denominator (the same maxima).
+    """
+    mask = mask.transpose(0, 2, 1)
+    scaled = exact_numerators(values)
+    if scaled is None:
+        return np.where(mask, values, NEG_INF).max(axis=1)
+    numerators, den = scaled
+    numerators = np.broadcast_to(numerators, mask.shape)
+    low = min(numerators.min(), 0) - 1  # below every entry: stands for an empty mask
+    best = to_fraction_array(np.where(mask, numerators, low).max(axis=1), den)
+    best[~mask.any(axis=1)] = NEG_INF
+    return best
 
 
 # ---------------------------------------------------------------------- Lemma 1 / Lemma 7
@@ -99,7 +111,7 @@ def make_decomposition(claim_id: str, reading: str | None, *, at: str, relative_
             coeff = goal_reward_shift(ctx.world, ctx.task, ctx.other_task)
             left_name = "Q-bar*_M2(s, g, a)"
             right_name = "Q-bar*_M1(s, g, a) + sum_i (R_hat_M2^i - R_hat_M1^i)(g^i) 1[...]"
-        right = base + reward_shift(coeff, ind)
+        right = add_exact(base, reward_shift(coeff, ind))
         mask = None if reading is None else ctx.reachable(reading).transpose(0, 2, 1)
         return compare_arrays(
             claim_id, ctx, target, right, left_name=left_name, right_name=right_name,
@@ -121,7 +133,7 @@ def inferred_wvf(ctx: Context, *, sign: int, at: str, live: bool) -> np.ndarray:
     coeff = goal_reward_shift(ctx.world, ctx.task, ctx.other_task)
     if sign < 0:
         coeff = -coeff
-    return ctx.wvf.q + reward_shift(coeff, indicator(ctx.world, at=at, live=live))
+    return add_exact(ctx.wvf.q, reward_shift(coeff, indicator(ctx.world, at=at, live=live)))
 
 
 def make_zero_shot(claim_id: str, *, sign: int, live: bool, reading: str | None, printed: str):

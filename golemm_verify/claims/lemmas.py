@@ -50,6 +50,9 @@ class AgentPolicyValues:
     value: tuple[np.ndarray, ...]
     pre: tuple[np.ndarray, ...]
     end: tuple[np.ndarray, ...]
+    #: ``value`` and ``pre`` as integer numerators over the rewards' denominator (the checks sum these).
+    value_raw: tuple[np.ndarray, ...] = ()
+    pre_raw: tuple[np.ndarray, ...] = ()
 
 
 def agent_policy_values(world, parts: list[np.ndarray], den: int, policy: np.ndarray) -> AgentPolicyValues:
@@ -64,7 +67,7 @@ def agent_policy_values(world, parts: list[np.ndarray], den: int, policy: np.nda
     proper = np.repeat(world.all_terminated[:, None], n_goals, axis=1)
     for _ in range(n_states):
         proper = proper | proper[step_next, goals]
-    values, pres, ends = [], [], []
+    values, pres, ends, values_raw, pres_raw = [], [], [], [], []
     for i, part in enumerate(parts):
         reward = np.asarray(part, dtype=object)[states, goals, policy]  # (S, G)
         entered = world.terminates_at[states, policy, i]  # goal index entered on the step, or -1
@@ -79,7 +82,9 @@ def agent_policy_values(world, parts: list[np.ndarray], den: int, policy: np.nda
         values.append(to_fraction_array(value, den))
         pres.append(to_fraction_array(pre, den))
         ends.append(end)
-    return AgentPolicyValues(proper, tuple(values), tuple(pres), tuple(ends))
+        values_raw.append(value)
+        pres_raw.append(pre)
+    return AgentPolicyValues(proper, tuple(values), tuple(pres), tuple(ends), tuple(values_raw), tuple(pres_raw))
 
 
 def lemma_policies(ctx: Context) -> list[tuple[str, np.ndarray, bool]]:
@@ -126,22 +131,23 @@ def make_lemmas_2_to_4(claim_id: str, lemma: str, part: str, *, indicator_at: st
     """
 
     def check(ctx: Context) -> Verdict:
+        # Sums run on integer numerators over ``den`` (Python ints), read as Fractions only to compare.
         world = ctx.world
         parts, den = _agent_rewards(ctx)
-        rewards = [to_fraction_array(part, den) for part in parts]  # R-bar^i(s, g^i, a, s') as Fractions
+        rewards = [np.asarray(part, dtype=object) for part in parts]  # R-bar^i(s, g^i, a, s') scaled by den
         live = ~world.terminated  # (S, n)
         checked = 0
         for name, policy, optimal in lemma_policies(ctx):
             pv = agent_policy_values(world, parts, den, policy)
             team_v, team_q = _team_values(ctx, policy, optimal)
             if part == "i":
-                agent_terms = list(pv.value)
+                agent_terms = list(pv.value_raw)
                 mask = pv.proper
                 axes, team, team_name = ("s", "g"), team_v, "V-bar^pi(s, g)"
             else:
                 s_next = world.next_state  # (S, A)
                 agent_terms = [
-                    rewards[i] + pv.value[i][s_next].transpose(0, 2, 1) for i in range(world.n_agents)
+                    rewards[i] + pv.value_raw[i][s_next].transpose(0, 2, 1) for i in range(world.n_agents)
                 ]
                 mask = pv.proper[s_next].transpose(0, 2, 1)  # (S, G, A) proper continuation
                 axes, team, team_name = ("s", "g", "a"), team_q, "Q-bar^pi(s, g, a)"
@@ -152,7 +158,7 @@ def make_lemmas_2_to_4(claim_id: str, lemma: str, part: str, *, indicator_at: st
             elif lemma == "3":
                 for i, term in enumerate(agent_terms):
                     zero = compare_arrays(
-                        claim_id, ctx, term, np.zeros(shape, dtype=object),
+                        claim_id, ctx, to_fraction_array(term, den), np.zeros(shape, dtype=object),
                         left_name=f"contribution of agent {i} (terminated in s) under {name}",
                         right_name="0", axes=axes, mask=mask & ~live_b[i])
                     checked += zero.checked
@@ -161,12 +167,13 @@ def make_lemmas_2_to_4(claim_id: str, lemma: str, part: str, *, indicator_at: st
                 left = sum(np.where(live_b[i], term, 0) for i, term in enumerate(agent_terms))
                 left_name = "sum_(i in I~) " + ("V" if part == "i" else "Q") + "-bar^(i,pi)"
             else:
-                left = sum(np.where(live_b[i], _lemma4_term(ctx, pv, rewards[i], i, part, indicator_at), 0)
+                left = sum(np.where(live_b[i], _lemma4_term(ctx, pv, rewards[i], den, i, part, indicator_at), 0)
                            for i in range(world.n_agents))
                 at = "s" if indicator_at == "s" else "s'"
                 first = "" if part == "i" else f"R-bar^i 1[{at}^i not in G^i] + "
                 left_name = f"sum_(i in I~) {{{first}pre-termination sum + P R_hat(g^i) + (1 - P) R~_min}}"
-            verdict = compare_arrays(claim_id, ctx, left, team, left_name=left_name, right_name=team_name,
+            verdict = compare_arrays(claim_id, ctx, to_fraction_array(left, den), team, left_name=left_name,
+                                     right_name=team_name,
                                      axes=axes, mask=mask, detail=f"policy: {name}")
             checked += verdict.checked
             if not verdict.holds:
@@ -176,30 +183,41 @@ def make_lemmas_2_to_4(claim_id: str, lemma: str, part: str, *, indicator_at: st
     return check
 
 
-def _lemma4_term(ctx: Context, pv: AgentPolicyValues, reward: np.ndarray, i: int, part: str, indicator_at: str):
-    """Agent ``i``'s summand of Lemma 4 (i) (S, G) or (ii) (S, G, A), built from its three pieces.
+def _scaled(value, den: int) -> int:
+    """``value * den`` as an int; ``den`` is a common denominator of ``value`` (exactness is checked)."""
+    scaled = Fraction(value) * den
+    if scaled.denominator != 1:
+        raise ValueError(f"{value} is not a multiple of 1/{den}")
+    return int(scaled)
 
-    ``reward`` is agent ``i``'s ``R-bar^i(s, g^i, a, s')`` as an (S, G, A) array of Fractions.
+
+def _lemma4_term(ctx: Context, pv: AgentPolicyValues, reward: np.ndarray, den: int, i: int, part: str,
+                 indicator_at: str):
+    """Agent ``i``'s summand of Lemma 4 (i) (S, G) or (ii) (S, G, A), built from its three pieces, as
+    integer numerators over ``den``.
+
+    ``reward`` is agent ``i``'s ``R-bar^i(s, g^i, a, s')`` as an (S, G, A) array of integers over ``den``.
     """
     world = ctx.world
     assigned = world.joint_goals[:, i]  # (G,): index of g^i in G^i
-    assigned_reward = np.array([Fraction(ctx.task.goal_reward[i][k]) for k in assigned], dtype=object)
+    assigned_reward = np.array([_scaled(ctx.task.goal_reward[i][k], den) for k in assigned], dtype=object)
+    penalty = _scaled(ctx.penalty, den)
 
     def terminal(end: np.ndarray, goal_axis: int) -> np.ndarray:
         """``P(ends at g^i) R_hat(g^i) + P(not) R~_min``; deterministic, so P is 0 or 1."""
         shape = [1] * end.ndim
         shape[goal_axis] = -1
-        return np.where(end == assigned.reshape(shape), assigned_reward.reshape(shape), ctx.penalty)
+        return np.where(end == assigned.reshape(shape), assigned_reward.reshape(shape), penalty)
 
     if part == "i":
-        return pv.pre[i] + terminal(pv.end[i], 1)
+        return pv.pre_raw[i] + terminal(pv.end[i], 1)
     s_next = world.next_state  # (S, A)
     entered = world.terminates_at[:, :, i][:, None, :]  # (S, 1, A): goal entered on (s, a), or -1
     end_after = np.where(entered >= 0, entered, pv.end[i][s_next].transpose(0, 2, 1))  # (S, G, A)
     first = reward
     if indicator_at == "next":
         first = np.where(entered >= 0, 0, reward)  # times 1[s'^i not in G^i]; i is live in s
-    pre_next = pv.pre[i][s_next].transpose(0, 2, 1)
+    pre_next = pv.pre_raw[i][s_next].transpose(0, 2, 1)
     return first + pre_next + terminal(end_after, 1)
 
 

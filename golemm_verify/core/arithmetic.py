@@ -174,11 +174,34 @@ def compact_integers(values: np.ndarray, *, symmetric: bool = False) -> np.ndarr
 
 
 def to_fraction_array(numerators: np.ndarray, denominator: int) -> np.ndarray:
-    """Object array of :class:`Fraction` ``numerators / denominator``."""
-    flat = [Fraction(int(x), denominator) for x in np.asarray(numerators).ravel()]
+    """Object array of :class:`Fraction` ``numerators / denominator``.
+
+    One Fraction is built per distinct numerator and shared by its entries (Fractions are immutable), so a
+    table of a few distinct values costs a few Fraction constructions, not one per entry.
+    """
+    arr = np.asarray(numerators)
+    if arr.dtype.kind in "iu":
+        values, inverse = np.unique(arr.ravel(), return_inverse=True)
+        flat = [Fraction(int(x), denominator) for x in values.tolist()]
+    else:
+        position: dict[int, int] = {}
+        inverse = np.array([position.setdefault(int(x), len(position)) for x in arr.ravel()], dtype=np.intp)
+        flat = [Fraction(x, denominator) for x in position]
     out = np.empty(len(flat), dtype=object)
     out[:] = flat
-    return out.reshape(np.shape(numerators))
+    return out[inverse.reshape(-1)].reshape(arr.shape) if arr.size else np.empty(arr.shape, dtype=object)
+
+
+def distinct_objects(values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``(distinct, inverse)`` of an object array by identity: ``distinct[inverse]`` is ``values.ravel()``.
+
+    Arrays from :func:`to_fraction_array` share one object per value, so per-entry work on Fractions can be
+    done once per distinct object.
+    """
+    flat = np.asarray(values, dtype=object).ravel()
+    ids = np.fromiter(map(id, flat), dtype=np.uint64, count=len(flat))
+    _, first, inverse = np.unique(ids, return_index=True, return_inverse=True)
+    return flat[first], inverse.reshape(-1)
 
 
 def to_numerators(values: np.ndarray) -> tuple[np.ndarray, int]:
@@ -188,11 +211,37 @@ def to_numerators(values: np.ndarray) -> tuple[np.ndarray, int]:
     >>> to_numerators(np.array([Fraction(1, 2), Fraction(-1, 3)], dtype=object))
     (array([3, -2], dtype=object), 6)
     """
-    flat = np.asarray(values, dtype=object).ravel()
-    den = math.lcm(1, *{x.denominator for x in flat})
-    out = np.empty(len(flat), dtype=object)
-    out[:] = [x.numerator * (den // x.denominator) for x in flat]
-    return out.reshape(np.shape(values)), den
+    values = np.asarray(values, dtype=object)
+    if values.size == 0:
+        return np.empty(values.shape, dtype=object), 1
+    distinct, inverse = distinct_objects(values)
+    den = math.lcm(1, *{x.denominator for x in distinct})
+    table = np.empty(len(distinct), dtype=object)
+    table[:] = [x.numerator * (den // x.denominator) for x in distinct]
+    return table[inverse].reshape(values.shape), den
+
+
+def exact_numerators(values: np.ndarray) -> tuple[np.ndarray, int] | None:
+    """:func:`to_numerators` of an object array whose entries are all Fractions or Python ints, else None
+    (floats such as ``-inf``, or a float array)."""
+    values = np.asarray(values)
+    if values.dtype != object or values.size == 0:
+        return None
+    distinct, _ = distinct_objects(values)
+    if not all(type(x) is Fraction or type(x) is int for x in distinct):
+        return None
+    return to_numerators(values)
+
+
+def add_exact(left: np.ndarray, right: np.ndarray) -> np.ndarray:
+    """``left + right`` (broadcast); for two arrays of Fractions the sum runs on integer numerators over one
+    denominator and is read back as Fractions (the same values as entry-by-entry Fraction sums)."""
+    a, b = exact_numerators(left), exact_numerators(right)
+    if a is None or b is None:
+        return np.asarray(left) + np.asarray(right)
+    (a_num, a_den), (b_num, b_den) = a, b
+    den = math.lcm(a_den, b_den)
+    return to_fraction_array(a_num * (den // a_den) + b_num * (den // b_den), den)
 
 
 def to_float_array(values: np.ndarray) -> np.ndarray:

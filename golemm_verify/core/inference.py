@@ -61,8 +61,14 @@ def indicator(world: World, *, at: str = "s", live: bool = True) -> np.ndarray:
 
 def reward_shift(coeff: np.ndarray, ind: np.ndarray) -> np.ndarray:
     """(S, G, A) ``sum_i coeff[g, i] ind[s, a, i]`` as Fractions (Theorems 3-5's correction term)."""
-    ind_obj = np.asarray(ind).astype(np.int64).astype(object)  # (S, A, n)
-    return np.einsum("san,gn->sga", ind_obj, np.asarray(coeff, dtype=object))
+    ind = np.asarray(ind).astype(np.int64)  # (S, A, n)
+    numerators, den = to_numerators(np.asarray(coeff, dtype=object))  # (G, n) integers over den
+    largest = max((abs(int(x)) for x in numerators.ravel()), default=0) * max(ind.shape[-1], 1)
+    if largest < 2**62:
+        numerators = numerators.astype(np.int64)
+    else:
+        ind = ind.astype(object)
+    return to_fraction_array(np.einsum("san,gn->sga", ind, numerators), den)
 
 
 def live_correction(world: World, coeff: np.ndarray, states=None) -> np.ndarray:

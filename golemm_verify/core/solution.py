@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from fractions import Fraction
+from functools import cached_property
 
 import numpy as np
 
@@ -26,12 +27,13 @@ class _ValueTables:
     denominator: int
     arithmetic: str
 
-    @property
+    @cached_property
     def q(self) -> np.ndarray:
-        """``Q*[s, a]`` or ``Q-bar*[s, g, a]``: float64, or an object array of Fractions in exact mode."""
+        """``Q*[s, a]`` or ``Q-bar*[s, g, a]``: float64, or a read-only object array of Fractions in exact
+        mode (built once per solution)."""
         return _read(self.q_raw, self.denominator, self.arithmetic)
 
-    @property
+    @cached_property
     def v(self) -> np.ndarray:
         """``V*[s]`` or ``V-bar*[s, g]``."""
         return _read(self.v_raw, self.denominator, self.arithmetic)
@@ -96,7 +98,9 @@ class WVFSolution(_ValueTables):
 def _read(raw: np.ndarray, denominator: int, arithmetic: str) -> np.ndarray:
     if arithmetic == "float":
         return raw
-    return to_fraction_array(raw, denominator)
+    out = to_fraction_array(raw, denominator)
+    out.flags.writeable = False
+    return out
 
 
 def _read_float(raw: np.ndarray, denominator: int) -> np.ndarray:

@@ -29,11 +29,9 @@ indexed as :attr:`World.joint_goals`.
 
 from __future__ import annotations
 
-from fractions import Fraction
-
 import numpy as np
 
-from .arithmetic import as_fraction, check_arithmetic
+from .arithmetic import as_fraction, check_arithmetic, to_fraction_array
 from .errors import GolemmError, WorldTooLargeError
 from .rewards import extended_team_reward, task_reward
 from .solution import TaskSolution, WVFSolution
@@ -289,8 +287,7 @@ def evaluate_wvf_policy(world: World, task: Task, penalty, policy: np.ndarray) -
     succ_known = known[world.next_state].transpose(0, 2, 1)
     q = reward + succ_value
     q = np.where(world.all_terminated[:, None, None], 0, q)
-    out = np.empty(q.shape, dtype=object)
-    flat_q, flat_known, flat_out = q.ravel(), (succ_known | world.all_terminated[:, None, None]).ravel(), out.ravel()
-    for k in range(flat_q.size):
-        flat_out[k] = Fraction(int(flat_q[k]), den) if flat_known[k] else float("-inf")
+    known_q = succ_known | world.all_terminated[:, None, None]
+    out = to_fraction_array(np.where(known_q, q, 0), den)
+    out[~known_q] = float("-inf")
     return out
