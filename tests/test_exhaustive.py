@@ -376,3 +376,12 @@ def test_exhaustive_section_of_summary_is_what_a_full_check_writes(tmp_path):
     assert with_exhaustive_section(full, {}) == plain
     assert "| `thm-1-i` | holds on all 9 worlds of scope `1a-L1-K1-A1`" in full
     assert load_exhaustive_records(tmp_path / "absent") == {}
+
+
+def test_three_agent_scopes_record_progress_every_few_worlds():
+    from golemm_verify.claims.exhaustive import CHUNK, CHUNK_MANY_AGENTS, default_chunk, jobs
+
+    assert default_chunk("3a-ring-3") == CHUNK_MANY_AGENTS < CHUNK == default_chunk("2a-ring-2")
+    chunks = jobs("3a-ring-3", ["thm-1-i"], default_chunk("3a-ring-3"))
+    sizes = [j.params["stop"] - j.params["start"] for j in chunks]
+    assert max(sizes) == CHUNK_MANY_AGENTS and sum(sizes) == 20  # the 20 canonical worlds of `golemm-verify scopes`
