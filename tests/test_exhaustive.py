@@ -385,3 +385,30 @@ def test_three_agent_scopes_record_progress_every_few_worlds():
     chunks = jobs("3a-ring-3", ["thm-1-i"], default_chunk("3a-ring-3"))
     sizes = [j.params["stop"] - j.params["start"] for j in chunks]
     assert max(sizes) == CHUNK_MANY_AGENTS and sum(sizes) == 20  # the 20 canonical worlds of `golemm-verify scopes`
+
+
+def test_weakest_penalty_pass_with_one_goal_per_agent_needs_no_penalty():
+    # With K = 1 an agent's only goal is always its assigned one: the penalty of a wrong goal is never paid, so
+    # every claim that holds at the bound holds at penalty 0 on every world of 1a-L1-K1-A1.
+    from golemm_verify.claims.exhaustive import study_items
+    from golemm_verify.claims.registry import get_claim
+
+    ids = ["thm-1-i", "lem-1", "thm-5-proof", "lem-6"]
+    study = study_items(SMALLEST, 0, 9, ids, iterations=2)
+    for claim_id in ids:
+        t = study[claim_id]
+        assert t["error"] is None and t["worlds"] == 9, (claim_id, t)
+        if get_claim(claim_id).expected == "holds":
+            assert t["bound_fails"] == 0 and t["holds_at_zero"] == 9 and t["strongest"]["ratio"] == "0", t
+
+
+def test_weakest_penalty_records_merge_to_the_world_needing_the_strongest_penalty():
+    from golemm_verify.claims.exhaustive import merge_studies
+
+    def chunk(item, ratio, worlds=2):
+        return {"c": {"worlds": worlds, "bound_fails": 1, "holds_at_zero": 0, "error": None,
+                      "strongest": {"item": item, "ratio": ratio, "bound": "-4", "holds_at": "-1", "fails_at": "0"}}}
+
+    merged = merge_studies([chunk(7, "1/4"), chunk(3, "1/2"), chunk(1, "1/4"), chunk(9, "1/2")])["c"]
+    assert (merged["worlds"], merged["bound_fails"]) == (8, 4)
+    assert merged["strongest"]["ratio"] == "1/2" and merged["strongest"]["item"] == 3  # ties: least index

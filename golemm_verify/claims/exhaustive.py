@@ -30,6 +30,7 @@ from __future__ import annotations
 import itertools
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass, field
+from fractions import Fraction
 from functools import cache
 
 import numpy as np
@@ -311,3 +312,129 @@ def counterexample(scope_name: str, claim: Claim, first: dict) -> tuple[Context,
 def scope_size(enumeration) -> tuple[int, int]:
     """Ordering key of scopes: ``(accepted canonical instances, raw count)``."""
     return enumeration.accepted, enumeration.raw
+
+
+# ====================================================================== weakest-penalty pass (issue 16, point 1)
+#: Bisection steps of the weakest-penalty pass per world and claim (as the quick penalty study's).
+STUDY_ITERATIONS = 8
+
+
+def _empty_study() -> dict:
+    return {"worlds": 0, "bound_fails": 0, "holds_at_zero": 0, "strongest": None, "error": None}
+
+
+def study_items(scope_name: str, start: int, stop: int, claim_ids: Sequence[str],
+                iterations: int = STUDY_ITERATIONS) -> dict:
+    """Per claim: the penalty study (:func:`~golemm_verify.claims.lemmas.weakest_penalty`) on every world
+    ``start .. stop - 1`` of the scope.
+
+    For each world the bisection brackets the weakest penalty at which the claim still holds, between
+    Definition 1's bound and 0; the tally keeps the worlds where even the bound fails, the worlds where
+    penalty 0 suffices, and the world that needs the strongest penalty: ``ratio = holds_at / bound`` (1: only
+    the bound works, to the bisection's resolution; 0: no penalty is needed) with its bracket.  The largest
+    ratio over a scope is the weakest multiple of the bound that works on every world of it.
+    """
+    from .lemmas import weakest_penalty
+
+    items = enumerate_scope(scope_name).items[start:stop]
+    claims = [c for c in (get_claim(i) for i in claim_ids) if c.needs_penalty]
+    out = {c.id: _empty_study() for c in claims}
+    for offset, item in enumerate(items):
+        index = start + offset
+        world, m1, m2 = build_item(scope_name, item)
+        contexts: dict = {}
+        for claim in claims:
+            if not _serves(claim, world):
+                continue
+            kind = "wide" if claim.instance_kind == "different-ranges" else "plain"
+            if kind not in contexts:
+                contexts[kind] = _base_context(claim, world, m1, m2)
+            tally = out[claim.id]
+            try:
+                study = weakest_penalty(claim.check, contexts[kind], iterations=iterations)
+            except Exception as exc:  # reported with its place, never hidden
+                if tally["error"] is None:
+                    tally["error"] = {"item": index, "message": f"{type(exc).__name__}: {exc}"}
+                continue
+            tally["worlds"] += 1
+            if study["holds_at"] is None:
+                tally["bound_fails"] += 1
+                continue
+            tally["holds_at_zero"] += int(study["fails_at"] is None)
+            ratio = study["holds_at"] / study["bound"] if study["bound"] else Fraction(0)
+            best = tally["strongest"]
+            if best is None or ratio > Fraction(best["ratio"]):
+                tally["strongest"] = {"item": index, "ratio": str(ratio), "bound": str(study["bound"]),
+                                      "holds_at": str(study["holds_at"]),
+                                      "fails_at": None if study["fails_at"] is None else str(study["fails_at"])}
+    return out
+
+
+def merge_studies(records: Sequence[dict]) -> dict:
+    """One study tally per claim from the chunks' records (strongest: largest ratio, then least index)."""
+    out: dict = {}
+    for record in records:
+        for claim_id, tally in record.items():
+            acc = out.setdefault(claim_id, _empty_study())
+            for key in ("worlds", "bound_fails", "holds_at_zero"):
+                acc[key] += tally[key]
+            for key, better in (("strongest", _stronger), ("error", _earlier)):
+                mine = tally[key]
+                if mine is not None and (acc[key] is None or better(mine, acc[key])):
+                    acc[key] = mine
+    return out
+
+
+def _stronger(a: dict, b: dict) -> bool:
+    return (Fraction(a["ratio"]), -a["item"]) > (Fraction(b["ratio"]), -b["item"])
+
+
+def _earlier(a: dict, b: dict) -> bool:
+    return a["item"] < b["item"]
+
+
+def run_study_job(job) -> dict:
+    """Sweep worker of the weakest-penalty pass (module-level, picklable)."""
+    p = job.params
+    return study_items(p["scope"], p["start"], p["stop"], p["claims"], p["iterations"])
+
+
+def run_penalty_study(scope_name: str, store, *, claim_ids: Sequence[str] | None = None, processes: int = 1,
+                      scheduler: str | None = None, progress: bool = False, chunk: int | None = None,
+                      iterations: int = STUDY_ITERATIONS) -> dict:
+    """The weakest-penalty pass over every canonical world of ``scope_name`` (resumable sweep ``store``, kept
+    apart from the verdicts' store): per claim, :func:`study_items`' tally merged over the scope."""
+    from ..files.sweep import Job, run_sweep
+
+    ids = list(claim_ids) if claim_ids is not None else [c.id for c in REGISTRY]
+    chunk = default_chunk(scope_name) if chunk is None else chunk
+    n = enumerate_scope(scope_name).accepted
+    job_list = [Job(f"exhaustive-study/{scope_name}/items={start:06d}-{min(start + chunk, n):06d}",
+                    {"scope": scope_name, "start": start, "stop": min(start + chunk, n), "claims": ids,
+                     "iterations": iterations})
+                for start in range(0, n, chunk)]
+    params = {"method": METHOD, "pass": "weakest-penalty", "scope": scope_name, "canonical": n, "chunk": chunk,
+              "claims": ids, "iterations": iterations, "wide_factor": WIDE_FACTOR}
+    records = run_sweep(job_list, run_study_job, store, sweep_id=f"exhaustive-study-{scope_name}",
+                        sweep_params=params, processes=processes, scheduler=scheduler, progress=progress)
+    return merge_studies(list(records.values()))
+
+
+def render_study(scope_name: str, study: dict, iterations: int = STUDY_ITERATIONS) -> str:
+    """Markdown of the weakest-penalty pass of one scope."""
+    lines = [f"# Weakest-penalty pass: scope `{scope_name}`", "",
+             f"Per claim and canonical world, the penalty study's bisection ({iterations} steps, exact rationals) "
+             "between Definition 1's bound and 0 (`claims.lemmas.weakest_penalty`). *ratio* = weakest penalty "
+             "found to hold / the bound: 0 means no penalty is needed, 1 only the bound works (to the bisection's "
+             "resolution). The largest ratio over the scope is the weakest multiple of the bound that works on "
+             "every world of it.", "",
+             "| claim | worlds | bound fails | penalty 0 suffices | largest ratio (world) | holds at / fails at |",
+             "|---|---|---|---|---|---|"]
+    for claim_id, t in study.items():
+        s = t["strongest"]
+        where = "-" if s is None else f"{s['ratio']} (world {s['item']})"
+        bracket = "-" if s is None else f"{s['holds_at']} / {s['fails_at'] or '-'} (bound {s['bound']})"
+        error = "" if t["error"] is None else f" **error** at world {t['error']['item']}: {t['error']['message']}"
+        lines.append(f"| `{claim_id}` | {t['worlds']} | {t['bound_fails']} | {t['holds_at_zero']} | {where} | "
+                     f"{bracket}{error} |")
+    return "\n".join(lines) + "\n"

@@ -42,6 +42,11 @@ def add_parser(subparsers) -> None:
                    help="sweep store of an --exhaustive run (default <reports>/exhaustive/SCOPE.store.jsonl)")
     p.add_argument("--scheduler", default=None, metavar="ADDRESS",
                    help="a dask.distributed scheduler address for an --exhaustive run")
+    p.add_argument("--weakest-penalty", action="store_true",
+                   help="with --exhaustive: run the weakest-penalty pass instead of the verdicts (the penalty "
+                   "study's bisection between Definition 1's bound and 0 on every canonical world, about 10 "
+                   "checks per claim and world); store <reports>/exhaustive/SCOPE.weakest-penalty.store.jsonl, "
+                   "report SCOPE.weakest-penalty.md")
     p.set_defaults(func=run)
 
 
@@ -56,8 +61,8 @@ def run(args) -> int:
     check_reports_directory(args.reports)  # a file given as --reports fails now, not after the run
     if args.exhaustive is not None:
         return run_exhaustive(args)
-    if args.store is not None or args.scheduler is not None:
-        raise GolemmError("--store and --scheduler belong to an --exhaustive run")
+    if args.store is not None or args.scheduler is not None or args.weakest_penalty:
+        raise GolemmError("--store, --scheduler and --weakest-penalty belong to an --exhaustive run")
     ids = args.claims or [c.id for c in REGISTRY]
     for claim_id in ids:
         get_claim(claim_id)  # unknown ids fail before any work
@@ -119,6 +124,8 @@ def run_exhaustive(args) -> int:
     get_scope(args.exhaustive)  # an unknown scope fails before any work
     directory = Path(args.reports) / EXHAUSTIVE_DIR
     directory.mkdir(parents=True, exist_ok=True)
+    if args.weakest_penalty:
+        return run_weakest_penalty(args, directory)
     store = Path(args.store) if args.store else directory / f"{args.exhaustive}.store.jsonl"
     enumeration = enumerate_scope(args.exhaustive)
     run = run_scope(args.exhaustive, store, processes=args.jobs, scheduler=args.scheduler,
@@ -135,6 +142,28 @@ def run_exhaustive(args) -> int:
           f"refused by assumption); report {directory / (args.exhaustive + '.md')}; {len(bad)} claim(s) recorded "
           "as holding fail or crash here")
     return 1 if bad else 0
+
+
+def run_weakest_penalty(args, directory: Path) -> int:
+    """``check --exhaustive SCOPE --weakest-penalty``: the penalty study on every canonical world (issue 16)."""
+    from ..claims.exhaustive import render_study, run_penalty_study
+    from ..claims.reports import write_file
+
+    store = Path(args.store) if args.store else directory / f"{args.exhaustive}.weakest-penalty.store.jsonl"
+    study = run_penalty_study(args.exhaustive, store, processes=args.jobs, scheduler=args.scheduler,
+                              progress=not args.no_progress)
+    report = directory / f"{args.exhaustive}.weakest-penalty.md"
+    action = write_file(report, render_study(args.exhaustive, study).encode(), directory)
+    if action.action == "replaced":
+        print(f"replaced {action.path}; the earlier version is kept as {action.superseded}")
+    width = max(len(c) for c in study)
+    for claim_id, t in study.items():
+        ratio = "-" if t["strongest"] is None else t["strongest"]["ratio"]
+        print(f"{claim_id:<{width}}  {t['worlds']:>6} worlds  bound fails on {t['bound_fails']:>4}  "
+              f"largest ratio {ratio}")
+    errors = [c for c, t in study.items() if t["error"] is not None]
+    print(f"scope {args.exhaustive}: weakest-penalty pass written to {report}; {len(errors)} claim(s) crashed")
+    return 1 if errors else 0
 
 
 def _ignore_interrupts() -> None:
