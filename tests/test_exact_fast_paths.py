@@ -32,6 +32,7 @@ def _fractions(rng: random.Random, shape, dens=(1, 2, 3, 6), low=-4, high=4) -> 
 @pytest.mark.parametrize("numerators", [
     np.array([[3, -6, 0], [3, 9, -6]], dtype=np.int64),
     np.array([2**70, -(2**70), 5, 2**70], dtype=object),  # beyond int64: Python ints
+    np.array([[3, -6], [0, 3]], dtype=object),  # Python ints within int64
     np.array(7, dtype=np.int64),
     np.zeros((2, 0), dtype=np.int64),
 ])

@@ -180,6 +180,11 @@ def to_fraction_array(numerators: np.ndarray, denominator: int) -> np.ndarray:
     table of a few distinct values costs a few Fraction constructions, not one per entry.
     """
     arr = np.asarray(numerators)
+    if arr.dtype == object:
+        try:  # Python ints within int64 take the vectorised path
+            arr = arr.astype(np.int64)
+        except (OverflowError, TypeError, ValueError):
+            pass
     if arr.dtype.kind in "iu":
         values, inverse = np.unique(arr.ravel(), return_inverse=True)
         flat = [Fraction(int(x), denominator) for x in values.tolist()]
