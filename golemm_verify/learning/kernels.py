@@ -9,11 +9,14 @@ seed, in chunks, whether compiled or not.  The walker state ``walker =
 training for ``a + b`` steps equals training ``a`` then ``b``.
 
 Shapes: ``next_state[s, a]``; ``done[s]``; ``agent_reward[i, s, a, k]``
-(Definition 1's ``R-bar^i``, or the task reward with one goal slot);
+(Definition 1's ``R-bar^i``, or the task reward with one goal slot); ``team_reward[s, a, g]`` (Definition
+2's ``R-bar(s, g, a, P(s, a))``, precomputed: :func:`~golemm_verify.learning.simulator.extended_reward_table`);
 ``joint_goals[g, i]``; the storage plan's ``row[s, g]``, ``perm[s, g]``,
-``action_map[p, a]``, ``update_ptr``, ``update_goals``
-(:mod:`golemm_verify.learning.storage`); ``q[row, a]``, ``vmax[row]`` (the
-row maximum, kept up to date), ``visits[row, a]``.
+``action_map[p, a]``, ``update_ptr``, ``update_goals`` and, per update slot,
+``update_rows``, ``update_perms`` (:mod:`golemm_verify.learning.storage`); ``q[row, a]``, ``vmax[row]`` (the
+row maximum, kept up to date), ``visits[row, a]`` (GOL and CQL count the steps taken per ``(s, a)`` in
+``pending`` and add them to ``visits`` through the update slots at the end of a call and whenever the
+library changes: :func:`flush_visits`).
 """
 
 from __future__ import annotations
@@ -70,6 +73,25 @@ def _greedy_random(q, r, amap, n_actions, rng):
 
 
 @njit
+def _greedy_random_row(q, r, n_actions, rng):
+    """argmax_a q[r, a], ties broken uniformly at random (``_greedy_random`` with the identity action map)."""
+    best = -np.inf
+    choice = 0
+    ties = 0
+    for a in range(n_actions):
+        v = q[r, a]
+        if v > best:
+            best = v
+            choice = a
+            ties = 1
+        elif v == best:
+            ties += 1
+            if next_index(rng, ties) == 0:
+                choice = a
+    return choice
+
+
+@njit
 def _row_max(q, r):
     m = q[r, 0]
     for a in range(1, q.shape[1]):
@@ -105,9 +127,31 @@ def _rebuild_library(found, joint_goals, goal_ok, slot_of, members, library, slo
 
 
 @njit
-def gol_train(next_state, done, agent_reward, joint_goals, row, perm, action_map, update_ptr, update_goals,
-              q, vmax, visits, starts, alpha, epsilon, max_episode_steps, n_steps, rng, walker,
-              members, library, slot_active, growing, terminated, goal_index, found, goal_ok, slot_of):
+def flush_visits(pending, touched, n_touched, visits, update_ptr, update_rows, update_perms, action_map,
+                 slot_active, identity_actions):
+    """Add the pending step counts to ``visits``: each step at ``(s, a)`` updated, once per active slot
+    ``j`` of ``s``, the entry ``(update_rows[j], action_map[update_perms[j], a])``.
+
+    ``touched[:n_touched[0]]`` lists the flat ``s * A + a`` with a nonzero count; they are reset to 0.
+    """
+    n_actions = pending.shape[1]
+    for t in range(n_touched[0]):
+        s = touched[t] // n_actions
+        a = touched[t] - s * n_actions
+        c = pending[s, a]
+        pending[s, a] = 0
+        for j in range(update_ptr[s], update_ptr[s + 1]):
+            if slot_active[j]:
+                col = a if identity_actions else action_map[update_perms[j], a]
+                visits[update_rows[j], col] += c
+    n_touched[0] = 0
+
+
+@njit
+def gol_train(next_state, done, team_reward, joint_goals, row, perm, action_map, update_ptr, update_goals,
+              update_rows, update_perms, q, vmax, visits, pending, touched, n_touched, starts, alpha, epsilon,
+              max_episode_steps, n_steps, rng, walker, members, library, slot_active, growing, terminated,
+              goal_index, found, goal_ok, slot_of, identity_actions, check_active):
     """Algorithm 1 (goal-oriented learning) for ``n_steps`` environment steps; returns episodes finished.
 
     Per episode: a start from ``starts`` and a joint goal ``g`` uniformly from
@@ -124,9 +168,11 @@ def gol_train(next_state, done, agent_reward, joint_goals, row, perm, action_map
     (``found[i, k]``, before the step's updates, as the authors' ``add_goal``);
     the library is then every joint goal with ``goal_ok`` whose agents' goals
     are all found, and ``slot_active`` the update slots (``slot_of[s, g]``) its
-    goals use.
+    goals use.  ``identity_actions``: ``action_map`` is the identity (no Theorem 7 permutation; the same
+    columns, read without the indirection).  ``check_active``: False when every slot is and stays active
+    (a pre-filled library of every joint goal), so ``slot_active`` need not be read.
     """
-    n_agents = agent_reward.shape[0]
+    n_agents = joint_goals.shape[1]
     n_actions = next_state.shape[1]
     episodes = 0
     s = walker[0]
@@ -142,6 +188,8 @@ def gol_train(next_state, done, agent_reward, joint_goals, row, perm, action_map
             a = next_index(rng, n_actions)
         elif next_uniform(rng) < epsilon:
             a = next_index(rng, n_actions)
+        elif identity_actions:
+            a = _greedy_random_row(q, row[s, g], n_actions, rng)
         else:
             a = _greedy_random(q, row[s, g], action_map[perm[s, g]], n_actions, rng)
         s2 = next_state[s, a]
@@ -155,33 +203,38 @@ def gol_train(next_state, done, agent_reward, joint_goals, row, perm, action_map
                         found[i, k] = True
                         changed = True
             if changed:
+                flush_visits(pending, touched, n_touched, visits, update_ptr, update_rows, update_perms, action_map,
+                             slot_active, identity_actions)
                 _rebuild_library(found, joint_goals, goal_ok, slot_of, members, library, slot_active)
         for j in range(update_ptr[s], update_ptr[s + 1]):
-            if not slot_active[j]:
+            if check_active and not slot_active[j]:
                 continue
             gg = update_goals[j]
-            r = 0.0
-            for i in range(n_agents):
-                r += agent_reward[i, s, a, joint_goals[gg, i]]
-            target = r
+            target = team_reward[s, a, gg]
             if not terminal:
                 target += vmax[row[s2, gg]]
-            rr = row[s, gg]
-            col = action_map[perm[s, gg], a]
+            rr = update_rows[j]
+            col = a if identity_actions else action_map[update_perms[j], a]
             old = q[rr, col]
             new = old + alpha * (target - old)
             q[rr, col] = new
-            visits[rr, col] += 1
             if new >= vmax[rr]:
                 vmax[rr] = new
             elif old == vmax[rr]:
                 vmax[rr] = _row_max(q, rr)
+        c = pending[s, a]
+        if c == 0:
+            touched[n_touched[0]] = s * n_actions + a
+            n_touched[0] += 1
+        pending[s, a] = c + 1
         t += 1
         if terminal or t >= max_episode_steps:
             episodes += 1
             s = -1
         else:
             s = s2
+    flush_visits(pending, touched, n_touched, visits, update_ptr, update_rows, update_perms, action_map,
+                 slot_active, identity_actions)
     walker[0] = s
     walker[1] = g
     walker[2] = t
