@@ -131,21 +131,30 @@ def check_record(job_id: str, params: dict, record) -> None:
                           f"steps_to_optimal {record['steps_to_optimal']!r}")
 
 
-def group(records: dict[str, dict], jobs_params: dict[str, dict]) -> dict[tuple[int, str], list[dict]]:
-    """Records grouped by (goal count, algorithm), each checked by :func:`check_record` first.
+def by_run(records: dict[str, dict], jobs_params: dict[str, dict]) -> dict[tuple[int, str], dict[int, dict]]:
+    """Records keyed by (goal count, algorithm), then by run index, each checked by :func:`check_record` first.
 
-    Within a group, records follow the order of ``jobs_params`` (the sweep's jobs), so that the report
-    does not depend on the order in which parallel runs reached the store.
+    Within a key, runs follow the order of ``jobs_params`` (the sweep's jobs), so that the report does not
+    depend on the order in which parallel runs reached the store.
     """
     unknown = [job_id for job_id in records if job_id not in jobs_params]
     if unknown:
         raise RecordError(f"job {unknown[0]!r}: a record of no job of these settings")
-    out: dict[tuple[int, str], list[dict]] = defaultdict(list)
+    out: dict[tuple[int, str], dict[int, dict]] = defaultdict(dict)
     for job_id, p in jobs_params.items():  # the jobs' order, not the store's (which runs finished first)
         if job_id in records:
             check_record(job_id, p, records[job_id])
-            out[(int(p["goals"]), p["algorithm"])].append(records[job_id])
+            out[(int(p["goals"]), p["algorithm"])][int(p["run"])] = records[job_id]
     return out
+
+
+def _in_job_order(runs: dict[tuple[int, str], dict[int, dict]]) -> dict[tuple[int, str], list[dict]]:
+    return {key: list(by_index.values()) for key, by_index in runs.items()}
+
+
+def group(records: dict[str, dict], jobs_params: dict[str, dict]) -> dict[tuple[int, str], list[dict]]:
+    """Records grouped by (goal count, algorithm) in the sweep's job order (:func:`by_run` without run indices)."""
+    return _in_job_order(by_run(records, jobs_params))
 
 
 def _fmt(mean: float, half: float) -> str:
@@ -231,16 +240,6 @@ def paired_steps(variant: dict[int, dict], baseline: dict[int, dict]) -> tuple[l
     diffs = [variant[r]["steps_to_optimal"] - baseline[r]["steps_to_optimal"] for r in runs
              if variant[r]["steps_to_optimal"] is not None and baseline[r]["steps_to_optimal"] is not None]
     return diffs, len(runs)
-
-
-def by_run(records: dict[str, dict], jobs_params: dict[str, dict]) -> dict[tuple[int, str], dict[int, dict]]:
-    """Records keyed by (goal count, algorithm), then by run index (checked by :func:`check_record` first)."""
-    out: dict[tuple[int, str], dict[int, dict]] = defaultdict(dict)
-    for job_id, p in jobs_params.items():
-        if job_id in records:
-            check_record(job_id, p, records[job_id])
-            out[(int(p["goals"]), p["algorithm"])][int(p["run"])] = records[job_id]
-    return out
 
 
 def paired_table(s: Settings, runs: dict[tuple[int, str], dict[int, dict]]) -> list[str]:
@@ -460,7 +459,8 @@ def report(s: Settings, records: dict[str, dict], jobs_params: dict[str, dict], 
     Versions and timings are provenance, not content: they go to ``provenance_name`` (a file the
     report names), never into the report, so that rerunning on another machine gives the same bytes.
     """
-    grouped = group(records, jobs_params)
+    runs = by_run(records, jobs_params)
+    grouped = _in_job_order(runs)
     lines, _ = tables(s, grouped)
     title = {"fig3a": "Figure 3(a): tasks learnt or inferred within a step quota",
              "fig3b": "Figure 3(b): steps until optimal convergence on one task",
@@ -492,7 +492,7 @@ def report(s: Settings, records: dict[str, dict], jobs_params: dict[str, dict], 
                 paper = PAPER_IQL_FAILURE.get(k, "0 (more than 8 goals)" if k > 8 else "-")
                 out.append(f"| {k} | {fail:.1f} % of {len(recs)} | {paper} |")
         out += [""]
-    paired = paired_table(s, by_run(records, jobs_params))
+    paired = paired_table(s, runs)
     if paired:
         out += ["## Paired runs", "",
                 "Runs with the same index share the world, task, evaluation starts and learner seed, so each "
