@@ -12,8 +12,8 @@ Shapes: ``next_state[s, a]``; ``done[s]``; ``agent_reward[i, s, a, k]``
 (Definition 1's ``R-bar^i``, or the task reward with one goal slot); ``team_reward[s, a, g]`` (Definition
 2's ``R-bar(s, g, a, P(s, a))``, precomputed: :func:`~golemm_verify.learning.simulator.extended_reward_table`);
 ``joint_goals[g, i]``; the storage plan's ``row[s, g]``, ``perm[s, g]``,
-``action_map[p, a]``, ``update_ptr``, ``update_goals`` and, per update slot,
-``update_rows``, ``update_perms`` (:mod:`golemm_verify.learning.storage`); ``q[row, a]``, ``vmax[row]`` (the
+``action_map[p, a]``, ``identity_perm`` (the ``p`` whose map is the identity, or -1), ``update_ptr``,
+``update_goals`` and, per update slot, ``update_rows``, ``update_perms`` (:mod:`golemm_verify.learning.storage`); ``q[row, a]``, ``vmax[row]`` (the
 row maximum, kept up to date), ``visits[row, a]`` (GOL and CQL count the steps taken per ``(s, a)`` in
 ``pending`` and add them to ``visits`` through the update slots at the end of a call and whenever the
 library changes: :func:`flush_visits`).
@@ -128,7 +128,7 @@ def _rebuild_library(found, joint_goals, goal_ok, slot_of, members, library, slo
 
 @njit
 def flush_visits(pending, touched, n_touched, visits, update_ptr, update_rows, update_perms, action_map,
-                 slot_active, identity_actions):
+                 slot_active):
     """Add the pending step counts to ``visits``: each step at ``(s, a)`` updated, once per active slot
     ``j`` of ``s``, the entry ``(update_rows[j], action_map[update_perms[j], a])``.
 
@@ -142,8 +142,7 @@ def flush_visits(pending, touched, n_touched, visits, update_ptr, update_rows, u
         pending[s, a] = 0
         for j in range(update_ptr[s], update_ptr[s + 1]):
             if slot_active[j]:
-                col = a if identity_actions else action_map[update_perms[j], a]
-                visits[update_rows[j], col] += c
+                visits[update_rows[j], action_map[update_perms[j], a]] += c
     n_touched[0] = 0
 
 
@@ -151,7 +150,7 @@ def flush_visits(pending, touched, n_touched, visits, update_ptr, update_rows, u
 def gol_train(next_state, done, team_reward, joint_goals, row, perm, action_map, update_ptr, update_goals,
               update_rows, update_perms, q, vmax, visits, pending, touched, n_touched, starts, alpha, epsilon,
               max_episode_steps, n_steps, rng, walker, members, library, slot_active, growing, terminated,
-              goal_index, found, goal_ok, slot_of, identity_actions, check_active):
+              goal_index, found, goal_ok, slot_of, identity_perm, check_active):
     """Algorithm 1 (goal-oriented learning) for ``n_steps`` environment steps; returns episodes finished.
 
     Per episode: a start from ``starts`` and a joint goal ``g`` uniformly from
@@ -168,12 +167,15 @@ def gol_train(next_state, done, team_reward, joint_goals, row, perm, action_map,
     (``found[i, k]``, before the step's updates, as the authors' ``add_goal``);
     the library is then every joint goal with ``goal_ok`` whose agents' goals
     are all found, and ``slot_active`` the update slots (``slot_of[s, g]``) its
-    goals use.  ``identity_actions``: ``action_map`` is the identity (no Theorem 7 permutation; the same
-    columns, read without the indirection).  ``check_active``: False when every slot is and stays active
-    (a pre-filled library of every joint goal), so ``slot_active`` need not be read.
+    goals use.  Acting reads the row directly when ``perm[s, g]`` is ``identity_perm`` (every ``(s, g)``
+    without Theorem 7); an update reads the step's column for its slot's permutation from ``cols[p] =
+    action_map[p, a]``, filled once per step (one load per slot, no branch on the plan).  ``check_active``:
+    False when every slot is and stays active (a pre-filled library of every joint goal), so
+    ``slot_active`` need not be read.
     """
     n_agents = joint_goals.shape[1]
     n_actions = next_state.shape[1]
+    cols = np.empty(action_map.shape[0], dtype=np.int64)
     episodes = 0
     s = walker[0]
     g = walker[1]
@@ -188,7 +190,7 @@ def gol_train(next_state, done, team_reward, joint_goals, row, perm, action_map,
             a = next_index(rng, n_actions)
         elif next_uniform(rng) < epsilon:
             a = next_index(rng, n_actions)
-        elif identity_actions:
+        elif perm[s, g] == identity_perm:
             a = _greedy_random_row(q, row[s, g], n_actions, rng)
         else:
             a = _greedy_random(q, row[s, g], action_map[perm[s, g]], n_actions, rng)
@@ -204,8 +206,10 @@ def gol_train(next_state, done, team_reward, joint_goals, row, perm, action_map,
                         changed = True
             if changed:
                 flush_visits(pending, touched, n_touched, visits, update_ptr, update_rows, update_perms, action_map,
-                             slot_active, identity_actions)
+                             slot_active)
                 _rebuild_library(found, joint_goals, goal_ok, slot_of, members, library, slot_active)
+        for p in range(cols.shape[0]):
+            cols[p] = action_map[p, a]
         for j in range(update_ptr[s], update_ptr[s + 1]):
             if check_active and not slot_active[j]:
                 continue
@@ -214,7 +218,7 @@ def gol_train(next_state, done, team_reward, joint_goals, row, perm, action_map,
             if not terminal:
                 target += vmax[row[s2, gg]]
             rr = update_rows[j]
-            col = a if identity_actions else action_map[update_perms[j], a]
+            col = cols[update_perms[j]]
             old = q[rr, col]
             new = old + alpha * (target - old)
             q[rr, col] = new
@@ -234,7 +238,7 @@ def gol_train(next_state, done, team_reward, joint_goals, row, perm, action_map,
         else:
             s = s2
     flush_visits(pending, touched, n_touched, visits, update_ptr, update_rows, update_perms, action_map,
-                 slot_active, identity_actions)
+                 slot_active)
     walker[0] = s
     walker[1] = g
     walker[2] = t

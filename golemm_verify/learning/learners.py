@@ -343,7 +343,7 @@ def train_gol(state: GOLState, n_steps: int) -> GOLState:
         state.vmax, state.visits, *state.pending, sim.starts,
         float(cfg.alpha), float(cfg.epsilon), int(cfg.max_episode_steps), n_steps, state.rng, state.walker,
         lib.members, lib.size, lib.slot_active, lib.growing, world.terminated, world.goal_index, lib.found,
-        lib.goal_ok, lib.slot_of, plan.identity_actions, lib.growing or not lib.slot_active.all(),
+        lib.goal_ok, lib.slot_of, plan.identity_perm, lib.growing or not lib.slot_active.all(),
     )
     state.steps += n_steps
     return state
@@ -401,7 +401,8 @@ def train_cql(state: CQLState, n_steps: int) -> CQLState:
         plan.update_perms, state.q, state.vmax, state.visits, *state.pending, sim.starts, float(cfg.alpha),
         float(cfg.epsilon), int(cfg.max_episode_steps), n_steps, state.rng, state.walker, np.zeros(1, np.int64),
         np.ones(1, np.int64), np.ones(len(plan.update_goals), dtype=bool), False, world.terminated, world.goal_index,
-        np.zeros((world.n_agents, 1), dtype=bool), np.ones(1, dtype=bool), np.zeros((0, 1), np.int64), True, False,
+        np.zeros((world.n_agents, 1), dtype=bool), np.ones(1, dtype=bool), np.zeros((0, 1), np.int64),
+        plan.identity_perm, False,
     )
     state.steps += n_steps
     return state

@@ -83,10 +83,12 @@ class StoragePlan:
         """Stored ``Q-bar`` values: rows times joint actions."""
         return self.n_rows * self.n_actions
 
-    @property
-    def identity_actions(self) -> bool:
-        """Whether every ``(s, g)`` reads its row's columns in joint-action order (no Theorem 7 permutation)."""
-        return self.action_map.shape[0] == 1 and bool((self.action_map[0] == np.arange(self.n_actions)).all())
+    @cached_property
+    def identity_perm(self) -> int:
+        """The index ``p`` whose ``action_map[p]`` is the identity, or -1: an ``(s, g)`` with ``perm[s, g] == p``
+        reads its row's columns in joint-action order (every ``(s, g)`` without Theorem 7)."""
+        same = (self.action_map == np.arange(self.n_actions)).all(axis=1)
+        return int(np.argmax(same)) if same.any() else -1
 
     @property
     def label(self) -> str:
