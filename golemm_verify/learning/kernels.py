@@ -54,6 +54,13 @@ def next_index(rng, n):
 
 
 @njit
+def _unsigned(i):
+    """The index ``i >= 0`` as uint64: numba indexes with an unsigned integer without the negative-index
+    wrap-around (a shift, a mask and an add per index), which the hot loop's loaded indices never need."""
+    return np.uint64(i)
+
+
+@njit
 def _greedy_random(q, r, amap, n_actions, rng):
     """argmax_a q[r, amap[a]], ties broken uniformly at random."""
     best = -np.inf
@@ -213,12 +220,12 @@ def gol_train(next_state, done, team_reward, joint_goals, row, perm, action_map,
         for j in range(update_ptr[s], update_ptr[s + 1]):
             if check_active and not slot_active[j]:
                 continue
-            gg = update_goals[j]
+            gg = _unsigned(update_goals[j])
             target = team_reward[s, a, gg]
             if not terminal:
-                target += vmax[row[s2, gg]]
-            rr = update_rows[j]
-            col = cols[update_perms[j]]
+                target += vmax[_unsigned(row[s2, gg])]
+            rr = _unsigned(update_rows[j])
+            col = _unsigned(cols[_unsigned(update_perms[j])])
             old = q[rr, col]
             new = old + alpha * (target - old)
             q[rr, col] = new
