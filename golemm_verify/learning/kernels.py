@@ -217,7 +217,7 @@ def gol_train(next_state, done, team_reward, joint_goals, row, perm, action_map,
                 _rebuild_library(found, joint_goals, goal_ok, slot_of, members, library, slot_active)
         for p in range(cols.shape[0]):
             cols[p] = action_map[p, a]
-        for j in range(update_ptr[s], update_ptr[s + 1]):
+        for j in range(_unsigned(update_ptr[s]), _unsigned(update_ptr[s + 1])):
             if check_active and not slot_active[j]:
                 continue
             gg = _unsigned(update_goals[j])
