@@ -62,12 +62,13 @@ def _unsigned(i):
 
 @njit
 def _greedy_random(q, r, amap, n_actions, rng):
-    """argmax_a q[r, amap[a]], ties broken uniformly at random."""
+    """argmax_a q[r, amap[a]], ties broken uniformly at random (``r >= 0``)."""
+    r = _unsigned(r)
     best = -np.inf
     choice = 0
     ties = 0
     for a in range(n_actions):
-        v = q[r, amap[a]]
+        v = q[r, _unsigned(amap[a])]
         if v > best:
             best = v
             choice = a
@@ -82,6 +83,7 @@ def _greedy_random(q, r, amap, n_actions, rng):
 @njit
 def _greedy_random_row(q, r, n_actions, rng):
     """argmax_a q[r, a], ties broken uniformly at random (``_greedy_random`` with the identity action map)."""
+    r = _unsigned(r)
     best = -np.inf
     choice = 0
     ties = 0
