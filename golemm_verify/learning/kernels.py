@@ -195,16 +195,19 @@ def gol_train(next_state, done, team_reward, joint_goals, row, perm, action_map,
             m = library[0]
             g = members[next_index(rng, m)] if m > 0 else -1
             t = 0
+        su = _unsigned(s)  # s, a, s2 and (when acting greedily) g are >= 0: unsigned copies index
         if g < 0:
             a = next_index(rng, n_actions)
         elif next_uniform(rng) < epsilon:
             a = next_index(rng, n_actions)
-        elif perm[s, g] == identity_perm:
-            a = _greedy_random_row(q, row[s, g], n_actions, rng)
+        elif perm[su, _unsigned(g)] == identity_perm:
+            a = _greedy_random_row(q, row[su, _unsigned(g)], n_actions, rng)
         else:
-            a = _greedy_random(q, row[s, g], action_map[perm[s, g]], n_actions, rng)
-        s2 = next_state[s, a]
-        terminal = done[s2]
+            a = _greedy_random(q, row[su, _unsigned(g)], action_map[perm[su, _unsigned(g)]], n_actions, rng)
+        au = _unsigned(a)
+        s2 = next_state[su, au]
+        s2u = _unsigned(s2)
+        terminal = done[s2u]
         if growing:
             changed = False
             for i in range(n_agents):
@@ -218,14 +221,14 @@ def gol_train(next_state, done, team_reward, joint_goals, row, perm, action_map,
                              slot_active)
                 _rebuild_library(found, joint_goals, goal_ok, slot_of, members, library, slot_active)
         for p in range(cols.shape[0]):
-            cols[p] = action_map[p, a]
-        for j in range(_unsigned(update_ptr[s]), _unsigned(update_ptr[s + 1])):
+            cols[p] = action_map[p, au]
+        for j in range(_unsigned(update_ptr[su]), _unsigned(update_ptr[_unsigned(s + 1)])):
             if check_active and not slot_active[j]:
                 continue
             gg = _unsigned(update_goals[j])
-            target = team_reward[s, a, gg]
+            target = team_reward[su, au, gg]
             if not terminal:
-                target += vmax[_unsigned(row[s2, gg])]
+                target += vmax[_unsigned(row[s2u, gg])]
             rr = _unsigned(update_rows[j])
             col = _unsigned(cols[_unsigned(update_perms[j])])
             old = q[rr, col]
@@ -235,11 +238,11 @@ def gol_train(next_state, done, team_reward, joint_goals, row, perm, action_map,
                 vmax[rr] = new
             elif old == vmax[rr]:
                 vmax[rr] = _row_max(q, rr)
-        c = pending[s, a]
+        c = pending[su, au]
         if c == 0:
             touched[n_touched[0]] = s * n_actions + a
             n_touched[0] += 1
-        pending[s, a] = c + 1
+        pending[su, au] = c + 1
         t += 1
         if terminal or t >= max_episode_steps:
             episodes += 1
