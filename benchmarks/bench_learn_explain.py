@@ -130,7 +130,8 @@ def main() -> None:
     print(f"  explaining every failure (before)    {t3 - t2:8.2f}   {(t3 - t2) / judge:6.1f} x judging")
     print(f"  judging + bounded explanation (now)  {t4 - t3:8.2f}   {(t4 - t3) / judge:6.1f} x judging")
     print(f"  inference rollouts, kernel before    {t6 - t5:8.2f}")
-    print(f"  inference rollouts, kernel now       {t7 - t6:8.2f}   {(t6 - t5) / max(t7 - t6, 1e-9):6.1f} x faster, equal")
+    speedup = (t6 - t5) / max(t7 - t6, 1e-9)
+    print(f"  inference rollouts, kernel now       {t7 - t6:8.2f}   {speedup:6.1f} x faster, equal")
 
 
 if __name__ == "__main__":

@@ -68,12 +68,16 @@ SCALING = {
     "3x7x7/4": (3, 7, 7, 4), "3x9x9/4": (3, 9, 9, 4), "4x4x4/4": (4, 4, 4, 4),
     # the largest measured within 8 GiB (issue 13): run only when named
     "3x10x10/4": (3, 10, 10, 4), "3x11x11/4": (3, 11, 11, 4), "4x5x4/4": (4, 5, 4, 4), "4x5x5/4": (4, 5, 5, 4),
+    # the largest predicted within 16 GiB: run only when named
+    "4x6x5/4": (4, 6, 5, 4),
 }
 SCALING_NAMES = ("2x5x5/4", "2x7x7/4", "2x7x7/6", "2x7x7/8", "2x10x10/8", "3x4x4/4", "3x5x5/4", "3x5x5/5",
                  "3x6x6/4", "3x7x7/4", "3x9x9/4", "4x3x3/4", "4x4x3/4", "4x4x4/4")
 #: the memory budgets the scaling section reports the largest instance for (measured below the cap, else
 #: extrapolated and marked so)
 TARGET_GIB = (8, 16, 24)
+#: solve budget (GiB) of the instances measured against more than the solver's default 8 GiB budget
+MEMORY_BUDGET_GIB = {"4x6x5/4": 16}
 INSTANCES.update(LARGE)
 INSTANCES.update(SCALING)
 #: goal-drawing seed per instance (0 unless the seed-0 goals leave some joint state unable to terminate)
@@ -289,6 +293,7 @@ def worker(name: str, method: str, dump: str, start: str = "warm") -> dict:
             "n_actions": world.n_actions, "n_agents": world.n_agents, "start_mib": rss_start,
             "build_peak_mib": _rss_mib(), "estimate_mib": layered_memory_estimate(world, symmetry=True) / 2**20}
     goals = list(range(world.n_joint_goals))
+    budget = MEMORY_BUDGET_GIB.get(name, 8) * 2**30
     note, den = "", 1
     if method in ("plain", "numpy-vi") and size > FULL_TABLE_LIMIT:
         return {**info, "skipped": f"|S||G||A| = {size:,} > {FULL_TABLE_LIMIT:,}"}
@@ -296,11 +301,12 @@ def worker(name: str, method: str, dump: str, start: str = "warm") -> dict:
         return {**info, "skipped": "model too large for the per-goal text export"}
     if method.startswith("layered") and start == "warm":
         arithmetic = "exact" if method == "layered" else "float"
-        solve_wvf_layered(world, task, penalty, arithmetic=arithmetic)  # compile / load numba's cache first
+        solve_wvf_layered(world, task, penalty, arithmetic=arithmetic, memory_budget=budget)  # load numba's cache
     rss0 = _rss_mib()
     if method in ("layered", "layered-f"):
         t0 = time.perf_counter()
-        sol = solve_wvf_layered(world, task, penalty, arithmetic="exact" if method == "layered" else "float")
+        sol = solve_wvf_layered(world, task, penalty, arithmetic="exact" if method == "layered" else "float",
+                                memory_budget=budget)
         seconds = time.perf_counter() - t0
         values, den = sol.v_raw(), sol.denominator
         note = f"{sol.solved_columns} columns" + (", Thm 7" if sol.symmetry else "")
@@ -486,7 +492,8 @@ def scaling(names, markdown, argv, before: str | None = None, start: str = "warm
         rest = old[old.index(SCALING_HEADING) + len(SCALING_HEADING):] if SCALING_HEADING in old else ""
         tail = rest[rest.index("\n## ") + 1:] if "\n## " in rest else ""  # later sections are kept
         _write_atomically(markdown, f"{head}\n\n{SCALING_HEADING}\n\nCommand: `python benchmarks/bench_scale.py "
-                          f"{' '.join(argv or sys.argv[1:])}` (same machine)\n\n{text}\n" + (f"\n{tail}" if tail else ""))
+                          f"{' '.join(argv or sys.argv[1:])}` (same machine)\n\n{text}\n"
+                          + (f"\n{tail}" if tail else ""))
     return 0
 
 
@@ -510,7 +517,8 @@ def render_scaling(rows) -> str:
              "world construction and validation (s); solve = layered solve of V-bar* for every joint goal (s, after "
              "one untimed warm-up solve that loads numba's cache, unless --cold); process = the worker's wall clock, "
              "imports and warm-up included (with --cold: the end-to-end cost of a fresh process); cpu = its CPU "
-             "time (user + system, what the load does not inflate); peak = peak RSS of the process (MiB, the interpreter and numba included); "
+             "time (user + system, what the load does not inflate); peak = peak RSS of the process (MiB, the "
+             "interpreter and numba included); "
              "B/(s,a) = peak bytes per joint state-action; store = the solver's own estimate (V-bar store, one "
              "layer's edges, permutation maps).", ""]
     head = "| instance | n | \\|S\\| | \\|G\\| | \\|A\\| | (s, a) |"

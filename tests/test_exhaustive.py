@@ -412,3 +412,45 @@ def test_weakest_penalty_records_merge_to_the_world_needing_the_strongest_penalt
     merged = merge_studies([chunk(7, "1/4"), chunk(3, "1/2"), chunk(1, "1/4"), chunk(9, "1/2")])["c"]
     assert (merged["worlds"], merged["bound_fails"]) == (8, 4)
     assert merged["strongest"]["ratio"] == "1/2" and merged["strongest"]["item"] == 3  # ties: least index
+
+
+def test_weakest_penalty_summary_keeps_the_strongest_world_over_every_scope():
+    from golemm_verify.claims.exhaustive import studies_by_claim
+
+    def tally(item, ratio, worlds, bound_fails=0, zero=0):
+        strongest = None if ratio is None else {"item": item, "ratio": ratio, "bound": "-4",
+                                                "holds_at": "-1", "fails_at": "0"}
+        return {"worlds": worlds, "bound_fails": bound_fails, "holds_at_zero": zero, "error": None,
+                "strongest": strongest}
+
+    studies = {"big": {"covered": 50, "study": {"c": tally(4, "1/2", 50, 3, 10)}},
+               "small": {"covered": 9, "study": {"c": tally(2, "1/2", 9, 0, 4)}},
+               "mid": {"covered": 20, "study": {"c": tally(7, "3/4", 20, 1, 0), "d": tally(0, None, 0)}}}
+    by_claim = studies_by_claim(studies)
+    c = by_claim["c"]
+    assert (c["scopes"], c["worlds"], c["bound_fails"], c["holds_at_zero"]) == (3, 79, 4, 14)
+    assert (c["strongest"]["ratio"], c["strongest"]["scope"], c["strongest"]["item"]) == ("3/4", "mid", 7)
+    studies["mid"]["study"]["c"] = tally(7, "1/4", 20)
+    tie = studies_by_claim(studies)["c"]["strongest"]  # 1/2 in two scopes: the smaller scope's world
+    assert (tie["ratio"], tie["scope"], tie["item"]) == ("1/2", "small", 2)
+    assert by_claim["d"]["scopes"] == 0 and by_claim["d"]["strongest"] is None
+
+
+def test_weakest_penalty_summary_reads_the_stores_and_marks_an_unfinished_pass(tmp_path):
+    from golemm_verify.claims.exhaustive import (
+        STUDY_STORE_SUFFIX,
+        load_studies,
+        render_study_summary,
+        run_penalty_study,
+    )
+
+    run_penalty_study(SMALLEST, tmp_path / (SMALLEST + STUDY_STORE_SUFFIX), claim_ids=["thm-1-i"], chunk=4,
+                      iterations=2)
+    studies = load_studies(tmp_path)
+    assert list(studies) == [SMALLEST] and studies[SMALLEST]["covered"] == 9  # chunks 0-4, 4-8, 8-9
+    assert studies[SMALLEST]["study"]["thm-1-i"]["worlds"] == 9
+    done = render_study_summary(studies, {SMALLEST: 9})
+    assert f"| `{SMALLEST}` | 9 | 9 | yes |" in done
+    assert "| `thm-1-i` | 1 | 9 | 0 | 9 | 0 (`" in done  # K = 1: penalty 0 suffices on all 9 worlds
+    assert f"| `{SMALLEST}` | 9 | 10 | **no** |" in render_study_summary(studies, {SMALLEST: 10})
+    assert load_studies(tmp_path / "absent") == {}

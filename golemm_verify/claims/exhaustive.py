@@ -28,10 +28,12 @@ checked until the first one that violates the claim (the world is then a counter
 from __future__ import annotations
 
 import itertools
+import re
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass, field
 from fractions import Fraction
 from functools import cache
+from pathlib import Path
 
 import numpy as np
 
@@ -418,6 +420,89 @@ def run_penalty_study(scope_name: str, store, *, claim_ids: Sequence[str] | None
     records = run_sweep(job_list, run_study_job, store, sweep_id=f"exhaustive-study-{scope_name}",
                         sweep_params=params, processes=processes, scheduler=scheduler, progress=progress)
     return merge_studies(list(records.values()))
+
+
+#: suffix of a weakest-penalty pass's store in the reports' exhaustive directory (``SCOPE`` before it)
+STUDY_STORE_SUFFIX = ".weakest-penalty.store.jsonl"
+_STUDY_ITEMS = re.compile(r"/items=(\d+)-(\d+)$")
+
+
+def load_studies(directory) -> dict[str, dict]:
+    """Scope name -> ``{"study": merged tally, "covered": worlds}`` of every weakest-penalty store in ``directory``.
+
+    ``covered`` counts the canonical worlds of the chunks finished in the store (a pass that is still
+    running or was interrupted covers fewer than its scope has).
+    """
+    from ..files.sweep import read_store
+
+    out: dict[str, dict] = {}
+    directory = Path(directory)
+    if not directory.is_dir():
+        return out
+    for path in sorted(directory.glob("*" + STUDY_STORE_SUFFIX)):
+        scope = path.name[: -len(STUDY_STORE_SUFFIX)]
+        records = read_store(path, sweep_id=f"exhaustive-study-{scope}")
+        covered = 0
+        for job_id in records:
+            match = _STUDY_ITEMS.search(job_id)
+            if match is None:
+                raise ValueError(f"{path}: job {job_id!r} is not a chunk of a weakest-penalty pass")
+            covered += int(match.group(2)) - int(match.group(1))
+        out[scope] = {"study": merge_studies(list(records.values())), "covered": covered}
+    return out
+
+
+def studies_by_claim(studies: dict[str, dict]) -> dict[str, dict]:
+    """Per claim, over every scope's study: worlds, worlds where the bound fails, worlds where penalty 0 suffices,
+    and the world needing the strongest penalty (largest ratio; ties: the scope with fewer worlds, then its name,
+    then the least world index) with its scope."""
+    out: dict[str, dict] = {}
+    order = sorted(studies, key=lambda scope: (studies[scope]["covered"], scope))
+    for scope in order:
+        for claim_id, t in studies[scope]["study"].items():
+            acc = out.setdefault(claim_id, {"worlds": 0, "bound_fails": 0, "holds_at_zero": 0, "scopes": 0,
+                                            "strongest": None, "error": None})
+            acc["scopes"] += int(t["worlds"] > 0)
+            for key in ("worlds", "bound_fails", "holds_at_zero"):
+                acc[key] += t[key]
+            mine = t["strongest"]
+            best = acc["strongest"]
+            if mine is not None and (best is None or Fraction(mine["ratio"]) > Fraction(best["ratio"])):
+                acc["strongest"] = {**mine, "scope": scope}
+            if t["error"] is not None and acc["error"] is None:
+                acc["error"] = {**t["error"], "scope": scope}
+    return out
+
+
+def render_study_summary(studies: dict[str, dict], checked: dict[str, int]) -> str:
+    """``WEAKEST-PENALTY.md``: the weakest-penalty passes of every scope run, per scope and per claim.
+
+    ``checked`` maps a scope to the worlds its verdict pass checked (``SCOPE.json``), so that a pass
+    that covers fewer worlds is marked incomplete.
+    """
+    lines = ["# Weakest-penalty pass: every scope run", "",
+             "Per claim, over the canonical worlds of every scope whose weakest-penalty pass ran (`golemm-verify "
+             "check --exhaustive SCOPE --weakest-penalty`; per scope: `SCOPE.weakest-penalty.md`): the penalty "
+             "study's bisection between Definition 1's bound and 0 on each world, exact rationals. *ratio* = weakest "
+             "penalty found to hold / the bound (0: no penalty is needed; 1: only the bound works, to the "
+             "bisection's resolution). The largest ratio is the weakest multiple of the bound that works on every "
+             "world studied where the bound itself works; the worlds where even the bound fails are counted apart.",
+             "", "| scope | worlds studied | worlds of its verdict pass | complete |", "|---|---|---|---|"]
+    for scope in sorted(studies, key=lambda sc: (studies[sc]["covered"], sc)):
+        covered, total = studies[scope]["covered"], checked.get(scope)
+        complete = "yes" if total == covered else "**no**"
+        lines.append(f"| `{scope}` | {covered} | {'-' if total is None else total} | {complete} |")
+    lines += ["", "| claim | scopes | worlds | bound fails | penalty 0 suffices | largest ratio (scope, world) | "
+              "holds at / fails at (bound) |", "|---|---|---|---|---|---|---|"]
+    for claim_id, t in studies_by_claim(studies).items():
+        s = t["strongest"]
+        where = "-" if s is None else f"{s['ratio']} (`{s['scope']}`, world {s['item']})"
+        bracket = "-" if s is None else f"{s['holds_at']} / {s['fails_at'] or '-'} (bound {s['bound']})"
+        error = "" if t["error"] is None else (f" **error** in `{t['error']['scope']}` at world "
+                                                 f"{t['error']['item']}: {t['error']['message']}")
+        lines.append(f"| `{claim_id}` | {t['scopes']} | {t['worlds']} | {t['bound_fails']} | {t['holds_at_zero']} | "
+                     f"{where} | {bracket}{error} |")
+    return "\n".join(lines) + "\n"
 
 
 def render_study(scope_name: str, study: dict, iterations: int = STUDY_ITERATIONS) -> str:

@@ -571,7 +571,8 @@ def render_exhaustive(run, counterexamples: dict, reports_dir) -> str:
                 f"(`{item_label(run.scope_name, e.items[first['item']])}`"
                 + (f", policy number {first['policy']} of the enumeration" if first["policy"] is not None else "")
                 + ").", "",
-                f"- exhaustive (smallest in this scope's order): {_instance_size(ctx.world, (ctx.task, ctx.other_task))}",
+                "- exhaustive (smallest in this scope's order): "
+                f"{_instance_size(ctx.world, (ctx.task, ctx.other_task))}",
                 f"- random search (Hypothesis, `reports/{o.claim.id}.md`): "
                 f"{_hypothesis_counterexample(o.claim.id, reports_dir)}", ""]
         out += _instance_lines(ctx, verdict, o.claim.needs_penalty, detail_as_cell=True)
@@ -647,7 +648,8 @@ def render_exhaustive_overview(records: dict[str, dict], reports_dir) -> str:
     out += ["", "## Agreement with the random search", "",
             "Per claim: the verdict recorded after the Hypothesis search (`reports/<claim>.md`), its "
             "counterexample, and the smallest (fewest agents, then joint states, then joint actions) of the first "
-            "counterexamples in canonical order of the scopes run. A claim recorded as holding must hold in every scope run; one recorded as violated may hold in "
+            "counterexamples in canonical order of the scopes run. A claim recorded as holding must hold in every "
+            "scope run; one recorded as violated may hold in "
             "scopes too small to express its counterexample.", "",
             "| claim | recorded | random search counterexample | smallest exhaustive counterexample | holds "
             "exhaustively in | agrees |", "|---|---|---|---|---|---|"]

@@ -162,7 +162,8 @@ def run_claim(claim: Claim, settings: RunSettings) -> ClaimResult:
         more, first3, found, found_verdict, error = _search(claim, settings, min_agents=3)
         first = None if first3 is None else generated + first3
         generated += more
-        source = "Hypothesis search among worlds of three agents, shrunk to a minimal example" if found is not None else ""
+        source = ("Hypothesis search among worlds of three agents, shrunk to a minimal example"
+                  if found is not None else "")
     if found is None and error is None:
         failing = [r for r in named if not r.verdict.holds]
         if failing:

@@ -146,23 +146,28 @@ def run_exhaustive(args) -> int:
 
 def run_weakest_penalty(args, directory: Path) -> int:
     """``check --exhaustive SCOPE --weakest-penalty``: the penalty study on every canonical world (issue 16)."""
-    from ..claims.exhaustive import render_study, run_penalty_study
-    from ..claims.reports import write_file
+    from ..claims.exhaustive import load_studies, render_study, render_study_summary, run_penalty_study
+    from ..claims.reports import load_exhaustive_records, write_file
 
     store = Path(args.store) if args.store else directory / f"{args.exhaustive}.weakest-penalty.store.jsonl"
     study = run_penalty_study(args.exhaustive, store, processes=args.jobs, scheduler=args.scheduler,
                               progress=not args.no_progress)
     report = directory / f"{args.exhaustive}.weakest-penalty.md"
     action = write_file(report, render_study(args.exhaustive, study).encode(), directory)
-    if action.action == "replaced":
-        print(f"replaced {action.path}; the earlier version is kept as {action.superseded}")
+    checked = {scope: record["worlds"] for scope, record in load_exhaustive_records(directory).items()}
+    summary = write_file(directory / "WEAKEST-PENALTY.md",
+                         render_study_summary(load_studies(directory), checked).encode(), directory)
+    for written in (action, summary):
+        if written.action == "replaced":
+            print(f"replaced {written.path}; the earlier version is kept as {written.superseded}")
     width = max(len(c) for c in study)
     for claim_id, t in study.items():
         ratio = "-" if t["strongest"] is None else t["strongest"]["ratio"]
         print(f"{claim_id:<{width}}  {t['worlds']:>6} worlds  bound fails on {t['bound_fails']:>4}  "
               f"largest ratio {ratio}")
     errors = [c for c, t in study.items() if t["error"] is not None]
-    print(f"scope {args.exhaustive}: weakest-penalty pass written to {report}; {len(errors)} claim(s) crashed")
+    print(f"scope {args.exhaustive}: weakest-penalty pass written to {report} (every scope: {summary.path}); "
+          f"{len(errors)} claim(s) crashed")
     return 1 if errors else 0
 
 
