@@ -69,7 +69,7 @@ SCALING = {
     # the largest measured within 8 GiB (issue 13): run only when named
     "3x10x10/4": (3, 10, 10, 4), "3x11x11/4": (3, 11, 11, 4), "4x5x4/4": (4, 5, 4, 4), "4x5x5/4": (4, 5, 5, 4),
     # the largest predicted within 16 GiB: run only when named
-    "4x6x5/4": (4, 6, 5, 4),
+    "4x6x5/4": (4, 6, 5, 4), "3x12x12/4": (3, 12, 12, 4), "3x13x12/4": (3, 13, 12, 4),
 }
 SCALING_NAMES = ("2x5x5/4", "2x7x7/4", "2x7x7/6", "2x7x7/8", "2x10x10/8", "3x4x4/4", "3x5x5/4", "3x5x5/5",
                  "3x6x6/4", "3x7x7/4", "3x9x9/4", "4x3x3/4", "4x4x3/4", "4x4x4/4")
@@ -77,7 +77,9 @@ SCALING_NAMES = ("2x5x5/4", "2x7x7/4", "2x7x7/6", "2x7x7/8", "2x10x10/8", "3x4x4
 #: extrapolated and marked so)
 TARGET_GIB = (8, 16, 24)
 #: solve budget (GiB) of the instances measured against more than the solver's default 8 GiB budget
-MEMORY_BUDGET_GIB = {"4x6x5/4": 16}
+MEMORY_BUDGET_GIB = {"4x6x5/4": 16, "3x12x12/4": 16, "3x13x12/4": 16}
+#: joint-state limit of the instances with more than the grid builder's default of 2,000,000 joint states
+MAX_JOINT_STATES = {"3x12x12/4": 5_000_000, "3x13x12/4": 5_000_000}
 INSTANCES.update(LARGE)
 INSTANCES.update(SCALING)
 #: goal-drawing seed per instance (0 unless the seed-0 goals leave some joint state unable to terminate)
@@ -110,7 +112,8 @@ def build(name: str):
     from golemm_verify.core.worlds import grid_task, grid_world
 
     n, width, height, goals = INSTANCES[name]
-    world = grid_world(width=width, height=height, goals=goals, n_agents=n, seed=SEEDS.get(name, SEED))
+    world = grid_world(width=width, height=height, goals=goals, n_agents=n, seed=SEEDS.get(name, SEED),
+                       **({"max_joint_states": MAX_JOINT_STATES[name]} if name in MAX_JOINT_STATES else {}))
     task = grid_task(world, (1 << goals) - 1)
     return world, task, default_penalty(world, task)
 

@@ -98,6 +98,24 @@ def test_report_only_refuses_a_store_lacking_runs(tiny_sweep, tmp_path, capsys):
     assert sorted(p.name for p in tmp_path.iterdir()) == []
 
 
+def test_allow_missing_reports_the_runs_a_store_holds_and_nothing_from_an_empty_one(tiny_sweep, tmp_path, capsys):
+    lines = (tiny_sweep / "fig4.jsonl").read_text().splitlines(keepends=True)
+    (tmp_path / "fig4.jsonl").write_text("".join(lines[:-3]))
+    assert main([*TINY, "--report-only", "--allow-missing", "--out-dir", str(tmp_path)]) == 0
+    text = (tmp_path / "fig4.md").read_text()
+    assert "5 runs of 8;" in text
+    table = text.split("| goals | algorithm | steps until", 1)[1].split("\n\n", 1)[0].splitlines()[2:]
+    runs = {row.split(" | ")[1]: int(row.split(" | ")[-2]) for row in table}
+    assert runs == {"none": 2, "termination": 2, "homogeneity": 1}, table  # each row: its own run count
+    provenance = json.loads((tmp_path / "fig4.provenance.jsonl").read_text().splitlines()[-1])
+    assert provenance["runs_reported"] == 5
+    assert main([*TINY, "--allow-missing", "--out-dir", str(tmp_path)]) == 2
+    assert "--allow-missing belongs to --report-only" in capsys.readouterr().err
+    (tmp_path / "fig4.jsonl").write_text(lines[0])
+    assert main([*TINY, "--report-only", "--allow-missing", "--out-dir", str(tmp_path)]) == 2
+    assert "holds none of the 8 runs of these settings" in capsys.readouterr().err
+
+
 @pytest.mark.parametrize("change,field", [
     (lambda r: {}, "the record lacks the field 'steps_to_optimal'"),
     (lambda r: {k: v for k, v in r.items() if k != "converged"}, "the record lacks the field 'converged'"),

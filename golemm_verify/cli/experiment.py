@@ -51,7 +51,11 @@ def add_parser(subparsers) -> None:
     e.add_argument("--no-progress", action="store_true")
     e.add_argument("--report-only", action="store_true",
                    help="run nothing: rewrite the report and plot from the store, which must hold every run of "
-                   "these settings")
+                   "these settings (see --allow-missing)")
+    e.add_argument("--allow-missing", action="store_true",
+                   help="with --report-only: report the runs of these settings that the store holds (at least "
+                   "one), when some are missing (an unfinished sweep, or fewer runs at some goal counts); the "
+                   "report says how many runs it read and each table row its run count")
     a = e.add_argument_group(
         "the paper's reading (default) or the authors' code's (docs/reproduction.md, learning/experiments.py)")
     a.add_argument("--joint-goals", choices=("product", "distinct-cells"), default=None,
@@ -114,7 +118,8 @@ def _stored_ids(store: Path) -> set[str]:
 def write_report(s, store: Path, out_dir: Path, stem: str, sweep_id: str, *, require_all: bool) -> int:
     """Write ``<stem>.md`` and ``<stem>.png`` from the runs of ``s`` in ``store``; the number of runs read.
 
-    With ``require_all``, refuse (naming how many and the first) when the store lacks a run of ``s``.
+    With ``require_all``, refuse (naming how many and the first) when the store lacks a run of ``s``;
+    without it, refuse only when the store holds none.
     """
     from ..files.sweep import read_store
     from ..files.world_file import write_atomic
@@ -127,7 +132,10 @@ def write_report(s, store: Path, out_dir: Path, stem: str, sweep_id: str, *, req
     if require_all and missing:
         raise LearnCommandError(
             f"{store} holds {len(jobs) - len(missing)} of the {len(jobs)} runs of these settings; {len(missing)} "
-            f"are missing (the first: {missing[0]}); run the experiment without --report-only to finish them")
+            f"are missing (the first: {missing[0]}); run the experiment without --report-only to finish them, "
+            "or report the runs it holds with --allow-missing")
+    if len(missing) == len(jobs):
+        raise LearnCommandError(f"{store} holds none of the {len(jobs)} runs of these settings; nothing to report")
     records = {k: v for k, v in stored.items() if k in params}
     grouped = analysis.group(records, params)
     _, series = analysis.tables(s, grouped)
@@ -161,6 +169,8 @@ def run(args) -> int:
     stem = args.name + ("-full" if args.full else "")
     store = out_dir / f"{stem}.jsonl"
     sweep_id = f"golemm-verify/{args.name}"
+    if args.allow_missing and not args.report_only:
+        raise LearnCommandError("--allow-missing belongs to --report-only (a run reports whatever it finished)")
     if args.report_only:
         if args.scheduler is not None or args.processes != 1:
             raise LearnCommandError("--report-only runs nothing: --processes and --scheduler do not apply")
@@ -171,7 +181,7 @@ def run(args) -> int:
         run_sweep(jobs, experiments.run_job, store, sweep_id=sweep_id, sweep_params=s.run_params(),
                   processes=args.processes, scheduler=args.scheduler, progress=not args.no_progress)
         ran = sum(j.id not in before for j in jobs)
-    n = write_report(s, store, out_dir, stem, sweep_id, require_all=args.report_only)
+    n = write_report(s, store, out_dir, stem, sweep_id, require_all=args.report_only and not args.allow_missing)
     append_provenance(out_dir / f"{stem}.provenance.jsonl", {
         "experiment": args.name, "full": args.full, "report_only": args.report_only, "runs_reported": n,
         "runs_run": ran, "processes": None if args.report_only else args.processes,
