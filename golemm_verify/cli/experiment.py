@@ -137,10 +137,10 @@ def write_report(s, store: Path, out_dir: Path, stem: str, sweep_id: str, *, req
     if len(missing) == len(jobs):
         raise LearnCommandError(f"{store} holds none of the {len(jobs)} runs of these settings; nothing to report")
     records = {k: v for k, v in stored.items() if k in params}
-    grouped = analysis.group(records, params)
-    _, series = analysis.tables(s, grouped)
+    runs = analysis.by_run(records, params)
+    _, series = analysis.tables(s, analysis.in_job_order(runs))
     plot_name = f"{stem}.png" if analysis.plot(s, series, out_dir / f"{stem}.png") else None
-    text = analysis.report(s, records, params, plot_name, f"{stem}.provenance.jsonl")
+    text = analysis.report(s, records, params, plot_name, f"{stem}.provenance.jsonl", runs=runs)
     write_atomic(out_dir / f"{stem}.md", text.encode())
     return len(records)
 

@@ -148,13 +148,14 @@ def by_run(records: dict[str, dict], jobs_params: dict[str, dict]) -> dict[tuple
     return out
 
 
-def _in_job_order(runs: dict[tuple[int, str], dict[int, dict]]) -> dict[tuple[int, str], list[dict]]:
+def in_job_order(runs: dict[tuple[int, str], dict[int, dict]]) -> dict[tuple[int, str], list[dict]]:
+    """:func:`by_run`'s records without their run indices, in the sweep's job order."""
     return {key: list(by_index.values()) for key, by_index in runs.items()}
 
 
 def group(records: dict[str, dict], jobs_params: dict[str, dict]) -> dict[tuple[int, str], list[dict]]:
     """Records grouped by (goal count, algorithm) in the sweep's job order (:func:`by_run` without run indices)."""
-    return _in_job_order(by_run(records, jobs_params))
+    return in_job_order(by_run(records, jobs_params))
 
 
 def _fmt(mean: float, half: float) -> str:
@@ -453,14 +454,15 @@ def plot(s: Settings, series: dict[str, list[Point]], path: Path) -> bool:
 
 
 def report(s: Settings, records: dict[str, dict], jobs_params: dict[str, dict], plot_name: str | None,
-           provenance_name: str | None = None) -> str:
+           provenance_name: str | None = None, *, runs: dict | None = None) -> str:
     """The markdown report of one experiment: a function of the settings and the stored records only.
 
     Versions and timings are provenance, not content: they go to ``provenance_name`` (a file the
     report names), never into the report, so that rerunning on another machine gives the same bytes.
+    ``runs`` is :func:`by_run` of ``records`` when the caller has it already (each record is checked once).
     """
-    runs = by_run(records, jobs_params)
-    grouped = _in_job_order(runs)
+    runs = by_run(records, jobs_params) if runs is None else runs
+    grouped = in_job_order(runs)
     lines, _ = tables(s, grouped)
     title = {"fig3a": "Figure 3(a): tasks learnt or inferred within a step quota",
              "fig3b": "Figure 3(b): steps until optimal convergence on one task",
