@@ -7,6 +7,7 @@ numba's bounds checks on and shows that they catch a planted out-of-bounds read.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 import os
@@ -450,6 +451,22 @@ def test_storage_labels_name_figure_4s_variants():
         assert symmetry_label(termination, homogeneity) == name
         assert storage_plan(world, termination=termination, homogeneity=homogeneity).label == name
     assert task_plan(world).label == "none"
+
+
+def test_identity_perm_is_the_permutation_of_the_base_joint_goals():
+    """Theorem 7 stores each sorted (base) joint goal as itself: its ``perm`` is ``identity_perm``, which acting
+    reads without the action map; an unsorted joint goal is read through a non-identity map."""
+    world = grid_world(width=2, height=2, goals=[(0, 0), (1, 1)])
+    base = np.array([list(g) == sorted(g) for g in world.joint_goals.tolist()])
+    assert base.any() and not base.all()
+    for termination in (False, True):
+        assert storage_plan(world, termination=termination, homogeneity=False).identity_perm == 0
+        plan = storage_plan(world, termination=termination, homogeneity=True)
+        assert (plan.perm[:, base] == plan.identity_perm).all()
+        assert (plan.perm[:, ~base] != plan.identity_perm).all()
+    assert task_plan(world).identity_perm == 0
+    swaps_only = dataclasses.replace(plan, action_map=np.delete(plan.action_map, plan.identity_perm, axis=0))
+    assert swaps_only.identity_perm == -1
 
 
 # ---------------------------------------------------------------------- analysis pieces

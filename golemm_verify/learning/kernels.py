@@ -13,10 +13,11 @@ Shapes: ``next_state[s, a]``; ``done[s]``; ``agent_reward[i, s, a, k]``
 2's ``R-bar(s, g, a, P(s, a))``, precomputed: :func:`~golemm_verify.learning.simulator.extended_reward_table`);
 ``joint_goals[g, i]``; the storage plan's ``row[s, g]``, ``perm[s, g]``,
 ``action_map[p, a]``, ``identity_perm`` (the ``p`` whose map is the identity, or -1), ``update_ptr``,
-``update_goals`` and, per update slot, ``update_rows``, ``update_perms`` (:mod:`golemm_verify.learning.storage`); ``q[row, a]``, ``vmax[row]`` (the
-row maximum, kept up to date), ``visits[row, a]`` (GOL and CQL count the steps taken per ``(s, a)`` in
-``pending`` and add them to ``visits`` through the update slots at the end of a call and whenever the
-library changes: :func:`flush_visits`).
+``update_goals`` and, per update slot, ``update_rows``, ``update_perms``
+(:mod:`golemm_verify.learning.storage`); ``q[row, a]``, ``vmax[row]`` (the row maximum, kept up to date),
+``visits[row, a]`` (GOL and CQL count the steps taken per ``(s, a)`` in ``pending`` and add them to
+``visits`` through the update slots at the end of a call and whenever the library changes:
+:func:`flush_visits`).
 """
 
 from __future__ import annotations
@@ -195,7 +196,7 @@ def gol_train(next_state, done, team_reward, joint_goals, row, perm, action_map,
             m = library[0]
             g = members[next_index(rng, m)] if m > 0 else -1
             t = 0
-        su = _unsigned(s)  # s, a, s2 and (when acting greedily) g are >= 0: unsigned copies index
+        su = _unsigned(s)  # s >= 0 here, as are a, s2 and (when acting greedily) g: index with uint64
         if g < 0:
             a = next_index(rng, n_actions)
         elif next_uniform(rng) < epsilon:
