@@ -454,3 +454,18 @@ def test_weakest_penalty_summary_reads_the_stores_and_marks_an_unfinished_pass(t
     assert "| `thm-1-i` | 1 | 9 | 0 | 9 | 0 (`" in done  # K = 1: penalty 0 suffices on all 9 worlds
     assert f"| `{SMALLEST}` | 9 | 10 | **no** |" in render_study_summary(studies, {SMALLEST: 10})
     assert load_studies(tmp_path / "absent") == {}
+
+
+def test_definition_1s_bound_is_tight_for_theorem_5s_proof_on_a_one_agent_world():
+    # World 1 of 1a-L1-K2-A1: one live state whose only action reaches goal 1 at reward -1; goal 2 is
+    # unreachable. M1 pays (-1, -1) at goals (1, 2), M2 pays (-1, 0). Definition 1's bound: R_min = -1,
+    # R_max = 0, D = 1, so n((R_min - R_max) D + R_min) = -2. Theorem 5's proof compares Q*_M2(s, a) = -2 with
+    # the max over G of Q-bar*_M1 + (R_hat_M2 - R_hat_M1) 1[s not in G]: goal 1 gives -2, goal 2 (reached
+    # goal 1 instead: the penalty p) gives -1 + p + 1 = p. So the step holds iff p <= -2: exactly the bound,
+    # and the 8-step bisection from the bound towards 0 fails first at -2 + 2/256 = -255/128.
+    from golemm_verify.claims.exhaustive import study_items
+
+    study = study_items("1a-L1-K2-A1", 1, 2, ["thm-5-proof"], iterations=8)["thm-5-proof"]
+    assert study["worlds"] == 1 and study["bound_fails"] == 0 and study["holds_at_zero"] == 0
+    s = study["strongest"]
+    assert (s["bound"], s["holds_at"], s["fails_at"], s["ratio"]) == ("-2", "-2", "-255/128", "1")
