@@ -469,3 +469,15 @@ def test_definition_1s_bound_is_tight_for_theorem_5s_proof_on_a_one_agent_world(
     assert study["worlds"] == 1 and study["bound_fails"] == 0 and study["holds_at_zero"] == 0
     s = study["strongest"]
     assert (s["bound"], s["holds_at"], s["fails_at"], s["ratio"]) == ("-2", "-2", "-255/128", "1")
+
+
+def test_the_committed_weakest_penalty_summary_regenerates_from_its_stores():
+    from pathlib import Path
+
+    from golemm_verify.claims.exhaustive import load_studies, render_study_summary
+    from golemm_verify.claims.reports import load_exhaustive_records
+
+    directory = Path(__file__).resolve().parent.parent / "reports" / "exhaustive"
+    committed = directory / "WEAKEST-PENALTY.md"
+    checked = {scope: record["worlds"] for scope, record in load_exhaustive_records(directory).items()}
+    assert render_study_summary(load_studies(directory), checked) == committed.read_text(encoding="utf-8")
