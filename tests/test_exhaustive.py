@@ -481,3 +481,13 @@ def test_the_committed_weakest_penalty_summary_regenerates_from_its_stores():
     committed = directory / "WEAKEST-PENALTY.md"
     checked = {scope: record["worlds"] for scope, record in load_exhaustive_records(directory).items()}
     assert render_study_summary(load_studies(directory), checked) == committed.read_text(encoding="utf-8")
+
+
+def test_weakest_penalty_reports_name_a_crashed_claim_and_where():
+    from golemm_verify.claims.exhaustive import render_study, render_study_summary
+
+    crashed = {"worlds": 3, "bound_fails": 0, "holds_at_zero": 3, "strongest": None,
+               "error": {"item": 7, "message": "ValueError: boom"}}
+    assert "| `c` | 3 | 0 | 3 | - | - **error** at world 7: ValueError: boom |" in render_study("s", {"c": crashed})
+    summary = render_study_summary({"s": {"covered": 9, "study": {"c": crashed}}}, {"s": 9})
+    assert "| `c` | 1 | 3 | 0 | 3 | - | - **error** in `s` at world 7: ValueError: boom |" in summary

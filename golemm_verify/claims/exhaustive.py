@@ -105,6 +105,16 @@ def _serves(claim: Claim, world) -> bool:
     return True
 
 
+def _served_worlds(scope_name: str, start: int, stop: int, claims: Sequence[Claim]):
+    """Per canonical world ``start .. stop - 1`` of the scope: its index, the world, M1, M2 and the claims of
+    ``claims`` it serves, each with its instance kind ("wide" for different-ranges claims, else "plain")."""
+    for offset, item in enumerate(enumerate_scope(scope_name).items[start:stop]):
+        world, m1, m2 = build_item(scope_name, item)
+        served = [(c, "wide" if c.instance_kind == "different-ranges" else "plain") for c in claims
+                  if _serves(c, world)]
+        yield start + offset, world, m1, m2, served
+
+
 _HOMOGENEOUS_PROBE = next(c for c in REGISTRY if c.instance_kind == "homogeneous")
 
 
@@ -160,17 +170,11 @@ def check_items(scope_name: str, start: int, stop: int, claim_ids: Sequence[str]
     ``plant=True`` checks every claim's planted-bug twin instead (``claim.plant_bug`` applied to each
     context): a check that can fail must reject its twin somewhere.
     """
-    items = enumerate_scope(scope_name).items[start:stop]
     claims = [get_claim(c) for c in claim_ids]
     out = {c.id: {p: _empty_tally() for p in (PENALTIES if c.needs_penalty else PENALTIES[:1])} for c in claims}
-    for offset, item in enumerate(items):
-        index = start + offset
-        world, m1, m2 = build_item(scope_name, item)
+    for index, world, m1, m2, served in _served_worlds(scope_name, start, stop, claims):
         contexts: dict = {}
-        for claim in claims:
-            if not _serves(claim, world):
-                continue
-            kind = "wide" if claim.instance_kind == "different-ranges" else "plain"
+        for claim, kind in served:
             for penalty, tally in out[claim.id].items():
                 if (kind, penalty) not in contexts:
                     contexts[kind, penalty] = _with_penalty(_base_context(claim, world, m1, m2), penalty)
@@ -338,17 +342,11 @@ def study_items(scope_name: str, start: int, stop: int, claim_ids: Sequence[str]
     """
     from .lemmas import weakest_penalty
 
-    items = enumerate_scope(scope_name).items[start:stop]
     claims = [c for c in (get_claim(i) for i in claim_ids) if c.needs_penalty]
     out = {c.id: _empty_study() for c in claims}
-    for offset, item in enumerate(items):
-        index = start + offset
-        world, m1, m2 = build_item(scope_name, item)
+    for index, world, m1, m2, served in _served_worlds(scope_name, start, stop, claims):
         contexts: dict = {}
-        for claim in claims:
-            if not _serves(claim, world):
-                continue
-            kind = "wide" if claim.instance_kind == "different-ranges" else "plain"
+        for claim, kind in served:
             if kind not in contexts:
                 contexts[kind] = _base_context(claim, world, m1, m2)
             tally = out[claim.id]
@@ -474,6 +472,18 @@ def studies_by_claim(studies: dict[str, dict]) -> dict[str, dict]:
     return out
 
 
+def _study_cells(t: dict) -> tuple[str, str, str]:
+    """The largest-ratio, bracket and error cells of one study tally (a ``scope`` key in its strongest world
+    or error names the scope)."""
+    s, e = t["strongest"], t["error"]
+    at = "" if s is None or "scope" not in s else f"`{s['scope']}`, "
+    where = "-" if s is None else f"{s['ratio']} ({at}world {s['item']})"
+    bracket = "-" if s is None else f"{s['holds_at']} / {s['fails_at'] or '-'} (bound {s['bound']})"
+    within = "" if e is None or "scope" not in e else f" in `{e['scope']}`"
+    error = "" if e is None else f" **error**{within} at world {e['item']}: {e['message']}"
+    return where, bracket, error
+
+
 def render_study_summary(studies: dict[str, dict], checked: dict[str, int]) -> str:
     """``WEAKEST-PENALTY.md``: the weakest-penalty passes of every scope run, per scope and per claim.
 
@@ -495,11 +505,7 @@ def render_study_summary(studies: dict[str, dict], checked: dict[str, int]) -> s
     lines += ["", "| claim | scopes | worlds | bound fails | penalty 0 suffices | largest ratio (scope, world) | "
               "holds at / fails at (bound) |", "|---|---|---|---|---|---|---|"]
     for claim_id, t in studies_by_claim(studies).items():
-        s = t["strongest"]
-        where = "-" if s is None else f"{s['ratio']} (`{s['scope']}`, world {s['item']})"
-        bracket = "-" if s is None else f"{s['holds_at']} / {s['fails_at'] or '-'} (bound {s['bound']})"
-        error = "" if t["error"] is None else (f" **error** in `{t['error']['scope']}` at world "
-                                                 f"{t['error']['item']}: {t['error']['message']}")
+        where, bracket, error = _study_cells(t)
         lines.append(f"| `{claim_id}` | {t['scopes']} | {t['worlds']} | {t['bound_fails']} | {t['holds_at_zero']} | "
                      f"{where} | {bracket}{error} |")
     return "\n".join(lines) + "\n"
@@ -516,10 +522,7 @@ def render_study(scope_name: str, study: dict, iterations: int = STUDY_ITERATION
              "| claim | worlds | bound fails | penalty 0 suffices | largest ratio (world) | holds at / fails at |",
              "|---|---|---|---|---|---|"]
     for claim_id, t in study.items():
-        s = t["strongest"]
-        where = "-" if s is None else f"{s['ratio']} (world {s['item']})"
-        bracket = "-" if s is None else f"{s['holds_at']} / {s['fails_at'] or '-'} (bound {s['bound']})"
-        error = "" if t["error"] is None else f" **error** at world {t['error']['item']}: {t['error']['message']}"
+        where, bracket, error = _study_cells(t)
         lines.append(f"| `{claim_id}` | {t['worlds']} | {t['bound_fails']} | {t['holds_at_zero']} | {where} | "
                      f"{bracket}{error} |")
     return "\n".join(lines) + "\n"
