@@ -214,16 +214,26 @@ def _local_canonical(scope: LocalScope) -> tuple[np.ndarray, int]:
 
 
 def _build_local(scope: LocalScope, digits: tuple[int, ...]) -> tuple[World, Task, Task]:
-    from ..instances.strategies.random_worlds import _build, _Spec
-
-    L, K, A, n, t = scope.n_live, scope.n_goals, scope.n_actions, scope.n_agents, scope.n_transitions
+    L, K, A, t = scope.n_live, scope.n_goals, scope.n_actions, scope.n_transitions
     nxt = [[digits[x * A + a] for a in range(A)] for x in range(L)]
     step = [[scope.steps[digits[t + x * A + a]] for a in range(A)] for x in range(L)]
-    cells = L + K
-    goals = tuple(range(L, cells))
     t1 = [scope.terminals[d] for d in digits[2 * t:2 * t + K]]
     t2 = [scope.terminals[d] for d in digits[2 * t + K:2 * t + 2 * K]]
-    name = f"{scope.name}#" + "".join(map(str, digits))
+    return build_local_tables(scope, nxt, step, t1, t2, name=f"{scope.name}#" + "".join(map(str, digits)))
+
+
+def build_local_tables(scope: LocalScope, nxt, step, t1, t2, *, name: str) -> tuple[World, Task, Task]:
+    """The instance of a local-dynamics scope from explicit tables: ``nxt[x][a]`` (a cell), ``step[x][a]`` (any
+    rational; the rewards of goal-entering steps are never paid), terminal rewards ``t1[k]``, ``t2[k]`` of M1, M2.
+
+    Raises InvalidWorldError when the instance breaks Section 2.  The parametric scopes build every reward
+    vector of one dynamics through this function, so both modes check the same worlds.
+    """
+    from ..instances.strategies.random_worlds import _build, _Spec
+
+    L, K, A, n = scope.n_live, scope.n_goals, scope.n_actions, scope.n_agents
+    cells = L + K
+    goals = tuple(range(L, cells))
     if scope.rule == "same-cell-or-swap":
         from ..core.worlds._tables import cell_world
 
@@ -325,21 +335,27 @@ class CellScope:
         return best[1]
 
     def build(self, item: tuple) -> tuple[World, Task, Task]:
+        board, goals, t1, t2 = item
+        r1 = {c: self.terminals[v] for c, v in t1}
+        r2 = {c: self.terminals[v] for c, v in t2}
+        return self.build_rewards(board, goals, r1, r2, step_reward=Fraction(-1))
+
+    def build_rewards(self, board: str, goals, r1, r2, *, step_reward) -> tuple[World, Task, Task]:
+        """The instance of one goal placement with explicit rewards: terminal rewards ``r1[cell]``, ``r2[cell]``
+        of M1, M2 (the same for every agent) and one step reward (the scopes' -1; the parametric scopes' symbol)."""
         from ..core.worlds import grid_world, ring_world
 
-        board, goals, t1, t2 = item
-        r1, r2 = dict(t1), dict(t2)
         if board.startswith("ring"):
             world = ring_world(n_agents=self.n_agents, ring_size=len(_board_cells(board)), goals=goals,
-                               shared_ring=True)
+                               shared_ring=True, step_reward=step_reward)
             per_agent = [sorted(g) for g in goals]
         else:
             width, height = _grid_size(board)
             world = grid_world(width=width, height=height, goals=[_grid_cell(board, c) for c in goals[0]],
-                               n_agents=self.n_agents, step_reward=-1)
+                               n_agents=self.n_agents, step_reward=step_reward)
             per_agent = [list(goals[0])] * self.n_agents
-        m1 = Task(tuple(tuple(self.terminals[r1[c]] for c in g) for g in per_agent), name="M1")
-        m2 = Task(tuple(tuple(self.terminals[r2[c]] for c in g) for g in per_agent), name="M2")
+        m1 = Task(tuple(tuple(r1[c] for c in g) for g in per_agent), name="M1")
+        m2 = Task(tuple(tuple(r2[c] for c in g) for g in per_agent), name="M2")
         return world, m1, m2
 
 

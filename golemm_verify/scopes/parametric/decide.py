@@ -1,0 +1,217 @@
+"""Deciding one claim on one dynamics for every real reward vector, and the exact region where it fails.
+
+:func:`decide` asks z3 whether *assumptions, the tables' definitions and some violated location* is
+satisfiable.  Unsatisfiable: the claim holds for every reward vector of the dynamics that meets Section 2
+(a proof).  Satisfiable: z3's model is an exact rational witness, which is replayed with the ordinary
+checker (:func:`replay`: the instance built at that point by the scope's own builder, the claim's own check)
+and must be violated there; a witness that does not replay is an encoding error and raises.
+
+:func:`failure_regions` then describes *when* the claim fails: around a witness, the reward vectors on which
+every optimal-action set, every maximum's arg-set, ``R_min``'s and ``R_max``'s arg-sets and the violated
+comparison's sign stay as at the witness form a relatively open polyhedron on which every table entry is one
+linear form and the claim fails throughout.  Its constraints, with the auxiliary variables eliminated by z3's
+quantifier elimination for linear real arithmetic, are the region.  Blocking each region and asking again
+until no violation is left gives the exact failure set as a finite union of regions.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from fractions import Fraction
+
+from ...claims import Context, get_claim
+from .encoding import Encoding
+from .formulas import FORMULAS, NOT_ENCODED, REWARD_FREE
+from .model import ParametricDynamics, ParametricError
+
+HOLDS = "holds"
+VIOLATED = "violated"
+UNDECIDED = "undecided"
+NOT_DECIDED = "not encoded"
+
+#: Per query (milliseconds); a query that runs out says "undecided", never a verdict.
+TIMEOUT_MS = 120_000
+
+
+@dataclass
+class Decision:
+    """The parametric verdict of one claim on one dynamics."""
+
+    claim_id: str
+    verdict: str
+    locations: int = 0
+    witness: dict | None = None  # parameter name -> Fraction
+    where: dict | None = None  # the violated location's indices (s, g, a)
+    regions: list = field(default_factory=list)  # formulas (strings) whose union is the failure set
+    complete: bool = False  # regions cover the whole failure set
+    note: str = ""
+
+
+def _rational(z3, value) -> Fraction:
+    value = z3.simplify(value)
+    if z3.is_rational_value(value):
+        return Fraction(value.numerator_as_long(), value.denominator_as_long())
+    raise ParametricError(f"z3 gave the non-rational value {value}")  # pragma: no cover - LRA models are rational
+
+
+def witness_point(enc: Encoding, model) -> dict[str, Fraction]:
+    """The model's rational reward vector (parameters the formula never read take 0)."""
+    z3 = enc.z3
+    out = {}
+    for name, var in enc.theta.items():
+        out[name] = _rational(z3, model.eval(var, model_completion=True))
+    if enc.penalty_mode == "symbol":
+        out["p"] = _rational(z3, model.eval(z3.Real("p"), model_completion=True))
+    return out
+
+
+def context_at(dyn: ParametricDynamics, point: dict, penalty_mode: str = "bound") -> Context:
+    """The ordinary claims' context of the instance at ``point`` (the finite-alphabet mode's context)."""
+    world, m1, m2 = dyn.instance(point)
+    ctx = Context(world, m1, m2)
+    if penalty_mode == "r_min":
+        ctx = ctx.replace(penalty_override=ctx.bounds.r_min)
+    elif penalty_mode == "symbol":
+        ctx = ctx.replace(penalty_override=point["p"])
+    return ctx
+
+
+def replay(dyn: ParametricDynamics, claim_id: str, point: dict, penalty_mode: str = "bound") -> bool:
+    """The ordinary check of ``claim_id`` at ``point``: True when it holds."""
+    return get_claim(claim_id).check(context_at(dyn, point, penalty_mode)).holds
+
+
+def _solver(enc: Encoding):
+    s = enc.z3.Solver()
+    s.set("timeout", TIMEOUT_MS)
+    return s
+
+
+def decide(dyn: ParametricDynamics, claim_id: str, *, penalty_mode: str = "bound", regions: int = 0,
+           check_replay: bool = True) -> Decision:
+    """Decide ``claim_id`` on ``dyn`` for every reward vector; ``regions``: up to that many failure regions."""
+    if claim_id in REWARD_FREE:
+        holds = replay(dyn, claim_id, {n: Fraction(-1) if n in dyn.step_names else Fraction(0)
+                                       for n in dyn.names}, "bound")
+        return Decision(claim_id, HOLDS if holds else VIOLATED,
+                        note="reward-free: decided once for the dynamics by the ordinary check", complete=True)
+    if claim_id not in FORMULAS:
+        return Decision(claim_id, NOT_DECIDED, note=NOT_ENCODED.get(claim_id, "not encoded"))
+    enc = Encoding(dyn, penalty_mode=penalty_mode)
+    z3 = enc.z3
+    disjuncts = FORMULAS[claim_id](enc)
+    if not disjuncts:
+        return Decision(claim_id, HOLDS, 0, note="no location to check on this dynamics", complete=True)
+    s = _solver(enc)
+    s.add(*enc.assumptions, *enc.defs)
+    s.add(z3.Or(*[bad for _, bad in disjuncts]))
+    result = s.check()
+    if result == z3.unsat:
+        return Decision(claim_id, HOLDS, len(disjuncts), complete=True)
+    if result != z3.sat:
+        return Decision(claim_id, UNDECIDED, len(disjuncts), note=f"z3: {s.reason_unknown()}")
+    model = s.model()
+    point = witness_point(enc, model)
+    where = next(loc for loc, bad in disjuncts if z3.is_true(model.eval(bad, model_completion=True)))
+    if check_replay and replay(dyn, claim_id, point, penalty_mode):
+        raise ParametricError(
+            f"{claim_id} on {dyn.scope_name} {dyn.label}: z3's witness {fmt_point(point)} does not replay "
+            "(the ordinary check holds there): the encoding disagrees with the check")
+    decision = Decision(claim_id, VIOLATED, len(disjuncts), witness=point, where=where)
+    if regions:
+        decision.regions, decision.complete = failure_regions(dyn, claim_id, penalty_mode=penalty_mode,
+                                                              limit=regions)
+    return decision
+
+
+def fmt_point(point: dict) -> str:
+    return ", ".join(f"{k} = {v}" for k, v in point.items())
+
+
+# ====================================================================== failure regions
+def _pattern(enc: Encoding, model) -> list:
+    """At ``model``: every definition's disjunction replaced by the equalities and strict inequalities that hold
+    there (optimal-action sets, arg-sets of every maximum and minimum), and the branch of ``R_min``'s ``If``."""
+    z3 = enc.z3
+    out = []
+    for d in enc.defs:
+        if z3.is_or(d):
+            for eq in d.children():
+                lhs, rhs = eq.children()
+                if z3.is_true(model.eval(eq, model_completion=True)):
+                    out.append(lhs == rhs)
+                else:
+                    out.append(_strict(z3, lhs, rhs, model))
+        else:
+            out.append(d)
+    return out
+
+
+def _strict(z3, lhs, rhs, model):
+    return lhs > rhs if z3.is_true(model.eval(lhs > rhs, model_completion=True)) else lhs < rhs
+
+
+def _atoms_at(z3, formula, model) -> list:
+    """The violated disjunct's comparisons with their signs at ``model`` (a conjunction implying it)."""
+    out = []
+    stack = [formula]
+    while stack:
+        f = stack.pop()
+        if z3.is_and(f) or z3.is_or(f) or z3.is_not(f) or z3.app_kind(f) == "xor":
+            stack.extend(f.children())
+            continue
+        if z3.is_bool(f) and f.num_args() == 2 and not z3.is_true(f) and not z3.is_false(f):
+            lhs, rhs = f.children()
+            if z3.is_arith(lhs):
+                if z3.is_true(model.eval(lhs == rhs, model_completion=True)):
+                    out.append(lhs == rhs)
+                else:
+                    out.append(_strict(z3, lhs, rhs, model))
+    return out
+
+
+def failure_regions(dyn: ParametricDynamics, claim_id: str, *, penalty_mode: str = "bound", limit: int = 20):
+    """Up to ``limit`` regions (formulas over the parameters) whose union is the failure set; ``complete`` when
+    no violation is left outside them."""
+    enc = Encoding(dyn, penalty_mode=penalty_mode)
+    z3 = enc.z3
+    disjuncts = FORMULAS[claim_id](enc)
+    s = _solver(enc)
+    s.add(*enc.assumptions, *enc.defs)
+    s.add(z3.Or(*[bad for _, bad in disjuncts]))
+    params = list(enc.theta.values()) + ([z3.Real("p")] if penalty_mode == "symbol" else [])
+    out = []
+    while len(out) < limit:
+        if s.check() != z3.sat:
+            return out, True
+        model = s.model()
+        bad = next(b for _, b in disjuncts if z3.is_true(model.eval(b, model_completion=True)))
+        body = z3.And(*_pattern(enc, model), *_atoms_at(z3, bad, model), *enc.assumptions)
+        region = eliminate(z3, body, params)
+        out.append(region)
+        s.add(z3.Not(region))
+    return out, s.check() == z3.unsat
+
+
+def eliminate(z3, body, params):
+    """``exists (auxiliaries). body`` as a quantifier-free formula over ``params``, simplified."""
+    aux = [v for v in _variables(z3, body) if not any(v.eq(p) for p in params)]
+    formula = z3.Exists(aux, body) if aux else body
+    goal = z3.Goal()
+    goal.add(formula)
+    result = z3.Then(z3.Tactic("qe"), z3.Tactic("simplify"), z3.Tactic("ctx-solver-simplify"))(goal)
+    parts = [f for g in result for f in g]
+    return z3.And(*parts) if parts else z3.BoolVal(True)
+
+
+def _variables(z3, formula):
+    seen, out, stack = set(), [], [formula]
+    while stack:
+        f = stack.pop()
+        if z3.is_const(f) and f.decl().kind() == z3.Z3_OP_UNINTERPRETED:
+            if f.get_id() not in seen:
+                seen.add(f.get_id())
+                out.append(f)
+            continue
+        stack.extend(f.children())
+    return out

@@ -1,0 +1,217 @@
+"""The optimal values of one dynamics as formulas of linear real arithmetic over its reward parameters.
+
+The encoding (issue 23, point 5), for a :class:`~.model.ParametricDynamics` with parameters ``theta``:
+
+* **Rewards.**  Agent ``i``'s reward on ``(s, a)`` is a parameter or 0, read off the tag world
+  (:attr:`~.model.ParametricDynamics.step_param`); a terminating step pays ``M(g)`` of the goal entered, or,
+  in the extended reward of Definitions 1-2, the penalty ``p`` when the goal is not the assigned one.
+* **Section 2's assumptions** as constraints on ``theta``: every live cycle has a strictly negative team
+  reward, encoded by potentials ``phi(s)`` with ``R(s, a) + phi(s') - phi(s) < 0`` on every live transition
+  that terminates no agent (a finite graph has only negative cycles iff such potentials exist: sum the
+  inequalities along a cycle; conversely take the longest-path potentials of the weights shifted by the
+  least mean cycle weight).  Every state can terminate everyone (a property of the dynamics alone, checked
+  when the dynamics is built).  ``R_min = min`` and ``R_max = max(.., 0)`` of every reward the world can pay
+  and every terminal reward of both tasks (of M1 alone for ``bounds_from="task"``), ``R_min = -1`` when no
+  reward is negative, exactly as :meth:`~golemm_verify.core.world.RewardBounds.of`.
+* **Optimal values** as real variables bound by Bellman's optimality equations: ``V(s) = 0`` where every
+  agent has terminated, else ``V(s) >= Q(s, a)`` for every ``a`` and ``V(s) = Q(s, a)`` for some ``a``, with
+  ``Q(s, a) = R(s, a) + V(P(s, a))``; the same per joint goal for the world value function.  Under the
+  assumptions this system has exactly one solution, the optimal values: dynamics are deterministic, every
+  state has a proper policy and every improper policy loops through a live cycle of negative reward, so it
+  is worth minus infinity; this is the stochastic-shortest-path setting in which Bellman's equation has a
+  unique solution (Bertsekas and Tsitsiklis 1991, Proposition 2).  So every model of the constraints carries
+  the true optimal values of its reward vector, and a claim about them holds for every reward vector iff
+  *assumptions and constraints and not claim* is unsatisfiable.
+* ``D`` is the claims' reading (longest proper path, state count as its fallback), a function of the dynamics
+  alone; the penalty is Definition 1's bound ``n((R_min - R_max) D + R_min)``, ``R_min`` (the second pass),
+  or a free symbol ``p``.
+
+Everything is exact: z3 decides linear real arithmetic over the rationals; no float enters a verdict.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from functools import cached_property
+
+import numpy as np
+
+from ...claims.base import Context
+from .model import ParametricDynamics, ParametricError
+
+PENALTY_MODES = ("bound", "r_min", "symbol")
+
+
+def z3_module():
+    """z3, or a ParametricError naming the extra to install."""
+    try:
+        import z3
+    except ImportError:  # pragma: no cover - the extra is installed in tests
+        raise ParametricError("the parametric mode needs z3: pip install \"golemm-verify[parametric]\"") from None
+    return z3
+
+
+@dataclass(eq=False)
+class Encoding:
+    """The tables of one dynamics as z3 terms; ``defs`` define them, ``assumptions`` are Section 2's."""
+
+    dyn: ParametricDynamics
+    penalty_mode: str = "bound"
+    bounds_from: str = "both"
+    defs: list = field(default_factory=list)
+    _fresh: int = 0
+
+    def __post_init__(self) -> None:
+        if self.penalty_mode not in PENALTY_MODES:
+            raise ParametricError(f"unknown penalty mode {self.penalty_mode!r}; known: {', '.join(PENALTY_MODES)}")
+        z3 = z3_module()
+        self.z3 = z3
+        self.theta = {n: z3.Real(n) for n in self.dyn.names}
+        self._tables: dict = {}
+
+    # ------------------------------------------------------------------ world facts
+    @property
+    def world(self):
+        return self.dyn.tag_world
+
+    @cached_property
+    def d(self) -> int:
+        """The claims' D of this dynamics (:attr:`Context.d`, the default reading and its fallback)."""
+        w = self.world
+        return Context(w, *_zero_tasks(w)).d
+
+    def fresh(self, stem: str):
+        self._fresh += 1
+        return self.z3.Real(f"_{stem}{self._fresh}")
+
+    def max_of(self, terms: list, stem: str = "max"):
+        """A variable equal to ``max(terms)`` (its definition goes to :attr:`defs`)."""
+        if len(terms) == 1:
+            return terms[0]
+        m = self.fresh(stem)
+        self.defs.append(self.z3.And(*[m >= t for t in terms]))
+        self.defs.append(self.z3.Or(*[m == t for t in terms]))
+        return m
+
+    def min_of(self, terms: list, stem: str = "min"):
+        if len(terms) == 1:
+            return terms[0]
+        m = self.fresh(stem)
+        self.defs.append(self.z3.And(*[m <= t for t in terms]))
+        self.defs.append(self.z3.Or(*[m == t for t in terms]))
+        return m
+
+    # ------------------------------------------------------------------ rewards
+    def step(self, s: int, a: int, i: int):
+        k = int(self.dyn.step_param[s, a, i])
+        return self.theta[self.dyn.step_names[k]] if k >= 0 else 0
+
+    def terminal(self, task: int, i: int, k: int):
+        """``R_hat(g_k)`` of agent ``i`` in task 0 (M1), 1 (M2); 2 is the background task (0)."""
+        if task == 2:
+            return 0
+        return self.theta[self.dyn.names[self.dyn.goal_param(task)[i][k]]]
+
+    def reward(self, task: int, s: int, a: int, g: int | None = None):
+        """Team reward ``R_M(s, a, P(s, a))`` (``g=None``) or extended ``R-bar_M(s, g, a, P(s, a))``."""
+        w = self.world
+        parts = []
+        for i in range(w.n_agents):
+            k = int(w.terminates_at[s, a, i])
+            if k >= 0:
+                if g is None or int(w.joint_goals[g, i]) == k:
+                    parts.append(self.terminal(task, i, k))
+                else:
+                    parts.append(self.penalty)
+            else:
+                parts.append(self.step(s, a, i))
+        return _sum(self.z3, parts)
+
+    # ------------------------------------------------------------------ bounds and penalty
+    @cached_property
+    def paid_rewards(self) -> list:
+        tasks = (0, 1) if self.bounds_from == "both" else (0,)
+        names = [self.dyn.step_names[k] for k in self.dyn.paid_steps]
+        for t in tasks:
+            names += list(self.dyn.goal_names[t])
+        return [self.theta[n] for n in names]
+
+    @cached_property
+    def r_min(self):
+        z3 = self.z3
+        low = self.min_of(self.paid_rewards, "rmin")
+        return z3.If(low >= 0, z3.RealVal(-1), low)
+
+    @cached_property
+    def r_max(self):
+        return self.max_of([*self.paid_rewards, self.z3.RealVal(0)], "rmax")
+
+    @cached_property
+    def penalty(self):
+        if self.penalty_mode == "symbol":
+            return self.z3.Real("p")
+        if self.penalty_mode == "r_min":
+            return self.r_min
+        return self.world.n_agents * ((self.r_min - self.r_max) * self.d + self.r_min)
+
+    @cached_property
+    def assumptions(self) -> list:
+        """Section 2 on ``theta``: strictly negative live cycles, through potentials."""
+        z3, w = self.z3, self.world
+        live = ~w.all_terminated
+        phi = {int(s): z3.Real(f"_phi{int(s)}") for s in np.flatnonzero(live)}
+        out = []
+        for s in phi:
+            for a in range(w.n_actions):
+                if (w.terminates_at[s, a] >= 0).any():
+                    continue
+                t = int(w.next_state[s, a])
+                out.append(self.reward(2, s, a) + phi[t] - phi[s] < 0)
+        return out
+
+    # ------------------------------------------------------------------ optimal values
+    def task_table(self, task: int):
+        """``(Q[s][a], V[s])`` of task 0 (M1), 1 (M2) as z3 terms."""
+        return self._table(task, None)
+
+    def wvf_table(self, task: int):
+        """``(Q[s][g][a], V[s][g])`` of the world value function of task 0, 1 or 2 (background)."""
+        return self._table(task, "wvf")
+
+    def _table(self, task: int, kind):
+        key = (task, kind)
+        if key in self._tables:
+            return self._tables[key]
+        z3, w = self.z3, self.world
+        goals = [None] if kind is None else list(range(w.n_joint_goals))
+        tag = f"V{task}{'w' if kind else 't'}"
+        v = [[z3.RealVal(0) if w.all_terminated[s] else z3.Real(f"_{tag}_{s}_{gi}") for gi in range(len(goals))]
+             for s in range(w.n_states)]
+        q = [[[self.reward(task, s, a, g) + v[int(w.next_state[s, a])][gi] for a in range(w.n_actions)]
+              for gi, g in enumerate(goals)] for s in range(w.n_states)]
+        for s in range(w.n_states):
+            if w.all_terminated[s]:
+                continue
+            for gi in range(len(goals)):
+                self.defs.append(z3.And(*[v[s][gi] >= x for x in q[s][gi]]))
+                self.defs.append(z3.Or(*[v[s][gi] == x for x in q[s][gi]]))
+        if kind is None:
+            out = ([row[0] for row in q], [row[0] for row in v])
+        else:
+            out = (q, v)
+        self._tables[key] = out
+        return out
+
+
+def _sum(z3, parts):
+    parts = [p for p in parts if not (isinstance(p, int) and p == 0)]
+    if not parts:
+        return z3.RealVal(0)
+    return parts[0] if len(parts) == 1 else z3.Sum(*parts)
+
+
+def _zero_tasks(world):
+    from ...core.world import Task
+
+    zero = tuple(tuple(0 for _ in g) for g in world.goals)
+    return Task(zero, name="M1"), Task(zero, name="M2")
