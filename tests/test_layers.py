@@ -24,11 +24,12 @@ RANKS = {
     "claims": 3,
     "learning": 3,
     "interfaces": 3,
-    "cli": 4,
+    "scopes": 4,
+    "cli": 5,
 }
 #: The package's own top-level modules: the alias table of moved paths (imports nothing of ours), the
 #: package's ``__init__`` (the alias table and the public names, from core) and ``python -m golemm_verify``.
-TOP_LEVEL = {"golemm_verify._moved": -1, "golemm_verify": 0.5, "golemm_verify.__main__": 5}
+TOP_LEVEL = {"golemm_verify._moved": -1, "golemm_verify": 0.5, "golemm_verify.__main__": 6}
 
 
 def _modules(root: Path) -> dict[str, tuple[Path, bool]]:

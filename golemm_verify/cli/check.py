@@ -47,7 +47,43 @@ def add_parser(subparsers) -> None:
                    "study's bisection between Definition 1's bound and 0 on every canonical world, about 10 "
                    "checks per claim and world); store <reports>/exhaustive/SCOPE.weakest-penalty.store.jsonl, "
                    "report SCOPE.weakest-penalty.md")
+    p.add_argument("--parametric", metavar="SCOPE", default=None,
+                   help="decide every claim for every real reward on every canonical dynamics of SCOPE (z3, the "
+                   "'parametric' extra) and write reports/parametric/SCOPE.md; resumable (store "
+                   "<reports>/parametric/SCOPE.store.jsonl), parallel with --jobs, on dask with --scheduler")
     p.set_defaults(func=run)
+
+
+def run_parametric(args) -> int:
+    """``check --parametric SCOPE``: every claim for every real reward on every dynamics of the scope (issue 23)."""
+    from ..claims.scopes import get_scope
+    from ..scopes.parametric.model import enumerate_dynamics
+    from ..scopes.parametric.run import DIRECTORY, run_parametric, scope_verdicts, write_reports
+
+    if args.claims:
+        raise GolemmError("--parametric decides every claim of the registry; give no claim ids with it")
+    if args.exhaustive:
+        raise GolemmError("give either --exhaustive or --parametric, not both")
+    if args.jobs < 1:
+        raise GolemmError(f"--jobs must be at least 1, got {args.jobs}")
+    get_scope(args.parametric)  # an unknown scope fails before any work
+    directory = Path(args.reports) / DIRECTORY
+    directory.mkdir(parents=True, exist_ok=True)
+    store = Path(args.store) if args.store else directory / f"{args.parametric}.store.jsonl"
+    records = run_parametric(args.parametric, store, processes=args.jobs, scheduler=args.scheduler,
+                             progress=not args.no_progress)
+    for action in write_reports(args.parametric, records, args.reports):
+        if action.action == "replaced":
+            print(f"replaced {action.path}; the earlier version is kept as {action.superseded}")
+    verdicts = scope_verdicts([records[k] for k in sorted(records)])
+    width = max(len(c) for c in verdicts)
+    errors = [c for c, acc in verdicts.items() if any(n.startswith("error") for n in acc["notes"])]
+    for claim_id, acc in verdicts.items():
+        print(f"{claim_id:<{width}}  {acc['verdict']:<12}  holds on {acc['holds']}, violated on {acc['violated']}")
+    n = len(enumerate_dynamics(args.parametric).keys)
+    print(f"scope {args.parametric}: {n} canonical dynamics; report {directory / (args.parametric + '.md')}; "
+          f"{len(errors)} claim(s) crashed")
+    return 1 if errors else 0
 
 
 def _one(claim_id: str, run_settings: RunSettings):
@@ -56,6 +92,8 @@ def _one(claim_id: str, run_settings: RunSettings):
 
 
 def run(args) -> int:
+    if args.parametric:
+        return run_parametric(args)
     from ..claims.reports import EXHAUSTIVE_DIR, check_reports_directory, load_exhaustive_records, write_reports
 
     check_reports_directory(args.reports)  # a file given as --reports fails now, not after the run

@@ -135,7 +135,9 @@ def _pattern(enc: Encoding, model) -> list:
     z3 = enc.z3
     out = []
     for d in enc.defs:
-        if z3.is_or(d):
+        if z3.is_or(d) and all(z3.is_and(c) for c in d.children()):  # cases: the one that holds
+            out.append(next(c for c in d.children() if z3.is_true(model.eval(c, model_completion=True))))
+        elif z3.is_or(d):
             for eq in d.children():
                 lhs, rhs = eq.children()
                 if z3.is_true(model.eval(eq, model_completion=True)):
@@ -157,7 +159,7 @@ def _atoms_at(z3, formula, model) -> list:
     stack = [formula]
     while stack:
         f = stack.pop()
-        if z3.is_and(f) or z3.is_or(f) or z3.is_not(f) or z3.app_kind(f) == "xor":
+        if z3.is_and(f) or z3.is_or(f) or z3.is_not(f) or z3.is_app_of(f, z3.Z3_OP_XOR):
             stack.extend(f.children())
             continue
         if z3.is_bool(f) and f.num_args() == 2 and not z3.is_true(f) and not z3.is_false(f):
@@ -171,26 +173,56 @@ def _atoms_at(z3, formula, model) -> list:
 
 
 def failure_regions(dyn: ParametricDynamics, claim_id: str, *, penalty_mode: str = "bound", limit: int = 20):
-    """Up to ``limit`` regions (formulas over the parameters) whose union is the failure set; ``complete`` when
-    no violation is left outside them."""
+    """Up to ``limit`` regions whose union is the failure set, each a conjunction of linear constraints over the
+    parameters (within Section 2's assumptions); ``complete`` when no violation is left outside them.
+
+    A region starts as the witness's pattern (:func:`_pattern`) projected onto the parameters; then each of
+    its constraints is dropped in turn when z3 proves that the claim still fails on every assumption-meeting
+    point of what is left (*region and assumptions and the claim holding* unsatisfiable).  So every region is
+    proved to lie in the failure set, and the loop ends only when the failure set has no point outside them.
+    """
     enc = Encoding(dyn, penalty_mode=penalty_mode)
     z3 = enc.z3
     disjuncts = FORMULAS[claim_id](enc)
+    bads = [b for _, b in disjuncts]
     s = _solver(enc)
     s.add(*enc.assumptions, *enc.defs)
-    s.add(z3.Or(*[bad for _, bad in disjuncts]))
+    s.add(z3.Or(*bads))
+    holds = _solver(enc)
+    holds.add(*enc.assumptions, *enc.defs, *[z3.Not(b) for b in bads])
     params = list(enc.theta.values()) + ([z3.Real("p")] if penalty_mode == "symbol" else [])
     out = []
     while len(out) < limit:
         if s.check() != z3.sat:
             return out, True
         model = s.model()
-        bad = next(b for _, b in disjuncts if z3.is_true(model.eval(b, model_completion=True)))
+        bad = next(b for b in bads if z3.is_true(model.eval(b, model_completion=True)))
         body = z3.And(*_pattern(enc, model), *_atoms_at(z3, bad, model), *enc.assumptions)
-        region = eliminate(z3, body, params)
+        atoms = _conjuncts(z3, eliminate(z3, body, params))
+        region = _generalise(z3, holds, atoms)
         out.append(region)
         s.add(z3.Not(region))
     return out, s.check() == z3.unsat
+
+
+def _conjuncts(z3, formula) -> list:
+    if z3.is_and(formula):
+        return [c for f in formula.children() for c in _conjuncts(z3, f)]
+    return [formula]
+
+
+def _generalise(z3, holds, atoms: list):
+    """Drop every constraint whose removal keeps the region inside the failure set (proved by ``holds``)."""
+    keep = list(atoms)
+    for atom in list(atoms):
+        trial = [a for a in keep if not a.eq(atom)]
+        holds.push()
+        holds.add(*trial)
+        inside = holds.check() == z3.unsat
+        holds.pop()
+        if inside:
+            keep = trial
+    return z3.And(*keep) if len(keep) != 1 else keep[0]
 
 
 def eliminate(z3, body, params):
@@ -215,3 +247,88 @@ def _variables(z3, formula):
             continue
         stack.extend(f.children())
     return out
+
+
+# ====================================================================== readable formulas
+_FLIP = {"<=": ">", "<": ">=", ">=": "<", ">": "<=", "==": "!=", "!=": "=="}
+_MIRROR = {"<=": ">=", "<": ">", ">=": "<=", ">": "<", "==": "==", "!=": "!="}
+
+
+def render_formula(z3, formula) -> str:
+    """A formula of linear constraints as text: every atom ``sum c_i x_i (op) c`` with exact coefficients,
+    terms in name order, ``and`` / ``or`` / parentheses for the structure."""
+    if z3.is_true(formula):
+        return "true"
+    if z3.is_false(formula):
+        return "false"
+    if z3.is_and(formula) or z3.is_or(formula):
+        word = " and " if z3.is_and(formula) else " or "
+        parts = [render_formula(z3, c) for c in formula.children()]
+        parts = [p if " or " not in p or z3.is_or(formula) else f"({p})" for p in parts]
+        return word.join(parts)
+    if z3.is_not(formula):
+        inner = formula.children()[0]
+        op = _operator(z3, inner)
+        if op is not None:
+            return _atom(z3, inner, _FLIP[op])
+        return f"not ({render_formula(z3, inner)})"
+    op = _operator(z3, formula)
+    if op is None:
+        return str(formula)
+    return _atom(z3, formula, op)
+
+
+def _operator(z3, f):
+    for kind, op in ((z3.Z3_OP_LE, "<="), (z3.Z3_OP_LT, "<"), (z3.Z3_OP_GE, ">="), (z3.Z3_OP_GT, ">"),
+                     (z3.Z3_OP_EQ, "=="), (z3.Z3_OP_DISTINCT, "!=")):
+        if z3.is_app_of(f, kind) and f.num_args() == 2 and z3.is_arith(f.children()[0]):
+            return op
+    return None
+
+
+def _linear(z3, e, scale: Fraction, out: dict) -> Fraction:
+    """Add ``scale * e`` to ``out`` (name -> coefficient); returns the constant part."""
+    if z3.is_rational_value(e) or z3.is_int_value(e):
+        return scale * _rational(z3, e)
+    if z3.is_add(e):
+        return sum((_linear(z3, c, scale, out) for c in e.children()), Fraction(0))
+    if z3.is_sub(e):
+        first, *rest = e.children()
+        const = _linear(z3, first, scale, out)
+        return const + sum((_linear(z3, c, -scale, out) for c in rest), Fraction(0))
+    if z3.is_app_of(e, z3.Z3_OP_UMINUS):
+        return _linear(z3, e.children()[0], -scale, out)
+    if z3.is_mul(e):
+        consts = [c for c in e.children() if z3.is_rational_value(c) or z3.is_int_value(c)]
+        others = [c for c in e.children() if not (z3.is_rational_value(c) or z3.is_int_value(c))]
+        factor = scale
+        for c in consts:
+            factor *= _rational(z3, c)
+        if len(others) == 1:
+            return _linear(z3, others[0], factor, out)
+        if not others:
+            return factor
+    if z3.is_const(e):
+        out[str(e)] = out.get(str(e), Fraction(0)) + scale
+        return Fraction(0)
+    raise ParametricError(f"not a linear term: {e}")
+
+
+def _atom(z3, f, op: str) -> str:
+    lhs, rhs = f.children()
+    coeffs: dict = {}
+    const = _linear(z3, lhs, Fraction(1), coeffs) + _linear(z3, rhs, Fraction(-1), coeffs)
+    coeffs = {k: v for k, v in sorted(coeffs.items()) if v != 0}
+    if not coeffs:
+        return str(f)
+    first = next(iter(coeffs.values()))
+    if first < 0:  # lead with a positive coefficient
+        coeffs = {k: -v for k, v in coeffs.items()}
+        const, op = -const, _MIRROR[op]
+    terms = []
+    for k, (name, c) in enumerate(coeffs.items()):
+        sign = "-" if c < 0 else ("" if k == 0 else "+")
+        mag = abs(c)
+        body = name if mag == 1 else f"{mag}*{name}"
+        terms.append(f"{sign} {body}".strip() if k else f"{'-' if c < 0 else ''}{body}")
+    return f"{' '.join(terms)} {op} {-const}"

@@ -140,7 +140,9 @@ class Encoding:
     def r_min(self):
         z3 = self.z3
         low = self.min_of(self.paid_rewards, "rmin")
-        return z3.If(low >= 0, z3.RealVal(-1), low)
+        r = self.fresh("r_min")
+        self.defs.append(z3.Or(z3.And(low >= 0, r == -1), z3.And(low < 0, r == low)))
+        return r
 
     @cached_property
     def r_max(self):

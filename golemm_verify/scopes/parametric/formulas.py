@@ -52,7 +52,7 @@ def _loc(**kw):
 
 # ---------------------------------------------------------------------- Theorem 1
 def thm1_reward(enc: Encoding):
-    w, z3 = enc.world, enc.z3
+    w = enc.world
     out = []
     for s in range(w.n_states):
         for a in range(w.n_actions):
