@@ -78,7 +78,12 @@ def context_at(dyn: ParametricDynamics, point: dict, penalty_mode: str = "bound"
 
 def replay(dyn: ParametricDynamics, claim_id: str, point: dict, penalty_mode: str = "bound") -> bool:
     """The ordinary check of ``claim_id`` at ``point``: True when it holds."""
-    return get_claim(claim_id).check(context_at(dyn, point, penalty_mode)).holds
+    return _replay(dyn, claim_id, point, penalty_mode, None)
+
+
+def _replay(dyn, claim_id, point, penalty_mode, check) -> bool:
+    check = check or get_claim(claim_id).check
+    return check(context_at(dyn, point, penalty_mode)).holds
 
 
 def _solver(enc: Encoding):
@@ -88,22 +93,31 @@ def _solver(enc: Encoding):
 
 
 def decide(dyn: ParametricDynamics, claim_id: str, *, penalty_mode: str = "bound", regions: int = 0,
-           check_replay: bool = True) -> Decision:
-    """Decide ``claim_id`` on ``dyn`` for every reward vector; ``regions``: up to that many failure regions."""
-    if claim_id in REWARD_FREE:
-        holds = replay(dyn, claim_id, {n: Fraction(-1) if n in dyn.step_names else Fraction(0)
-                                       for n in dyn.names}, "bound")
-        return Decision(claim_id, HOLDS if holds else VIOLATED,
+           check_replay: bool = True, formula=None, check=None) -> Decision:
+    """Decide ``claim_id`` on ``dyn`` for every reward vector; ``regions``: up to that many failure regions.
+
+    ``formula`` / ``check``: a claim not in the registry (its negation's builder and its ordinary check), for
+    the planted twins of the tests.  Raises :class:`ParametricError` when the assumptions and the tables'
+    definitions have no model at all (a verdict would then be vacuous) or a witness does not replay.
+    """
+    if formula is None and claim_id in REWARD_FREE:
+        point = {n: Fraction(-1) if n in dyn.step_names else Fraction(0) for n in dyn.names}
+        holds = replay(dyn, claim_id, point, "bound")
+        return Decision(claim_id, HOLDS if holds else VIOLATED, witness=None if holds else point,
+                        where=None if holds else {},
                         note="reward-free: decided once for the dynamics by the ordinary check", complete=True)
-    if claim_id not in FORMULAS:
+    if formula is None and claim_id not in FORMULAS:
         return Decision(claim_id, NOT_DECIDED, note=NOT_ENCODED.get(claim_id, "not encoded"))
     enc = Encoding(dyn, penalty_mode=penalty_mode)
     z3 = enc.z3
-    disjuncts = FORMULAS[claim_id](enc)
+    disjuncts = (formula or FORMULAS[claim_id])(enc)
     if not disjuncts:
         return Decision(claim_id, HOLDS, 0, note="no location to check on this dynamics", complete=True)
     s = _solver(enc)
     s.add(*enc.assumptions, *enc.defs)
+    if s.check() != z3.sat:
+        raise ParametricError(f"{claim_id} on {dyn.scope_name} {dyn.label}: Section 2's assumptions and the "
+                              "tables' definitions have no model, so no verdict would mean anything")
     s.add(z3.Or(*[bad for _, bad in disjuncts]))
     result = s.check()
     if result == z3.unsat:
@@ -113,7 +127,7 @@ def decide(dyn: ParametricDynamics, claim_id: str, *, penalty_mode: str = "bound
     model = s.model()
     point = witness_point(enc, model)
     where = next(loc for loc, bad in disjuncts if z3.is_true(model.eval(bad, model_completion=True)))
-    if check_replay and replay(dyn, claim_id, point, penalty_mode):
+    if check_replay and _replay(dyn, claim_id, point, penalty_mode, check):
         raise ParametricError(
             f"{claim_id} on {dyn.scope_name} {dyn.label}: z3's witness {fmt_point(point)} does not replay "
             "(the ordinary check holds there): the encoding disagrees with the check")
