@@ -37,7 +37,7 @@ from functools import cached_property
 import numpy as np
 
 from ...claims.base import Context
-from .model import ParametricDynamics, ParametricError
+from .model import FIXED, ParametricDynamics, ParametricError
 
 PENALTY_MODES = ("bound", "r_min", "symbol")
 
@@ -104,6 +104,8 @@ class Encoding:
     # ------------------------------------------------------------------ rewards
     def step(self, s: int, a: int, i: int):
         k = int(self.dyn.step_param[s, a, i])
+        if k == FIXED:
+            return self.z3.RealVal(str(self.dyn.fixed_step))
         return self.theta[self.dyn.step_names[k]] if k >= 0 else 0
 
     def terminal(self, task: int, i: int, k: int):
@@ -134,7 +136,8 @@ class Encoding:
         names = [self.dyn.step_names[k] for k in self.dyn.paid_steps]
         for t in tasks:
             names += list(self.dyn.goal_names[t])
-        return [self.theta[n] for n in names]
+        fixed = [self.z3.RealVal(str(self.dyn.fixed_step))] if self.dyn.pays_fixed_step else []
+        return [self.theta[n] for n in names] + fixed
 
     @cached_property
     def r_min(self):

@@ -57,6 +57,9 @@ class ParametricDynamics:
     goal_names: tuple[tuple[str, ...], tuple[str, ...]]  # (M1, M2): per goal of the scope, the parameter
     tag_world: World
     _builder: object  # (step values by name, t1 values, t2 values) -> (World, Task, Task)
+    #: The fixed background reward of goal-entering moves (the scope fixes them: never paid when the move
+    #: terminates, but paid when a conflict rule reverts the move and the agent stays live), or None.
+    fixed_step: Fraction | None = None
 
     # ------------------------------------------------------------------ instances at a point
     def instance(self, point: Mapping[str, Fraction]) -> tuple[World, Task, Task]:
@@ -84,6 +87,8 @@ class ParametricDynamics:
         paid = ~w.terminated[:, None, :] & (w.terminates_at < 0)
         values = w.background_reward
         lookup = {_step_tag(k): k for k in range(len(self.step_names))}
+        if self.fixed_step is not None:
+            lookup[self.fixed_step] = FIXED
         out = np.full(paid.shape, -1, dtype=np.int64)
         for s, a, i in zip(*np.nonzero(paid), strict=True):
             v = values[s, a, i]
@@ -97,6 +102,11 @@ class ParametricDynamics:
         """Step parameters the world actually pays somewhere (the others bound no reward)."""
         return tuple(sorted({int(k) for k in self.step_param.ravel() if k >= 0}))
 
+    @property
+    def pays_fixed_step(self) -> bool:
+        """Some reverted goal-entering move pays :attr:`fixed_step`."""
+        return bool((self.step_param == FIXED).any())
+
     def goal_param(self, task: int) -> list[list[int]]:
         """Per agent and goal index of the world: the parameter index (into :attr:`names`) of task ``task``'s
         terminal reward (0 = M1, 1 = M2)."""
@@ -107,9 +117,14 @@ class ParametricDynamics:
         return [[offset + cells[i][k] for k in range(len(w.goals[i]))] for i in range(w.n_agents)]
 
 
+#: :attr:`ParametricDynamics.step_param` of an entry that pays :attr:`ParametricDynamics.fixed_step`.
+FIXED = -2
+
+
 def _step_tag(k: int) -> Fraction:
-    """The value of step parameter ``k`` at the tag point: distinct, negative (so the tag world is valid)."""
-    return Fraction(-(k + 1))
+    """The value of step parameter ``k`` at the tag point: distinct, negative (so the tag world is valid), and
+    never a scope's fixed value (those are -1 and -2; tags start at -3)."""
+    return Fraction(-(k + 3))
 
 
 def _goal_cells(dyn: ParametricDynamics, world: World) -> list[list[int]]:
@@ -149,7 +164,7 @@ def _local_dynamics(scope: LocalScope, nxt_digits: tuple[int, ...]) -> Parametri
 
     world, _, _ = builder({}, tag=True)
     return ParametricDynamics(scope.name, tuple(nxt_digits), step_names + goal_names[0] + goal_names[1],
-                              step_names, goal_names, world, builder)
+                              step_names, goal_names, world, builder, fixed_step=unpaid)
 
 
 def _cell_dynamics(scope: CellScope, board: str, goals) -> ParametricDynamics:
