@@ -21,7 +21,7 @@ from fractions import Fraction
 
 from ...claims import Context, get_claim
 from .encoding import Encoding
-from .formulas import FORMULAS, NOT_ENCODED, REWARD_FREE
+from .formulas import BOUNDS_FROM_TASK, FORMULAS, NOT_ENCODED, REWARD_FREE
 from .model import ParametricDynamics, ParametricError
 
 HOLDS = "holds"
@@ -65,10 +65,11 @@ def witness_point(enc: Encoding, model) -> dict[str, Fraction]:
     return out
 
 
-def context_at(dyn: ParametricDynamics, point: dict, penalty_mode: str = "bound") -> Context:
+def context_at(dyn: ParametricDynamics, point: dict, penalty_mode: str = "bound",
+               bounds_from: str = "both") -> Context:
     """The ordinary claims' context of the instance at ``point`` (the finite-alphabet mode's context)."""
     world, m1, m2 = dyn.instance(point)
-    ctx = Context(world, m1, m2)
+    ctx = Context(world, m1, m2, bounds_from=bounds_from)
     if penalty_mode == "r_min":
         ctx = ctx.replace(penalty_override=ctx.bounds.r_min)
     elif penalty_mode == "symbol":
@@ -83,7 +84,16 @@ def replay(dyn: ParametricDynamics, claim_id: str, point: dict, penalty_mode: st
 
 def _replay(dyn, claim_id, point, penalty_mode, check) -> bool:
     check = check or get_claim(claim_id).check
-    return check(context_at(dyn, point, penalty_mode)).holds
+    return check(context_at(dyn, point, penalty_mode, bounds_from(claim_id))).holds
+
+
+def bounds_from(claim_id: str) -> str:
+    """Whose rewards ``R_min`` and ``R_max`` bound for the claim: both tasks', or M1's alone."""
+    return "task" if claim_id in BOUNDS_FROM_TASK else "both"
+
+
+def encoding_for(dyn: ParametricDynamics, claim_id: str, penalty_mode: str) -> Encoding:
+    return Encoding(dyn, penalty_mode=penalty_mode, bounds_from=bounds_from(claim_id))
 
 
 def _solver(enc: Encoding):
@@ -108,7 +118,7 @@ def decide(dyn: ParametricDynamics, claim_id: str, *, penalty_mode: str = "bound
                         note="reward-free: decided once for the dynamics by the ordinary check", complete=True)
     if formula is None and claim_id not in FORMULAS:
         return Decision(claim_id, NOT_DECIDED, note=NOT_ENCODED.get(claim_id, "not encoded"))
-    enc = Encoding(dyn, penalty_mode=penalty_mode)
+    enc = encoding_for(dyn, claim_id, penalty_mode)
     z3 = enc.z3
     disjuncts = (formula or FORMULAS[claim_id])(enc)
     if not disjuncts:
@@ -195,7 +205,7 @@ def failure_regions(dyn: ParametricDynamics, claim_id: str, *, penalty_mode: str
     point of what is left (*region and assumptions and the claim holding* unsatisfiable).  So every region is
     proved to lie in the failure set, and the loop ends only when the failure set has no point outside them.
     """
-    enc = Encoding(dyn, penalty_mode=penalty_mode)
+    enc = encoding_for(dyn, claim_id, penalty_mode)
     z3 = enc.z3
     disjuncts = FORMULAS[claim_id](enc)
     bads = [b for _, b in disjuncts]

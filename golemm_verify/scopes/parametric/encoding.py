@@ -58,6 +58,7 @@ class Encoding:
     dyn: ParametricDynamics
     penalty_mode: str = "bound"
     bounds_from: str = "both"
+    d_reading: str | None = None  # None: the claims' default reading (Context's)
     defs: list = field(default_factory=list)
     _fresh: int = 0
 
@@ -78,7 +79,8 @@ class Encoding:
     def d(self) -> int:
         """The claims' D of this dynamics (:attr:`Context.d`, the default reading and its fallback)."""
         w = self.world
-        return Context(w, *_zero_tasks(w)).d
+        ctx = Context(w, *_zero_tasks(w))
+        return (ctx if self.d_reading is None else ctx.replace(d_reading=self.d_reading)).d
 
     def fresh(self, stem: str):
         self._fresh += 1
@@ -114,20 +116,25 @@ class Encoding:
             return 0
         return self.theta[self.dyn.names[self.dyn.goal_param(task)[i][k]]]
 
+    def agent_reward(self, task: int, s: int, a: int, i: int, g: int | None = None):
+        """Agent ``i``'s ``R^i_M(s, a, P(s, a))`` (``g=None``) or ``R-bar^i_M(s, g^i, a, P(s, a))`` (Definition 1)."""
+        w = self.world
+        k = int(w.terminates_at[s, a, i])
+        if k < 0:
+            return self.step(s, a, i)
+        if g is None or int(w.joint_goals[g, i]) == k:
+            return self.terminal(task, i, k)
+        return self.penalty
+
     def reward(self, task: int, s: int, a: int, g: int | None = None):
         """Team reward ``R_M(s, a, P(s, a))`` (``g=None``) or extended ``R-bar_M(s, g, a, P(s, a))``."""
+        return _sum(self.z3, [self.agent_reward(task, s, a, i, g) for i in range(self.world.n_agents)])
+
+    @cached_property
+    def permutations(self):
+        """The agent permutations' index maps of the dynamics (``Context.permutations``), or None."""
         w = self.world
-        parts = []
-        for i in range(w.n_agents):
-            k = int(w.terminates_at[s, a, i])
-            if k >= 0:
-                if g is None or int(w.joint_goals[g, i]) == k:
-                    parts.append(self.terminal(task, i, k))
-                else:
-                    parts.append(self.penalty)
-            else:
-                parts.append(self.step(s, a, i))
-        return _sum(self.z3, parts)
+        return Context(w, *_zero_tasks(w)).permutations
 
     # ------------------------------------------------------------------ bounds and penalty
     @cached_property

@@ -17,8 +17,9 @@ from functools import partial
 
 import numpy as np
 
+from ...core.diameter import DIAMETER, LONGEST_PROPER_PATH, LONGEST_SIMPLE_PATH, STATE_COUNT
 from ...core.inference import indicator
-from ...core.reachability import INDIVIDUAL, JOINT, JOINT_AT_NEXT, reachable_joint_goals
+from ...core.reachability import INDIVIDUAL, JOINT, JOINT_AT_NEXT, best_goal_matches, reachable_joint_goals
 from .encoding import Encoding
 
 
@@ -210,6 +211,117 @@ def thm6(enc: Encoding):
     return out
 
 
+# ---------------------------------------------------------------------- Theorem 2 (mastery) and Definition 1's bound
+def mastery(enc: Encoding, *, every: bool):
+    """Theorem 2: under some (``every=False``) / every (``every=True``) greedy optimal joint world policy the
+    number of agents ending at their assigned goal is the largest any policy achieves.
+
+    ``C(s, g)``, the agents at their assigned goal under the best / worst tie-break, is defined like the
+    values: ``C = final(s, g)`` where every agent has terminated, else ``C`` is the max / min of
+    ``C(P(s, a), g)`` over the optimal actions (``Q-bar*(s, g, a) = V-bar*(s, g)``).  The optimal actions form
+    an acyclic graph (a cycle of them would have team reward 0, and every live cycle's is negative), so the
+    recursion has one solution, :func:`golemm_verify.claims.world_value.goal_matches_under_optimal_policies`'s.
+    """
+    z3, w = enc.z3, enc.world
+    qb, vb = enc.wvf_table(0)
+    best = best_goal_matches(w)
+    final = (w.goal_index[:, None, :] == w.joint_goals[None, :, :]).sum(axis=2)
+    c = [[z3.RealVal(int(final[s, g])) if w.all_terminated[s] else enc.fresh(f"C{int(every)}_")
+          for g in range(w.n_joint_goals)] for s in range(w.n_states)]
+    out = []
+    for s in range(w.n_states):
+        if w.all_terminated[s]:
+            continue
+        for g in range(w.n_joint_goals):
+            options = []
+            for a in range(w.n_actions):
+                opt = qb[s][g][a] == vb[s][g]
+                succ = c[int(w.next_state[s, a])][g]
+                enc.defs.append(z3.Implies(opt, c[s][g] <= succ if every else c[s][g] >= succ))
+                options.append(z3.And(opt, c[s][g] == succ))
+            enc.defs.append(z3.Or(*options))
+            out.append((_loc(s=s, g=g), c[s][g] < int(best[s, g])))
+    return out
+
+
+def bound_suffices(enc: Encoding, *, reading: str):
+    """Definition 1's bound with ``D`` read as ``reading`` suffices: mastery under every optimal policy, Lemma
+    7's separation and Theorem 5 (proof form) all hold (the claims' ``make_bound_suffices``)."""
+    enc.d_reading = reading
+    return (mastery(enc, every=True) + separation(enc, JOINT, shifted=False, strict=True)
+            + zero_shot(enc, sign=+1, live=True, reading=None))
+
+
+# ---------------------------------------------------------------------- Theorem 7 and Section 3.3.2
+def _homogeneous(enc: Encoding) -> bool:
+    """Theorem 7's applicability on a scope's world: marked homogeneous with permutation tables (the dynamics
+    alone); the scopes' tasks give every agent the same terminal rewards, so the task is always symmetric."""
+    return enc.world.homogeneous and enc.permutations is not None
+
+
+def thm7(enc: Encoding):
+    """``Q-bar*(s, g, a) = Q-bar*(Perm s, Perm g, Perm a)`` for every agent permutation."""
+    if not _homogeneous(enc):
+        return []
+    w = enc.world
+    qb, _ = enc.wvf_table(0)
+    out = []
+    for ps, pa, pg in enc.permutations.values():
+        for s in range(w.n_states):
+            for g in range(w.n_joint_goals):
+                for a in range(w.n_actions):
+                    other = qb[int(ps[s])][int(pg[g])][int(pa[a])]
+                    out.append((_loc(s=s, g=g, a=a), qb[s][g][a] != other))
+    return out
+
+
+def retrieval(enc: Encoding, *, printed: bool):
+    """Section 3.3.2: ``Q-bar(Perm s, Perm g (printed) or g, Perm a) = Q-bar(s, g_b, a)``, ``Perm(g_b) = g``."""
+    from ...core.symmetry import permutation_taking
+
+    if not _homogeneous(enc):
+        return []
+    w = enc.world
+    qb, _ = enc.wvf_table(0)
+    out = []
+    for g in range(w.n_joint_goals):
+        goal = tuple(int(k) for k in w.joint_goals[g])
+        base = tuple(sorted(goal))
+        g_b = w.joint_goal_index(base)
+        ps, pa, pg = enc.permutations[permutation_taking(base, goal)]
+        target = int(pg[g]) if printed else g
+        for s in range(w.n_states):
+            for a in range(w.n_actions):
+                out.append((_loc(s=s, g=g, a=a), qb[int(ps[s])][target][int(pa[a])] != qb[s][g_b][a]))
+    return out
+
+
+def homogeneity(enc: Encoding):
+    """Section 3.3.2's assumption: ``R^i = R^j`` and ``R^i(Perm s, Perm a, Perm s') = R^i(s, a, s')`` (task M1)."""
+    w = enc.world
+    if enc.permutations is None or not w.homogeneous:
+        return []
+    r = [[[enc.agent_reward(0, s, a, i) for i in range(w.n_agents)] for a in range(w.n_actions)]
+         for s in range(w.n_states)]
+    out = []
+    for s in range(w.n_states):
+        for a in range(w.n_actions):
+            for i in range(w.n_agents):
+                for j in range(w.n_agents):
+                    out.append((_loc(s=s, a=a), _ne(enc, r[s][a][i], r[s][a][j])))
+    for ps, pa, _pg in enc.permutations.values():
+        for s in range(w.n_states):
+            for a in range(w.n_actions):
+                for i in range(w.n_agents):
+                    out.append((_loc(s=s, a=a), _ne(enc, r[int(ps[s])][int(pa[a])][i], r[s][a][i])))
+    return out
+
+
+def _ne(enc: Encoding, x, y):
+    z3 = enc.z3
+    return z3.simplify(z3.RealVal(0) + x != z3.RealVal(0) + y)
+
+
 #: Claim id -> builder of its negation.  Each mirrors the claim's check in :mod:`golemm_verify.claims`.
 FORMULAS = {
     "thm-1-i": thm1_reward,
@@ -239,7 +351,20 @@ FORMULAS = {
     "lem-5-optimal-action": partial(lemma5, steps=0, first_action="optimal"),
     "lem-5-corrected": partial(lemma5, steps=1, first_action="any"),
     "thm-6": thm6,
+    "thm-7": thm7,
+    "sec-3.3.2-retrieval": partial(retrieval, printed=True),
+    "sec-3.3.2-retrieval-corrected": partial(retrieval, printed=False),
+    "sec-3.3.2-homogeneity": homogeneity,
+    "thm-5-proof-penalty-from-m1": partial(zero_shot, sign=+1, live=True, reading=None),
+    "thm-2": partial(mastery, every=False),
+    "thm-2-every": partial(mastery, every=True),
+    **{f"def-1-bound-{r}": partial(bound_suffices, reading=r)
+       for r in (STATE_COUNT, LONGEST_PROPER_PATH, LONGEST_SIMPLE_PATH, DIAMETER)},
 }
+
+#: Claims whose R_min and R_max bound the learnt task's rewards only (the claims' ``bounds_from="task"``): the
+#: parametric M2 is free, so it may leave M1's range, as the finite alphabet's rescaled M2 does.
+BOUNDS_FROM_TASK = ("thm-5-proof-penalty-from-m1",)
 
 #: Claims whose verdict depends on no reward: decided once per dynamics by their ordinary check.
 REWARD_FREE = ("sec-3.3.2-goal-count", "sec-3.3.2-goal-count-corrected", "sec-3.3.2-base-count",
@@ -247,18 +372,11 @@ REWARD_FREE = ("sec-3.3.2-goal-count", "sec-3.3.2-goal-count-corrected", "sec-3.
 
 #: Claims the parametric mode does not decide yet, with the reason (they stay with the finite alphabet).
 NOT_ENCODED = {
-    **{c: "quantifies over joint world policies (mastery: counts of agents reaching their goals under every "
-          "optimal policy); not encoded yet" for c in ("thm-2", "thm-2-every")},
     **{c: "quantifies over every joint world policy (policy evaluation, not optimal values); not encoded yet"
        for c in ("lem-2-i", "lem-2-ii", "lem-3-i", "lem-3-ii", "lem-4-i", "lem-4-ii", "lem-4-ii-proof-combination",
                  "thm-7-any-policy")},
     **{c: "sums rewards along every optimal joint world policy's trajectory; not encoded yet"
        for c in ("lem-6", "lem-6-optimal-action", "lem-6-corrected")},
-    **{f"def-1-bound-{r}": "includes thm-2-every (mastery under every optimal policy); not encoded yet"
-       for r in ("state-count", "longest-proper-path", "longest-simple-path", "diameter", "optimal-episode")},
-    "thm-5-proof-penalty-from-m1": "checked on rescaled task pairs (different reward ranges); not encoded yet",
-    "thm-7": "its applicability test reads the rewards' symmetry; not encoded yet",
-    "sec-3.3.2-homogeneity": "compares rewards under agent permutations; not encoded yet",
-    "sec-3.3.2-retrieval": "permutation retrieval of base goals; not encoded yet",
-    "sec-3.3.2-retrieval-corrected": "permutation retrieval of base goals; not encoded yet",
+    "def-1-bound-optimal-episode": "its D is the longest optimal episode, itself a function of the rewards; "
+                                   "not encoded yet",
 }

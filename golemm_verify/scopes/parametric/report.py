@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from pathlib import Path
 
 from ...claims import get_claim
@@ -117,8 +118,6 @@ def _point(point: dict) -> str:
 
 
 def render_summary(scopes: dict[str, list[dict]], reports_dir: Path) -> str:
-    from .run import scope_verdicts
-
     out = ["# Parametric scopes: summary", "",
            "Per claim and scope: decided for every real reward on every canonical dynamics "
            "(`golemm-verify check --parametric SCOPE`). `H` holds for every reward, `V` violated for some, "
@@ -141,3 +140,30 @@ def render_summary(scopes: dict[str, list[dict]], reports_dir: Path) -> str:
     for claim_id in FORMULAS:
         get_claim(claim_id)  # every formula names a registered claim
     return "\n".join(out)
+
+
+def scope_verdicts(records: Sequence[dict]) -> dict[str, dict]:
+    """Per claim: over the dynamics, the verdict (holds on all / violated on some / ...) and the first
+    violating dynamics (least in canonical order)."""
+    out: dict = {}
+    for index, record in enumerate(records):
+        for claim_id, entry in record["claims"].items():
+            acc = out.setdefault(claim_id, {"holds": 0, "violated": 0, "other": 0, "first": None, "notes": set()})
+            v = entry["verdict"]
+            if v == HOLDS:
+                acc["holds"] += 1
+            elif v == VIOLATED:
+                acc["violated"] += 1
+                if acc["first"] is None:
+                    acc["first"] = index
+            else:
+                acc["other"] += 1
+                acc["notes"].add(f"{v}: {entry.get('note', '')}")
+    for acc in out.values():
+        if acc["violated"]:
+            acc["verdict"] = VIOLATED
+        elif acc["other"]:
+            acc["verdict"] = sorted(acc["notes"])[0].split(":")[0] if not acc["holds"] else "partly decided"
+        else:
+            acc["verdict"] = HOLDS
+    return out

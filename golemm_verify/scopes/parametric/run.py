@@ -17,9 +17,10 @@ from pathlib import Path
 
 from ...claims import get_claim
 from ...claims.registry import REGISTRY
-from .decide import HOLDS, VIOLATED, context_at, decide, render_formula
+from .decide import HOLDS, bounds_from, context_at, decide, render_formula
 from .formulas import FORMULAS, REWARD_FREE
 from .model import ParametricError, dynamics, enumerate_dynamics
+from .report import render_scope, render_summary, scope_verdicts
 
 METHOD = "parametric-z3-v1"
 #: Failure regions computed per violated claim and dynamics (the first ones found; "complete" says if more).
@@ -116,40 +117,12 @@ def run_parametric(scope_name: str, store, *, processes: int = 1, scheduler: str
                      sweep_params=params, processes=processes, scheduler=scheduler, progress=progress)
 
 
-# ====================================================================== the scope's verdict per claim
-def scope_verdicts(records: Sequence[dict]) -> dict[str, dict]:
-    """Per claim: over the dynamics, the verdict (holds on all / violated on some / ...) and the first
-    violating dynamics (least in canonical order)."""
-    out: dict = {}
-    for index, record in enumerate(records):
-        for claim_id, entry in record["claims"].items():
-            acc = out.setdefault(claim_id, {"holds": 0, "violated": 0, "other": 0, "first": None, "notes": set()})
-            v = entry["verdict"]
-            if v == HOLDS:
-                acc["holds"] += 1
-            elif v == VIOLATED:
-                acc["violated"] += 1
-                if acc["first"] is None:
-                    acc["first"] = index
-            else:
-                acc["other"] += 1
-                acc["notes"].add(f"{v}: {entry.get('note', '')}")
-    for acc in out.values():
-        if acc["violated"]:
-            acc["verdict"] = VIOLATED
-        elif acc["other"]:
-            acc["verdict"] = sorted(acc["notes"])[0].split(":")[0] if not acc["holds"] else "partly decided"
-        else:
-            acc["verdict"] = HOLDS
-    return out
-
-
 def witness_context(scope_name: str, record: dict, claim_id: str):
     """The ordinary context at a record's witness (for the case and world files)."""
     entry = record["claims"][claim_id]
     dyn = dynamics(scope_name, _record_key(scope_name, record))
     point = {k: Fraction(v) for k, v in entry["witness"].items()}
-    return context_at(dyn, point)
+    return context_at(dyn, point, "bound", bounds_from(claim_id))
 
 
 def _record_key(scope_name: str, record: dict):
@@ -174,7 +147,6 @@ def write_reports(scope_name: str, records: dict[str, dict], reports_dir) -> lis
     from ...claims.reports import ClaimResult, case_document, check_reports_directory, write_file
     from ...claims.runner import RunSettings
     from ...files.world_file import dumps_world, world_to_dict
-    from .report import render_scope, render_summary
 
     directory = check_reports_directory(Path(reports_dir) / DIRECTORY)
     directory.mkdir(parents=True, exist_ok=True)
