@@ -19,6 +19,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from fractions import Fraction
 
+import numpy as np
+
 from ...claims import Context, get_claim
 from .encoding import Encoding
 from .formulas import BOUNDS_FROM_TASK, FORMULAS, NOT_ENCODED, REWARD_FREE
@@ -356,3 +358,50 @@ def _atom(z3, f, op: str) -> str:
         body = name if mag == 1 else f"{mag}*{name}"
         terms.append(f"{sign} {body}".strip() if k else f"{'-' if c < 0 else ''}{body}")
     return f"{' '.join(terms)} {op} {-const}"
+
+
+def formula_tree(z3, formula):
+    """A formula of linear constraints as JSON: ``{"and": [...]}``, ``{"or": [...]}``, ``{"not": f}``,
+    ``{"atom": [coefficients by name, operator, constant]}`` meaning ``sum c_i x_i (op) constant`` (exact
+    rationals as strings); :func:`holds_at` evaluates it."""
+    if z3.is_true(formula) or z3.is_false(formula):
+        return {"const": bool(z3.is_true(formula))}
+    if z3.is_and(formula) or z3.is_or(formula):
+        return {"and" if z3.is_and(formula) else "or": [formula_tree(z3, c) for c in formula.children()]}
+    if z3.is_not(formula):
+        return {"not": formula_tree(z3, formula.children()[0])}
+    op = _operator(z3, formula)
+    if op is None:
+        raise ParametricError(f"not a linear constraint: {formula}")
+    lhs, rhs = formula.children()
+    coeffs: dict = {}
+    const = _linear(z3, lhs, Fraction(1), coeffs) + _linear(z3, rhs, Fraction(-1), coeffs)
+    return {"atom": [{k: str(v) for k, v in sorted(coeffs.items()) if v != 0}, op, str(-const)]}
+
+
+_OPS = {"<=": lambda d, t: d <= t, "<": lambda d, t: d < -t, ">=": lambda d, t: d >= -t, ">": lambda d, t: d > t,
+        "==": lambda d, t: abs(d) <= t, "!=": lambda d, t: abs(d) > t}
+
+
+def holds_at(tree, point, tolerance=0):
+    """Whether the formula ``tree`` holds at ``point`` (name -> number; numpy arrays broadcast).  With
+    Fractions and ``tolerance=0`` this is exact; pictures pass floats and a tolerance so that equalities show
+    as thin bands (a picture, never a verdict)."""
+    if "const" in tree:
+        return np.full(np.shape(next(iter(point.values()))), tree["const"]) if point else tree["const"]
+    if "and" in tree or "or" in tree:
+        parts = [holds_at(t, point, tolerance) for t in tree.get("and", tree.get("or"))]
+        out = parts[0]
+        for p in parts[1:]:
+            out = (out & p) if "and" in tree else (out | p)
+        return out
+    if "not" in tree:
+        return ~holds_at(tree["not"], point, tolerance) if tolerance else not holds_at(tree["not"], point)
+    coeffs, op, const = tree["atom"]
+    total = sum(_num(c, tolerance) * point[name] for name, c in coeffs.items()) - _num(const, tolerance)
+    return _OPS[op](total, tolerance)
+
+
+def _num(text, tolerance):
+    value = Fraction(text)
+    return float(value) if tolerance else value

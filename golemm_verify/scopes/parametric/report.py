@@ -36,7 +36,7 @@ def agreement(alphabet: str | None, parametric: str) -> str:
     return "agrees"
 
 
-def render_scope(scope_name, enumeration, records, verdicts, cases, exhaustive) -> str:
+def render_scope(scope_name, enumeration, records, verdicts, cases, exhaustive, pictures=None) -> str:
     n = len(records)
     out = [f"# Parametric scope `{scope_name}`", "",
            "Every claim decided for **every real reward vector** that meets Section 2's assumptions, on every "
@@ -75,6 +75,8 @@ def render_scope(scope_name, enumeration, records, verdicts, cases, exhaustive) 
         word = "exactly the union of" if entry.get("complete") else "at least (more regions exist) the union of"
         out += [f"Fails on this dynamics on {word} these regions (z3, auxiliary variables eliminated):", ""]
         out += [f"{k + 1}. `{r}`" for k, r in enumerate(regions)]
+        if pictures and claim.id in pictures:
+            out += ["", f"![{claim.id}: failure regions]({pictures[claim.id]})"]
         out += ["", "Reproduce the witness:", "", "```", f"golemm-verify reproduce {cases[claim.id]}", "```", ""]
     symbol = [(c, rec) for c in REGISTRY for rec in records
               if "penalty_symbol" in rec["claims"].get(c.id, {})]

@@ -17,9 +17,10 @@ from pathlib import Path
 
 from ...claims import get_claim
 from ...claims.registry import REGISTRY
-from .decide import HOLDS, bounds_from, context_at, decide, render_formula
+from .decide import HOLDS, bounds_from, context_at, decide, formula_tree, render_formula
 from .formulas import FORMULAS, REWARD_FREE
 from .model import ParametricError, dynamics, enumerate_dynamics
+from .plot import draw
 from .report import render_scope, render_summary, scope_verdicts
 
 METHOD = "parametric-z3-v1"
@@ -48,7 +49,8 @@ def decide_dynamics(scope_name: str, key, claim_ids: Sequence[str], *, regions: 
 
     z3 = z3_module()
     dyn = dynamics(scope_name, key)
-    out: dict = {"dynamics": dyn.label, "parameters": list(dyn.names), "claims": {}}
+    out: dict = {"dynamics": dyn.label, "parameters": list(dyn.names), "assumptions": _assumption_tree(z3, dyn),
+                 "claims": {}}
     for claim_id in claim_ids:
         claim = get_claim(claim_id)
         if not _serves(claim, dyn.tag_world):
@@ -70,8 +72,19 @@ def _entry(z3, d) -> dict:
         entry["witness"] = {k: str(v) for k, v in d.witness.items()}
         entry["where"] = d.where
         entry["regions"] = [render_formula(z3, r) for r in d.regions]
+        entry["region_trees"] = [formula_tree(z3, r) for r in d.regions]
         entry["complete"] = d.complete
     return entry
+
+
+def _assumption_tree(z3, dyn) -> dict:
+    """Section 2's assumptions of the dynamics over its parameters (the potentials eliminated), as a tree."""
+    from .decide import eliminate
+    from .encoding import Encoding
+
+    enc = Encoding(dyn)
+    body = z3.And(*enc.assumptions) if enc.assumptions else z3.BoolVal(True)
+    return formula_tree(z3, eliminate(z3, body, list(enc.theta.values())))
 
 
 def jobs(scope_name: str, claim_ids: Sequence[str]):
@@ -152,7 +165,7 @@ def write_reports(scope_name: str, records: dict[str, dict], reports_dir) -> lis
     directory.mkdir(parents=True, exist_ok=True)
     ordered = ordered_records(scope_name, records)
     verdicts = scope_verdicts(ordered)
-    actions, cases = [], {}
+    actions, cases, pictures = [], {}, {}
     for claim_id, acc in verdicts.items():
         if acc["first"] is None:
             continue
@@ -171,8 +184,11 @@ def write_reports(scope_name: str, records: dict[str, dict], reports_dir) -> lis
         case = json.dumps(case_document(result, world_name), indent=1, sort_keys=True) + "\n"
         actions.append(write_file(sub / case_name, case.encode(), directory))
         cases[claim_id] = str(Path(reports_dir) / DIRECTORY / scope_name / case_name)
+        picture = draw(claim_id, record, record["claims"][claim_id], sub / f"{claim_id}.png")
+        if picture is not None:
+            pictures[claim_id] = f"{scope_name}/{claim_id}.png"
     exhaustive = _exhaustive_verdicts(Path(reports_dir), scope_name)
-    text = render_scope(scope_name, enumerate_dynamics(scope_name), ordered, verdicts, cases, exhaustive)
+    text = render_scope(scope_name, enumerate_dynamics(scope_name), ordered, verdicts, cases, exhaustive, pictures)
     actions.append(write_file(directory / f"{scope_name}.md", text.encode(), directory))
     summary = render_summary(load_all(directory), Path(reports_dir))
     actions.append(write_file(directory / "SUMMARY.md", summary.encode(), directory))
