@@ -192,6 +192,50 @@ def lemma5(enc: Encoding, *, steps: int, first_action: str):
     return out
 
 
+# ---------------------------------------------------------------------- Lemma 6
+def lemma6(enc: Encoding, *, steps: int, first_action: str):
+    """``R_min (D + steps) <= sum_{t < T^i} R-bar^i <= R_max (D + steps)`` after ``(s, a)``, then every optimal
+    continuation: the min and the max over optimal tie-breaks, by the recursion of the check
+    (:func:`golemm_verify.claims.lemmas.pre_termination_range`), well founded on the acyclic optimal actions."""
+    z3, w = enc.z3, enc.world
+    qb, vb = enc.wvf_table(0)
+    lower, upper = enc.r_min * (enc.d + steps), enc.r_max * (enc.d + steps)
+    out = []
+    for i in range(w.n_agents):
+        stop = w.terminated[:, i][:, None] | (w.terminates_at[:, :, i] >= 0)  # (S, A)
+        lo = [[z3.RealVal(0) if w.all_terminated[s] else enc.fresh(f"lo{i}_") for _ in range(w.n_joint_goals)]
+              for s in range(w.n_states)]
+        hi = [[z3.RealVal(0) if w.all_terminated[s] else enc.fresh(f"hi{i}_") for _ in range(w.n_joint_goals)]
+              for s in range(w.n_states)]
+
+        def after(table, s, g, a, i=i, stop=stop):
+            if stop[s, a]:
+                return z3.RealVal(0)
+            return enc.agent_reward(0, s, a, i, g) + table[int(w.next_state[s, a])][g]
+
+        for s in range(w.n_states):
+            if w.all_terminated[s]:
+                continue
+            for g in range(w.n_joint_goals):
+                opts_lo, opts_hi = [], []
+                for a in range(w.n_actions):
+                    opt = qb[s][g][a] == vb[s][g]
+                    enc.defs.append(z3.Implies(opt, z3.And(lo[s][g] <= after(lo, s, g, a),
+                                                           hi[s][g] >= after(hi, s, g, a))))
+                    opts_lo.append(z3.And(opt, lo[s][g] == after(lo, s, g, a)))
+                    opts_hi.append(z3.And(opt, hi[s][g] == after(hi, s, g, a)))
+                enc.defs.append(z3.Or(*opts_lo))
+                enc.defs.append(z3.Or(*opts_hi))
+        for s in range(w.n_states):
+            for g in range(w.n_joint_goals):
+                for a in range(w.n_actions):
+                    bad = z3.Or(after(lo, s, g, a) < lower, after(hi, s, g, a) > upper)
+                    if first_action != "any":
+                        bad = z3.And(bad, qb[s][g][a] == vb[s][g])
+                    out.append((_loc(s=s, g=g, a=a), bad))
+    return out
+
+
 # ---------------------------------------------------------------------- Theorem 6
 def thm6(enc: Encoding):
     w = enc.world
@@ -350,6 +394,9 @@ FORMULAS = {
     "lem-5": partial(lemma5, steps=0, first_action="any"),
     "lem-5-optimal-action": partial(lemma5, steps=0, first_action="optimal"),
     "lem-5-corrected": partial(lemma5, steps=1, first_action="any"),
+    "lem-6": partial(lemma6, steps=-1, first_action="any"),
+    "lem-6-optimal-action": partial(lemma6, steps=-1, first_action="optimal"),
+    "lem-6-corrected": partial(lemma6, steps=0, first_action="any"),
     "thm-6": thm6,
     "thm-7": thm7,
     "sec-3.3.2-retrieval": partial(retrieval, printed=True),
@@ -375,8 +422,6 @@ NOT_ENCODED = {
     **{c: "quantifies over every joint world policy (policy evaluation, not optimal values); not encoded yet"
        for c in ("lem-2-i", "lem-2-ii", "lem-3-i", "lem-3-ii", "lem-4-i", "lem-4-ii", "lem-4-ii-proof-combination",
                  "thm-7-any-policy")},
-    **{c: "sums rewards along every optimal joint world policy's trajectory; not encoded yet"
-       for c in ("lem-6", "lem-6-optimal-action", "lem-6-corrected")},
     "def-1-bound-optimal-episode": "its D is the longest optimal episode, itself a function of the rewards; "
                                    "not encoded yet",
 }

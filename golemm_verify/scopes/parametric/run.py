@@ -190,9 +190,24 @@ def write_reports(scope_name: str, records: dict[str, dict], reports_dir) -> lis
     exhaustive = _exhaustive_verdicts(Path(reports_dir), scope_name)
     text = render_scope(scope_name, enumerate_dynamics(scope_name), ordered, verdicts, cases, exhaustive, pictures)
     actions.append(write_file(directory / f"{scope_name}.md", text.encode(), directory))
+    record = json.dumps(scope_record(scope_name, ordered, verdicts), indent=1, sort_keys=True) + "\n"
+    actions.append(write_file(directory / f"{scope_name}.json", record.encode(), directory))
     summary = render_summary(load_all(directory), Path(reports_dir))
     actions.append(write_file(directory / "SUMMARY.md", summary.encode(), directory))
     return actions
+
+
+PARAMETRIC_FORMAT = "golemm-verify/parametric"
+
+
+def scope_record(scope_name: str, ordered: list[dict], verdicts: dict) -> dict:
+    """``reports/parametric/<scope>.json``: per claim its verdict over the dynamics decided (read by the theorem
+    pages, :func:`golemm_verify.claims.reports.load_parametric_records`)."""
+    total = len(enumerate_dynamics(scope_name).keys)
+    return {"format": PARAMETRIC_FORMAT, "version": 1, "scope": scope_name, "dynamics": total,
+            "decided": len(ordered),
+            "claims": {c: {"verdict": acc["verdict"], "holds": acc["holds"], "violated": acc["violated"]}
+                       for c, acc in verdicts.items()}}
 
 
 def _exhaustive_verdicts(reports_dir: Path, scope_name: str) -> dict[str, str] | None:
