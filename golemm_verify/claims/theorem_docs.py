@@ -8,9 +8,10 @@ from .base import Claim
 from .registry import REGISTRY
 
 
-def render_theorem_doc(claim: Claim, exhaustive: dict | None = None) -> str:
+def render_theorem_doc(claim: Claim, exhaustive: dict | None = None, parametric: dict | None = None) -> str:
     """The page of ``claim``; ``exhaustive`` (scope records: :func:`.reports.load_exhaustive_records`)
-    adds the largest scope in which it holds exhaustively."""
+    adds the largest scope in which it holds exhaustively, ``parametric`` (:func:`load_parametric_records`)
+    the scopes on whose every dynamics it holds for every real reward."""
     siblings = [c for c in REGISTRY if c.family == claim.family and c.id != claim.id]
     lines = [f"# `{claim.id}`: {claim.title}", "", f"**Location:** {claim.location}", "",
              "## As printed", ""]
@@ -31,10 +32,63 @@ def render_theorem_doc(claim: Claim, exhaustive: dict | None = None) -> str:
         lines += ["", "Bounded-exhaustive (every canonical world of a scope, `golemm-verify check --exhaustive "
                   f"SCOPE`, reports under `reports/exhaustive/`): "
                   f"{exhaustive_sentence(exhaustive_by_claim(exhaustive).get(claim.id))}."]
+    if parametric:
+        sentence = parametric_sentence(parametric, claim.id)
+        lines += ["", "Parametric (every real reward on every canonical dynamics of a scope, `golemm-verify check "
+                  f"--parametric SCOPE`, reports under `reports/parametric/`): {sentence}."]
     lines += ["", f"Evidence: `golemm-verify check {claim.id}` writes `reports/{claim.id}.md`.",
               "", f"Planted-bug twin: `{claim.plant_bug.__name__}` "
               f"({(claim.plant_bug.__doc__ or '').strip().splitlines()[0]})"]
     return "\n".join(lines) + "\n"
+
+
+PARAMETRIC_FORMAT = "golemm-verify/parametric"
+
+
+def load_parametric_records(directory) -> dict[str, dict]:
+    """Scope name -> record of every ``<directory>/*.json`` parametric summary (none when the directory is
+    absent); written by ``check --parametric`` (:mod:`golemm_verify.scopes.parametric`), read here as files."""
+    import json
+
+    from ..core.errors import WorldFileError
+
+    directory = Path(directory)
+    out = {}
+    if not directory.is_dir():
+        return out
+    for path in sorted(directory.glob("*.json")):
+        try:
+            doc = json.loads(path.read_text(encoding="utf-8"))
+        except (OSError, ValueError) as exc:
+            raise WorldFileError(f"{path}: not a readable parametric summary: {exc}") from None
+        if not isinstance(doc, dict) or doc.get("format") != PARAMETRIC_FORMAT or doc.get("version") != 1:
+            raise WorldFileError(f"{path}: not a {PARAMETRIC_FORMAT} version 1 file")
+        out[doc["scope"]] = doc
+    return out
+
+
+def parametric_sentence(records: dict[str, dict], claim_id: str) -> str:
+    """Where the claim holds for every reward on every dynamics of a completed scope, and where it fails."""
+    holds, fails, partial = [], [], []
+    for scope, doc in sorted(records.items()):
+        entry = doc["claims"].get(claim_id)
+        if entry is None:
+            continue
+        complete = doc["decided"] == doc["dynamics"]
+        if entry["verdict"] == "violated":
+            fails.append(f"`{scope}`")
+        elif entry["verdict"] == "holds" and complete:
+            holds.append(f"`{scope}` ({doc['dynamics']} dynamics)")
+        elif entry["verdict"] == "holds":
+            partial.append(f"`{scope}` ({doc['decided']} of {doc['dynamics']} dynamics so far)")
+    parts = []
+    if holds:
+        parts.append("holds for every reward on every dynamics of " + ", ".join(holds))
+    if partial:
+        parts.append("holds for every reward on the dynamics decided of " + ", ".join(partial))
+    if fails:
+        parts.append("violated for some reward in " + ", ".join(fails))
+    return "; ".join(parts) or "not decided by any parametric scope run"
 
 
 def render_index() -> str:
@@ -45,17 +99,17 @@ def render_index() -> str:
     return "\n".join(lines) + "\n"
 
 
-def expected_docs(exhaustive: dict | None = None) -> dict[str, str]:
-    docs = {f"{c.id}.md": render_theorem_doc(c, exhaustive) for c in REGISTRY}
+def expected_docs(exhaustive: dict | None = None, parametric: dict | None = None) -> dict[str, str]:
+    docs = {f"{c.id}.md": render_theorem_doc(c, exhaustive, parametric) for c in REGISTRY}
     docs["README.md"] = render_index()
     return docs
 
 
-def write_theorem_docs(directory, exhaustive: dict | None = None) -> list[Path]:
+def write_theorem_docs(directory, exhaustive: dict | None = None, parametric: dict | None = None) -> list[Path]:
     directory = Path(directory)
     directory.mkdir(parents=True, exist_ok=True)
     written = []
-    for name, text in expected_docs(exhaustive).items():
+    for name, text in expected_docs(exhaustive, parametric).items():
         path = directory / name
         if not path.exists() or path.read_text() != text:
             path.write_text(text)

@@ -391,6 +391,8 @@ def holds_at(tree, point, tolerance=0):
         return np.full(np.shape(next(iter(point.values()))), tree["const"]) if point else tree["const"]
     if "and" in tree or "or" in tree:
         parts = [holds_at(t, point, tolerance) for t in tree.get("and", tree.get("or"))]
+        if not parts:  # the empty conjunction is true, the empty disjunction false
+            return holds_at({"const": "and" in tree}, point, tolerance)
         out = parts[0]
         for p in parts[1:]:
             out = (out & p) if "and" in tree else (out | p)
