@@ -250,8 +250,31 @@ def proof_counts(verdicts) -> list[tuple[str, int, int, int]]:
     return rows
 
 
-def render_proof_algebra(verdicts) -> str:
-    """``proof-algebra.md``: every inequality step of the appendix proofs, certified or refuted (sympy)."""
+def smt_sentence(verdicts, smt) -> str:
+    """The proof report's sentence on the "SMT (z3)" column: how many steps z3 decides as the certificate
+    search does, and every step where they differ or z3 leaves it undecided (named)."""
+    from .proof_algebra.smt import MISSING
+
+    smt_by_id = {v.step_id: v for v in smt}
+    if all(v.note == MISSING for v in smt_by_id.values()):
+        return ("Column 'SMT (z3)': z3 not installed (the `parametric` extra), so no second opinion was "
+                "computed.")
+    agree = [v.step_id for v in verdicts
+             if v.step_id in smt_by_id and smt_by_id[v.step_id].follows is not None
+             and smt_by_id[v.step_id].follows == v.follows and v.follows is not None]
+    other = [v.step_id for v in verdicts if v.step_id not in agree]
+    text = (f"Column 'SMT (z3)': a second opinion, every step re-decided by the SMT solver z3 (the hypotheses "
+            f"and the negated conclusion, integer symbols as integers, are unsatisfiable: 'follows'; a model, "
+            f"re-checked exactly: 'does not follow'; 'unknown' is never counted as agreement). z3 agrees with "
+            f"the certificate search on {len(agree)} of {len(verdicts)} steps")
+    if other:
+        return text + "; not on " + ", ".join(f"`{i}`" for i in other) + "."
+    return text + "."
+
+
+def render_proof_algebra(verdicts, smt=None) -> str:
+    """``proof-algebra.md``: every inequality step of the appendix proofs, certified or refuted (sympy); with
+    ``smt`` (from :func:`golemm_verify.claims.proof_algebra.decide_all`) also z3's verdict per step."""
     from .proof_algebra import render_markdown
 
     out = ["# The proofs' algebra, step by step", "",
@@ -261,10 +284,13 @@ def render_proof_algebra(verdicts) -> str:
            "(the conclusion's gap is a non-negative combination of the premises' gaps plus a polynomial with "
            "non-negative coefficients in non-negative slack variables); 'does not follow' comes with exact values "
            "satisfying the premises and violating the conclusion. Steps marked `-intended` are the evident "
-           "intended reading of a misprinted step. Arithmetic: exact rationals.", "",
-           "| proof | steps that follow | do not follow | undecided |", "|---|---|---|---|"]
+           "intended reading of a misprinted step. Arithmetic: exact rationals.", ""]
+    if smt is not None:
+        smt = list(smt)
+        out += [smt_sentence(verdicts, smt), ""]
+    out += ["| proof | steps that follow | do not follow | undecided |", "|---|---|---|---|"]
     out += [f"| {t} | {a} | {b} | {c} |" for t, a, b, c in proof_counts(verdicts)]
-    out += ["", render_markdown(verdicts)]
+    out += ["", render_markdown(verdicts, smt=smt)]
     return "\n".join(out) + "\n"
 
 
@@ -418,10 +444,11 @@ def merge_summary(old: str, new: str) -> str:
 
 
 def write_reports(results: list[ClaimResult], directory, proof_verdicts=None, *,
-                  partial: bool = False, exhaustive=None) -> list[WriteAction]:
+                  partial: bool = False, exhaustive=None, proof_smt=None) -> list[WriteAction]:
     """Write ``<claim>.md`` (+ ``.world.json`` and ``.case.json`` for a counterexample) and ``SUMMARY.md``.
 
-    With ``proof_verdicts`` (from :func:`golemm_verify.claims.proof_algebra.check_all`) also ``proof-algebra.md``;
+    With ``proof_verdicts`` (from :func:`golemm_verify.claims.proof_algebra.check_all`) also ``proof-algebra.md``,
+    with z3's column if ``proof_smt`` (from :func:`golemm_verify.claims.proof_algebra.decide_all`) is given;
     ``exhaustive`` (from :func:`load_exhaustive_records`) adds the bounded-exhaustive section to ``SUMMARY.md``.
     ``partial``: only some claims were run; their rows replace those of the existing ``SUMMARY.md``.
     """
@@ -442,7 +469,7 @@ def write_reports(results: list[ClaimResult], directory, proof_verdicts=None, *,
         text = render_claim(r, case_file=case_name, world_file=world_name)
         actions.append(write_file(directory / f"{r.claim.id}.md", text.encode(), directory))
     if proof_verdicts is not None:
-        text = render_proof_algebra(proof_verdicts)
+        text = render_proof_algebra(proof_verdicts, proof_smt)
         actions.append(write_file(directory / "proof-algebra.md", text.encode(), directory))
     summary = render_summary(results, proof_verdicts, exhaustive)
     summary_path = directory / "SUMMARY.md"

@@ -130,13 +130,15 @@ def run(args) -> int:
             progress.update(1)
     progress.close()
     ordered = [results[claim_id] for claim_id in ids]
-    proofs = None
+    proofs = proofs_smt = None
     if not args.claims:
-        from ..claims.proof_algebra import check_all
+        from ..claims.proof_algebra import check_all, decide_all
 
         proofs = check_all()
+        proofs_smt = decide_all()  # z3's second opinion; placeholders saying "z3 not installed" without it
     exhaustive = load_exhaustive_records(Path(args.reports) / EXHAUSTIVE_DIR)
-    for action in write_reports(ordered, args.reports, proofs, partial=bool(args.claims), exhaustive=exhaustive):
+    for action in write_reports(ordered, args.reports, proofs, partial=bool(args.claims), exhaustive=exhaustive,
+                                proof_smt=proofs_smt):
         if action.action == "replaced":
             print(f"replaced {action.path}; the earlier version is kept as {action.superseded}")
     differing = [r for r in ordered if not r.matches_expected]

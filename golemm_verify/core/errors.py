@@ -69,3 +69,15 @@ class NotHomogeneousError(GolemmError):
 
 class SweepStoreError(GolemmError):
     """An experiment sweep cannot run or resume: its results store is foreign, corrupt or another sweep's."""
+
+
+class SolverUnavailableError(GolemmError):
+    """An optional solver is not installed (z3-solver: the ``parametric`` extra, ``pip install .[parametric]``)."""
+
+
+class SmtEncodingError(GolemmError):
+    """A proof step's expression has no exact SMT translation (the witness is the sympy subexpression)."""
+
+
+class SmtModelError(GolemmError):
+    """An SMT model fails its exact re-evaluation: the encoding and the step disagree (the witness is the model)."""

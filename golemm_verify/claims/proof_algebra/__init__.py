@@ -27,7 +27,8 @@ The package is data and one interpreter: :mod:`.symbols` (the symbols, domains a
 shared justifications), :mod:`.step` (the row type), one table of steps per proof
 (:mod:`.thm2`, :mod:`.lem1`, :mod:`.thm5`), :mod:`.checker` (certificate search,
 refutation search, :func:`check_step`; its docstring states the method) and
-:mod:`.render` (the report's table).
+:mod:`.render` (the report's table).  :mod:`.smt` re-decides every step with the SMT solver z3 (optional:
+the ``parametric`` extra) and compares the two deciders step for step.
 
 >>> v = check_step(step_by_id("thm2-i-Pminus-Rmin"))
 >>> v.verdict
@@ -56,6 +57,7 @@ from .checker import (
     timed_check_all,
 )
 from .render import render_markdown
+from .smt import SmtVerdict, StepComparison, compare_all, decide_all, decide_step, disagreements
 from .step import CLAIM_IDS, ProofStep
 from .symbols import *  # noqa: F403 - the symbols and domains as attributes (``pa.Rmin``, ``pa.DOM_T2``)
 
@@ -68,10 +70,16 @@ __all__ = [
     "Certificate",
     "GapCertificate",
     "ProofStep",
+    "SmtVerdict",
+    "StepComparison",
     "StepVerdict",
     "Term",
     "check_all",
     "check_step",
+    "compare_all",
+    "decide_all",
+    "decide_step",
+    "disagreements",
     "relation_gaps",
     "render_markdown",
     "search_counterexample",
