@@ -34,7 +34,6 @@ stays undecided.  No float is ever used.
 
 from __future__ import annotations
 
-import importlib.util
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -115,7 +114,11 @@ class StepComparison:
 
 def z3_available() -> bool:
     """Whether z3-solver can be imported (the ``parametric`` extra)."""
-    return importlib.util.find_spec("z3") is not None
+    try:
+        _z3()
+    except SolverUnavailableError:
+        return False
+    return True
 
 
 def _z3():
@@ -152,15 +155,16 @@ def symbol_facts(symbols) -> tuple:
     ``nonpositive``), as relations; a z3 constant carries only its sort, so these must be stated.
     The symbols of :mod:`.symbols` carry none (their bounds are the domains ``DOM_T2`` and ``DOM_L``)."""
     out = []
-    for s in sorted(symbols, key=str):
+    zero = sp.Integer(0)
+    for s in sorted(symbols, key=str):  # unevaluated: sympy would reduce ``p > 0`` to True for a positive p
         if s.is_positive:
-            out.append(sp.Gt(s, 0))
+            out.append(sp.Gt(s, zero, evaluate=False))
         elif s.is_nonnegative:
-            out.append(sp.Ge(s, 0))
+            out.append(sp.Ge(s, zero, evaluate=False))
         elif s.is_negative:
-            out.append(sp.Lt(s, 0))
+            out.append(sp.Lt(s, zero, evaluate=False))
         elif s.is_nonpositive:
-            out.append(sp.Le(s, 0))
+            out.append(sp.Le(s, zero, evaluate=False))
     return tuple(out)
 
 
