@@ -147,7 +147,7 @@ def test_planted_flipped_sign_changes_the_verdict():
 
 @pytest.mark.slow
 def test_planted_flipped_sign_both_deciders_agree():
-    """The certificate search on the same 89 mutants: it refutes every one, as z3 does (about 6 s idle)."""
+    """The certificate search on the same 89 mutants: it refutes every one, as z3 does (17 s measured, loaded)."""
     for mutant in _flipped_following():
         assert pa.check_step(mutant).verdict == DNF, mutant.id
 
@@ -194,10 +194,10 @@ def _dropped_one(step):
 
 @pytest.mark.slow
 def test_dropped_assumptions_never_contradict():
-    """Every step with each of its assumptions dropped in turn (809 mutants, about 4 CPU minutes): z3 decides
-    every one, and wherever the certificate search decides one too the two verdicts are equal.  (The
-    certificate search leaves some mutants undecided: counterexamples off its grid, or proofs that need a
-    certificate beyond its degree-2 template; z3 decides those as well.)"""
+    """Every step with each of its assumptions dropped in turn (809 mutants; 287 s measured on a shared, loaded
+    2-core machine): z3 decides every one, and wherever the certificate search decides one too the two verdicts
+    are equal.  (The certificate search leaves 74 mutants undecided: counterexamples off its grid, or proofs that
+    need a certificate beyond its degree-2 template; z3 decides those as well.)"""
     contradictions, undecided_by_z3, undecided_by_certificate = [], [], 0
     for step in pa.PROOF_STEPS:
         for mutant in _dropped_one(step):

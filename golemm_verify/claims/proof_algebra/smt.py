@@ -236,18 +236,23 @@ def hypotheses(step: ProofStep) -> tuple:
 
 
 def _degree(e: sp.Basic) -> int:
-    """Total polynomial degree of a term or relation (``Max``/``Min``: of their arguments)."""
+    """Total polynomial degree of a term or relation (of the expanded polynomial; through ``Max``/``Min``,
+    an upper bound read off the expression's structure)."""
     if isinstance(e, (sp.Max, sp.Min, sp.And, sp.Or, sp.Not)):
         return max((_degree(a) for a in e.args), default=0)
     if isinstance(e, sp.core.relational.Relational):
-        return max(_degree(e.lhs), _degree(e.rhs))
+        return _degree(e.lhs - e.rhs) if not e.has(sp.Max, sp.Min) else max(_degree(e.lhs), _degree(e.rhs))
     if isinstance(e, (BooleanTrue, BooleanFalse)) or not e.free_symbols:
         return 0
-    if e.has(sp.Max, sp.Min):
-        if isinstance(e, (sp.Add, sp.Mul)):
-            parts = [_degree(a) for a in e.args]
-            return max(parts) if isinstance(e, sp.Add) else sum(parts)
-    return sp.Poly(e, *sorted(e.free_symbols, key=str)).total_degree()
+    if not e.has(sp.Max, sp.Min):
+        return sp.Poly(e, *sorted(e.free_symbols, key=str)).total_degree()
+    if isinstance(e, sp.Add):
+        return max(_degree(a) for a in e.args)
+    if isinstance(e, sp.Mul):
+        return sum(_degree(a) for a in e.args)
+    if isinstance(e, sp.Pow) and e.exp.is_Integer and e.exp > 0:
+        return int(e.exp) * _degree(e.base)
+    raise SmtEncodingError(f"no polynomial degree for {e!r}", witness=e)
 
 
 def step_logic(step: ProofStep, *, relax_integers: bool = False) -> str:
