@@ -375,3 +375,37 @@ def test_committed_parametric_reports_regenerate_and_agree(store, tmp_path):
     text = (reports / "parametric" / f"{scope}.md").read_text()
     assert text == (REPORTS / "parametric" / f"{scope}.md").read_text()
     assert "DISAGREES" not in text
+
+
+@pytest.mark.parametrize("scope", ["2a-ring-2", "2a-L1-K2-A2-same-cell-or-swap"])
+def test_path_maxima_equal_the_bellman_values_for_every_reward(scope):
+    """With one step reward, the path-maxima tables (PathEncoding) equal Bellman's for every reward vector:
+    z3 proves that no assumption-meeting reward makes any task or world value differ."""
+    from golemm_verify.scopes.parametric.encoding import PathEncoding, encoding_for_dynamics
+
+    for dyn in iter_dynamics(scope):
+        path = encoding_for_dynamics(dyn)
+        assert isinstance(path, PathEncoding)
+        bellman = Encoding(dyn)
+        differ = []
+        for task in (0, 1):
+            (_, vb), (_, vp) = bellman.task_table(task), path.task_table(task)
+            differ += [x != y for x, y in zip(vb, vp, strict=True)]
+            (_, wb), (_, wp) = bellman.wvf_table(task), path.wvf_table(task)
+            differ += [x != y for rb, rp in zip(wb, wp, strict=True) for x, y in zip(rb, rp, strict=True)]
+        s = z3.Solver()
+        s.add(*bellman.assumptions, *bellman.defs, *path.defs, z3.Or(*differ))
+        assert s.check() == z3.unsat, dyn.label
+
+
+def test_path_maxima_need_a_negative_step_reward():
+    """Where Section 2 does not force the one step reward negative (no live cycle) the Bellman encoding is kept:
+    in 1a-L2-K1-A1, next=[1, 2] (live 0 -> live 1 -> goal) leaves r_0_0 free; 1a-L1-K2-A2's next=[0, 1] (one
+    live state whose first action loops) forces it."""
+    from golemm_verify.scopes.parametric.encoding import PathEncoding, encoding_for_dynamics
+
+    free = dynamics("1a-L2-K1-A1", (1, 2))
+    looping = dynamics("1a-L1-K2-A2", (0, 1))
+    assert free.step_names == ("r_0_0",) and looping.step_names == ("r_0_0",)
+    assert type(encoding_for_dynamics(free)) is Encoding
+    assert isinstance(encoding_for_dynamics(looping), PathEncoding)

@@ -22,7 +22,7 @@ from fractions import Fraction
 import numpy as np
 
 from ...claims import Context, get_claim
-from .encoding import Encoding
+from .encoding import Encoding, encoding_for_dynamics
 from .formulas import BOUNDS_FROM_TASK, FORMULAS, NOT_ENCODED, REWARD_FREE
 from .model import ParametricDynamics, ParametricError
 
@@ -95,7 +95,7 @@ def bounds_from(claim_id: str) -> str:
 
 
 def encoding_for(dyn: ParametricDynamics, claim_id: str, penalty_mode: str) -> Encoding:
-    return Encoding(dyn, penalty_mode=penalty_mode, bounds_from=bounds_from(claim_id))
+    return encoding_for_dynamics(dyn, penalty_mode=penalty_mode, bounds_from=bounds_from(claim_id))
 
 
 def _solver(enc: Encoding):
@@ -127,16 +127,22 @@ def decide(dyn: ParametricDynamics, claim_id: str, *, penalty_mode: str = "bound
         return Decision(claim_id, HOLDS, 0, note="no location to check on this dynamics", complete=True)
     s = _solver(enc)
     s.add(*enc.assumptions, *enc.defs)
-    if s.check() != z3.sat:
+    first = s.check()
+    if first == z3.unknown:
+        return Decision(claim_id, UNDECIDED, len(disjuncts), note=f"z3: {s.reason_unknown()}")
+    if first != z3.sat:
         raise ParametricError(f"{claim_id} on {dyn.scope_name} {dyn.label}: Section 2's assumptions and the "
                               "tables' definitions have no model, so no verdict would mean anything")
-    s.add(z3.Or(*[bad for _, bad in disjuncts]))
-    result = s.check()
+    if len(disjuncts) > GROUPED_ABOVE:
+        result, model, s = _decide_grouped(enc, disjuncts)
+    else:
+        s.add(z3.Or(*[bad for _, bad in disjuncts]))
+        result = s.check()
+        model = s.model() if result == z3.sat else None
     if result == z3.unsat:
         return Decision(claim_id, HOLDS, len(disjuncts), complete=True)
     if result != z3.sat:
         return Decision(claim_id, UNDECIDED, len(disjuncts), note=f"z3: {s.reason_unknown()}")
-    model = s.model()
     point = witness_point(enc, model)
     where = next(loc for loc, bad in disjuncts if z3.is_true(model.eval(bad, model_completion=True)))
     if check_replay and _replay(dyn, claim_id, point, penalty_mode, check):
@@ -148,6 +154,46 @@ def decide(dyn: ParametricDynamics, claim_id: str, *, penalty_mode: str = "bound
         decision.regions, decision.complete = failure_regions(dyn, claim_id, penalty_mode=penalty_mode,
                                                               limit=regions)
     return decision
+
+
+#: Above this many locations a claim is decided one joint state at a time (below: one query).
+GROUPED_ABOVE = 2000
+
+
+def _decide_grouped(enc: Encoding, disjuncts: list):
+    """One query per joint state ``s`` of the locations: the assumptions, the definitions the state's
+    locations depend on (their closure over the auxiliary variables) and the state's violations.  Every
+    query unsatisfiable: the claim holds (the union of the queries is the single query); the first
+    satisfiable one gives the witness."""
+    z3 = enc.z3
+    params = {v.get_id() for v in enc.theta.values()}
+    index: dict[int, list[int]] = {}
+    for k, d in enumerate(enc.defs):
+        for v in _variables(z3, d):
+            if v.get_id() not in params:
+                index.setdefault(v.get_id(), []).append(k)
+    groups: dict = {}
+    for loc, bad in disjuncts:
+        groups.setdefault(loc.get("s", -1), []).append(bad)
+    for _, bads in sorted(groups.items()):
+        body = z3.Or(*bads)
+        todo = [v.get_id() for v in _variables(z3, body)]
+        seen, picked = set(), set()
+        while todo:
+            v = todo.pop()
+            if v in seen:
+                continue
+            seen.add(v)
+            for k in index.get(v, ()):
+                if k not in picked:
+                    picked.add(k)
+                    todo.extend(x.get_id() for x in _variables(z3, enc.defs[k]))
+        s = _solver(enc)
+        s.add(*enc.assumptions, *[enc.defs[k] for k in sorted(picked)], body)
+        result = s.check()
+        if result != z3.unsat:
+            return result, (s.model() if result == z3.sat else None), s
+    return z3.unsat, None, s
 
 
 def fmt_point(point: dict) -> str:

@@ -227,3 +227,94 @@ def _zero_tasks(world):
 
     zero = tuple(tuple(0 for _ in g) for g in world.goals)
     return Task(zero, name="M1"), Task(zero, name="M2")
+
+
+# ====================================================================== one step reward: values as path maxima
+class PathEncoding(Encoding):
+    """The tables of a dynamics with **one** step reward ``r`` (the boards, the ``same-cell-or-swap`` rule) as
+    maxima over outcomes, without Bellman's recursion.
+
+    Every path's team reward is ``r N + (terminal rewards of the goals entered)``, ``N`` the number of (live
+    agent, step) pairs on which that agent does not terminate.  Section 2 forces ``r < 0`` here (checked: the
+    assumptions imply it, else :func:`encoding_for_dynamics` keeps the Bellman encoding), so among the paths to
+    one outcome (an all-terminated joint state ``f``) the best is the shortest in ``N``, ``L(s, f)``, an integer
+    of the dynamics alone (Dijkstra).  Hence ``V(s, g) = max_f [r L(s, f) + sum_{i live in s} tau_g(i, f^i)]``
+    with ``tau`` the terminal reward, or the penalty for a goal other than ``g^i``, and
+    ``Q(s, g, a) = R-bar(s, g, a) + V(P(s, a), g)``: the same unique optimal values, with one maximum of a few
+    linear forms per state and goal instead of a disjunction over every joint action.
+    """
+
+    @cached_property
+    def outcome_lengths(self) -> dict[int, dict[int, int]]:
+        """``{s: {f: L(s, f)}}`` over the outcomes ``f`` reachable from ``s``."""
+        import heapq
+
+        w = self.world
+        live = ~w.terminated
+        ends = w.terminates_at >= 0  # (S, A, n)
+        cost = (live[:, None, :] & ~ends).sum(axis=2)  # (S, A)
+        preds: dict[int, list[tuple[int, int]]] = {}
+        for s in range(w.n_states):
+            if w.all_terminated[s]:
+                continue
+            for a in range(w.n_actions):
+                preds.setdefault(int(w.next_state[s, a]), []).append((s, int(cost[s, a])))
+        out: dict[int, dict[int, int]] = {s: {} for s in range(w.n_states)}
+        for f in map(int, np.flatnonzero(w.all_terminated)):
+            dist = {f: 0}
+            heap = [(0, f)]
+            while heap:
+                d, t = heapq.heappop(heap)
+                if d > dist.get(t, d):
+                    continue
+                for s, c in preds.get(t, ()):
+                    if d + c < dist.get(s, 1 << 60):
+                        dist[s] = d + c
+                        heapq.heappush(heap, (d + c, s))
+            for s, d in dist.items():
+                out[s][f] = d
+        return out
+
+    def _table(self, task: int, kind):
+        key = (task, kind)
+        if key in self._tables:
+            return self._tables[key]
+        z3, w = self.z3, self.world
+        r = self.theta[self.dyn.step_names[0]]
+        goals = [None] if kind is None else list(range(w.n_joint_goals))
+        lengths = self.outcome_lengths
+        v = []
+        for s in range(w.n_states):
+            row = []
+            for g in goals:
+                if w.all_terminated[s]:
+                    row.append(z3.RealVal(0))
+                    continue
+                forms = []
+                for f, length in sorted(lengths[s].items()):
+                    parts = [r * length] if length else []
+                    for i in np.flatnonzero(~w.terminated[s]):
+                        k = int(w.goal_index[f, i])
+                        parts.append(self.terminal(task, int(i), k) if g is None or int(w.joint_goals[g, i]) == k
+                                     else self.penalty)
+                    forms.append(_sum(z3, parts))
+                row.append(self.max_of(forms, f"V{task}{'w' if kind else 't'}_"))
+            v.append(row)
+        q = [[[self.reward(task, s, a, g) + v[int(w.next_state[s, a])][gi] for a in range(w.n_actions)]
+              for gi, g in enumerate(goals)] for s in range(w.n_states)]
+        out = ([row[0] for row in q], [row[0] for row in v]) if kind is None else (q, v)
+        self._tables[key] = out
+        return out
+
+
+def encoding_for_dynamics(dyn: ParametricDynamics, **kw) -> Encoding:
+    """:class:`PathEncoding` where the dynamics has one step reward and Section 2 forces it negative, else the
+    Bellman :class:`Encoding`."""
+    if len(dyn.step_names) == 1 and not dyn.pays_fixed_step:
+        enc = PathEncoding(dyn, **kw)
+        z3 = enc.z3
+        s = z3.Solver()
+        s.add(*enc.assumptions, enc.theta[dyn.step_names[0]] >= 0)
+        if s.check() == z3.unsat:
+            return enc
+    return Encoding(dyn, **kw)
