@@ -271,10 +271,11 @@ def test_the_kit_checks_zero_shot_inference_and_names_task_start_and_entries():
     with pytest.raises(AssertionError) as failure:
         assert_zero_shot_optimal(world, weak, task=m1, other_tasks=[m2], atol=1e-9)
     message = str(failure.value)
-    assert "not optimal for 'M2'; task 'M2' loses return from 10 of" in message
+    assert "zero-shot policy FAIL for 1 of 1 task ('M2')" in message
+    assert "task 'M2': zero-shot policy FAIL (10 of 28 live starts lose return)" in message
     # From (3, F), (0, F), M2: V* = (-1 + 4) + (-1 + 0) = 2 (agent 0 RIGHT to cell 0 and WAIT, agent 1 RIGHT
     # to cell 1 and WAIT); the inferred policy sends agent 0 LEFT to cell 2 and into -4: -5 - 1 = -6, lost 8.
-    assert "worst from s=[[3, False], [0, False]]: return -6 instead of V* = 2 (lost 8)" in message
+    assert "worst from s=((3, False), (0, False)): return -6 instead of V* = 2 (lost 8)" in message
     # It came from Q-bar_M1(s, g = ((0, T), (1, T)), LEFT): with penalty 0 ending at cell 2 costs nothing, so
     # theirs is -1 - 1 = -2; exactly, agent 0 must walk back from cell 2 to cell 0: (-1 - 2) + (-1) = -4.
     assert ("at s=((3, False), (0, False)) the inferred policy takes a=('LEFT', 'RIGHT') (Q~ = 2.0, won by "

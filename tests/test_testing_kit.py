@@ -33,7 +33,7 @@ def test_exact_fractions_pass_and_one_wrong_entry_is_named():
     assert assert_matches_oracle(world, exact, task=task).ok
     exact[2, 1] = Fraction(9, 2)
     message = ("Q_M(s, a) of task 'reach-0' differs from the oracle at s=((2, False),), a=('RIGHT',): "
-               "yours 9/2, exact 4 (|error| 0.5); 1 of 12 entries beyond atol=0, rtol=0")
+               "yours 9/2, exact 4 (|error| 0.5); values FAIL (1 of 12 entries beyond the tolerance) at atol=0, rtol=0")
     with pytest.raises(AssertionError, match=re.escape(message)):
         assert_matches_oracle(world, exact, task=task)
 
@@ -41,7 +41,7 @@ def test_exact_fractions_pass_and_one_wrong_entry_is_named():
 def test_float_tolerance():
     world, task = ring1()
     q = np.array(HAND_Q, dtype=float) + 1e-12
-    with pytest.raises(AssertionError, match="beyond atol=0, rtol=0"):
+    with pytest.raises(AssertionError, match="beyond the tolerance.* at atol=0, rtol=0"):
         assert_matches_oracle(world, q, task=task)
     assert_matches_oracle(world, q, task=task, atol=1e-9)
 
@@ -50,8 +50,9 @@ def test_policy_assertion_names_the_worst_start_and_both_values():
     world, task = ring1()
     assert_policy_optimal(world, [2, 0, 1, 0], task=task)
     # RIGHT at (1,F): -1 (to 2,F), RIGHT -1 (to 0,F), WAIT +5 = 3 instead of 4.
-    message = ("the policy loses return for task 'reach-0' from 1 of 3 live starts; worst from s=[[1, False]]: "
-               "return 3 instead of V* = 4 (lost 1); its action there ['RIGHT'] is not optimal ([['LEFT']])")
+    message = ("the policy of task 'reach-0': policy FAIL (1 of 3 live starts lose return); worst from "
+               "s=((1, False),): return 3 instead of V* = 4 (lost 1); its action there ('RIGHT',) is not optimal "
+               "(optimal: ('LEFT',))")
     with pytest.raises(AssertionError, match=re.escape(message)):
         assert_policy_optimal(world, [2, 1, 1, 0], task=task)
 

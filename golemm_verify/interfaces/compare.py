@@ -148,8 +148,9 @@ class PolicyJudgement:
 class ZeroShot:
     """Theorem 5's inference of task ``task`` from their WVF: its value errors and its greedy policy.
 
-    ``origins``: for the first :data:`TEXT_LIMIT` starts that lose return, the
-    entries of their WVF the failure came from (:func:`zero_shot_origin`).
+    ``origins``: for the first :data:`TEXT_LIMIT` starts that lose return and the
+    worst one (:attr:`worst_start`), the entries of their WVF the failure came
+    from (:func:`zero_shot_origin`).
     """
 
     task: str
@@ -160,6 +161,64 @@ class ZeroShot:
     @property
     def ok(self) -> bool:
         return self.values.ok and self.policy.ok
+
+    @property
+    def worst_start(self) -> dict | None:
+        """The start losing the most return (the first such one), always among those :attr:`origins` explain."""
+        return max(self.policy.return_lost, key=lambda e: loss_value(e["lost"]), default=None)
+
+
+def loss_value(value) -> Fraction | float:
+    """A reported loss (an int, a rational string, a float or ``"inf"``) as a number, exactly where it is exact."""
+    if value == "inf":
+        return math.inf
+    return Fraction(value) if isinstance(value, (int, str)) else float(value)
+
+
+#: The three verdicts a task can get (:meth:`Judgement.verdicts`): its values, its own policy (the greedy or
+#: retrieved policy of their table, or the policy they gave) and the policy Theorem 5 infers for it.
+PARTS = ("values", "policy", "zero-shot policy")
+_UNITS = {"values": "entries beyond the tolerance", "policy": "live starts lose return",
+          "zero-shot policy": "live starts lose return"}
+
+
+@dataclass(frozen=True)
+class PartVerdict:
+    """One verdict of one task: ``failed`` of ``of`` (entries beyond the tolerance, or live starts losing return).
+
+    ``part`` is one of :data:`PARTS`; a value verdict says nothing about a policy and the other way round.
+    """
+
+    task: str
+    part: str
+    ok: bool
+    failed: int
+    of: int
+
+    @property
+    def unit(self) -> str:
+        return _UNITS[self.part]
+
+    def text(self) -> str:
+        """``values FAIL (45 of 270 entries beyond the tolerance)``, the words of every report and kit message."""
+        return f"{self.part} {'ok' if self.ok else 'FAIL'} ({self.failed} of {self.of} {self.unit})"
+
+    def to_dict(self) -> dict:
+        return {"task": self.task, "part": self.part, "ok": self.ok, "failed": self.failed, "of": self.of,
+                "unit": self.unit}
+
+
+def part_tally(verdicts, part: str) -> str | None:
+    """``zero-shot policy FAIL for 1 of 6 tasks ('M7')`` (or ``... ok for 6 of 6 tasks``); None when none judged."""
+    judged = [v for v in verdicts if v.part == part]
+    if not judged:
+        return None
+    failed = [v.task for v in judged if not v.ok]
+    tasks = "task" if len(judged) == 1 else "tasks"
+    if not failed:
+        return f"{part} ok for {len(judged)} of {len(judged)} {tasks}"
+    names = ", ".join(repr(t) for t in failed[:TEXT_LIMIT]) + (", ..." if len(failed) > TEXT_LIMIT else "")
+    return f"{part} FAIL for {len(failed)} of {len(judged)} {tasks} ({names})"
 
 
 @dataclass(frozen=True)
@@ -182,8 +241,33 @@ class Judgement:
 
     @property
     def ok(self) -> bool:
-        parts = [self.values] if self.values is not None else []
-        return all(p.ok for p in [*parts, *self.policies, *self.zero_shot])
+        return all(v.ok for v in self.verdicts())
+
+    def verdicts(self) -> list[PartVerdict]:
+        """Every verdict, per task: ``values``, ``policy`` (the answered task), ``zero-shot policy`` (the others)."""
+        out = []
+        if self.values is not None:
+            out.append(_value_verdict(self.task, self.values))
+        out += [PartVerdict(p.task, "policy", p.ok, len(p.return_lost), p.starts) for p in self.policies]
+        for z in self.zero_shot:
+            out += [_value_verdict(z.task, z.values),
+                    PartVerdict(z.task, "zero-shot policy", z.policy.ok, len(z.policy.return_lost), z.policy.starts)]
+        return out
+
+    def tally(self) -> dict:
+        """Per part of :data:`PARTS` judged: the tasks that fail it and how many tasks were judged on it."""
+        verdicts = self.verdicts()
+        out = {}
+        for part in PARTS:
+            judged = [v for v in verdicts if v.part == part]
+            if judged:
+                out[part] = {"failed": [v.task for v in judged if not v.ok], "tasks": len(judged),
+                             "text": part_tally(verdicts, part)}
+        return out
+
+
+def _value_verdict(task: str, v: ValueComparison) -> PartVerdict:
+    return PartVerdict(task, "values", v.ok, v.beyond, v.compared)
 
 
 # ====================================================================== exact policy evaluation
@@ -509,8 +593,11 @@ def judge(world: World, task: Task, answer: Answer, *, penalty=None, other_tasks
             policy = judge_task_policy(other_solution, greedy(inferred), tolerance,
                                        source="greedy policy of the zero-shot Q~ (Theorem 5, proof's form)")
             table = zero_shot_table(world, task, other, answer.values) if policy.return_lost else None
+            explained = policy.return_lost[:TEXT_LIMIT]
+            worst = max(policy.return_lost, key=lambda e: loss_value(e["lost"]), default=None)
+            explained += [] if worst is None or worst in explained else [worst]
             origins = tuple(zero_shot_origin(solution, other_solution, answer.values, goals, e["index"], table=table)
-                            for e in policy.return_lost[:TEXT_LIMIT])
+                            for e in explained)
             zero_shot.append(ZeroShot(
                 other.name,
                 compare_values(world, "q", inferred, other_solution.q, tolerance,
@@ -576,6 +663,8 @@ def judgement_to_dict(j: Judgement) -> dict:
         "policies": [policy_dict(p) for p in j.policies],
         "zero_shot": [{"task": z.task, "values": value_dict(z.values), "policy": policy_dict(z.policy),
                        "origins": list(z.origins), "ok": z.ok} for z in j.zero_shot],
+        "verdicts": [v.to_dict() for v in j.verdicts()],
+        "tally": j.tally(),
         "verdict": "pass" if j.ok else "fail",
     }
 
@@ -594,9 +683,8 @@ def _show(label) -> str:
     return repr(label) if isinstance(label, str) else str(label)
 
 
-def _values_text(v: ValueComparison, indent: str = "  ") -> list[str]:
-    status = "ok" if v.ok else "FAIL"
-    lines = [f"{indent}values {status}: {v.beyond} of {v.compared} entries beyond the tolerance"]
+def _values_text(v: ValueComparison, task: str, indent: str = "  ", *, head: bool = True) -> list[str]:
+    lines = [f"{indent}{_value_verdict(task, v).text()}"] if head else []
     if v.compared and v.max_error == 0:
         lines.append(f"{indent}  max |error| 0")
     elif v.compared:
@@ -605,21 +693,33 @@ def _values_text(v: ValueComparison, indent: str = "  ") -> list[str]:
                      f"(theirs {w['theirs']}, exact {w['exact']})")
         lines.append(f"{indent}  mean |error| {v.mean_error:.6g}")
     if not v.ok:
-        lines.append(f"{indent}  by kind of entry: count, beyond the tolerance, max |error|, mean |error|")
-        for row in v.breakdown:
-            if row["count"]:
-                lines.append(f"{indent}    {row['kind']:<44} {row['count']:>8} {row['beyond_tolerance']:>8} "
-                             f"{row['max_abs_error']:>10.4g} {row['mean_abs_error']:>10.4g}")
+        lines += _breakdown_text(v.breakdown, indent + "  ")
     if v.note:
         lines.append(f"{indent}  note: {v.note}")
     return lines
 
 
-def _policy_text(p: PolicyJudgement, indent: str = "  ") -> list[str]:
-    status = "ok" if p.ok else "FAIL"
-    lines = [f"{indent}policy {status} ({p.source}, task {p.task!r}): "
-             f"{len(p.not_optimal)} of {p.starts} live starts take a non-optimal action, "
-             f"return lost from {len(p.return_lost)}"]
+def _breakdown_text(rows, indent: str) -> list[str]:
+    """The breakdown table, its columns aligned to the longest kind of entry."""
+    rows = [r for r in rows if r["count"]]
+    if not rows:
+        return []
+    width = max(len(r["kind"]) for r in rows)
+    header = ("kind of entry", "count", "beyond", "max |error|", "mean |error|")
+    cells = [(r["kind"], str(r["count"]), str(r["beyond_tolerance"]), f"{r['max_abs_error']:.4g}",
+              f"{r['mean_abs_error']:.4g}") for r in rows]
+    widths = [max(width, len(header[0]))] + [max(len(header[k]), *(len(c[k]) for c in cells)) for k in range(1, 5)]
+    out = []
+    for row in [header, *cells]:
+        out.append(indent + "  ".join([row[0].ljust(widths[0])] + [row[k].rjust(widths[k]) for k in range(1, 5)]))
+    return out
+
+
+def _policy_text(p: PolicyJudgement, part: str, indent: str = "  ", *, head: bool = True) -> list[str]:
+    verdict = PartVerdict(p.task, part, p.ok, len(p.return_lost), p.starts)
+    lines = [f"{indent}{verdict.text()}: {p.source}, task {p.task!r}; {len(p.not_optimal)} of {p.starts} live "
+             "starts take a non-optimal action"] if head else \
+        [f"{indent}  {p.source}; {len(p.not_optimal)} of {p.starts} live starts take a non-optimal action"]
     for e in p.not_optimal[:TEXT_LIMIT]:
         lines.append(f"{indent}  {_entry_text(e, ('s', 'g'))}: their action {_show(e['action'])} loses "
                      f"{e['one_step_loss']} at once; optimal {', '.join(_show(a) for a in e['optimal_actions'])}")
@@ -667,24 +767,28 @@ def render_text(j: Judgement) -> str:
         lines += _subset_text(j.goal_subset)
     lines += [f"warning: {w}" for w in j.warnings] + [""]
     if j.values is not None:
-        lines += _values_text(j.values)
+        lines += _values_text(j.values, j.task)
     for p in j.policies:
-        lines += _policy_text(p)
+        lines += _policy_text(p, "policy")
     if j.zero_shot:
         lines.append("  zero-shot inference (Theorem 5 as its proof uses it: "
                      "+ (R_hat_M2 - R_hat_M1) 1[s^i not in G^i])")
         for z in j.zero_shot:
-            lines.append(f"    task {z.task!r}: {'optimal' if z.ok else 'NOT optimal'}")
-            lines += _values_text(z.values, indent="      ")
-            lines += _policy_text(z.policy, indent="      ")
-            lines += [f"      came from: {describe_origin(o)}" for o in z.origins]
-    lines += ["", f"verdict: {'PASS' if j.ok else 'FAIL'}"]
+            policy = PartVerdict(z.task, "zero-shot policy", z.policy.ok, len(z.policy.return_lost), z.policy.starts)
+            lines.append(f"    task {z.task!r}: {_value_verdict(z.task, z.values).text()}; {policy.text()}")
+            lines += _values_text(z.values, z.task, indent="      ", head=False)
+            lines += _policy_text(z.policy, "zero-shot policy", indent="      ", head=False)
+            lines += [f"        came from: {describe_origin(o)}" for o in z.origins]
+    tally = [t["text"] for t in j.tally().values()]
+    lines += ["", f"verdicts   {'; '.join(tally)}", f"verdict: {'PASS' if j.ok else 'FAIL'}"]
     return "\n".join(lines) + "\n"
 
 
 __all__ = [
     "POLICY_KINDS",
+    "PARTS",
     "Judgement",
+    "PartVerdict",
     "PolicyJudgement",
     "Tolerance",
     "ValueComparison",
@@ -698,6 +802,7 @@ __all__ = [
     "judge_task_policy",
     "judge_wvf_policy",
     "judgement_to_dict",
+    "part_tally",
     "render_text",
     "zero_shot_values",
 ]

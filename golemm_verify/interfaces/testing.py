@@ -14,8 +14,14 @@ value tables, as floats or exact Fractions, in our index order (or give
 entry by its labels and both values.  :func:`assert_policy_optimal` takes a
 deterministic policy ``pi[s]`` (S,) or joint world policy ``pi-bar[s, g]``
 (S, G), evaluates it exactly and fails naming the start that loses the most
-return, with ``V*`` and the policy's return there.  Both return the
-:class:`~golemm_verify.interfaces.compare.Judgement` when they pass.
+return, with ``V*`` and the policy's return there; :func:`assert_zero_shot_optimal`
+judges the policies Theorem 5 infers from a WVF for other tasks.  Each returns the
+:class:`~golemm_verify.interfaces.compare.Judgement` when it passes; a failure is an
+:class:`OracleMismatch` (an :class:`AssertionError`) carrying it as ``.judgement``,
+and with ``raise_on_failure=False`` the failing judgement is returned instead (as
+:func:`golemm_verify.interfaces.compare.judge` does, the non-raising API).  Every
+message uses the report's words: per task ``values``, ``policy`` and ``zero-shot
+policy``, each ``ok`` or ``FAIL`` with its own count.
 
 The Hypothesis strategies of :mod:`golemm_verify.instances.strategies` are re-exported:
 :func:`worlds`, :func:`tasks`, :func:`task_pairs`, :func:`instances`,
@@ -25,9 +31,6 @@ also loads the fixtures of :mod:`golemm_verify.interfaces.pytest_plugin` (the pa
 
 from __future__ import annotations
 
-import math
-from fractions import Fraction
-
 import numpy as np
 
 from ..core.diameter import default_penalty
@@ -35,9 +38,10 @@ from ..core.errors import GolemmError
 from ..core.world import Task, World
 from ..files.answers import WVF_KINDS, Axes, IndexMap, answer_from_array
 from ..instances.strategies import grid_worlds, instances, ring_worlds, task_pairs, tasks, worlds
-from .compare import Judgement, Tolerance, describe_origin, judge
+from .compare import Judgement, Tolerance, _show, describe_origin, judge, loss_value, part_tally
 
 __all__ = [
+    "OracleMismatch",
     "assert_matches_oracle",
     "assert_policy_optimal",
     "assert_zero_shot_optimal",
@@ -52,6 +56,22 @@ __all__ = [
 _NAMES = {"q": "Q_M(s, a)", "v": "V_M(s)", "wvf": "Q-bar_M(s, g, a)", "wvf_v": "V-bar_M(s, g)"}
 
 
+class OracleMismatch(AssertionError):
+    """The AssertionError every kit assertion raises; ``.judgement`` is the full
+    :class:`~golemm_verify.interfaces.compare.Judgement` (the same object ``raise_on_failure=False`` returns)."""
+
+    def __init__(self, message: str, judgement: Judgement):
+        super().__init__(message)
+        self.judgement = judgement
+
+
+def _settle(j: Judgement, failed: bool, message, raise_on_failure: bool) -> Judgement:
+    """Return the judgement, or raise :class:`OracleMismatch` carrying it when ``failed`` and asked to."""
+    if failed and raise_on_failure:
+        raise OracleMismatch(message(), j)
+    return j
+
+
 def _tolerance(atol, rtol) -> Tolerance:
     return Tolerance(atol=atol, rtol=rtol)
 
@@ -62,20 +82,17 @@ def _penalty(world: World, task: Task, kind: str, penalty):
     return default_penalty(world, task) if penalty is None else penalty
 
 
-def _loss(value) -> Fraction | float:
-    """A reported loss (an int, a rational string, a float or ``"inf"``) as a number, exactly where it is exact."""
-    if value == "inf":
-        return math.inf
-    return Fraction(value) if isinstance(value, (int, str)) else float(value)
-
-
 def assert_matches_oracle(world: World, values, *, task: Task, penalty=None, atol=0, rtol=0,
-                          kind: str | None = None, index_map: IndexMap | None = None) -> Judgement:
+                          kind: str | None = None, index_map: IndexMap | None = None,
+                          raise_on_failure: bool = True) -> Judgement:
     """Assert ``|values - exact| <= atol + rtol |exact|`` everywhere (exactly, for Fractions with zero tolerance).
 
     ``values`` is ``Q_M`` (S, A) or ``Q-bar_M`` (S, G, A) (or a ``V`` table with
     ``kind``); a WVF is judged against ``solve_wvf`` with ``penalty`` (default: the
     bound of Definition 1 over ``world`` and ``task``, ``D`` = live joint states).
+    Returns the :class:`~golemm_verify.interfaces.compare.Judgement`; on a failure
+    raises :class:`OracleMismatch` (an AssertionError, the judgement as
+    ``.judgement``), or with ``raise_on_failure=False`` returns the failing judgement.
     """
     values = np.asarray(values)
     if kind is None and values.ndim == 3:
@@ -88,28 +105,32 @@ def assert_matches_oracle(world: World, values, *, task: Task, penalty=None, ato
     j = judge(world, task, answer, penalty=_penalty(world, task, answer.kind, penalty),
               tolerance=_tolerance(atol, rtol))
     v = j.values
-    if not v.ok:
+
+    def message() -> str:
         w = v.worst
         where = Axes(world).describe(answer.kind, tuple(w["indices"]))
-        raise AssertionError(
-            f"{_NAMES[answer.kind]} of task {task.name!r} differs from the oracle at {where}: yours {w['theirs']}, "
-            f"exact {w['exact']} (|error| {v.max_error:.6g}); {v.beyond} of {v.compared} entries beyond "
-            f"atol={atol}, rtol={rtol}"
-        )
-    return j
+        text = (f"{_NAMES[answer.kind]} of task {task.name!r} differs from the oracle at {where}: yours "
+                f"{w['theirs']}, exact {w['exact']} (|error| {v.max_error:.6g}); "
+                f"{j.verdicts()[0].text()} at atol={atol}, rtol={rtol}")
+        return text + (f"; note: {v.note}" if v.note else "")
+
+    return _settle(j, not v.ok, message, raise_on_failure)
 
 
 def assert_zero_shot_optimal(world: World, wvf, *, task: Task, other_tasks, penalty=None, atol=0, rtol=0,
-                             index_map: IndexMap | None = None) -> Judgement:
+                             index_map: IndexMap | None = None, raise_on_failure: bool = True) -> Judgement:
     """Assert that the policy inferred by Theorem 5 from the WVF ``wvf`` of ``task`` is optimal for every other task.
 
     ``wvf`` is ``Q-bar_M1(s, g, a)`` (S, G, A) (or fewer goals with an
     ``index_map`` declaring a goal subset); for each task ``M2`` of
     ``other_tasks`` the greedy policy of ``Q~_M2(s, a) = max_g {Q-bar_M1(s, g, a) +
     sum_i (R_hat_M2^i - R_hat_M1^i)(g^i) 1[s^i not in G^i]}`` must lose no
-    return from any live start.  ``penalty`` defaults to Definition 1's bound
-    over ``world``, ``task`` and ``other_tasks``.  The failure names the task,
-    the start and the entries of ``wvf`` it came from.
+    return from any live start (the ``zero-shot policy`` verdict; the inferred
+    values are judged too, and reported, but do not fail this assertion).
+    ``penalty`` defaults to Definition 1's bound over ``world``, ``task`` and
+    ``other_tasks``.  The failure names the task, its worst start and the
+    entries of ``wvf`` it came from; it is an :class:`OracleMismatch` carrying
+    the judgement, returned instead with ``raise_on_failure=False``.
     """
     other_tasks = list(other_tasks)
     if not other_tasks:
@@ -118,40 +139,41 @@ def assert_zero_shot_optimal(world: World, wvf, *, task: Task, other_tasks, pena
     penalty = default_penalty(world, task, *other_tasks) if penalty is None else penalty
     j = judge(world, task, answer, penalty=penalty, other_tasks=other_tasks, tolerance=_tolerance(atol, rtol))
     failed = [z for z in j.zero_shot if not z.policy.ok]
-    if failed:
+
+    def message() -> str:
         z = failed[0]
-        worst = max(z.policy.return_lost, key=lambda e: _loss(e["lost"]))
-        origin = next((o for o in z.origins if o["start"] == worst["s"]), z.origins[0])
-        names = ", ".join(repr(f.task) for f in failed)
-        raise AssertionError(
-            f"zero-shot inference (Theorem 5) from the WVF of task {task.name!r} is not optimal for {names}; "
-            f"task {z.task!r} loses return from {len(z.policy.return_lost)} of {z.policy.starts} live starts, "
-            f"worst from s={worst['s']}: return {worst['v_pi']} instead of V* = {worst['v_star']} "
-            f"(lost {worst['lost']}); {describe_origin(origin)}"
-        )
-    return j
+        worst = z.worst_start
+        origin = next(o for o in z.origins if o["start"] == worst["s"])
+        verdict = next(v for v in j.verdicts() if v.task == z.task and v.part == "zero-shot policy")
+        return (f"{part_tally(j.verdicts(), 'zero-shot policy')}, inferred by Theorem 5 from the WVF of task "
+                f"{task.name!r}; task {z.task!r}: {verdict.text()}, worst from s={_show(worst['s'])}: return "
+                f"{worst['v_pi']} instead of V* = {worst['v_star']} (lost {worst['lost']}); {describe_origin(origin)}")
+
+    return _settle(j, bool(failed), message, raise_on_failure)
 
 
 def assert_policy_optimal(world: World, policy, *, task: Task, penalty=None, atol=0, rtol=0,
-                          index_map: IndexMap | None = None) -> Judgement:
+                          index_map: IndexMap | None = None, raise_on_failure: bool = True) -> Judgement:
     """Assert that the deterministic ``policy`` loses no return (beyond the tolerance) from any live start.
 
     ``policy[s]`` (S,) is a joint policy for ``task``; ``policy[s, g]`` (S, G) a
     joint world policy judged against ``V-bar*`` (Definition 3) with ``penalty``.
+    A failure raises :class:`OracleMismatch` (the judgement as ``.judgement``),
+    or with ``raise_on_failure=False`` the failing judgement is returned.
     """
     policy = np.asarray(policy)
     kind = "wvf_policy" if policy.ndim == 2 else "policy"
     answer = answer_from_array(world, policy, kind=kind, index_map=index_map, path="policy", field="policy")
     j = judge(world, task, answer, penalty=_penalty(world, task, kind, penalty), tolerance=_tolerance(atol, rtol))
     p = j.policies[0]
-    if not p.ok:
-        worst = max(p.return_lost, key=lambda e: _loss(e["lost"]))
-        where = f"s={worst['s']}" + (f", g={worst['g']}" if "g" in worst else "")
+
+    def message() -> str:
+        worst = max(p.return_lost, key=lambda e: loss_value(e["lost"]))
+        where = f"s={_show(worst['s'])}" + (f", g={_show(worst['g'])}" if "g" in worst else "")
         bad = next((e for e in p.not_optimal if e["index"] == worst["index"]), None)
-        action = "" if bad is None else f"; its action there {bad['action']} is not optimal ({bad['optimal_actions']})"
-        raise AssertionError(
-            f"the policy loses return for task {task.name!r} from {len(p.return_lost)} of {p.starts} live starts; "
-            f"worst from {where}: return {worst['v_pi']} instead of V* = {worst['v_star']} "
-            f"(lost {worst['lost']}){action}"
-        )
-    return j
+        action = "" if bad is None else (f"; its action there {_show(bad['action'])} is not optimal (optimal: "
+                                         f"{', '.join(_show(a) for a in bad['optimal_actions'])})")
+        return (f"the policy of task {task.name!r}: {j.verdicts()[0].text()}; worst from {where}: return "
+                f"{worst['v_pi']} instead of V* = {worst['v_star']} (lost {worst['lost']}){action}")
+
+    return _settle(j, not p.ok, message, raise_on_failure)
