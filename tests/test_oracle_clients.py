@@ -253,7 +253,8 @@ def test_the_penalty_paying_entries_are_those_a_penalty_moves_and_are_named_as_t
     off_by_one = solve_wvf(world, m1, penalty, arithmetic="float").q - 0.01
     np.save(tmp_path / "theirs.npy", np.where(world.all_terminated[:, None, None], 0, off_by_one))
     status, out, _ = run_cli(capsys, "compare", tmp_path / "world.json", tmp_path / "theirs.npy")
-    assert status == 1 and "likely cause" not in out
+    # One step reward (-0.01) lower everywhere: the goal convention is named, the penalty is not blamed.
+    assert status == 1 and "another penalty" not in out and "goal_convention" in out
 
 
 # ---------------------------------------------------------------------- point 4

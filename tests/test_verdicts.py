@@ -13,10 +13,11 @@ import pytest
 
 from golemm_verify import Task
 from golemm_verify.core.diameter import default_penalty
+from golemm_verify.core.reachability import REACHABILITY_READINGS, entry_kinds
 from golemm_verify.core.solve import solve_task, solve_wvf
-from golemm_verify.core.worlds import ring_world
+from golemm_verify.core.worlds import grid_world, ring_world
 from golemm_verify.files.answers import answer_from_array
-from golemm_verify.interfaces.compare import Judgement, judge, judgement_to_dict, render_text
+from golemm_verify.interfaces.compare import PENALTY_KIND, Judgement, judge, judgement_to_dict, render_text
 from golemm_verify.interfaces.testing import assert_matches_oracle, assert_policy_optimal, assert_zero_shot_optimal
 
 
@@ -115,3 +116,105 @@ def test_the_worst_start_named_is_the_start_explained():
     message = str(failure.value)
     start = re.search(r"worst from s=(.*?): return", message).group(1)
     assert f"start s={start}:" in message, message
+
+
+# ---------------------------------------------------------------------- point 3: diagnoses that test their cause
+def two_agent_grid():
+    """3x2 grid, two agents, goal cells (0, 0) and (2, 1), step -1 per live agent; M1 pays 0 at every goal."""
+    world = grid_world(width=3, height=2, goals=[(0, 0), (2, 1)], n_agents=2, step_reward=-1)
+    m1 = Task.from_rewards(world, [[0, 0], [0, 0]], name="M1")
+    return world, m1, default_penalty(world, m1)
+
+
+def paying_entries(world):
+    return dict(entry_kinds(world, ("s", "g", "a"), readings=REACHABILITY_READINGS))[PENALTY_KIND]
+
+
+def situations():
+    """Tables of M1's WVF on the two-agent grid, each wrong for one cause, by name."""
+    world, m1, penalty = two_agent_grid()
+    exact = solve_wvf(world, m1, penalty, arithmetic="float").q
+    paying = paying_entries(world)
+    live = np.broadcast_to(~world.all_terminated[:, None, None], exact.shape)
+    out = {"another-penalty": solve_wvf(world, m1, penalty - 1000, arithmetic="float").q}
+    # A learner with the very penalty it is judged with, zero-initialised, whose penalty entries have not
+    # converged: -0.6 and the like where the exact value is about -100 (the joint GOL client).
+    slow = exact.copy()
+    slow[paying] = exact[paying] * 0.006
+    out["not-converged"] = slow
+    # A composition whose penalty entries are shifted by +-2.1, alternately (the four-rooms NOT client).
+    shifted = exact.copy()
+    shifted[paying] += 2.1 * np.where(np.arange(int(paying.sum())) % 2, 1.0, -1.0)
+    out["constant-shift"] = shifted
+    out["one-step"] = np.where(live, exact - 1, 0.0)  # every return one step reward lower
+    noisy = exact + np.where(live, np.random.default_rng(0).normal(0, 0.3, exact.shape), 0.0)
+    out[None] = noisy  # noise: no cause fits
+    return world, m1, penalty, out
+
+
+@pytest.mark.parametrize("cause", ["another-penalty", "not-converged", "constant-shift", "one-step", None])
+def test_each_diagnosis_appears_for_its_cause_and_stays_silent_for_the_others(cause):
+    world, m1, penalty, tables = situations()
+    j = judge(world, m1, answer_from_array(world, tables[cause]), penalty=penalty)
+    assert not j.values.ok and j.values.cause == cause, (cause, j.values.note)
+    note = j.values.note or ""
+    assert ("computed with another penalty" in note) == (cause == "another-penalty")
+    assert ("not converged" in note) == (cause == "not-converged")
+    assert ("constant shift" in note) == (cause == "constant-shift")
+    assert ("goal_convention" in note) == (cause == "one-step")
+    if cause == "another-penalty":
+        assert f"R~_min = {penalty - 1000}" in note  # which penalty fits, not just "another"
+    if cause == "constant-shift":
+        assert "+2.1 on 1299 and -2.1 on 1299" in note
+
+
+def test_penalty_entries_that_fit_no_other_penalty_are_stated_as_a_fact_without_blaming_the_penalty():
+    """The joint GOL client's case judged before: only penalty entries off, but not from the initial values either
+    (here lower than exact, with no initial value below them given): no cause is claimed."""
+    world, m1, penalty = two_agent_grid()
+    exact = solve_wvf(world, m1, penalty, arithmetic="float").q
+    paying = paying_entries(world)
+    theirs = exact.copy()
+    theirs[paying] -= np.linspace(1, 50, int(paying.sum()))
+    j = judge(world, m1, answer_from_array(world, theirs), penalty=penalty)
+    assert j.values.cause == "penalty-entries" and "no other penalty fits" in j.values.note
+    assert "likely cause" not in j.values.note
+    # A pessimistic learner (initial value -1000, below every optimum) approaching from below: not converged.
+    j = judge(world, m1, answer_from_array(world, theirs), penalty=penalty, initial=-1000)
+    assert j.values.cause == "not-converged" and "the initial value -1000" in j.values.note
+
+
+def test_a_composition_of_wvfs_each_with_its_own_penalty_is_read_as_the_penalty_shift_it_is():
+    """NOT M = SUP + INF - M from WVFs each computed with Definition 1's bound over its own task: the penalty
+    entries of the composition carry P_sup + P_inf - P_m, one constant, which the note names."""
+    world = grid_world(width=3, height=2, goals=[(0, 0), (2, 1)], n_agents=1, step_reward=-1)
+    task = lambda a, b: Task.from_rewards(world, [[a, b]])  # noqa: E731
+    sup, inf, m, not_m = task(2, 2), task(-2, -2), task(2, -2), task(-2, 2)
+    pen = {t: default_penalty(world, t) for t in (sup, inf, m, not_m)}
+    wvf = {t: solve_wvf(world, t, pen[t], arithmetic="float").q for t in (sup, inf, m)}
+    theirs = wvf[sup] + wvf[inf] - wvf[m]
+    j = judge(world, not_m, answer_from_array(world, theirs), penalty=pen[not_m])
+    effective = pen[sup] + pen[inf] - pen[m]
+    assert effective != pen[not_m] and j.values.cause == "another-penalty"
+    assert f"R~_min = {effective}" in j.values.note and "composition" in j.values.note
+
+
+def test_an_answer_in_the_other_goal_convention_is_named_one_step_off():
+    """The four-rooms client: a WVF of the stay-then-step grid judged on the stay grid (3x3, one agent, goals
+    (0, 0) and (2, 2), step -1): every live entry one step reward lower, 90 of 110 entries beyond."""
+    stay = grid_world(width=3, height=3, goals=[(0, 0), (2, 2)], n_agents=1, step_reward=-1)
+    sts = grid_world(width=3, height=3, goals=[(0, 0), (2, 2)], n_agents=1, step_reward=-1,
+                     goal_convention="stay-then-step")
+    t_stay, t_sts = (Task.from_rewards(w, [[1, 2]], name="M1") for w in (stay, sts))
+    penalty = default_penalty(sts, t_sts)
+    theirs = solve_wvf(sts, t_sts, penalty, arithmetic="float").q
+    rows = [sts.state_index([stay.state_label(s)[0]]) for s in range(stay.n_states)]
+    j = judge(stay, t_stay, answer_from_array(stay, theirs[rows]), penalty=penalty)
+    assert (j.values.beyond, j.values.compared) == (90, 110) and j.values.cause == "one-step"
+    assert "goal_convention='stay'" in j.values.note and "'stay-then-step'" in j.values.note
+    assert "one step reward lower" in j.values.note
+    # The same table judged in its own convention passes.
+    assert judge(sts, t_sts, answer_from_array(sts, theirs), penalty=penalty).ok
+    # The kit's message carries the note.
+    with pytest.raises(AssertionError, match="goal_convention"):
+        assert_matches_oracle(stay, theirs[rows], task=t_stay, penalty=penalty, atol=1e-9)

@@ -42,6 +42,9 @@ def add_parser(subparsers) -> None:
     c.add_argument("--visits", type=Path, default=None, metavar="FILE",
                    help="a learner's update counts per entry (same layout and index map as THEIRS): the value "
                    "errors are also broken down into never-updated and updated entries")
+    c.add_argument("--initial", type=rational_arg, default=None, metavar="VALUE",
+                   help="the learner's initial value (default 0), to test whether entries beyond the tolerance "
+                   "lie between it and their exact values (not converged)")
     c.add_argument("--exact", action="store_true", help="require rational equality (floats by decimal meaning)")
     c.add_argument("--atol", type=float, default=None, help="absolute tolerance (default 1e-9)")
     c.add_argument("--rtol", type=float, default=None, help="relative tolerance (default 1e-9)")
@@ -80,7 +83,8 @@ def run(args) -> int:
             bar.update(1)
 
         judgement = judge(world, task, answer, penalty=penalty, other_tasks=others, tolerance=tolerance,
-                          penalty_bound=bound, penalty_source=source, visits=visits, progress=advance)
+                          penalty_bound=bound, penalty_source=source, visits=visits, progress=advance,
+                          initial=args.initial)
     for warning in judgement.warnings:
         print(f"warning: {warning}", file=sys.stderr)
     text = dumps_judgement(judgement) if args.format == "json" else render_text(judgement)

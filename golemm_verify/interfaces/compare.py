@@ -27,7 +27,7 @@ from __future__ import annotations
 
 import json
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from fractions import Fraction
 from types import SimpleNamespace
 
@@ -116,8 +116,9 @@ class ValueComparison:
     breakdown: tuple = ()
     #: The entries beyond the tolerance, largest error first, at most :data:`BEYOND_LIMIT` of them.
     beyond_entries: tuple = ()
-    #: A likely cause, when every entry beyond the tolerance is of one telling kind.
+    #: A likely cause, stated only after it was tested (:func:`diagnose`); ``cause`` names it (:data:`CAUSES`).
     note: str | None = None
+    cause: str | None = None
 
     @property
     def ok(self) -> bool:
@@ -361,15 +362,173 @@ def compare_values(world: World, kind: str, theirs: np.ndarray, exact: np.ndarra
     where = np.argwhere(beyond)
     order = np.argsort(-error[beyond], kind="stable")[:BEYOND_LIMIT]
     listed = tuple(_entry(axes, kind, tuple(where[k]), theirs, exact, error) for k in order)
-    note = None
-    if kind in ("wvf", "wvf_v") and len(where):
-        paying = dict(kinds)[PENALTY_KIND]
-        if not (beyond & ~paying).any():
-            note = ("every entry beyond the tolerance is one whose exact value pays the penalty R~_min "
-                    "(g not in G_R(s, a) under the joint reading: some live agent must end at another goal than "
-                    "its g^i, Definition 2); the likely cause is that their WVF was computed with another penalty")
     return ValueComparison(kind, n_judged, int(np.count_nonzero(beyond)), float(error.max()), mean, worst_entry,
-                           tuple(breakdown), listed, note)
+                           tuple(breakdown), listed)
+
+
+# ====================================================================== diagnoses
+#: The causes :func:`diagnose` can state, each only after testing it, in the order they are tried.
+CAUSES = ("another-penalty", "one-step", "constant-shift", "not-converged", "penalty-entries")
+
+
+def diagnose(world: World, task: Task, kind: str, theirs: np.ndarray, exact: np.ndarray, tolerance: Tolerance, *,
+             judged: np.ndarray | None = None, penalty=None, initial=None) -> tuple[str | None, str | None]:
+    """``(cause, note)`` for the entries of ``theirs`` beyond the tolerance, or ``(None, None)``.
+
+    Each cause is tested before it is stated, in this order:
+
+    * ``another-penalty`` (WVF kinds): their *whole* table (every judged entry)
+      matches the exact WVF of another penalty ``R~_min`` within the tolerance;
+      the candidates are read off the entries beyond the tolerance (``theirs -
+      exact = k (R~' - R~)`` for ``k`` = 1..n agents paying it) and each is solved;
+    * ``one-step``: every entry beyond the tolerance is off by exactly ``k``
+      step rewards of one sign (``k`` live agents, one step each), and they are
+      at least half of the judged live entries: the other goal convention
+      (``goal_convention``: ``"stay"`` pays a goal on the STAY, ``"stay-then-step"``
+      one step later);
+    * ``constant-shift``: every entry beyond the tolerance is off by one and
+      the same amount ``c`` (or ``+c`` on some and ``-c`` on others), as a
+      composition of WVFs shifts the entries it cannot represent;
+    * ``not-converged``: every entry beyond the tolerance lies between the
+      learner's initial value (``initial``; 0, a zero initialisation, when not
+      given) and its exact value: approached from the initial values, not reached;
+    * ``penalty-entries`` (WVF kinds): every entry beyond the tolerance pays the
+      penalty (:data:`PENALTY_KIND`) but no other penalty fits (a fact, no cause).
+    """
+    if kind not in ("q", "v", "wvf", "wvf_v"):
+        return None, None
+    t, e = _floats(theirs), _floats(exact)
+    allowed = tolerance.allowed(exact) if not tolerance.exact else np.zeros(e.shape)
+    diff = t - e
+    beyond = np.abs(diff) > allowed if not tolerance.exact else _fractions(theirs) != exact
+    if judged is not None:
+        beyond = beyond & judged
+    if not beyond.any():
+        return None, None
+    n_beyond = int(np.count_nonzero(beyond))
+    expand = (slice(None),) + (None,) * (len(KINDS[kind]) - 1)
+    live = np.broadcast_to((~world.all_terminated)[expand], e.shape)
+    if judged is not None:
+        live = live & judged
+    d = diff[beyond]
+    slack = allowed[beyond] + 1e-12 * np.maximum(1.0, np.abs(e[beyond]))
+    tried = []
+    if kind in ("wvf", "wvf_v") and penalty is not None:
+        fit, tried = _other_penalty(world, task, kind, theirs, tolerance, judged, penalty, diff, beyond)
+        if fit is not None:
+            return "another-penalty", (
+                f"every judged entry of their table is within the tolerance of the exact WVF computed with the "
+                f"penalty R~_min = {fit} (judged here with {penalty}): the likely cause is that their WVF was "
+                f"computed with another penalty, R~_min = {fit} (or, for a composition of WVFs, that its penalty "
+                f"entries are shifted by {fit - as_fraction(penalty)} per agent paying it)")
+    step = _one_step(world, kind, d, beyond, slack)
+    if step is not None and n_beyond * 2 >= int(np.count_nonzero(live)):
+        r, sign, ks = step
+        lower = "lower" if sign * r < 0 else "higher"
+        agents = "" if ks == {1} else f" per live agent ({', '.join(str(k) for k in sorted(ks))} agents)"
+        return "one-step", (
+            f"{n_beyond} of the {int(np.count_nonzero(live))} judged live entries, and every entry beyond the "
+            f"tolerance, are one step reward {lower} than exact (theirs - exact = {sign * r:g}{agents}): the "
+            f"likely cause is the other goal convention: {_convention_hint(world, lower)}")
+    c = float(np.abs(d).max())
+    if np.all(np.abs(np.abs(d) - c) <= slack):
+        signs = np.sign(d)
+        kinds = _beyond_kind_words(world, kind, beyond)
+        if (signs > 0).all() or (signs < 0).all():
+            shift = f"theirs - exact = {float(d[0]):+.6g} on all {n_beyond}"
+        else:
+            shift = (f"theirs - exact = +{c:.6g} on {int((signs > 0).sum())} and -{c:.6g} on "
+                     f"{int((signs < 0).sum())}")
+        return "constant-shift", (
+            f"every entry beyond the tolerance is off by the same amount ({shift}{kinds}): a constant shift, not "
+            "noise or non-convergence; a composition of WVFs (NOT's Q_SUP + Q_INF - Q, for one) shifts the entries "
+            "it cannot represent by a constant")
+    start = 0.0 if initial is None else float(initial)
+    low, high = np.minimum(start, e[beyond]) - slack, np.maximum(start, e[beyond]) + slack
+    if np.all((t[beyond] >= low) & (t[beyond] <= high)):
+        where = "0 (a zero initialisation; give the learner's initial value with initial= / --initial)" \
+            if initial is None else f"the initial value {initial}"
+        k = int(np.argmax(np.abs(d)))
+        return "not-converged", (
+            f"every entry beyond the tolerance lies between {where} and its exact value (the farthest: theirs "
+            f"{float(t[beyond][k]):.6g}, exact {float(e[beyond][k]):.6g}): the likely cause is that the learner has "
+            "not converged there, its values approaching the exact ones from the initial values")
+    if kind in ("wvf", "wvf_v"):
+        paying = dict(entry_kinds(world, KINDS[kind], readings=REACHABILITY_READINGS))[PENALTY_KIND]
+        if not (beyond & ~paying).any():
+            fits = f"; no other penalty fits their table (tried {', '.join(str(x) for x in tried)})" if tried else ""
+            return "penalty-entries", (
+                "every entry beyond the tolerance is one whose exact value pays the penalty R~_min (g not in "
+                "G_R(s, a) under the joint reading: some live agent must end at another goal than its g^i, "
+                f"Definition 2){fits}")
+    return None, None
+
+
+def _other_penalty(world, task, kind, theirs, tolerance, judged, penalty, diff, beyond):
+    """The penalty whose exact WVF their whole table matches, read off the entries beyond the tolerance."""
+    penalty = as_fraction(penalty)
+    order = np.argsort(-np.abs(diff[beyond]), kind="stable")
+    picks = {int(order[0]), int(order[-1])}
+    candidates = []
+    for k in picks:
+        for agents in range(1, world.n_agents + 1):
+            shift = Fraction(float(diff[beyond][k]) / agents).limit_denominator(10**6)
+            candidate = penalty + shift
+            if candidate <= 0 and candidate != penalty and candidate not in candidates:
+                candidates.append(candidate)
+    for candidate in candidates[:2 * world.n_agents]:
+        other = solve_wvf(world, task, candidate, arithmetic="exact")
+        table = other.q if kind == "wvf" else other.v
+        if _within(theirs, table, tolerance, judged):
+            return candidate, candidates
+    return None, candidates
+
+
+def _within(theirs, exact, tolerance: Tolerance, judged) -> bool:
+    if theirs.dtype == object or tolerance.exact:
+        ok = np.abs(_fractions(theirs) - exact) == 0 if tolerance.exact else \
+            _floats(np.abs(_fractions(theirs) - exact)) <= tolerance.allowed(exact)
+    else:
+        ok = np.abs(theirs.astype(np.float64) - _floats(exact)) <= tolerance.allowed(exact)
+    return bool(ok.all() if judged is None else ok[judged].all())
+
+
+def _one_step(world: World, kind: str, d: np.ndarray, beyond: np.ndarray, slack: np.ndarray):
+    """``(r, sign, ks)`` when every difference is ``sign * k * r`` for one per-agent step reward ``r``."""
+    live_agents = ~world.terminated  # (S, n)
+    rewards = np.asarray(world.reward_numerator)[live_agents[:, None, :].repeat(world.n_actions, axis=1)]
+    steps = sorted({int(x) for x in np.unique(rewards) if x != 0})
+    if not steps or len(steps) > 4:
+        return None
+    n_live = live_agents.sum(axis=1)[np.nonzero(beyond)[0]]
+    for num in steps:
+        r = num / world.reward_denominator
+        for sign in (1, -1):
+            k = np.rint(d / (sign * r))
+            if np.all((k >= 1) & (k <= np.maximum(n_live, 1)) & (np.abs(d - sign * k * r) <= slack)):
+                return r, sign, {int(x) for x in np.unique(k)}
+    return None
+
+
+def _convention_hint(world: World, lower: str) -> str:
+    """Which goal convention the world has and what the other one would give."""
+    if "goal_convention='stay-then-step'" in world.name:
+        this, other = "stay-then-step", "stay"
+    elif world.name.startswith("grid("):
+        this, other = "stay", "stay-then-step"
+    else:
+        return ("a goal paid one step earlier or later than in this world (grid_world's goal_convention, "
+                "'stay' or 'stay-then-step', is one such choice); build the world in the answer's convention")
+    return (f"this world has goal_convention={this!r}; under {other!r} every return is one step reward "
+            f"{'lower' if other == 'stay-then-step' else 'higher'} (build it with "
+            f"grid_world(goal_convention={other!r}) or --goal-convention {other} to judge the answer in its own)")
+
+
+def _beyond_kind_words(world: World, kind: str, beyond: np.ndarray) -> str:
+    if kind not in ("wvf", "wvf_v"):
+        return ""
+    paying = dict(entry_kinds(world, KINDS[kind], readings=REACHABILITY_READINGS))[PENALTY_KIND]
+    return "; all of them entries that pay the penalty" if not (beyond & ~paying).any() else ""
 
 
 def _entry(axes: Axes, kind: str, index, theirs, exact, error=None) -> dict:
@@ -529,11 +688,17 @@ def goal_subset_report(world: World, goals: np.ndarray) -> dict:
 
 def judge(world: World, task: Task, answer: Answer, *, penalty=None, other_tasks=(),
           tolerance: Tolerance = Tolerance(), penalty_bound=None, penalty_source: str | None = None,
-          visits: np.ndarray | None = None, progress=None) -> Judgement:
+          visits: np.ndarray | None = None, progress=None, initial=None) -> Judgement:
     """Judge ``answer`` (for ``task``) against the exact solution; ``other_tasks`` get zero-shot checks.
 
     ``visits`` (a learner's update counts per entry, the answer's shape in our
     order) adds the kinds "never updated" / "updated" to the value breakdown.
+    ``initial`` is the learner's initial value, used to test non-convergence
+    (:func:`diagnose`; 0 when not given).
+
+    ``judge`` never raises for a wrong answer: it returns the
+    :class:`Judgement` (``.ok``, :meth:`Judgement.verdicts`), the non-raising API
+    behind ``golemm-verify compare`` and the kit's assertions.
     ``progress(step)`` is called after the exact solution and after each
     zero-shot task (``1 + len(other_tasks)`` calls for a WVF, 1 otherwise).
 
@@ -573,6 +738,10 @@ def judge(world: World, task: Task, answer: Answer, *, penalty=None, other_tasks
                                 optimal=solution.optimal_action_mask, visits=visits)
     elif kind in ("v", "wvf_v"):
         values = compare_values(world, kind, answer.values, solution.v, tolerance, judged=judged, visits=visits)
+    if values is not None and not values.ok:
+        cause, note = diagnose(world, task, kind, answer.values, solution.q if kind in ("q", "wvf") else solution.v,
+                               tolerance, judged=judged, penalty=penalty, initial=initial)
+        values = replace(values, cause=cause, note=note)
     if kind == "q":
         policies.append(judge_task_policy(solution, greedy(answer.values), tolerance,
                                           source="greedy policy of their Q (argmax_a Q(s, a))"))
@@ -640,6 +809,7 @@ def judgement_to_dict(j: Judgement) -> dict:
         return {"kind": v.kind, "compared": v.compared, "beyond_tolerance": v.beyond, "max_abs_error": v.max_error,
                 "mean_abs_error": v.mean_error, "worst": v.worst, "by_kind_of_entry": list(v.breakdown),
                 "beyond_listed": list(v.beyond_entries), "beyond_listed_cap": BEYOND_LIMIT, "note": v.note,
+                "cause": v.cause,
                 "ok": v.ok}
 
     def policy_dict(p: PolicyJudgement):
@@ -793,7 +963,9 @@ __all__ = [
     "Tolerance",
     "ValueComparison",
     "ZeroShot",
+    "CAUSES",
     "compare_values",
+    "diagnose",
     "dumps_judgement",
     "evaluate_task_policy",
     "exact_table",
