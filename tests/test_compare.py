@@ -285,7 +285,7 @@ BAD_CASES = [
     ("shape.npy", lambda p: _save(p, np.zeros((4, 2))), {"kind": "q"},
      r"shape\.npy: array: has shape \(4, 2\), a 'q' answer has shape \(4, 3\)"),
     ("ambiguous.npy", lambda p: _save(p, np.zeros(4)), {}, r"ambiguous\.npy: array: a table of shape \(4,\) does not "
-     r"say what it is .*give --kind"),
+     r"say what it is: it fits .v. and .policy. \(S=4, G=1, A=3\); give --kind"),
     ("bool.npy", lambda p: _save(p, np.zeros((4, 3), dtype=bool)), {}, r"bool\.npy: array: has dtype bool"),
     ("complex.npy", lambda p: _save(p, np.zeros((4, 3), dtype=complex)), {}, r"complex\.npy: array: has dtype "
      r"complex128; values must be numbers"),

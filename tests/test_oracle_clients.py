@@ -222,7 +222,9 @@ def test_value_errors_are_broken_down_by_kind_of_entry_and_listed(tmp_path, caps
     assert rows["never updated"]["count"] == wrong and rows["updated"]["beyond_tolerance"] == 0
     assert rows["some agent terminated"]["mean_abs_error"] == pytest.approx(0.25)
     live = int((~world.all_terminated).sum()) * world.n_joint_goals * world.n_actions
-    assert rows["all"]["count"] == live and rows["all-terminated state (value 0)"]["beyond_tolerance"] == 0
+    assert rows["live joint state"]["count"] == live and rows["all-terminated state (value 0)"]["beyond_tolerance"] == 0
+    # The row "all" counts what the header counts: the live entries and the all-terminated ones.
+    assert rows["all"]["count"] == values["compared"] == live + rows["all-terminated state (value 0)"]["count"]
     for reading in ("joint", "individual", "joint-at-next"):
         pair = rows[f"reachable joint goal ({reading} reading)"], rows[f"unreachable joint goal ({reading} reading)"]
         assert pair[0]["count"] + pair[1]["count"] == live

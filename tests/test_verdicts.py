@@ -6,6 +6,7 @@ test their cause; messages in the index map's terms; one label notation.
 
 from __future__ import annotations
 
+import json
 import re
 
 import numpy as np
@@ -16,7 +17,7 @@ from golemm_verify.core.diameter import default_penalty
 from golemm_verify.core.reachability import REACHABILITY_READINGS, entry_kinds
 from golemm_verify.core.solve import solve_task, solve_wvf
 from golemm_verify.core.worlds import grid_world, ring_world
-from golemm_verify.files.answers import answer_from_array
+from golemm_verify.files.answers import AnswerFileError, answer_from_array, load_answer, load_index_map
 from golemm_verify.interfaces.compare import PENALTY_KIND, Judgement, judge, judgement_to_dict, render_text
 from golemm_verify.interfaces.testing import assert_matches_oracle, assert_policy_optimal, assert_zero_shot_optimal
 
@@ -218,3 +219,83 @@ def test_an_answer_in_the_other_goal_convention_is_named_one_step_off():
     # The kit's message carries the note.
     with pytest.raises(AssertionError, match="goal_convention"):
         assert_matches_oracle(stay, theirs[rows], task=t_stay, penalty=penalty, atol=1e-9)
+
+
+# ---------------------------------------------------------------------- point 4: the map's terms
+def write_map(path, world, *, states=None, goals=None):
+    doc = {"format": "golemm-verify/index-map", "version": 1}
+    if states is not None:
+        doc["states"] = [int(s) for s in states]
+    if goals is not None:
+        doc["goals"] = [int(g) for g in goals]
+    path.write_text(json.dumps(doc))
+    return load_index_map(path, world)
+
+
+def test_shape_errors_are_stated_in_the_index_maps_terms(tmp_path):
+    world, m1, penalty = two_agent_grid()  # S = 52 (2 all-terminated), G = 4, A = 25
+    live = np.flatnonzero(~world.all_terminated)
+    kept = [g for g in range(world.n_joint_goals) if len(set(world.joint_goals[g])) == 2]
+    index_map = write_map(tmp_path / "map.json", world, states=live, goals=kept)
+    np.save(tmp_path / "theirs.npy", np.zeros((world.n_states, 2, world.n_actions)))  # every state, not the map's
+    with pytest.raises(AnswerFileError) as failure:
+        load_answer(tmp_path / "theirs.npy", world, index_map=index_map)
+    message = str(failure.value)
+    assert "a table of shape (52, 2, 25) does not say what it is" in message
+    assert "S=50 (the index map " in message and "2 all-terminated of the world's 52 left out" in message
+    assert "G=2 (the index map " in message and "goal subset: 2 of the world's 4 joint goals" in message
+    assert "'wvf' (50, 2, 25)" in message
+    # One agent: the world's own (S, G, A) with a live-only map is named as such.
+    one = grid_world(width=3, height=2, goals=[(0, 0), (2, 1)], n_agents=1, step_reward=-1)
+    one_map = write_map(tmp_path / "one.json", one, states=np.flatnonzero(~one.all_terminated))
+    np.save(tmp_path / "one.npy", np.zeros((one.n_states, one.n_joint_goals, one.n_actions)))
+    with pytest.raises(AnswerFileError, match=r"\(8, 2, 5\) is the world's own 'wvf' shape without the map"):
+        load_answer(tmp_path / "one.npy", one, index_map=one_map)
+    with pytest.raises(AnswerFileError, match=r"has shape \(8, 2, 5\), a 'wvf' answer has shape \(6, 2, 5\) \(S=6 "
+                                              r"\(the index map .*2 all-terminated of the world's 8 left out\)"):
+        load_answer(tmp_path / "one.npy", one, kind="wvf", index_map=one_map)
+
+
+def test_counts_are_of_what_was_sent_and_say_what_was_left_out(tmp_path):
+    """A live-only answer is judged on its own entries; the all-terminated ones it leaves out are named, not
+    counted; the breakdown's row "all" counts what the header counts."""
+    world, m1, penalty = two_agent_grid()
+    live = np.flatnonzero(~world.all_terminated)
+    exact = solve_wvf(world, m1, penalty, arithmetic="float").q
+    index_map = write_map(tmp_path / "map.json", world, states=live)
+    theirs = exact[live].copy()
+    theirs[0, 0, 0] += 1
+    np.save(tmp_path / "theirs.npy", theirs)
+    answer = load_answer(tmp_path / "theirs.npy", world, index_map=index_map)
+    j = judge(world, m1, answer, penalty=penalty)
+    sent = theirs.size  # 50 x 4 x 25 = 5000, not the world's 5200
+    assert j.values.compared == sent == 5000 and j.values.beyond == 1
+    text = render_text(j)
+    assert f"values FAIL (1 of {sent} entries beyond the tolerance)" in text
+    assert ("not judged: 200 entries of 2 all-terminated joint state(s) the answer leaves out (value 0 by "
+            "definition)") in text
+    rows = {r["kind"]: r for r in j.values.breakdown}
+    assert rows["all"]["count"] == sent and rows["all-terminated state (value 0)"]["count"] == 0
+    assert re.search(rf"\n    all\s+{sent}\s+1\s", text)
+    assert judgement_to_dict(j)["values"]["left_out"][0]["entries"] == 200
+    # A full table: the header and "all" count the all-terminated entries too, listed in their own row.
+    full = judge(world, m1, answer_from_array(world, np.where(np.arange(exact.size).reshape(exact.shape) == 0,
+                                                              exact + 1, exact)), penalty=penalty)
+    rows = {r["kind"]: r for r in full.values.breakdown}
+    assert rows["all"]["count"] == full.values.compared == 5200
+    assert rows["live joint state"]["count"] + rows["all-terminated state (value 0)"]["count"] == 5200
+
+
+def test_a_long_answer_leaving_out_all_terminated_states_is_counted_on_its_entries(tmp_path):
+    world, task = ring1()
+    exact = solve_task(world, task).q  # (0,T) is all-terminated: 3 of its entries may be left out
+    rows = ["s,a,value"] + [f"{s},{a},{exact[s, a] + (s == 1 and a == 0)}" for s in range(3) for a in range(3)]
+    (tmp_path / "q.csv").write_text("\n".join(rows) + "\n")
+    j = judge(world, task, load_answer(tmp_path / "q.csv", world))
+    assert (j.values.compared, j.values.beyond) == (9, 1)
+    assert "not judged: 3 entries of 1 all-terminated joint state(s)" in render_text(j)
+
+
+def ring1():
+    world = ring_world(n_agents=1, ring_size=3, goals=((0,),))
+    return world, Task.from_rewards(world, [[5]], name="reach-0")

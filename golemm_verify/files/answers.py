@@ -257,6 +257,9 @@ class Answer:
     #: Our joint goals the answer represents (ascending; None: all).  Entries of the other goals hold 0 and
     #: are never judged.
     goals: np.ndarray | None = None
+    #: Our joint states the answer gives (ascending; None: all).  Only all-terminated states may be left out
+    #: (their values are 0 by definition); their entries hold 0 and are not judged.
+    states: np.ndarray | None = None
 
     @property
     def exact(self) -> bool:
@@ -272,10 +275,16 @@ def answer_from_array(world: World, values, *, kind: str | None = None, index_ma
     return _answer(kind, _checked_dense(arr, kind, axes, index_map, path, field), path, axes, index_map)
 
 
-def _answer(kind: str, values: np.ndarray, path, axes: Axes, index_map) -> Answer:
-    """An Answer in our order, with the goal subset the index map declares (for the kinds with a goal axis)."""
+def _answer(kind: str, values, path, axes: Axes, index_map) -> Answer:
+    """An Answer in our order, with the goal subset the index map declares (for the kinds with a goal axis) and
+    the states it gives (those of the map, or of a long answer's entries; ``values`` is then ``(table, states)``)."""
     goals = goal_subset(index_map, axes.size("g")) if "g" in KINDS[kind] else None
-    return Answer(kind, values, str(path), goals=goals)
+    if isinstance(values, tuple):
+        values, given = values
+    else:
+        given = None if index_map is None or index_map.states is None else np.sort(index_map.states)
+    states = None if given is None or len(given) == axes.size("s") else np.asarray(given, dtype=np.int64)
+    return Answer(kind, values, str(path), goals=goals, states=states)
 
 
 def load_answer(path, world: World, *, kind: str | None = None, index_map: IndexMap | None = None) -> Answer:
@@ -639,9 +648,10 @@ def _from_entries(records, kind: str, axes: Axes, index_map, path) -> np.ndarray
                                 f"example {axes.describe(kind, missing)}")
     filler = 0 if policy else Fraction(0)  # all-terminated states (value 0) and goals outside a declared subset
     ordered = [cells.get(ix, filler) for ix in np.ndindex(*shape)]
+    given = np.array(sorted({key[0] for key in cells}), dtype=np.int64)
     if policy:
-        return np.array(ordered, dtype=np.int64).reshape(shape)
-    return _table_of(ordered, shape, False, path, "entries")
+        return np.array(ordered, dtype=np.int64).reshape(shape), given
+    return _table_of(ordered, shape, False, path, "entries"), given
 
 
 def _required_entries(names, axes: Axes, index_map) -> list[tuple[int, ...]]:
@@ -745,17 +755,54 @@ def _infer_kind(shape: tuple, axes: Axes, kind, path, field: str, index_map=None
     candidates = [k for k in ("q", "wvf", "wvf_v") if _their_shape(k, axes, index_map) == tuple(shape)]
     if len(candidates) == 1 and candidates[0] != "wvf_v":
         return candidates[0]
-    sizes = f"S={axes.size('s')}, G={axes.size('g')}, A={axes.size('a')}"
-    raise _fail(path, field, f"a table of shape {tuple(shape)} does not say what it is ({sizes}); "
+    shapes = ", ".join(f"{k!r} {_their_shape(k, axes, index_map)}" for k in ("q", "wvf", "wvf_v", "v"))
+    fits = [k for k in KINDS if _their_shape(k, axes, index_map) == tuple(shape)]
+    if fits:
+        what = f"it fits {' and '.join(repr(k) for k in fits)} ({_sizes(axes, index_map)})"
+    else:
+        what = f"it fits no kind: {_sizes(axes, index_map)}, so {shapes}"
+    own = [k for k in ("q", "wvf", "wvf_v") if axes.shape(k) == tuple(shape)]
+    if index_map is not None and own and not fits:
+        what += (f"; {tuple(shape)} is the world's own {own[0]!r} shape without the map: the table does not "
+                 "follow the map's order (or the map is not the table's)")
+    raise _fail(path, field, f"a table of shape {tuple(shape)} does not say what it is: {what}; "
                              f"give --kind ({', '.join(KINDS)}) or name the array in a .npz / JSON file")
+
+
+def _sizes(axes: Axes, index_map) -> str:
+    """``S=360 (the index map's states: 12 all-terminated of the world's 372 left out), G=12 (...), A=25``."""
+    return ", ".join(_size_terms(axes, index_map).values())
+
+
+def _size_terms(axes: Axes, index_map) -> dict[str, str]:
+    """Per axis, the size of their axis in the index map's terms."""
+    out = {}
+    for ax in ("s", "g", "a"):
+        ours = axes.size(ax)
+        theirs = ours if index_map is None else index_map.their_size(ax, ours)
+        text = f"{ax.upper()}={theirs}"
+        if index_map is not None and index_map.axis(ax) is not None:
+            source = f"the index map {index_map.path}" if index_map.path else "the index map"
+            if ax == "s" and theirs < ours:
+                text += f" ({source}'s states: {ours - theirs} all-terminated of the world's {ours} left out)"
+            elif ax == "g" and theirs < ours:
+                text += f" ({source}'s goal subset: {theirs} of the world's {ours} joint goals)"
+            else:
+                text += f" ({source}'s order)"
+        out[ax] = text
+    return out
 
 
 def _check_shape(shape: tuple, kind: str, axes: Axes, path, field: str, index_map=None) -> None:
     """``shape`` against a ``kind`` answer's shape in their indices (:func:`_their_shape`)."""
     expected = _their_shape(kind, axes, index_map)
     if tuple(shape) != expected:
-        dims = ", ".join(f"{ax.upper()}={n}" for ax, n in zip(KINDS[kind], expected, strict=True))
-        raise _fail(path, field, f"has shape {tuple(shape)}, a {kind!r} answer has shape {expected} ({dims})")
+        terms = _size_terms(axes, index_map)
+        dims = ", ".join(terms[ax] for ax in KINDS[kind])
+        own = "" if index_map is None or tuple(shape) != axes.shape(kind) else \
+            " (the world's own shape without the map: the table does not follow the map)"
+        raise _fail(path, field, f"has shape {tuple(shape)}, a {kind!r} answer has shape {expected} "
+                                 f"({dims}){own}")
 
 
 def _check_dtype(dtype: np.dtype, kind: str, path, field: str) -> None:

@@ -116,6 +116,8 @@ class ValueComparison:
     breakdown: tuple = ()
     #: The entries beyond the tolerance, largest error first, at most :data:`BEYOND_LIMIT` of them.
     beyond_entries: tuple = ()
+    #: What the answer leaves out and is therefore not judged: ``{"what": ..., "entries": n}`` per part.
+    left_out: tuple = ()
     #: A likely cause, stated only after it was tested (:func:`diagnose`); ``cause`` names it (:data:`CAUSES`).
     note: str | None = None
     cause: str | None = None
@@ -311,6 +313,38 @@ def exact_table(world: World, task: Task, kind: str, *, penalty=None):
     return solve_task(world, task, arithmetic="exact")
 
 
+def given_entries(world: World, kind: str, goals: np.ndarray | None,
+                  states: np.ndarray | None) -> np.ndarray | None:
+    """Bool mask of the entries an answer gives: its goal subset and its states (None: every entry)."""
+    mask = goal_entries(world, kind, goals)
+    if states is None:
+        return mask
+    shape = Axes(world).shape(kind)
+    inside = np.zeros(world.n_states, dtype=bool)
+    inside[states] = True
+    rows = np.broadcast_to(inside[(slice(None),) + (None,) * (len(shape) - 1)], shape)
+    return rows if mask is None else rows & mask
+
+
+def left_out_entries(world: World, kind: str, goals: np.ndarray | None, states: np.ndarray | None) -> tuple:
+    """What an answer of ``kind`` leaves out, in its index map's terms: all-terminated states, goals."""
+    shape = Axes(world).shape(kind)
+    out = []
+    per_state = math.prod(shape[1:])
+    if goals is not None and "g" in KINDS[kind]:
+        per_state = per_state // world.n_joint_goals * len(goals)
+    if states is not None:
+        n = world.n_states - len(states)
+        out.append({"what": f"{n} all-terminated joint state(s) the answer leaves out (value 0 by definition)",
+                    "entries": n * per_state})
+    if goals is not None and "g" in KINDS[kind]:
+        n = world.n_joint_goals - len(goals)
+        kept_states = world.n_states if states is None else len(states)
+        out.append({"what": f"{n} of the {world.n_joint_goals} joint goals outside the declared goal subset",
+                    "entries": kept_states * math.prod(shape[1:]) // world.n_joint_goals * n})
+    return tuple(out)
+
+
 def goal_entries(world: World, kind: str, goals: np.ndarray | None) -> np.ndarray | None:
     """Bool mask of the entries of a ``kind`` table whose joint goal lies in ``goals`` (None: every entry)."""
     if goals is None or "g" not in KINDS[kind]:
@@ -350,6 +384,8 @@ def compare_values(world: World, kind: str, theirs: np.ndarray, exact: np.ndarra
     worst = np.unravel_index(int(np.argmax(error)), error.shape)
     worst_entry = _entry(axes, kind, worst, theirs, exact)
     kinds = entry_kinds(world, KINDS[kind], optimal=optimal, visits=visits, readings=REACHABILITY_READINGS)
+    # "all" counts every judged entry, as the header does: the live ones and the all-terminated ones below.
+    kinds = [("all", np.ones(error.shape, dtype=bool)), ("live joint state", kinds[0][1]), *kinds[1:]]
     kinds.append(("all-terminated state (value 0)", np.broadcast_to(
         world.all_terminated[(slice(None),) + (None,) * (len(KINDS[kind]) - 1)], error.shape)))
     breakdown = []
@@ -731,13 +767,15 @@ def judge(world: World, task: Task, answer: Answer, *, penalty=None, other_tasks
     subset = None if goals is None else goal_subset_report(world, goals)
     if subset is not None and subset["warning"]:
         warnings.append(subset["warning"])
-    judged = goal_entries(world, kind, goals)
+    judged = given_entries(world, kind, goals, answer.states)
     values, policies, zero_shot = None, [], []
     if kind in ("q", "wvf"):
         values = compare_values(world, kind, answer.values, solution.q, tolerance, judged=judged,
                                 optimal=solution.optimal_action_mask, visits=visits)
     elif kind in ("v", "wvf_v"):
         values = compare_values(world, kind, answer.values, solution.v, tolerance, judged=judged, visits=visits)
+    if values is not None:
+        values = replace(values, left_out=left_out_entries(world, kind, goals, answer.states))
     if values is not None and not values.ok:
         cause, note = diagnose(world, task, kind, answer.values, solution.q if kind in ("q", "wvf") else solution.v,
                                tolerance, judged=judged, penalty=penalty, initial=initial)
@@ -808,7 +846,8 @@ def judgement_to_dict(j: Judgement) -> dict:
             return None
         return {"kind": v.kind, "compared": v.compared, "beyond_tolerance": v.beyond, "max_abs_error": v.max_error,
                 "mean_abs_error": v.mean_error, "worst": v.worst, "by_kind_of_entry": list(v.breakdown),
-                "beyond_listed": list(v.beyond_entries), "beyond_listed_cap": BEYOND_LIMIT, "note": v.note,
+                "beyond_listed": list(v.beyond_entries), "beyond_listed_cap": BEYOND_LIMIT,
+                "left_out": list(v.left_out), "note": v.note,
                 "cause": v.cause,
                 "ok": v.ok}
 
@@ -855,6 +894,9 @@ def _show(label) -> str:
 
 def _values_text(v: ValueComparison, task: str, indent: str = "  ", *, head: bool = True) -> list[str]:
     lines = [f"{indent}{_value_verdict(task, v).text()}"] if head else []
+    if v.left_out:
+        parts = "; ".join(f"{e['entries']} entries of {e['what']}" for e in v.left_out)
+        lines.append(f"{indent}  judged: the {v.compared} entries the answer gives; not judged: {parts}")
     if v.compared and v.max_error == 0:
         lines.append(f"{indent}  max |error| 0")
     elif v.compared:
@@ -969,6 +1011,7 @@ __all__ = [
     "dumps_judgement",
     "evaluate_task_policy",
     "exact_table",
+    "given_entries",
     "greedy",
     "judge",
     "judge_task_policy",
