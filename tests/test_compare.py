@@ -159,7 +159,7 @@ def test_report_json_and_text_name_the_worst_entry():
     doc = json.loads(json.dumps(judgement_to_dict(j)))
     assert doc["verdict"] == "fail" and doc["values"]["worst"]["indices"] == [0, 2]
     text = render_text(j)
-    assert "s=((0, False),), a=('WAIT',) (theirs 4.5, exact 5)" in text and text.endswith("verdict: FAIL\n")
+    assert 's=[[0, false]], a=["WAIT"] (theirs 4.5, exact 5)' in text and text.endswith("verdict: FAIL\n")
 
 
 # ---------------------------------------------------------------------- formats and round trips
@@ -291,7 +291,7 @@ BAD_CASES = [
      r"complex128; values must be numbers"),
     ("text.npy", lambda p: _save(p, np.full((4, 3), "x")), {}, r"text\.npy: array: has dtype <U1"),
     ("nan.npy", lambda p: _save(p, np.where(np.eye(4, 3) > 0, np.nan, 0.0)), {},
-     r"nan\.npy: array: the entry s=\(\(0, False\),\), a=\('LEFT',\) \(their index \(0, 0\)\) is NaN"),
+     r"nan\.npy: array: the entry s=\[\[0, false\]\], a=\[\"LEFT\"\] \(their index \(0, 0\)\) is NaN"),
     ("inf.npz", lambda p: np.savez(p, q=np.full((4, 3), -np.inf)), {},
      r"inf\.npz: array 'q': the entry .* is infinite"),
     ("object.npy", lambda p: _save(p, np.array([[Fraction(1)] * 3] * 4, dtype=object), allow_pickle=True), {},
@@ -307,15 +307,15 @@ BAD_CASES = [
     ("binary.csv", lambda p: _save(p.with_suffix(".x.npy"), np.zeros(3)).rename(p), {},
      r"binary\.csv: has the extension \.csv but is a NumPy binary file"),
     ("missing.csv", lambda p: _write_csv(p, ["s", "a", "value"], [[0, 0, 1]]), {},
-     r"missing\.csv: has 1 of the 9 entries of a 'q' answer; missing for example s=\(\(0, False\),\), a=\('RIGHT',\)"),
+     r"missing\.csv: has 1 of the 9 entries of a 'q' answer; missing for example s=\[\[0, false\]\], a=\[\"RIGHT\"\]"),
     ("repeat.csv", lambda p: _write_csv(p, ["s", "a", "value"], [[0, 0, 1], ["[[0, false]]", '["LEFT"]', 2]]), {},
-     r"repeat\.csv: line 3: repeats the entry s=\(\(0, False\),\), a=\('LEFT',\) of line 2"),
+     r"repeat\.csv: line 3: repeats the entry s=\[\[0, false\]\], a=\[\"LEFT\"\] of line 2"),
     ("label.csv", lambda p: _write_csv(p, ["s", "a", "value"], [["[[7, false]]", 0, 1]]), {},
-     r"label\.csv: line 2 s: \[\[7, False\]\] is not a label of the world's joint states"),
+     r"label\.csv: line 2 s: \[\[7, false\]\] is not a label of the world's joint states"),
     ("value.csv", lambda p: _write_csv(p, ["s", "a", "value"], [[0, 0, "abc"]]), {},
      r"value\.csv: line 2 value: 'abc' is not a number"),
     ("nan.csv", lambda p: _write_csv(p, ["s", "a", "value"], [[0, 0, "nan"]]), {},
-     r"nan\.csv: line 2: the entry s=\(\(0, False\),\), a=\('LEFT',\) is NaN"),
+     r"nan\.csv: line 2: the entry s=\[\[0, false\]\], a=\[\"LEFT\"\] is NaN"),
     ("header.csv", lambda p: _write_csv(p, ["state", "action", "q"], [[0, 0, 1]]), {},
      r"header\.csv: header: 'state,action,q' is not a known layout"),
     ("bad.json", lambda p: p.write_text("{not json"), {}, r"bad\.json: is not a JSON file"),
@@ -347,8 +347,8 @@ def test_bad_answers_are_named_errors(tmp_path, name, make, options, message):
 
 MAP_CASES = [
     ({"states": [0, 1, 3]}, r"map\.json: states: names 3 of the world's 4 joint states; missing for example "
-     r"\(\(2, False\),\) \(index 2\); a map must name all live joint states"),  # all-terminated ones may go
-    ({"states": [0, 1, 2, 2]}, r"map\.json: states: entries 2 and 3 both name \(\(2, False\),\) \(index 2\)"),
+     r"\[\[2, false\]\] \(index 2\); a map must name all live joint states"),  # all-terminated ones may go
+    ({"states": [0, 1, 2, 2]}, r"map\.json: states: entries 2 and 3 both name \[\[2, false\]\] \(index 2\)"),
     ({"states": [0, 1, 2, [[0, False]]]}, r"map\.json: states: entries 0 and 3 both name"),
     ({"actions": [0, 1, 5]}, r"map\.json: actions\[2\]: index 5 is outside 0\.\.2"),
     ({"format": "other"}, r"map\.json: format: is 'other', expected 'golemm-verify/index-map'"),

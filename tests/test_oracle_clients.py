@@ -278,11 +278,11 @@ def test_the_kit_checks_zero_shot_inference_and_names_task_start_and_entries():
     assert "task 'M2': zero-shot policy FAIL (10 of 28 live starts lose return)" in message
     # From (3, F), (0, F), M2: V* = (-1 + 4) + (-1 + 0) = 2 (agent 0 RIGHT to cell 0 and WAIT, agent 1 RIGHT
     # to cell 1 and WAIT); the inferred policy sends agent 0 LEFT to cell 2 and into -4: -5 - 1 = -6, lost 8.
-    assert "worst from s=((3, False), (0, False)): return -6 instead of V* = 2 (lost 8)" in message
+    assert "worst from s=[[3, false], [0, false]]: return -6 instead of V* = 2 (lost 8)" in message
     # It came from Q-bar_M1(s, g = ((0, T), (1, T)), LEFT): with penalty 0 ending at cell 2 costs nothing, so
     # theirs is -1 - 1 = -2; exactly, agent 0 must walk back from cell 2 to cell 0: (-1 - 2) + (-1) = -4.
-    assert ("at s=((3, False), (0, False)) the inferred policy takes a=('LEFT', 'RIGHT') (Q~ = 2.0, won by "
-            "g=((0, True), (1, True)): their Q-bar_M1 -2.0, exact -4)") in message
+    assert ('at s=[[3, false], [0, false]] the inferred policy takes a=["LEFT", "RIGHT"] (Q~ = 2.0, won by '
+            'g=[[0, true], [1, true]]: their Q-bar_M1 -2.0, exact -4)') in message
 
 
 # ---------------------------------------------------------------------- point 8

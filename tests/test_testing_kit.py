@@ -32,7 +32,7 @@ def test_exact_fractions_pass_and_one_wrong_entry_is_named():
     exact = np.array([[Fraction(x) for x in row] for row in HAND_Q], dtype=object)
     assert assert_matches_oracle(world, exact, task=task).ok
     exact[2, 1] = Fraction(9, 2)
-    message = ("Q_M(s, a) of task 'reach-0' differs from the oracle at s=((2, False),), a=('RIGHT',): "
+    message = ("Q_M(s, a) of task 'reach-0' differs from the oracle at s=[[2, false]], a=[\"RIGHT\"]: "
                "yours 9/2, exact 4 (|error| 0.5); values FAIL (1 of 12 entries beyond the tolerance) at atol=0, rtol=0")
     with pytest.raises(AssertionError, match=re.escape(message)):
         assert_matches_oracle(world, exact, task=task)
@@ -51,8 +51,8 @@ def test_policy_assertion_names_the_worst_start_and_both_values():
     assert_policy_optimal(world, [2, 0, 1, 0], task=task)
     # RIGHT at (1,F): -1 (to 2,F), RIGHT -1 (to 0,F), WAIT +5 = 3 instead of 4.
     message = ("the policy of task 'reach-0': policy FAIL (1 of 3 live starts lose return); worst from "
-               "s=((1, False),): return 3 instead of V* = 4 (lost 1); its action there ('RIGHT',) is not optimal "
-               "(optimal: ('LEFT',))")
+               "s=[[1, false]]: return 3 instead of V* = 4 (lost 1); its action there [\"RIGHT\"] is not optimal "
+               "(optimal: [\"LEFT\"])")
     with pytest.raises(AssertionError, match=re.escape(message)):
         assert_policy_optimal(world, [2, 1, 1, 0], task=task)
 
@@ -65,7 +65,7 @@ def test_wvf_tables_and_world_policies():
     assert_matches_oracle(world, wvf.q, task=task, atol=1e-9)
     wrong = wvf.q.copy()
     wrong[0, 1, 0] += 1
-    where = r"s=\(\(0, False\), \(0, False\)\), g=\(\(2, True\), \(1, True\)\), a=\('LEFT', 'LEFT'\)"
+    where = r's=\[\[0, false\], \[0, false\]\], g=\[\[2, true\], \[1, true\]\], a=\["LEFT", "LEFT"\]'
     with pytest.raises(AssertionError, match=r"Q-bar_M\(s, g, a\) of task '' differs from the oracle at " + where):
         assert_matches_oracle(world, wrong, task=task, atol=1e-9)
     policy = np.argmax(wvf.optimal_action_mask, axis=2)

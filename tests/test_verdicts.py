@@ -299,3 +299,54 @@ def test_a_long_answer_leaving_out_all_terminated_states_is_counted_on_its_entri
 def ring1():
     world = ring_world(n_agents=1, ring_size=3, goals=((0,),))
     return world, Task.from_rewards(world, [[5]], name="reach-0")
+
+
+# ---------------------------------------------------------------------- point 5: one notation, aligned, abbreviated
+def test_every_message_writes_labels_in_the_documented_json_form(tmp_path):
+    world, m1, others = readme_ring()
+    weak = solve_wvf(world, m1, 0, arithmetic="float").q
+    j = judge(world, m1, answer_from_array(world, weak), penalty=default_penalty(world, m1, *others),
+              other_tasks=others[:1])
+    text = render_text(j)
+    body = text.split("\n", 3)[3]  # past the world's name, which is not a label
+    assert not re.search(r"False|True|\(\(|\('(LEFT|RIGHT|WAIT)", body)
+    assert re.findall(r"\bs=(.)", body) and set(re.findall(r"\bs=(.)", body)) == {"["}
+    assert 's=[[0, false], [0, false]], g=[[2, true], [1, true]], a=["WAIT", "LEFT"]' in text
+    # The kit's messages, and the unknown-label error with its suggestion, in the same notation.
+    for call in (lambda: assert_zero_shot_optimal(world, weak, task=m1, other_tasks=others[:1], atol=1e-9),
+                 lambda: assert_matches_oracle(world, weak, task=m1, atol=1e-9),
+                 lambda: assert_policy_optimal(world, np.zeros(world.n_states, dtype=int), task=m1)):
+        with pytest.raises(AssertionError) as failure:
+            call()
+        assert not re.search(r"False|True|\(\(|\('(LEFT|RIGHT|WAIT)", str(failure.value)), str(failure.value)
+    one, task = ring1()
+    (tmp_path / "q.csv").write_text('s,a,value\n"[[7, false]]",0,1\n')
+    with pytest.raises(AnswerFileError, match=re.escape('[[7, false]] is not a label of the world\'s joint states '
+                                                        '(a label looks like [[0, false]])')):
+        load_answer(tmp_path / "q.csv", one)
+
+
+def test_the_breakdown_table_is_aligned_on_every_row():
+    world, m1, penalty, tables = situations()
+    text = render_text(judge(world, m1, answer_from_array(world, tables["constant-shift"]), penalty=penalty))
+    lines = text.split("\n")
+    top = next(k for k, line in enumerate(lines) if "kind of entry" in line)
+    rows = [lines[top]] + [line for line in lines[top + 1:top + 14]]
+    assert any("(joint-at-next reading)" in r for r in rows) and all(re.search(r"\d$", r) for r in rows[1:])
+    ends = {tuple(m.end() for m in re.finditer(r"\S+(?= |$)", r))[-4:] for r in rows[1:]}
+    assert len(ends) == 1, rows  # every number column ends at one place ...
+    (count, beyond, largest, mean), header = ends.pop(), rows[0]
+    assert header.index("count") + 5 == count and header.index("beyond") + 6 == beyond  # ... the header's
+    assert header.index("max |error|") + 11 == largest and len(header) == mean
+
+
+def test_a_long_world_name_is_abbreviated_in_the_text_and_whole_in_the_json():
+    walls = [(x, y) for x in range(1, 16, 2) for y in range(1, 16, 2)] + [(16, 1)]
+    world = grid_world(width=17, height=17, goals=[(0, 0), (16, 16)], n_agents=1, walls=walls, step_reward=-1)
+    task = Task.from_rewards(world, [[1, 1]], name="M1")
+    assert len(walls) == 65 and len(world.name) > 600
+    j = judge(world, task, answer_from_array(world, solve_task(world, task, arithmetic="float").q))
+    line = next(x for x in render_text(j).split("\n") if x.startswith("world "))
+    assert len(line) < 160 and "walls=[65 items]" in line and "goals=[(0, 0), (16, 16)]" in line
+    assert "--format json has the world's full name" in line
+    assert judgement_to_dict(j)["world"] == world.name

@@ -116,9 +116,18 @@ class Axes:
             self._lookups[axis] = {self.label(axis, k): k for k in range(self.size(axis))}
         return self._lookups[axis]
 
+    def show(self, axis: str, index: int) -> str:
+        """The label of ``index`` in the documented JSON form: ``[[0, false], [1, false]]``, ``["LEFT", "WAIT"]``."""
+        return show_label(self.label(axis, index))
+
     def describe(self, kind: str, index: tuple[int, ...]) -> str:
-        """``s=((0, False), (1, False)), a=('LEFT', 'WAIT')`` for an entry of ``kind`` in our order."""
-        return ", ".join(f"{ax}={self.label(ax, i)}" for ax, i in zip(KINDS[kind], index, strict=True))
+        """``s=[[0, false], [1, false]], a=["LEFT", "WAIT"]`` for an entry of ``kind`` in our order (JSON labels)."""
+        return ", ".join(f"{ax}={self.show(ax, i)}" for ax, i in zip(KINDS[kind], index, strict=True))
+
+
+def show_label(label) -> str:
+    """A label in the one notation of every message and file: JSON (lists for tuples, ``true``/``false``)."""
+    return json.dumps(_jsonable(label), ensure_ascii=False)
 
 
 # ====================================================================== index maps
@@ -191,7 +200,7 @@ def _permutation(entries, axes: Axes, axis: str, path, key: str) -> np.ndarray:
     seen: dict[int, int] = {}
     for k, o in enumerate(ours):
         if o in seen:
-            raise _fail(path, key, f"entries {seen[o]} and {k} both name {axes.label(axis, o)} (index {o}); "
+            raise _fail(path, key, f"entries {seen[o]} and {k} both name {axes.show(axis, o)} (index {o}); "
                                    "a map must name each one once")
         seen[o] = k
     _check_coverage(seen, axes, axis, path, key)
@@ -210,7 +219,7 @@ def _check_coverage(seen, axes: Axes, axis: str, path, key: str) -> None:
     if missing is not None:
         what = "live joint states (only all-terminated ones may be left out)" if axis == "s" else _AXIS_NAMES[axis]
         raise _fail(path, key, f"names {len(seen)} of the world's {n} {_AXIS_NAMES[axis]}; missing for example "
-                               f"{axes.label(axis, missing)} (index {missing}); a map must name all {what}")
+                               f"{axes.show(axis, missing)} (index {missing}); a map must name all {what}")
 
 
 def _resolve(value, axes: Axes, axis: str, path, field: str, index_map: IndexMap | None) -> int:
@@ -231,14 +240,20 @@ def _resolve(value, axes: Axes, axis: str, path, field: str, index_map: IndexMap
             raise _fail(path, field, f"is not a label: {exc}") from None
         if found is None:
             example = axes.label(axis, 0)
-            raise _fail(path, field, f"{value!r} is not a label of the world's {_AXIS_NAMES[axis]} "
-                                     f"(a label looks like {json.dumps(_jsonable(example))})")
+            raise _fail(path, field, f"{show_label(value)} is not a label of the world's {_AXIS_NAMES[axis]} "
+                                     f"(a label looks like {show_label(example)})")
         return int(found)
     raise _fail(path, field, f"{value!r} is neither an integer index nor a label (a JSON list)")
 
 
 def _jsonable(label):
-    return [_jsonable(x) for x in label] if isinstance(label, tuple) else label
+    if isinstance(label, (tuple, list)):
+        return [_jsonable(x) for x in label]
+    if isinstance(label, np.bool_):
+        return bool(label)
+    if isinstance(label, np.integer):
+        return int(label)
+    return label
 
 
 # ====================================================================== answers
@@ -680,7 +695,7 @@ def _check_entry_goals(cells: dict, first_field: dict, names, axes: Axes, index_
     bad = next((key for key in cells if key[k] not in inside), None)
     if bad is not None:
         which = f"the index map {index_map.path}" if index_map.path else "the index map"
-        raise _fail(path, first_field[bad], f"names the joint goal {axes.label('g', bad[k])}, which {which} "
+        raise _fail(path, first_field[bad], f"names the joint goal {axes.show('g', bad[k])}, which {which} "
                                             "leaves out of its goal subset")
 
 

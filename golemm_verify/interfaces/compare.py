@@ -42,7 +42,7 @@ from ..core.reachability import JOINT, REACHABILITY_READINGS, entry_kinds
 from ..core.rewards import task_reward
 from ..core.solve import TaskSolution, WVFSolution, evaluate_wvf_policy, solve_task, solve_wvf
 from ..core.world import Task, World
-from ..files.answers import KINDS, POLICY_KINDS, WVF_KINDS, Answer, Axes
+from ..files.answers import KINDS, POLICY_KINDS, WVF_KINDS, Answer, Axes, show_label
 
 NEG_INF = float("-inf")
 #: Entries listed per section in the text report (the JSON report lists all).
@@ -417,6 +417,8 @@ def diagnose(world: World, task: Task, kind: str, theirs: np.ndarray, exact: np.
       matches the exact WVF of another penalty ``R~_min`` within the tolerance;
       the candidates are read off the entries beyond the tolerance (``theirs -
       exact = k (R~' - R~)`` for ``k`` = 1..n agents paying it) and each is solved;
+    The patterns (all but ``another-penalty``) need at least three entries beyond the tolerance.
+
     * ``one-step``: every entry beyond the tolerance is off by exactly ``k``
       step rewards of one sign (``k`` live agents, one step each), and they are
       at least half of the judged live entries: the other goal convention
@@ -467,7 +469,7 @@ def diagnose(world: World, task: Task, kind: str, theirs: np.ndarray, exact: np.
             f"tolerance, are one step reward {lower} than exact (theirs - exact = {sign * r:g}{agents}): the "
             f"likely cause is the other goal convention: {_convention_hint(world, lower)}")
     c = float(np.abs(d).max())
-    if np.all(np.abs(np.abs(d) - c) <= slack):
+    if n_beyond >= 3 and np.all(np.abs(np.abs(d) - c) <= slack):
         signs = np.sign(d)
         kinds = _beyond_kind_words(world, kind, beyond)
         if (signs > 0).all() or (signs < 0).all():
@@ -481,7 +483,7 @@ def diagnose(world: World, task: Task, kind: str, theirs: np.ndarray, exact: np.
             "it cannot represent by a constant")
     start = 0.0 if initial is None else float(initial)
     low, high = np.minimum(start, e[beyond]) - slack, np.maximum(start, e[beyond]) + slack
-    if np.all((t[beyond] >= low) & (t[beyond] <= high)):
+    if n_beyond >= 3 and np.all((t[beyond] >= low) & (t[beyond] <= high)):
         where = "0 (a zero initialisation; give the learner's initial value with initial= / --initial)" \
             if initial is None else f"the initial value {initial}"
         k = int(np.argmax(np.abs(d)))
@@ -887,9 +889,8 @@ def _entry_text(entry: dict, axes: tuple[str, ...]) -> str:
 
 
 def _show(label) -> str:
-    if isinstance(label, list):
-        return "(" + ", ".join(_show(x) for x in label) + ("," if len(label) == 1 else "") + ")"
-    return repr(label) if isinstance(label, str) else str(label)
+    """A label (a JSON-ready list, or a tuple) in the documented JSON form, as every message writes it."""
+    return show_label(label)
 
 
 def _values_text(v: ValueComparison, task: str, indent: str = "  ", *, head: bool = True) -> list[str]:
@@ -966,9 +967,42 @@ def describe_origin(origin: dict) -> str:
             f"from g={_show(best['g'])}: their Q-bar_M1 {best['theirs']}, exact {best['exact']})")
 
 
+#: Longest world name the text report prints whole; longer ones are abbreviated (the JSON report has it whole).
+WORLD_NAME_LIMIT = 100
+
+
+def abbreviate(name: str, limit: int = WORLD_NAME_LIMIT) -> str:
+    """``name`` itself, or with every long bracketed list shortened to its item count, then cut to ``limit``.
+
+    ``grid(11x11, n=1, goals=[(1, 1), (9, 9)], walls=[(0, 5), ...])`` keeps its goals and becomes
+    ``grid(11x11, n=1, goals=[(1, 1), (9, 9)], walls=[65 items])``.
+    """
+    if len(name) <= limit:
+        return name
+    out, k = [], 0
+    while k < len(name):
+        if name[k] == "[":
+            depth, end, items = 0, k, 1
+            for end in range(k, len(name)):
+                depth += {"[": 1, "(": 1, "]": -1, ")": -1}.get(name[end], 0)
+                items += name[end] == "," and depth == 1
+                if depth == 0:
+                    break
+            group = name[k:end + 1]
+            out.append(group if len(group) <= 40 else f"[{items} items]")
+            k = end + 1
+        else:
+            out.append(name[k])
+            k += 1
+    short = "".join(out)
+    return short if len(short) <= limit else short[:limit - 3] + "..."
+
+
 def render_text(j: Judgement) -> str:
     """The readable report (default of ``golemm-verify compare``)."""
-    lines = [f"golemm-verify compare: {j.answer}", f"world      {j.world}",
+    world = abbreviate(j.world)
+    world += "" if world == j.world else " (abbreviated; --format json has the world's full name)"
+    lines = [f"golemm-verify compare: {j.answer}", f"world      {world}",
              f"task       {j.task!r} (answer kind {j.kind!r}"
              + (f", penalty R~_min = {j.penalty})" if j.penalty is not None else ")"),
              f"tolerance  {j.tolerance.describe()}"]
@@ -1006,6 +1040,7 @@ __all__ = [
     "ValueComparison",
     "ZeroShot",
     "CAUSES",
+    "abbreviate",
     "compare_values",
     "diagnose",
     "dumps_judgement",
