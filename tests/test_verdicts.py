@@ -17,7 +17,7 @@ from golemm_verify.core.diameter import default_penalty
 from golemm_verify.core.reachability import REACHABILITY_READINGS, entry_kinds
 from golemm_verify.core.solve import solve_task, solve_wvf
 from golemm_verify.core.worlds import grid_world, ring_world
-from golemm_verify.files.answers import AnswerFileError, answer_from_array, load_answer, load_index_map
+from golemm_verify.files.answers import AnswerFileError, answer_from_array, load_answer, load_index_map, show_label
 from golemm_verify.interfaces.compare import PENALTY_KIND, Judgement, judge, judgement_to_dict, render_text
 from golemm_verify.interfaces.testing import assert_matches_oracle, assert_policy_optimal, assert_zero_shot_optimal
 
@@ -350,3 +350,27 @@ def test_a_long_world_name_is_abbreviated_in_the_text_and_whole_in_the_json():
     assert len(line) < 160 and "walls=[65 items]" in line and "goals=[(0, 0), (16, 16)]" in line
     assert "--format json has the world's full name" in line
     assert judgement_to_dict(j)["world"] == world.name
+
+
+def test_a_label_csv_missing_whole_joint_goals_without_a_map_hints_at_a_goals_map(tmp_path):
+    """The authors' learner keeps only the joint goals whose cells differ; written as a long CSV by labels with no
+    map, the error says which goals are missing and that a 'goals' map declares a subset; with the map it loads."""
+    world, m1, penalty = two_agent_grid()
+    kept = [g for g in range(world.n_joint_goals) if len(set(world.joint_goals[g])) == 2]
+    exact = solve_wvf(world, m1, penalty, arithmetic="float").q
+    rows = ["s,g,a,value"]
+    for s in np.flatnonzero(~world.all_terminated):
+        for g in kept:
+            for a in range(world.n_actions):
+                label = lambda axis, i: show_label({"s": world.state_label, "g": world.joint_goal_label,  # noqa: E731
+                                                    "a": world.action_label}[axis](int(i))).replace('"', '""')
+                rows.append(f'"{label("s", s)}","{label("g", g)}","{label("a", a)}",{float(exact[s, g, a])!r}')
+    (tmp_path / "theirs.csv").write_text("\n".join(rows) + "\n")
+    with pytest.raises(AnswerFileError) as failure:
+        load_answer(tmp_path / "theirs.csv", world)
+    message = str(failure.value)
+    assert "no entry names 2 of the world's 4 joint goals (e.g. [[0, 0, true], [0, 0, true]])" in message
+    assert "declare it with an index map whose 'goals' lists them" in message
+    index_map = write_map(tmp_path / "map.json", world, goals=kept)
+    answer = load_answer(tmp_path / "theirs.csv", world, index_map=index_map)
+    assert judge(world, m1, answer, penalty=penalty).ok

@@ -660,7 +660,7 @@ def _from_entries(records, kind: str, axes: Axes, index_map, path) -> np.ndarray
     if missing is not None:
         present = sum(1 for ix in required if ix in cells)
         raise _fail(path, None, f"has {present} of the {len(required)} entries of a {kind!r} answer; missing for "
-                                f"example {axes.describe(kind, missing)}")
+                                f"example {axes.describe(kind, missing)}{_goal_hint(cells, names, axes, index_map)}")
     filler = 0 if policy else Fraction(0)  # all-terminated states (value 0) and goals outside a declared subset
     ordered = [cells.get(ix, filler) for ix in np.ndindex(*shape)]
     given = np.array(sorted({key[0] for key in cells}), dtype=np.int64)
@@ -683,6 +683,21 @@ def _required_entries(names, axes: Axes, index_map) -> list[tuple[int, ...]]:
             per_axis.append(np.arange(axes.size(ax)))
     return [tuple(int(i) for i in ix) for ix in np.array(np.meshgrid(*per_axis, indexing="ij")).reshape(
         len(names), -1).T]
+
+
+def _goal_hint(cells: dict, names, axes: Axes, index_map) -> str:
+    """When whole joint goals are missing and no map declares a subset: say that a ``goals`` map would."""
+    if "g" not in names or goal_subset(index_map, axes.size("g")) is not None:
+        return ""
+    k = names.index("g")
+    given = {key[k] for key in cells}
+    absent = [g for g in range(axes.size("g")) if g not in given]
+    if not absent or not given:
+        return ""
+    return (f"; no entry names {len(absent)} of the world's {axes.size('g')} joint goals (e.g. "
+            f"{axes.show('g', absent[0])}): if the answer represents a subset of the joint goals, declare it "
+            "with an index map whose 'goals' lists them (--map, IndexMap(goals=...); docs/file-format.md, "
+            "\"Index map\")")
 
 
 def _check_entry_goals(cells: dict, first_field: dict, names, axes: Axes, index_map, path) -> None:
