@@ -374,3 +374,25 @@ def test_a_label_csv_missing_whole_joint_goals_without_a_map_hints_at_a_goals_ma
     index_map = write_map(tmp_path / "map.json", world, goals=kept)
     answer = load_answer(tmp_path / "theirs.csv", world, index_map=index_map)
     assert judge(world, m1, answer, penalty=penalty).ok
+
+
+def test_compare_takes_the_learners_initial_value_and_reports_the_cause_in_both_formats(tmp_path, capsys):
+    from golemm_verify.cli import main
+    from golemm_verify.files.world_file import save_world
+
+    world, m1, penalty = two_agent_grid()
+    exact = solve_wvf(world, m1, penalty, arithmetic="float").q
+    theirs = exact.copy()
+    paying = paying_entries(world)
+    theirs[paying] -= np.linspace(1, 50, int(paying.sum()))  # below exact, above a pessimistic start of -1000
+    save_world(tmp_path / "world.json", world, [m1])
+    np.save(tmp_path / "theirs.npy", theirs)
+    args = ["compare", str(tmp_path / "world.json"), str(tmp_path / "theirs.npy"), "--penalty", str(penalty),
+            "--no-progress"]
+    assert main(args) == 1
+    assert "not converged" not in capsys.readouterr().out
+    assert main([*args, "--initial", "-1000", "--format", "json"]) == 1
+    values = json.loads(capsys.readouterr().out)["values"]
+    assert values["cause"] == "not-converged" and "the initial value -1000" in values["note"]
+    assert main([*args, "--initial", "-1000"]) == 1
+    assert "note: every entry beyond the tolerance lies between the initial value -1000" in capsys.readouterr().out

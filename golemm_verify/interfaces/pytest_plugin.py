@@ -11,6 +11,10 @@ Use them with :mod:`golemm_verify.interfaces.testing`::
     def test_my_learner(golemm_grid):
         q = my_learner(golemm_grid.world, golemm_grid.tasks[0])
         assert_matches_oracle(golemm_grid.world, q, task=golemm_grid.tasks[0], atol=1e-6)
+
+A failing assertion raises :class:`~golemm_verify.interfaces.testing.OracleMismatch`, an
+``AssertionError`` whose ``.judgement`` is the full judgement; ``raise_on_failure=False`` returns
+it instead (as :func:`golemm_verify.interfaces.compare.judge` always does).
 """
 
 from __future__ import annotations
