@@ -148,16 +148,20 @@ def situations():
     shifted[paying] += 2.1 * np.where(np.arange(int(paying.sum())) % 2, 1.0, -1.0)
     out["constant-shift"] = shifted
     out["one-step"] = np.where(live, exact - 1, 0.0)  # every return one step reward lower
+    # One step lower on half the live entries only (one joint goal's): a constant shift, not a convention.
+    out["constant-shift (one goal)"] = np.where(live & (np.arange(4)[None, :, None] < 2), exact - 1, exact)
     noisy = exact + np.where(live, np.random.default_rng(0).normal(0, 0.3, exact.shape), 0.0)
     out[None] = noisy  # noise: no cause fits
     return world, m1, penalty, out
 
 
-@pytest.mark.parametrize("cause", ["another-penalty", "not-converged", "constant-shift", "one-step", None])
-def test_each_diagnosis_appears_for_its_cause_and_stays_silent_for_the_others(cause):
+@pytest.mark.parametrize("situation", ["another-penalty", "not-converged", "constant-shift", "one-step",
+                                       "constant-shift (one goal)", None])
+def test_each_diagnosis_appears_for_its_cause_and_stays_silent_for_the_others(situation):
     world, m1, penalty, tables = situations()
-    j = judge(world, m1, answer_from_array(world, tables[cause]), penalty=penalty)
-    assert not j.values.ok and j.values.cause == cause, (cause, j.values.note)
+    cause = situation if situation is None else situation.split(" (")[0]
+    j = judge(world, m1, answer_from_array(world, tables[situation]), penalty=penalty)
+    assert not j.values.ok and j.values.cause == cause, (situation, j.values.note)
     note = j.values.note or ""
     assert ("computed with another penalty" in note) == (cause == "another-penalty")
     assert ("not converged" in note) == (cause == "not-converged")
@@ -165,7 +169,7 @@ def test_each_diagnosis_appears_for_its_cause_and_stays_silent_for_the_others(ca
     assert ("goal_convention" in note) == (cause == "one-step")
     if cause == "another-penalty":
         assert f"R~_min = {penalty - 1000}" in note  # which penalty fits, not just "another"
-    if cause == "constant-shift":
+    if situation == "constant-shift":
         assert "+2.1 on 1299 and -2.1 on 1299" in note
 
 
@@ -213,6 +217,7 @@ def test_an_answer_in_the_other_goal_convention_is_named_one_step_off():
     j = judge(stay, t_stay, answer_from_array(stay, theirs[rows]), penalty=penalty)
     assert (j.values.beyond, j.values.compared) == (90, 110) and j.values.cause == "one-step"
     assert "goal_convention='stay'" in j.values.note and "'stay-then-step'" in j.values.note
+    assert "every judged live entry (90 of them) is one step reward lower" in j.values.note
     assert "one step reward lower" in j.values.note
     # The same table judged in its own convention passes.
     assert judge(sts, t_sts, answer_from_array(sts, theirs), penalty=penalty).ok

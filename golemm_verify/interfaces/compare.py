@@ -419,9 +419,9 @@ def diagnose(world: World, task: Task, kind: str, theirs: np.ndarray, exact: np.
       exact = k (R~' - R~)`` for ``k`` = 1..n agents paying it) and each is solved;
     The patterns (all but ``another-penalty``) need at least three entries beyond the tolerance.
 
-    * ``one-step``: every entry beyond the tolerance is off by exactly ``k``
-      step rewards of one sign (``k`` live agents, one step each), and they are
-      at least half of the judged live entries: the other goal convention
+    * ``one-step``: every judged live entry is beyond the tolerance, off by
+      exactly ``k`` step rewards of one sign (``k`` live agents, one step
+      each): the other goal convention
       (``goal_convention``: ``"stay"`` pays a goal on the STAY, ``"stay-then-step"``
       one step later);
     * ``constant-shift``: every entry beyond the tolerance is off by one and
@@ -460,14 +460,14 @@ def diagnose(world: World, task: Task, kind: str, theirs: np.ndarray, exact: np.
                 f"computed with another penalty, R~_min = {fit} (or, for a composition of WVFs, that its penalty "
                 f"entries are shifted by {fit - as_fraction(penalty)} per agent paying it)")
     step = _one_step(world, kind, d, beyond, slack)
-    if step is not None and n_beyond * 2 >= int(np.count_nonzero(live)):
+    if step is not None and live.any() and not (live & ~beyond).any():
         r, sign, ks = step
         lower = "lower" if sign * r < 0 else "higher"
         agents = "" if ks == {1} else f" per live agent ({', '.join(str(k) for k in sorted(ks))} agents)"
         return "one-step", (
-            f"{n_beyond} of the {int(np.count_nonzero(live))} judged live entries, and every entry beyond the "
-            f"tolerance, are one step reward {lower} than exact (theirs - exact = {sign * r:g}{agents}): the "
-            f"likely cause is the other goal convention: {_convention_hint(world, lower)}")
+            f"every judged live entry ({int(np.count_nonzero(live))} of them) is one step reward {lower} than "
+            f"exact (theirs - exact = {sign * r:g}{agents}): the likely cause is the other goal convention: "
+            f"{_convention_hint(world, lower)}")
     c = float(np.abs(d).max())
     if n_beyond >= 3 and np.all(np.abs(np.abs(d) - c) <= slack):
         signs = np.sign(d)
