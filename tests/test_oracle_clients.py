@@ -222,7 +222,9 @@ def test_value_errors_are_broken_down_by_kind_of_entry_and_listed(tmp_path, caps
     assert rows["never updated"]["count"] == wrong and rows["updated"]["beyond_tolerance"] == 0
     assert rows["some agent terminated"]["mean_abs_error"] == pytest.approx(0.25)
     live = int((~world.all_terminated).sum()) * world.n_joint_goals * world.n_actions
-    assert rows["all"]["count"] == live and rows["all-terminated state (value 0)"]["beyond_tolerance"] == 0
+    assert rows["live joint state"]["count"] == live and rows["all-terminated state (value 0)"]["beyond_tolerance"] == 0
+    # The row "all" counts what the header counts: the live entries and the all-terminated ones.
+    assert rows["all"]["count"] == values["compared"] == live + rows["all-terminated state (value 0)"]["count"]
     for reading in ("joint", "individual", "joint-at-next"):
         pair = rows[f"reachable joint goal ({reading} reading)"], rows[f"unreachable joint goal ({reading} reading)"]
         assert pair[0]["count"] + pair[1]["count"] == live
@@ -253,7 +255,8 @@ def test_the_penalty_paying_entries_are_those_a_penalty_moves_and_are_named_as_t
     off_by_one = solve_wvf(world, m1, penalty, arithmetic="float").q - 0.01
     np.save(tmp_path / "theirs.npy", np.where(world.all_terminated[:, None, None], 0, off_by_one))
     status, out, _ = run_cli(capsys, "compare", tmp_path / "world.json", tmp_path / "theirs.npy")
-    assert status == 1 and "likely cause" not in out
+    # One step reward (-0.01) lower everywhere: the goal convention is named, the penalty is not blamed.
+    assert status == 1 and "another penalty" not in out and "goal_convention" in out
 
 
 # ---------------------------------------------------------------------- point 4
@@ -271,14 +274,15 @@ def test_the_kit_checks_zero_shot_inference_and_names_task_start_and_entries():
     with pytest.raises(AssertionError) as failure:
         assert_zero_shot_optimal(world, weak, task=m1, other_tasks=[m2], atol=1e-9)
     message = str(failure.value)
-    assert "not optimal for 'M2'; task 'M2' loses return from 10 of" in message
+    assert "zero-shot policy FAIL for 1 of 1 task ('M2')" in message
+    assert "task 'M2': zero-shot policy FAIL (10 of 28 live starts lose return)" in message
     # From (3, F), (0, F), M2: V* = (-1 + 4) + (-1 + 0) = 2 (agent 0 RIGHT to cell 0 and WAIT, agent 1 RIGHT
     # to cell 1 and WAIT); the inferred policy sends agent 0 LEFT to cell 2 and into -4: -5 - 1 = -6, lost 8.
-    assert "worst from s=[[3, False], [0, False]]: return -6 instead of V* = 2 (lost 8)" in message
+    assert "worst from s=[[3, false], [0, false]]: return -6 instead of V* = 2 (lost 8)" in message
     # It came from Q-bar_M1(s, g = ((0, T), (1, T)), LEFT): with penalty 0 ending at cell 2 costs nothing, so
     # theirs is -1 - 1 = -2; exactly, agent 0 must walk back from cell 2 to cell 0: (-1 - 2) + (-1) = -4.
-    assert ("at s=((3, False), (0, False)) the inferred policy takes a=('LEFT', 'RIGHT') (Q~ = 2.0, won by "
-            "g=((0, True), (1, True)): their Q-bar_M1 -2.0, exact -4)") in message
+    assert ('at s=[[3, false], [0, false]] the inferred policy takes a=["LEFT", "RIGHT"] (Q~ = 2.0, won by '
+            'g=[[0, true], [1, true]]: their Q-bar_M1 -2.0, exact -4)') in message
 
 
 # ---------------------------------------------------------------------- point 8

@@ -27,7 +27,7 @@ from __future__ import annotations
 
 import json
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from fractions import Fraction
 from types import SimpleNamespace
 
@@ -42,7 +42,7 @@ from ..core.reachability import JOINT, REACHABILITY_READINGS, entry_kinds
 from ..core.rewards import task_reward
 from ..core.solve import TaskSolution, WVFSolution, evaluate_wvf_policy, solve_task, solve_wvf
 from ..core.world import Task, World
-from ..files.answers import KINDS, POLICY_KINDS, WVF_KINDS, Answer, Axes
+from ..files.answers import KINDS, POLICY_KINDS, WVF_KINDS, Answer, Axes, show_label
 
 NEG_INF = float("-inf")
 #: Entries listed per section in the text report (the JSON report lists all).
@@ -116,8 +116,11 @@ class ValueComparison:
     breakdown: tuple = ()
     #: The entries beyond the tolerance, largest error first, at most :data:`BEYOND_LIMIT` of them.
     beyond_entries: tuple = ()
-    #: A likely cause, when every entry beyond the tolerance is of one telling kind.
+    #: What the answer leaves out and is therefore not judged: ``{"what": ..., "entries": n}`` per part.
+    left_out: tuple = ()
+    #: A likely cause, stated only after it was tested (:func:`diagnose`); ``cause`` names it (:data:`CAUSES`).
     note: str | None = None
+    cause: str | None = None
 
     @property
     def ok(self) -> bool:
@@ -148,8 +151,9 @@ class PolicyJudgement:
 class ZeroShot:
     """Theorem 5's inference of task ``task`` from their WVF: its value errors and its greedy policy.
 
-    ``origins``: for the first :data:`TEXT_LIMIT` starts that lose return, the
-    entries of their WVF the failure came from (:func:`zero_shot_origin`).
+    ``origins``: for the first :data:`TEXT_LIMIT` starts that lose return and the
+    worst one (:attr:`worst_start`), the entries of their WVF the failure came
+    from (:func:`zero_shot_origin`).
     """
 
     task: str
@@ -160,6 +164,64 @@ class ZeroShot:
     @property
     def ok(self) -> bool:
         return self.values.ok and self.policy.ok
+
+    @property
+    def worst_start(self) -> dict | None:
+        """The start losing the most return (the first such one), always among those :attr:`origins` explain."""
+        return max(self.policy.return_lost, key=lambda e: loss_value(e["lost"]), default=None)
+
+
+def loss_value(value) -> Fraction | float:
+    """A reported loss (an int, a rational string, a float or ``"inf"``) as a number, exactly where it is exact."""
+    if value == "inf":
+        return math.inf
+    return Fraction(value) if isinstance(value, (int, str)) else float(value)
+
+
+#: The three verdicts a task can get (:meth:`Judgement.verdicts`): its values, its own policy (the greedy or
+#: retrieved policy of their table, or the policy they gave) and the policy Theorem 5 infers for it.
+PARTS = ("values", "policy", "zero-shot policy")
+_UNITS = {"values": "entries beyond the tolerance", "policy": "live starts lose return",
+          "zero-shot policy": "live starts lose return"}
+
+
+@dataclass(frozen=True)
+class PartVerdict:
+    """One verdict of one task: ``failed`` of ``of`` (entries beyond the tolerance, or live starts losing return).
+
+    ``part`` is one of :data:`PARTS`; a value verdict says nothing about a policy and the other way round.
+    """
+
+    task: str
+    part: str
+    ok: bool
+    failed: int
+    of: int
+
+    @property
+    def unit(self) -> str:
+        return _UNITS[self.part]
+
+    def text(self) -> str:
+        """``values FAIL (45 of 270 entries beyond the tolerance)``, the words of every report and kit message."""
+        return f"{self.part} {'ok' if self.ok else 'FAIL'} ({self.failed} of {self.of} {self.unit})"
+
+    def to_dict(self) -> dict:
+        return {"task": self.task, "part": self.part, "ok": self.ok, "failed": self.failed, "of": self.of,
+                "unit": self.unit}
+
+
+def part_tally(verdicts, part: str) -> str | None:
+    """``zero-shot policy FAIL for 1 of 6 tasks ('M7')`` (or ``... ok for 6 of 6 tasks``); None when none judged."""
+    judged = [v for v in verdicts if v.part == part]
+    if not judged:
+        return None
+    failed = [v.task for v in judged if not v.ok]
+    tasks = "task" if len(judged) == 1 else "tasks"
+    if not failed:
+        return f"{part} ok for {len(judged)} of {len(judged)} {tasks}"
+    names = ", ".join(repr(t) for t in failed[:TEXT_LIMIT]) + (", ..." if len(failed) > TEXT_LIMIT else "")
+    return f"{part} FAIL for {len(failed)} of {len(judged)} {tasks} ({names})"
 
 
 @dataclass(frozen=True)
@@ -182,8 +244,33 @@ class Judgement:
 
     @property
     def ok(self) -> bool:
-        parts = [self.values] if self.values is not None else []
-        return all(p.ok for p in [*parts, *self.policies, *self.zero_shot])
+        return all(v.ok for v in self.verdicts())
+
+    def verdicts(self) -> list[PartVerdict]:
+        """Every verdict, per task: ``values``, ``policy`` (the answered task), ``zero-shot policy`` (the others)."""
+        out = []
+        if self.values is not None:
+            out.append(_value_verdict(self.task, self.values))
+        out += [PartVerdict(p.task, "policy", p.ok, len(p.return_lost), p.starts) for p in self.policies]
+        for z in self.zero_shot:
+            out += [_value_verdict(z.task, z.values),
+                    PartVerdict(z.task, "zero-shot policy", z.policy.ok, len(z.policy.return_lost), z.policy.starts)]
+        return out
+
+    def tally(self) -> dict:
+        """Per part of :data:`PARTS` judged: the tasks that fail it and how many tasks were judged on it."""
+        verdicts = self.verdicts()
+        out = {}
+        for part in PARTS:
+            judged = [v for v in verdicts if v.part == part]
+            if judged:
+                out[part] = {"failed": [v.task for v in judged if not v.ok], "tasks": len(judged),
+                             "text": part_tally(verdicts, part)}
+        return out
+
+
+def _value_verdict(task: str, v: ValueComparison) -> PartVerdict:
+    return PartVerdict(task, "values", v.ok, v.beyond, v.compared)
 
 
 # ====================================================================== exact policy evaluation
@@ -226,6 +313,38 @@ def exact_table(world: World, task: Task, kind: str, *, penalty=None):
     return solve_task(world, task, arithmetic="exact")
 
 
+def given_entries(world: World, kind: str, goals: np.ndarray | None,
+                  states: np.ndarray | None) -> np.ndarray | None:
+    """Bool mask of the entries an answer gives: its goal subset and its states (None: every entry)."""
+    mask = goal_entries(world, kind, goals)
+    if states is None:
+        return mask
+    shape = Axes(world).shape(kind)
+    inside = np.zeros(world.n_states, dtype=bool)
+    inside[states] = True
+    rows = np.broadcast_to(inside[(slice(None),) + (None,) * (len(shape) - 1)], shape)
+    return rows if mask is None else rows & mask
+
+
+def left_out_entries(world: World, kind: str, goals: np.ndarray | None, states: np.ndarray | None) -> tuple:
+    """What an answer of ``kind`` leaves out, in its index map's terms: all-terminated states, goals."""
+    shape = Axes(world).shape(kind)
+    out = []
+    per_state = math.prod(shape[1:])
+    if goals is not None and "g" in KINDS[kind]:
+        per_state = per_state // world.n_joint_goals * len(goals)
+    if states is not None:
+        n = world.n_states - len(states)
+        out.append({"what": f"{n} all-terminated joint state(s) the answer leaves out (value 0 by definition)",
+                    "entries": n * per_state})
+    if goals is not None and "g" in KINDS[kind]:
+        n = world.n_joint_goals - len(goals)
+        kept_states = world.n_states if states is None else len(states)
+        out.append({"what": f"{n} of the {world.n_joint_goals} joint goals outside the declared goal subset",
+                    "entries": kept_states * math.prod(shape[1:]) // world.n_joint_goals * n})
+    return tuple(out)
+
+
 def goal_entries(world: World, kind: str, goals: np.ndarray | None) -> np.ndarray | None:
     """Bool mask of the entries of a ``kind`` table whose joint goal lies in ``goals`` (None: every entry)."""
     if goals is None or "g" not in KINDS[kind]:
@@ -265,6 +384,8 @@ def compare_values(world: World, kind: str, theirs: np.ndarray, exact: np.ndarra
     worst = np.unravel_index(int(np.argmax(error)), error.shape)
     worst_entry = _entry(axes, kind, worst, theirs, exact)
     kinds = entry_kinds(world, KINDS[kind], optimal=optimal, visits=visits, readings=REACHABILITY_READINGS)
+    # "all" counts every judged entry, as the header does: the live ones and the all-terminated ones below.
+    kinds = [("all", np.ones(error.shape, dtype=bool)), ("live joint state", kinds[0][1]), *kinds[1:]]
     kinds.append(("all-terminated state (value 0)", np.broadcast_to(
         world.all_terminated[(slice(None),) + (None,) * (len(KINDS[kind]) - 1)], error.shape)))
     breakdown = []
@@ -277,15 +398,175 @@ def compare_values(world: World, kind: str, theirs: np.ndarray, exact: np.ndarra
     where = np.argwhere(beyond)
     order = np.argsort(-error[beyond], kind="stable")[:BEYOND_LIMIT]
     listed = tuple(_entry(axes, kind, tuple(where[k]), theirs, exact, error) for k in order)
-    note = None
-    if kind in ("wvf", "wvf_v") and len(where):
-        paying = dict(kinds)[PENALTY_KIND]
-        if not (beyond & ~paying).any():
-            note = ("every entry beyond the tolerance is one whose exact value pays the penalty R~_min "
-                    "(g not in G_R(s, a) under the joint reading: some live agent must end at another goal than "
-                    "its g^i, Definition 2); the likely cause is that their WVF was computed with another penalty")
     return ValueComparison(kind, n_judged, int(np.count_nonzero(beyond)), float(error.max()), mean, worst_entry,
-                           tuple(breakdown), listed, note)
+                           tuple(breakdown), listed)
+
+
+# ====================================================================== diagnoses
+#: The causes :func:`diagnose` can state, each only after testing it, in the order they are tried.
+CAUSES = ("another-penalty", "one-step", "constant-shift", "not-converged", "penalty-entries")
+
+
+def diagnose(world: World, task: Task, kind: str, theirs: np.ndarray, exact: np.ndarray, tolerance: Tolerance, *,
+             judged: np.ndarray | None = None, penalty=None, initial=None) -> tuple[str | None, str | None]:
+    """``(cause, note)`` for the entries of ``theirs`` beyond the tolerance, or ``(None, None)``.
+
+    Each cause is tested before it is stated, in this order:
+
+    * ``another-penalty`` (WVF kinds): their *whole* table (every judged entry)
+      matches the exact WVF of another penalty ``R~_min`` within the tolerance;
+      the candidates are read off the entries beyond the tolerance (``theirs -
+      exact = k (R~' - R~)`` for ``k`` = 1..n agents paying it) and each is solved;
+    The patterns (all but ``another-penalty``) need at least three entries beyond the tolerance.
+
+    * ``one-step``: every judged live entry is beyond the tolerance, off by
+      exactly ``k`` step rewards of one sign (``k`` live agents, one step
+      each): the other goal convention
+      (``goal_convention``: ``"stay"`` pays a goal on the STAY, ``"stay-then-step"``
+      one step later);
+    * ``constant-shift``: every entry beyond the tolerance is off by one and
+      the same amount ``c`` (or ``+c`` on some and ``-c`` on others), as a
+      composition of WVFs shifts the entries it cannot represent;
+    * ``not-converged``: every entry beyond the tolerance lies between the
+      learner's initial value (``initial``; 0, a zero initialisation, when not
+      given) and its exact value: approached from the initial values, not reached;
+    * ``penalty-entries`` (WVF kinds): every entry beyond the tolerance pays the
+      penalty (:data:`PENALTY_KIND`) but no other penalty fits (a fact, no cause).
+    """
+    if kind not in ("q", "v", "wvf", "wvf_v"):
+        return None, None
+    t, e = _floats(theirs), _floats(exact)
+    allowed = tolerance.allowed(exact) if not tolerance.exact else np.zeros(e.shape)
+    diff = t - e
+    beyond = np.abs(diff) > allowed if not tolerance.exact else _fractions(theirs) != exact
+    if judged is not None:
+        beyond = beyond & judged
+    if not beyond.any():
+        return None, None
+    n_beyond = int(np.count_nonzero(beyond))
+    expand = (slice(None),) + (None,) * (len(KINDS[kind]) - 1)
+    live = np.broadcast_to((~world.all_terminated)[expand], e.shape)
+    if judged is not None:
+        live = live & judged
+    d = diff[beyond]
+    slack = allowed[beyond] + 1e-12 * np.maximum(1.0, np.abs(e[beyond]))
+    tried = []
+    if kind in ("wvf", "wvf_v") and penalty is not None:
+        fit, tried = _other_penalty(world, task, kind, theirs, tolerance, judged, penalty, diff, beyond)
+        if fit is not None:
+            return "another-penalty", (
+                f"every judged entry of their table is within the tolerance of the exact WVF computed with the "
+                f"penalty R~_min = {fit} (judged here with {penalty}): the likely cause is that their WVF was "
+                f"computed with another penalty, R~_min = {fit} (or, for a composition of WVFs, that its penalty "
+                f"entries are shifted by {fit - as_fraction(penalty)} per agent paying it)")
+    step = _one_step(world, kind, d, beyond, slack)
+    if step is not None and live.any() and not (live & ~beyond).any():
+        r, sign, ks = step
+        lower = "lower" if sign * r < 0 else "higher"
+        agents = "" if ks == {1} else f" per live agent ({', '.join(str(k) for k in sorted(ks))} agents)"
+        return "one-step", (
+            f"every judged live entry ({int(np.count_nonzero(live))} of them) is one step reward {lower} than "
+            f"exact (theirs - exact = {sign * r:g}{agents}): the likely cause is the other goal convention: "
+            f"{_convention_hint(world, lower)}")
+    c = float(np.abs(d).max())
+    if n_beyond >= 3 and np.all(np.abs(np.abs(d) - c) <= slack):
+        signs = np.sign(d)
+        kinds = _beyond_kind_words(world, kind, beyond)
+        if (signs > 0).all() or (signs < 0).all():
+            shift = f"theirs - exact = {float(d[0]):+.6g} on all {n_beyond}"
+        else:
+            shift = (f"theirs - exact = +{c:.6g} on {int((signs > 0).sum())} and -{c:.6g} on "
+                     f"{int((signs < 0).sum())}")
+        return "constant-shift", (
+            f"every entry beyond the tolerance is off by the same amount ({shift}{kinds}): a constant shift, not "
+            "noise or non-convergence; a composition of WVFs (NOT's Q_SUP + Q_INF - Q, for one) shifts the entries "
+            "it cannot represent by a constant")
+    start = 0.0 if initial is None else float(initial)
+    low, high = np.minimum(start, e[beyond]) - slack, np.maximum(start, e[beyond]) + slack
+    if n_beyond >= 3 and np.all((t[beyond] >= low) & (t[beyond] <= high)):
+        where = "0 (a zero initialisation; give the learner's initial value with initial= / --initial)" \
+            if initial is None else f"the initial value {initial}"
+        k = int(np.argmax(np.abs(d)))
+        return "not-converged", (
+            f"every entry beyond the tolerance lies between {where} and its exact value (the farthest: theirs "
+            f"{float(t[beyond][k]):.6g}, exact {float(e[beyond][k]):.6g}): the likely cause is that the learner has "
+            "not converged there, its values approaching the exact ones from the initial values")
+    if kind in ("wvf", "wvf_v"):
+        paying = dict(entry_kinds(world, KINDS[kind], readings=REACHABILITY_READINGS))[PENALTY_KIND]
+        if not (beyond & ~paying).any():
+            fits = f"; no other penalty fits their table (tried {', '.join(str(x) for x in tried)})" if tried else ""
+            return "penalty-entries", (
+                "every entry beyond the tolerance is one whose exact value pays the penalty R~_min (g not in "
+                "G_R(s, a) under the joint reading: some live agent must end at another goal than its g^i, "
+                f"Definition 2){fits}")
+    return None, None
+
+
+def _other_penalty(world, task, kind, theirs, tolerance, judged, penalty, diff, beyond):
+    """The penalty whose exact WVF their whole table matches, read off the entries beyond the tolerance."""
+    penalty = as_fraction(penalty)
+    order = np.argsort(-np.abs(diff[beyond]), kind="stable")
+    picks = {int(order[0]), int(order[-1])}
+    candidates = []
+    for k in picks:
+        for agents in range(1, world.n_agents + 1):
+            shift = Fraction(float(diff[beyond][k]) / agents).limit_denominator(10**6)
+            candidate = penalty + shift
+            if candidate <= 0 and candidate != penalty and candidate not in candidates:
+                candidates.append(candidate)
+    for candidate in candidates[:2 * world.n_agents]:
+        other = solve_wvf(world, task, candidate, arithmetic="exact")
+        table = other.q if kind == "wvf" else other.v
+        if _within(theirs, table, tolerance, judged):
+            return candidate, candidates
+    return None, candidates
+
+
+def _within(theirs, exact, tolerance: Tolerance, judged) -> bool:
+    if theirs.dtype == object or tolerance.exact:
+        ok = np.abs(_fractions(theirs) - exact) == 0 if tolerance.exact else \
+            _floats(np.abs(_fractions(theirs) - exact)) <= tolerance.allowed(exact)
+    else:
+        ok = np.abs(theirs.astype(np.float64) - _floats(exact)) <= tolerance.allowed(exact)
+    return bool(ok.all() if judged is None else ok[judged].all())
+
+
+def _one_step(world: World, kind: str, d: np.ndarray, beyond: np.ndarray, slack: np.ndarray):
+    """``(r, sign, ks)`` when every difference is ``sign * k * r`` for one per-agent step reward ``r``."""
+    live_agents = ~world.terminated  # (S, n)
+    rewards = np.asarray(world.reward_numerator)[live_agents[:, None, :].repeat(world.n_actions, axis=1)]
+    steps = sorted({int(x) for x in np.unique(rewards) if x != 0})
+    if not steps or len(steps) > 4:
+        return None
+    n_live = live_agents.sum(axis=1)[np.nonzero(beyond)[0]]
+    for num in steps:
+        r = num / world.reward_denominator
+        for sign in (1, -1):
+            k = np.rint(d / (sign * r))
+            if np.all((k >= 1) & (k <= np.maximum(n_live, 1)) & (np.abs(d - sign * k * r) <= slack)):
+                return r, sign, {int(x) for x in np.unique(k)}
+    return None
+
+
+def _convention_hint(world: World, lower: str) -> str:
+    """Which goal convention the world has and what the other one would give."""
+    if "goal_convention='stay-then-step'" in world.name:
+        this, other = "stay-then-step", "stay"
+    elif world.name.startswith("grid("):
+        this, other = "stay", "stay-then-step"
+    else:
+        return ("a goal paid one step earlier or later than in this world (grid_world's goal_convention, "
+                "'stay' or 'stay-then-step', is one such choice); build the world in the answer's convention")
+    return (f"this world has goal_convention={this!r}; under {other!r} every return is one step reward "
+            f"{'lower' if other == 'stay-then-step' else 'higher'} (build it with "
+            f"grid_world(goal_convention={other!r}) or --goal-convention {other} to judge the answer in its own)")
+
+
+def _beyond_kind_words(world: World, kind: str, beyond: np.ndarray) -> str:
+    if kind not in ("wvf", "wvf_v"):
+        return ""
+    paying = dict(entry_kinds(world, KINDS[kind], readings=REACHABILITY_READINGS))[PENALTY_KIND]
+    return "; all of them entries that pay the penalty" if not (beyond & ~paying).any() else ""
 
 
 def _entry(axes: Axes, kind: str, index, theirs, exact, error=None) -> dict:
@@ -445,11 +726,17 @@ def goal_subset_report(world: World, goals: np.ndarray) -> dict:
 
 def judge(world: World, task: Task, answer: Answer, *, penalty=None, other_tasks=(),
           tolerance: Tolerance = Tolerance(), penalty_bound=None, penalty_source: str | None = None,
-          visits: np.ndarray | None = None, progress=None) -> Judgement:
+          visits: np.ndarray | None = None, progress=None, initial=None) -> Judgement:
     """Judge ``answer`` (for ``task``) against the exact solution; ``other_tasks`` get zero-shot checks.
 
     ``visits`` (a learner's update counts per entry, the answer's shape in our
     order) adds the kinds "never updated" / "updated" to the value breakdown.
+    ``initial`` is the learner's initial value, used to test non-convergence
+    (:func:`diagnose`; 0 when not given).
+
+    ``judge`` never raises for a wrong answer: it returns the
+    :class:`Judgement` (``.ok``, :meth:`Judgement.verdicts`), the non-raising API
+    behind ``golemm-verify compare`` and the kit's assertions.
     ``progress(step)`` is called after the exact solution and after each
     zero-shot task (``1 + len(other_tasks)`` calls for a WVF, 1 otherwise).
 
@@ -482,13 +769,19 @@ def judge(world: World, task: Task, answer: Answer, *, penalty=None, other_tasks
     subset = None if goals is None else goal_subset_report(world, goals)
     if subset is not None and subset["warning"]:
         warnings.append(subset["warning"])
-    judged = goal_entries(world, kind, goals)
+    judged = given_entries(world, kind, goals, answer.states)
     values, policies, zero_shot = None, [], []
     if kind in ("q", "wvf"):
         values = compare_values(world, kind, answer.values, solution.q, tolerance, judged=judged,
                                 optimal=solution.optimal_action_mask, visits=visits)
     elif kind in ("v", "wvf_v"):
         values = compare_values(world, kind, answer.values, solution.v, tolerance, judged=judged, visits=visits)
+    if values is not None:
+        values = replace(values, left_out=left_out_entries(world, kind, goals, answer.states))
+    if values is not None and not values.ok:
+        cause, note = diagnose(world, task, kind, answer.values, solution.q if kind in ("q", "wvf") else solution.v,
+                               tolerance, judged=judged, penalty=penalty, initial=initial)
+        values = replace(values, cause=cause, note=note)
     if kind == "q":
         policies.append(judge_task_policy(solution, greedy(answer.values), tolerance,
                                           source="greedy policy of their Q (argmax_a Q(s, a))"))
@@ -509,8 +802,11 @@ def judge(world: World, task: Task, answer: Answer, *, penalty=None, other_tasks
             policy = judge_task_policy(other_solution, greedy(inferred), tolerance,
                                        source="greedy policy of the zero-shot Q~ (Theorem 5, proof's form)")
             table = zero_shot_table(world, task, other, answer.values) if policy.return_lost else None
+            explained = policy.return_lost[:TEXT_LIMIT]
+            worst = max(policy.return_lost, key=lambda e: loss_value(e["lost"]), default=None)
+            explained += [] if worst is None or worst in explained else [worst]
             origins = tuple(zero_shot_origin(solution, other_solution, answer.values, goals, e["index"], table=table)
-                            for e in policy.return_lost[:TEXT_LIMIT])
+                            for e in explained)
             zero_shot.append(ZeroShot(
                 other.name,
                 compare_values(world, "q", inferred, other_solution.q, tolerance,
@@ -552,7 +848,9 @@ def judgement_to_dict(j: Judgement) -> dict:
             return None
         return {"kind": v.kind, "compared": v.compared, "beyond_tolerance": v.beyond, "max_abs_error": v.max_error,
                 "mean_abs_error": v.mean_error, "worst": v.worst, "by_kind_of_entry": list(v.breakdown),
-                "beyond_listed": list(v.beyond_entries), "beyond_listed_cap": BEYOND_LIMIT, "note": v.note,
+                "beyond_listed": list(v.beyond_entries), "beyond_listed_cap": BEYOND_LIMIT,
+                "left_out": list(v.left_out), "note": v.note,
+                "cause": v.cause,
                 "ok": v.ok}
 
     def policy_dict(p: PolicyJudgement):
@@ -576,6 +874,8 @@ def judgement_to_dict(j: Judgement) -> dict:
         "policies": [policy_dict(p) for p in j.policies],
         "zero_shot": [{"task": z.task, "values": value_dict(z.values), "policy": policy_dict(z.policy),
                        "origins": list(z.origins), "ok": z.ok} for z in j.zero_shot],
+        "verdicts": [v.to_dict() for v in j.verdicts()],
+        "tally": j.tally(),
         "verdict": "pass" if j.ok else "fail",
     }
 
@@ -589,14 +889,15 @@ def _entry_text(entry: dict, axes: tuple[str, ...]) -> str:
 
 
 def _show(label) -> str:
-    if isinstance(label, list):
-        return "(" + ", ".join(_show(x) for x in label) + ("," if len(label) == 1 else "") + ")"
-    return repr(label) if isinstance(label, str) else str(label)
+    """A label (a JSON-ready list, or a tuple) in the documented JSON form, as every message writes it."""
+    return show_label(label)
 
 
-def _values_text(v: ValueComparison, indent: str = "  ") -> list[str]:
-    status = "ok" if v.ok else "FAIL"
-    lines = [f"{indent}values {status}: {v.beyond} of {v.compared} entries beyond the tolerance"]
+def _values_text(v: ValueComparison, task: str, indent: str = "  ", *, head: bool = True) -> list[str]:
+    lines = [f"{indent}{_value_verdict(task, v).text()}"] if head else []
+    if v.left_out:
+        parts = "; ".join(f"{e['entries']} entries of {e['what']}" for e in v.left_out)
+        lines.append(f"{indent}  judged: the {v.compared} entries the answer gives; not judged: {parts}")
     if v.compared and v.max_error == 0:
         lines.append(f"{indent}  max |error| 0")
     elif v.compared:
@@ -605,21 +906,33 @@ def _values_text(v: ValueComparison, indent: str = "  ") -> list[str]:
                      f"(theirs {w['theirs']}, exact {w['exact']})")
         lines.append(f"{indent}  mean |error| {v.mean_error:.6g}")
     if not v.ok:
-        lines.append(f"{indent}  by kind of entry: count, beyond the tolerance, max |error|, mean |error|")
-        for row in v.breakdown:
-            if row["count"]:
-                lines.append(f"{indent}    {row['kind']:<44} {row['count']:>8} {row['beyond_tolerance']:>8} "
-                             f"{row['max_abs_error']:>10.4g} {row['mean_abs_error']:>10.4g}")
+        lines += _breakdown_text(v.breakdown, indent + "  ")
     if v.note:
         lines.append(f"{indent}  note: {v.note}")
     return lines
 
 
-def _policy_text(p: PolicyJudgement, indent: str = "  ") -> list[str]:
-    status = "ok" if p.ok else "FAIL"
-    lines = [f"{indent}policy {status} ({p.source}, task {p.task!r}): "
-             f"{len(p.not_optimal)} of {p.starts} live starts take a non-optimal action, "
-             f"return lost from {len(p.return_lost)}"]
+def _breakdown_text(rows, indent: str) -> list[str]:
+    """The breakdown table, its columns aligned to the longest kind of entry."""
+    rows = [r for r in rows if r["count"]]
+    if not rows:
+        return []
+    width = max(len(r["kind"]) for r in rows)
+    header = ("kind of entry", "count", "beyond", "max |error|", "mean |error|")
+    cells = [(r["kind"], str(r["count"]), str(r["beyond_tolerance"]), f"{r['max_abs_error']:.4g}",
+              f"{r['mean_abs_error']:.4g}") for r in rows]
+    widths = [max(width, len(header[0]))] + [max(len(header[k]), *(len(c[k]) for c in cells)) for k in range(1, 5)]
+    out = []
+    for row in [header, *cells]:
+        out.append(indent + "  ".join([row[0].ljust(widths[0])] + [row[k].rjust(widths[k]) for k in range(1, 5)]))
+    return out
+
+
+def _policy_text(p: PolicyJudgement, part: str, indent: str = "  ", *, head: bool = True) -> list[str]:
+    verdict = PartVerdict(p.task, part, p.ok, len(p.return_lost), p.starts)
+    lines = [f"{indent}{verdict.text()}: {p.source}, task {p.task!r}; {len(p.not_optimal)} of {p.starts} live "
+             "starts take a non-optimal action"] if head else \
+        [f"{indent}  {p.source}; {len(p.not_optimal)} of {p.starts} live starts take a non-optimal action"]
     for e in p.not_optimal[:TEXT_LIMIT]:
         lines.append(f"{indent}  {_entry_text(e, ('s', 'g'))}: their action {_show(e['action'])} loses "
                      f"{e['one_step_loss']} at once; optimal {', '.join(_show(a) for a in e['optimal_actions'])}")
@@ -654,9 +967,42 @@ def describe_origin(origin: dict) -> str:
             f"from g={_show(best['g'])}: their Q-bar_M1 {best['theirs']}, exact {best['exact']})")
 
 
+#: Longest world name the text report prints whole; longer ones are abbreviated (the JSON report has it whole).
+WORLD_NAME_LIMIT = 100
+
+
+def abbreviate(name: str, limit: int = WORLD_NAME_LIMIT) -> str:
+    """``name`` itself, or with every long bracketed list shortened to its item count, then cut to ``limit``.
+
+    ``grid(11x11, n=1, goals=[(1, 1), (9, 9)], walls=[(0, 5), ...])`` keeps its goals and becomes
+    ``grid(11x11, n=1, goals=[(1, 1), (9, 9)], walls=[65 items])``.
+    """
+    if len(name) <= limit:
+        return name
+    out, k = [], 0
+    while k < len(name):
+        if name[k] == "[":
+            depth, end, items = 0, k, 1
+            for end in range(k, len(name)):
+                depth += {"[": 1, "(": 1, "]": -1, ")": -1}.get(name[end], 0)
+                items += name[end] == "," and depth == 1
+                if depth == 0:
+                    break
+            group = name[k:end + 1]
+            out.append(group if len(group) <= 40 else f"[{items} items]")
+            k = end + 1
+        else:
+            out.append(name[k])
+            k += 1
+    short = "".join(out)
+    return short if len(short) <= limit else short[:limit - 3] + "..."
+
+
 def render_text(j: Judgement) -> str:
     """The readable report (default of ``golemm-verify compare``)."""
-    lines = [f"golemm-verify compare: {j.answer}", f"world      {j.world}",
+    world = abbreviate(j.world)
+    world += "" if world == j.world else " (abbreviated; --format json has the world's full name)"
+    lines = [f"golemm-verify compare: {j.answer}", f"world      {world}",
              f"task       {j.task!r} (answer kind {j.kind!r}"
              + (f", penalty R~_min = {j.penalty})" if j.penalty is not None else ")"),
              f"tolerance  {j.tolerance.describe()}"]
@@ -667,37 +1013,46 @@ def render_text(j: Judgement) -> str:
         lines += _subset_text(j.goal_subset)
     lines += [f"warning: {w}" for w in j.warnings] + [""]
     if j.values is not None:
-        lines += _values_text(j.values)
+        lines += _values_text(j.values, j.task)
     for p in j.policies:
-        lines += _policy_text(p)
+        lines += _policy_text(p, "policy")
     if j.zero_shot:
         lines.append("  zero-shot inference (Theorem 5 as its proof uses it: "
                      "+ (R_hat_M2 - R_hat_M1) 1[s^i not in G^i])")
         for z in j.zero_shot:
-            lines.append(f"    task {z.task!r}: {'optimal' if z.ok else 'NOT optimal'}")
-            lines += _values_text(z.values, indent="      ")
-            lines += _policy_text(z.policy, indent="      ")
-            lines += [f"      came from: {describe_origin(o)}" for o in z.origins]
-    lines += ["", f"verdict: {'PASS' if j.ok else 'FAIL'}"]
+            policy = PartVerdict(z.task, "zero-shot policy", z.policy.ok, len(z.policy.return_lost), z.policy.starts)
+            lines.append(f"    task {z.task!r}: {_value_verdict(z.task, z.values).text()}; {policy.text()}")
+            lines += _values_text(z.values, z.task, indent="      ", head=False)
+            lines += _policy_text(z.policy, "zero-shot policy", indent="      ", head=False)
+            lines += [f"        came from: {describe_origin(o)}" for o in z.origins]
+    tally = [t["text"] for t in j.tally().values()]
+    lines += ["", f"verdicts   {'; '.join(tally)}", f"verdict: {'PASS' if j.ok else 'FAIL'}"]
     return "\n".join(lines) + "\n"
 
 
 __all__ = [
     "POLICY_KINDS",
+    "PARTS",
     "Judgement",
+    "PartVerdict",
     "PolicyJudgement",
     "Tolerance",
     "ValueComparison",
     "ZeroShot",
+    "CAUSES",
+    "abbreviate",
     "compare_values",
+    "diagnose",
     "dumps_judgement",
     "evaluate_task_policy",
     "exact_table",
+    "given_entries",
     "greedy",
     "judge",
     "judge_task_policy",
     "judge_wvf_policy",
     "judgement_to_dict",
+    "part_tally",
     "render_text",
     "zero_shot_values",
 ]
