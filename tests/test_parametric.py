@@ -327,6 +327,7 @@ def test_render_formula():
     assert D.render_formula(z3, z3.Not(0 <= x + -1 * y)) == "x - y < 0"
     assert D.render_formula(z3, z3.And(2 * y - x <= 3, p == 1)) == "x - 2*y >= -3 and p == 1"
     assert D.render_formula(z3, z3.Or(x > 0, y < z3.RealVal("1/2"))) == "x > 0 or y < 1/2"
+    assert D.render_formula(z3, z3.And(x - y <= 0, p > 0, y - x <= 0)) == "x - y == 0 and p > 0"
 
 
 # ====================================================================== store, CLI, committed reports

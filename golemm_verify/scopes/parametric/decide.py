@@ -336,6 +336,8 @@ def render_formula(z3, formula) -> str:
     if z3.is_and(formula) or z3.is_or(formula):
         word = " and " if z3.is_and(formula) else " or "
         parts = [render_formula(z3, c) for c in formula.children()]
+        if z3.is_and(formula):
+            parts = _equalities(parts)
         parts = [p if " or " not in p or z3.is_or(formula) else f"({p})" for p in parts]
         return word.join(parts)
     if z3.is_not(formula):
@@ -348,6 +350,23 @@ def render_formula(z3, formula) -> str:
     if op is None:
         return str(formula)
     return _atom(z3, formula, op)
+
+
+def _equalities(parts: list[str]) -> list[str]:
+    """``x <= c`` and ``x >= c`` of one conjunction written once, as ``x == c`` (in the place of the first)."""
+    out, dropped = [], set()
+    for k, p in enumerate(parts):
+        if k in dropped:
+            continue
+        for op, other in ((" <= ", " >= "), (" >= ", " <= ")):
+            if op in p:
+                twin = p.replace(op, other)
+                if twin in parts[k + 1:]:
+                    dropped.add(parts.index(twin, k + 1))
+                    p = p.replace(op, " == ")
+                break
+        out.append(p)
+    return out
 
 
 def _operator(z3, f):
