@@ -160,36 +160,49 @@ def decide(dyn: ParametricDynamics, claim_id: str, *, penalty_mode: str = "bound
 GROUPED_ABOVE = 2000
 
 
-def _decide_grouped(enc: Encoding, disjuncts: list):
-    """One query per joint state ``s`` of the locations: the assumptions, the definitions the state's
-    locations depend on (their closure over the auxiliary variables) and the state's violations.  Every
-    query unsatisfiable: the claim holds (the union of the queries is the single query); the first
-    satisfiable one gives the witness."""
-    z3 = enc.z3
-    params = {v.get_id() for v in enc.theta.values()}
-    index: dict[int, list[int]] = {}
-    for k, d in enumerate(enc.defs):
-        for v in _variables(z3, d):
-            if v.get_id() not in params:
-                index.setdefault(v.get_id(), []).append(k)
-    groups: dict = {}
-    for loc, bad in disjuncts:
-        groups.setdefault(loc.get("s", -1), []).append(bad)
-    for _, bads in sorted(groups.items()):
-        body = z3.Or(*bads)
-        todo = [v.get_id() for v in _variables(z3, body)]
+class _Closure:
+    """The definitions each auxiliary variable depends on, transitively (computed once per encoding)."""
+
+    def __init__(self, enc: Encoding):
+        self.enc, self.z3 = enc, enc.z3
+        params = {v.get_id() for v in enc.theta.values()}
+        self.vars_of = [[v.get_id() for v in _variables(self.z3, d) if v.get_id() not in params]
+                        for d in enc.defs]
+        self.index: dict[int, list[int]] = {}
+        for k, ids in enumerate(self.vars_of):
+            for v in ids:
+                self.index.setdefault(v, []).append(k)
+
+    def defs_for(self, formula) -> list:
+        todo = [v.get_id() for v in _variables(self.z3, formula)]
         seen, picked = set(), set()
         while todo:
             v = todo.pop()
             if v in seen:
                 continue
             seen.add(v)
-            for k in index.get(v, ()):
+            for k in self.index.get(v, ()):
                 if k not in picked:
                     picked.add(k)
-                    todo.extend(x.get_id() for x in _variables(z3, enc.defs[k]))
+                    todo.extend(self.vars_of[k])
+        return [self.enc.defs[k] for k in sorted(picked)]
+
+
+def _decide_grouped(enc: Encoding, disjuncts: list, extra=(), closure=None):
+    """One query per joint state ``s`` of the locations: the assumptions, the definitions the state's
+    locations depend on (their closure over the auxiliary variables), ``extra`` and the state's violations.
+    Every query unsatisfiable: the claim holds (the union of the queries is the single query); the first
+    satisfiable one gives the witness."""
+    z3 = enc.z3
+    closure = closure or _Closure(enc)
+    groups: dict = {}
+    for loc, bad in disjuncts:
+        groups.setdefault(loc.get("s", -1), []).append(bad)
+    s = None
+    for _, bads in sorted(groups.items()):
+        body = z3.Or(*bads)
         s = _solver(enc)
-        s.add(*enc.assumptions, *[enc.defs[k] for k in sorted(picked)], body)
+        s.add(*enc.assumptions, *closure.defs_for(z3.And(body, *extra)), *extra, body)
         result = s.check()
         if result != z3.unsat:
             return result, (s.model() if result == z3.sat else None), s
@@ -201,12 +214,12 @@ def fmt_point(point: dict) -> str:
 
 
 # ====================================================================== failure regions
-def _pattern(enc: Encoding, model) -> list:
+def _pattern(enc: Encoding, model, defs=None) -> list:
     """At ``model``: every definition's disjunction replaced by the equalities and strict inequalities that hold
     there (optimal-action sets, arg-sets of every maximum and minimum), and the branch of ``R_min``'s ``If``."""
     z3 = enc.z3
     out = []
-    for d in enc.defs:
+    for d in enc.defs if defs is None else defs:
         if z3.is_or(d) and all(z3.is_and(c) for c in d.children()):  # cases: the one that holds
             out.append(next(c for c in d.children() if z3.is_true(model.eval(c, model_completion=True))))
         elif z3.is_or(d):
@@ -248,32 +261,49 @@ def failure_regions(dyn: ParametricDynamics, claim_id: str, *, penalty_mode: str
     """Up to ``limit`` regions whose union is the failure set, each a conjunction of linear constraints over the
     parameters (within Section 2's assumptions); ``complete`` when no violation is left outside them.
 
-    A region starts as the witness's pattern (:func:`_pattern`) projected onto the parameters; then each of
-    its constraints is dropped in turn when z3 proves that the claim still fails on every assumption-meeting
-    point of what is left (*region and assumptions and the claim holding* unsatisfiable).  So every region is
-    proved to lie in the failure set, and the loop ends only when the failure set has no point outside them.
+    A region starts as the witness's pattern (:func:`_pattern`, on the definitions the violated location
+    depends on) projected onto the parameters; then each of its constraints is dropped in turn when z3 proves
+    that the location still fails on every assumption-meeting point of what is left (*region and assumptions
+    and the location holding* unsatisfiable).  So every region lies in the failure set, and the loop ends
+    only when the failure set has no point outside them.  A projection that z3 cannot finish in
+    :data:`TIMEOUT_MS` ends the list, marked incomplete.
     """
     enc = encoding_for(dyn, claim_id, penalty_mode)
     z3 = enc.z3
     disjuncts = FORMULAS[claim_id](enc)
     bads = [b for _, b in disjuncts]
-    s = _solver(enc)
-    s.add(*enc.assumptions, *enc.defs)
-    s.add(z3.Or(*bads))
-    holds = _solver(enc)
-    holds.add(*enc.assumptions, *enc.defs, *[z3.Not(b) for b in bads])
+    closure = _Closure(enc)
+    grouped = len(disjuncts) > GROUPED_ABOVE
+    if not grouped:
+        s = _solver(enc)
+        s.add(*enc.assumptions, *enc.defs)
+        s.add(z3.Or(*bads))
     params = list(enc.theta.values()) + ([z3.Real("p")] if penalty_mode == "symbol" else [])
-    out = []
+    out: list = []
     while len(out) < limit:
-        if s.check() != z3.sat:
-            return out, True
-        model = s.model()
+        if grouped:
+            result, model, _ = _decide_grouped(enc, disjuncts, [z3.Not(r) for r in out], closure)
+        else:
+            result = s.check()
+            model = s.model() if result == z3.sat else None
+        if result != z3.sat:
+            return out, result == z3.unsat
         bad = next(b for b in bads if z3.is_true(model.eval(b, model_completion=True)))
-        body = z3.And(*_pattern(enc, model), *_atoms_at(z3, bad, model), *enc.assumptions)
-        atoms = _conjuncts(z3, eliminate(z3, body, params))
+        defs = closure.defs_for(bad)
+        body = z3.And(*_pattern(enc, model, defs), *_atoms_at(z3, bad, model), *enc.assumptions)
+        try:
+            atoms = _conjuncts(z3, eliminate(z3, body, params))
+        except z3.Z3Exception:
+            return out, False
+        holds = _solver(enc)
+        holds.add(*enc.assumptions, *defs, z3.Not(bad))
         region = _generalise(z3, holds, atoms)
         out.append(region)
-        s.add(z3.Not(region))
+        if not grouped:
+            s.add(z3.Not(region))
+    if grouped:
+        result, _, _ = _decide_grouped(enc, disjuncts, [z3.Not(r) for r in out], closure)
+        return out, result == z3.unsat
     return out, s.check() == z3.unsat
 
 
@@ -303,7 +333,8 @@ def eliminate(z3, body, params):
     formula = z3.Exists(aux, body) if aux else body
     goal = z3.Goal()
     goal.add(formula)
-    result = z3.Then(z3.Tactic("qe"), z3.Tactic("simplify"), z3.Tactic("ctx-solver-simplify"))(goal)
+    tactic = z3.Then(z3.Tactic("qe"), z3.Tactic("simplify"), z3.Tactic("ctx-solver-simplify"))
+    result = z3.TryFor(tactic, TIMEOUT_MS)(goal)
     parts = [f for g in result for f in g]
     return z3.And(*parts) if parts else z3.BoolVal(True)
 
