@@ -125,14 +125,15 @@ def decide(dyn: ParametricDynamics, claim_id: str, *, penalty_mode: str = "bound
     disjuncts = (formula or FORMULAS[claim_id])(enc)
     if not disjuncts:
         return Decision(claim_id, HOLDS, 0, note="no location to check on this dynamics", complete=True)
-    s = _solver(enc)
-    s.add(*enc.assumptions, *enc.defs)
-    first = s.check()
+    first, why = _has_model(enc)
     if first == z3.unknown:
-        return Decision(claim_id, UNDECIDED, len(disjuncts), note=f"z3: {s.reason_unknown()}")
+        return Decision(claim_id, UNDECIDED, len(disjuncts), note=f"z3: {why}")
     if first != z3.sat:
         raise ParametricError(f"{claim_id} on {dyn.scope_name} {dyn.label}: Section 2's assumptions and the "
                               "tables' definitions have no model, so no verdict would mean anything")
+    s = _solver(enc)
+    if len(disjuncts) <= GROUPED_ABOVE:
+        s.add(*enc.assumptions, *enc.defs)
     if len(disjuncts) > GROUPED_ABOVE:
         result, model, s = _decide_grouped(enc, disjuncts)
     else:
@@ -154,6 +155,26 @@ def decide(dyn: ParametricDynamics, claim_id: str, *, penalty_mode: str = "bound
         decision.regions, decision.complete = failure_regions(dyn, claim_id, penalty_mode=penalty_mode,
                                                               limit=regions)
     return decision
+
+
+def _has_model(enc: Encoding):
+    """Whether the assumptions and the definitions have a model (else every verdict would be vacuous): a
+    reward vector meeting the assumptions, then the definitions with the rewards fixed there (the optimal
+    values exist and are unique at every such point, so this is the same question, and far cheaper)."""
+    z3 = enc.z3
+    s = _solver(enc)
+    s.add(*enc.assumptions)
+    result = s.check()
+    if result != z3.sat:
+        return result, s.reason_unknown() if result == z3.unknown else ""
+    model = s.model()
+    fixed = [v == model.eval(v, model_completion=True) for v in enc.theta.values()]
+    if enc.penalty_mode == "symbol":
+        fixed.append(z3.Real("p") == 0)
+    t = _solver(enc)
+    t.add(*fixed, *enc.assumptions, *enc.defs)
+    result = t.check()
+    return result, t.reason_unknown() if result == z3.unknown else ""
 
 
 #: Above this many locations a claim is decided one joint state at a time (below: one query).
