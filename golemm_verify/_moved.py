@@ -52,6 +52,8 @@ MOVED: dict[str, str] = {
     "golemm_verify.crosscheck": "golemm_verify.interfaces.crosscheck",
     "golemm_verify.crosscheck.cli": "golemm_verify.cli.crosscheck",
     "golemm_verify.claims.cli": "golemm_verify.cli.check",
+    "golemm_verify.claims.scopes": "golemm_verify.scopes.catalogue",
+    "golemm_verify.claims.exhaustive": "golemm_verify.scopes.exhaustive",
     "golemm_verify.learning.cli": "golemm_verify.cli.learn",
     "golemm_verify.interfaces.cli": "golemm_verify.cli.compare",
 }

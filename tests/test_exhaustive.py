@@ -18,9 +18,10 @@ import random
 import numpy as np
 import pytest
 
-from golemm_verify.claims.exhaustive import check_items, run_scope
 from golemm_verify.claims.registry import REGISTRY, get_claim
-from golemm_verify.claims.scopes import (
+from golemm_verify.core.errors import InvalidWorldError
+from golemm_verify.core.world import World
+from golemm_verify.scopes.catalogue import (
     SCOPES,
     ScopeError,
     _decode,
@@ -28,8 +29,7 @@ from golemm_verify.claims.scopes import (
     enumerate_scope,
     get_scope,
 )
-from golemm_verify.core.errors import InvalidWorldError
-from golemm_verify.core.world import World
+from golemm_verify.scopes.exhaustive import check_items, run_scope
 
 SMALLEST = "1a-L1-K1-A1"
 
@@ -249,8 +249,8 @@ def test_a_planted_bug_in_a_holding_claim_is_reported_as_a_counterexample(tmp_pa
 
 # ---------------------------------------------------------------------- the command line
 def test_check_exhaustive_writes_reports_and_resumes(tmp_path, capsys, monkeypatch):
-    from golemm_verify.claims import exhaustive
     from golemm_verify.cli import main
+    from golemm_verify.scopes import exhaustive
 
     args = ["check", "--exhaustive", SMALLEST, "--reports", str(tmp_path), "--jobs", "1", "--no-progress"]
     assert main(args) == 0
@@ -329,8 +329,8 @@ def test_every_one_agent_counterexample_of_the_random_search_is_a_world_of_its_s
     from pathlib import Path
 
     from golemm_verify.claims.base import Context
-    from golemm_verify.claims.scopes import _encode, build_item
     from golemm_verify.files.world_file import load_world
+    from golemm_verify.scopes.catalogue import _encode, build_item
 
     reports = Path(__file__).resolve().parent.parent / "reports"
     tried = 0
@@ -379,7 +379,7 @@ def test_exhaustive_section_of_summary_is_what_a_full_check_writes(tmp_path):
 
 
 def test_three_agent_scopes_record_progress_every_few_worlds():
-    from golemm_verify.claims.exhaustive import CHUNK, CHUNK_MANY_AGENTS, default_chunk, jobs
+    from golemm_verify.scopes.exhaustive import CHUNK, CHUNK_MANY_AGENTS, default_chunk, jobs
 
     assert default_chunk("3a-ring-3") == CHUNK_MANY_AGENTS < CHUNK == default_chunk("2a-ring-2")
     chunks = jobs("3a-ring-3", ["thm-1-i"], default_chunk("3a-ring-3"))
@@ -390,8 +390,8 @@ def test_three_agent_scopes_record_progress_every_few_worlds():
 def test_weakest_penalty_pass_with_one_goal_per_agent_needs_no_penalty():
     # With K = 1 an agent's only goal is always its assigned one: the penalty of a wrong goal is never paid, so
     # every claim that holds at the bound holds at penalty 0 on every world of 1a-L1-K1-A1.
-    from golemm_verify.claims.exhaustive import study_items
     from golemm_verify.claims.registry import get_claim
+    from golemm_verify.scopes.exhaustive import study_items
 
     ids = ["thm-1-i", "lem-1", "thm-5-proof", "lem-6"]
     study = study_items(SMALLEST, 0, 9, ids, iterations=2)
@@ -403,7 +403,7 @@ def test_weakest_penalty_pass_with_one_goal_per_agent_needs_no_penalty():
 
 
 def test_weakest_penalty_records_merge_to_the_world_needing_the_strongest_penalty():
-    from golemm_verify.claims.exhaustive import merge_studies
+    from golemm_verify.scopes.exhaustive import merge_studies
 
     def chunk(item, ratio, worlds=2):
         return {"c": {"worlds": worlds, "bound_fails": 1, "holds_at_zero": 0, "error": None,
@@ -415,7 +415,7 @@ def test_weakest_penalty_records_merge_to_the_world_needing_the_strongest_penalt
 
 
 def test_weakest_penalty_summary_keeps_the_strongest_world_over_every_scope():
-    from golemm_verify.claims.exhaustive import studies_by_claim
+    from golemm_verify.scopes.exhaustive import studies_by_claim
 
     def tally(item, ratio, worlds, bound_fails=0, zero=0):
         strongest = None if ratio is None else {"item": item, "ratio": ratio, "bound": "-4",
@@ -437,7 +437,7 @@ def test_weakest_penalty_summary_keeps_the_strongest_world_over_every_scope():
 
 
 def test_weakest_penalty_summary_reads_the_stores_and_marks_an_unfinished_pass(tmp_path):
-    from golemm_verify.claims.exhaustive import (
+    from golemm_verify.scopes.exhaustive import (
         STUDY_STORE_SUFFIX,
         load_studies,
         render_study_summary,
@@ -463,7 +463,7 @@ def test_definition_1s_bound_is_tight_for_theorem_5s_proof_on_a_one_agent_world(
     # the max over G of Q-bar*_M1 + (R_hat_M2 - R_hat_M1) 1[s not in G]: goal 1 gives -2, goal 2 (reached
     # goal 1 instead: the penalty p) gives -1 + p + 1 = p. So the step holds iff p <= -2: exactly the bound,
     # and the 8-step bisection from the bound towards 0 fails first at -2 + 2/256 = -255/128.
-    from golemm_verify.claims.exhaustive import study_items
+    from golemm_verify.scopes.exhaustive import study_items
 
     study = study_items("1a-L1-K2-A1", 1, 2, ["thm-5-proof"], iterations=8)["thm-5-proof"]
     assert study["worlds"] == 1 and study["bound_fails"] == 0 and study["holds_at_zero"] == 0
@@ -474,8 +474,8 @@ def test_definition_1s_bound_is_tight_for_theorem_5s_proof_on_a_one_agent_world(
 def test_the_committed_weakest_penalty_summary_regenerates_from_its_stores():
     from pathlib import Path
 
-    from golemm_verify.claims.exhaustive import load_studies, render_study_summary
     from golemm_verify.claims.reports import load_exhaustive_records
+    from golemm_verify.scopes.exhaustive import load_studies, render_study_summary
 
     directory = Path(__file__).resolve().parent.parent / "reports" / "exhaustive"
     committed = directory / "WEAKEST-PENALTY.md"
@@ -484,7 +484,7 @@ def test_the_committed_weakest_penalty_summary_regenerates_from_its_stores():
 
 
 def test_weakest_penalty_reports_name_a_crashed_claim_and_where():
-    from golemm_verify.claims.exhaustive import render_study, render_study_summary
+    from golemm_verify.scopes.exhaustive import render_study, render_study_summary
 
     crashed = {"worlds": 3, "bound_fails": 0, "holds_at_zero": 3, "strongest": None,
                "error": {"item": 7, "message": "ValueError: boom"}}

@@ -56,7 +56,7 @@ def add_parser(subparsers) -> None:
 
 def run_parametric(args) -> int:
     """``check --parametric SCOPE``: every claim for every real reward on every dynamics of the scope (issue 23)."""
-    from ..claims.scopes import get_scope
+    from ..scopes.catalogue import get_scope
     from ..scopes.parametric.model import enumerate_dynamics
     from ..scopes.parametric.run import DIRECTORY, run_parametric, scope_verdicts, write_reports
 
@@ -151,9 +151,10 @@ def run(args) -> int:
 
 def run_exhaustive(args) -> int:
     """``check --exhaustive SCOPE``: every claim on every canonical world of the scope (issue 16)."""
-    from ..claims.exhaustive import run_scope
-    from ..claims.reports import EXHAUSTIVE_DIR, write_exhaustive_reports
-    from ..claims.scopes import enumerate_scope, get_scope
+    from ..claims.reports import EXHAUSTIVE_DIR
+    from ..scopes.catalogue import enumerate_scope, get_scope
+    from ..scopes.exhaustive import run_scope
+    from ..scopes.exhaustive_reports import write_exhaustive_reports
 
     if args.claims:
         raise GolemmError("--exhaustive checks every claim of the registry; give no claim ids with it")
@@ -184,8 +185,8 @@ def run_exhaustive(args) -> int:
 
 def run_weakest_penalty(args, directory: Path) -> int:
     """``check --exhaustive SCOPE --weakest-penalty``: the penalty study on every canonical world (issue 16)."""
-    from ..claims.exhaustive import load_studies, render_study, render_study_summary, run_penalty_study
     from ..claims.reports import load_exhaustive_records, write_file
+    from ..scopes.exhaustive import load_studies, render_study, render_study_summary, run_penalty_study
 
     store = Path(args.store) if args.store else directory / f"{args.exhaustive}.weakest-penalty.store.jsonl"
     study = run_penalty_study(args.exhaustive, store, processes=args.jobs, scheduler=args.scheduler,

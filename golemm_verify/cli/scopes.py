@@ -1,5 +1,5 @@
 """``golemm-verify scopes``: list the named scopes of ``check --exhaustive`` with their raw, canonical and
-refused counts (the bounded-exhaustive search over the worlds of Section 2; ``golemm_verify.claims.scopes``)."""
+refused counts (the bounded-exhaustive search over the worlds of Section 2; ``golemm_verify.scopes.catalogue``)."""
 
 from __future__ import annotations
 
@@ -13,7 +13,7 @@ def add_parser(subparsers) -> None:
 
 
 def run(args) -> int:
-    from ..claims.scopes import SCOPES, enumerate_scope, get_scope
+    from ..scopes.catalogue import SCOPES, enumerate_scope, get_scope
 
     names = args.names or list(SCOPES)
     for name in names:

@@ -1,6 +1,6 @@
 """Bounded-exhaustive checking: every claim of the registry on every canonical world of a scope (issue 16).
 
-The canonical instances of a scope (:mod:`golemm_verify.claims.scopes`) are cut
+The canonical instances of a scope (:mod:`golemm_verify.scopes.catalogue`) are cut
 into chunks; each chunk is one :class:`~golemm_verify.files.sweep.Job` of a
 resumable sweep (:func:`~golemm_verify.files.sweep.run_sweep`), so a run is
 resumable, runs in worker processes or on a dask cluster, and its store keeps
@@ -37,9 +37,9 @@ from pathlib import Path
 
 import numpy as np
 
-from .base import HOLDS, VIOLATED, Claim, Context, Verdict
-from .registry import REGISTRY, get_claim
-from .scopes import build_item, enumerate_scope
+from ..claims.base import HOLDS, VIOLATED, Claim, Context, Verdict
+from ..claims.registry import REGISTRY, get_claim
+from .catalogue import build_item, enumerate_scope
 
 PENALTIES = ("bound", "r-min")
 #: Every deterministic policy is enumerated when there are at most this many.
@@ -76,7 +76,7 @@ def policies(world) -> Iterator[np.ndarray]:
 
 def deviations(ctx: Context) -> Iterator[np.ndarray]:
     """The greedy optimal policy ``pi-bar*`` changed at one live (joint state, joint goal) entry, every way."""
-    from .lemmas import greedy_wvf_policy
+    from ..claims.lemmas import greedy_wvf_policy
 
     world = ctx.world
     greedy = greedy_wvf_policy(ctx.wvf)
@@ -224,7 +224,7 @@ def _order(where: dict, keys) -> tuple:
 def default_chunk(scope_name: str) -> int:
     """Canonical instances per sweep job of ``scope_name``: :data:`CHUNK`, or :data:`CHUNK_MANY_AGENTS` with
     three or more agents."""
-    from .scopes import get_scope
+    from .catalogue import get_scope
 
     return CHUNK if get_scope(scope_name).n_agents < 3 else CHUNK_MANY_AGENTS
 
@@ -340,7 +340,7 @@ def study_items(scope_name: str, start: int, stop: int, claim_ids: Sequence[str]
     the bound works, to the bisection's resolution; 0: no penalty is needed) with its bracket.  The largest
     ratio over a scope is the weakest multiple of the bound that works on every world of it.
     """
-    from .lemmas import weakest_penalty
+    from ..claims.lemmas import weakest_penalty
 
     claims = [c for c in (get_claim(i) for i in claim_ids) if c.needs_penalty]
     out = {c.id: _empty_study() for c in claims}
