@@ -12,7 +12,6 @@ replaced (``overrides``), so that every check can be shown to reject it.
 from __future__ import annotations
 
 import dataclasses
-import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from fractions import Fraction
@@ -271,7 +270,7 @@ def compare_arrays(
     labelled.  Relations: "==", "<=", "<", ">=" (exact for Fractions; floats use
     the tolerance of :mod:`golemm_verify.core.arithmetic`).
     """
-    from ..core.arithmetic import FLOAT_ATOL, FLOAT_RTOL, is_exact
+    from ..core.arithmetic import FLOAT_ATOL, FLOAT_RTOL, is_exact, order_keys
 
     left = np.asarray(left)
     right = np.asarray(right)
@@ -279,22 +278,25 @@ def compare_arrays(
     if mask is None:
         mask = np.ones(left.shape, dtype=bool)
     mask = np.broadcast_to(mask, left.shape)
-    idx = np.argwhere(mask)
-    if len(idx) == 0:
+    n_compared = int(np.count_nonzero(mask))
+    if n_compared == 0:
         return Verdict(claim_id, True, 0, arithmetic=ctx.arithmetic, note="nothing to compare")
     lv = left[mask]
     rv = right[mask]
     exact = is_exact(lv) and is_exact(rv) if lv.dtype == object or rv.dtype == object else False
-    scaled = _common_numerators(lv, rv) if exact else None
-    if scaled is not None:  # only exact numbers: the same relations on integer numerators over one denominator
-        ln, rn, den = scaled
+    order = order_keys(np.concatenate([lv, rv])) if exact else None
+    if order is not None:  # only exact numbers and infinities: the same relations on integer keys
+        keys, finite, den = order
+        n = len(lv)
+        ln, rn = keys[:n], keys[n:]
         ok = np.asarray(_RELATIONS[relation](ln, rn), dtype=bool)
         diff = None
-        d = ln - rn
+        numbers = finite[:n] & finite[n:]  # slack only where both sides are numbers (never subtract infinities)
+        d = ln[numbers] - rn[numbers]
         slack = -abs(d) if relation == "==" else (-d if relation in ("<=", "<") else d)
         margin = Fraction(int(slack.min()), den) if len(slack) else None  # rendered alike for ints (_fmt)
     elif exact:
-        # Entries may be float('-inf') (improper continuations): compare them directly, never subtract.
+        # Entries may be floats other than infinities: compare them directly, never subtract infinities.
         ok = np.array([_RELATIONS[relation](x, y) for x, y in zip(lv, rv, strict=True)], dtype=bool)
         diff = np.array([x - y for x, y in zip(lv, rv, strict=True) if _finite(x) and _finite(y)], dtype=object)
     else:
@@ -309,9 +311,10 @@ def compare_arrays(
         slack = _slack(diff, relation)
         margin = min(slack) if len(slack) else None
     if ok.all():
-        return Verdict(claim_id, True, int(len(idx)), margin=margin, arithmetic=ctx.arithmetic)
+        return Verdict(claim_id, True, n_compared, margin=margin, arithmetic=ctx.arithmetic)
     first = int(np.argmax(~ok))
-    where = dict(zip(axes, (int(x) for x in idx[first]), strict=True))
+    position = np.unravel_index(int(np.flatnonzero(mask)[first]), mask.shape)  # the first violation's index
+    where = dict(zip(axes, (int(x) for x in position), strict=True))
     witness = Witness(
         location=location(ctx.world, where.get("s"), where.get("g"), where.get("a")),
         left_name=left_name,
@@ -322,7 +325,7 @@ def compare_arrays(
         indices=where,
     )
     return Verdict(
-        claim_id, False, int(len(idx)), witness=witness, margin=margin, arithmetic=ctx.arithmetic
+        claim_id, False, n_compared, witness=witness, margin=margin, arithmetic=ctx.arithmetic
     )
 
 
@@ -333,29 +336,6 @@ _RELATIONS = {
     ">=": lambda x, y: x >= y,
     ">": lambda x, y: x > y,
 }
-
-
-def _common_numerators(left: np.ndarray, right: np.ndarray):
-    """``(left numerators, right numerators, denominator)`` when every entry of both is a Fraction or a Python
-    int, else None (floats such as ``-inf`` take the entry-by-entry comparison).
-
-    The work per distinct object (:func:`~golemm_verify.core.arithmetic.distinct_objects`) is done once;
-    numerators are int64 when they fit, Python ints otherwise, so the relations stay exact.
-    """
-    from ..core.arithmetic import distinct_objects
-
-    both = np.concatenate([np.asarray(left, dtype=object).ravel(), np.asarray(right, dtype=object).ravel()])
-    distinct, inverse = distinct_objects(both)
-    if not all(type(x) is Fraction or type(x) is int for x in distinct):
-        return None
-    den = math.lcm(1, *{x.denominator for x in distinct})
-    numerators = [x.numerator * (den // x.denominator) for x in distinct]
-    table = np.empty(len(numerators), dtype=object)
-    table[:] = numerators
-    if all(abs(x) < 2**62 for x in numerators):
-        table = table.astype(np.int64)
-    scaled = table[inverse]
-    return scaled[: len(left)], scaled[len(left):], den
 
 
 def _finite(x) -> bool:

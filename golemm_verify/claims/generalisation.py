@@ -14,7 +14,7 @@ import dataclasses
 
 import numpy as np
 
-from ..core.arithmetic import add_exact, exact_numerators, to_fraction_array
+from ..core.arithmetic import add_exact, exact_max, exact_min, exact_numerators, to_fraction_array
 from ..core.inference import goal_reward_shift, indicator, reward_shift, zero_shot_table
 from ..core.reachability import JOINT
 from ..core.rewards import goal_reward_matrix
@@ -32,7 +32,7 @@ def masked_max(values: np.ndarray, mask: np.ndarray) -> np.ndarray:
     mask = mask.transpose(0, 2, 1)
     scaled = exact_numerators(values)
     if scaled is None:
-        return np.where(mask, values, NEG_INF).max(axis=1)
+        return exact_max(np.where(mask, values, NEG_INF), axis=1)
     numerators, den = scaled
     numerators = np.broadcast_to(numerators, mask.shape)
     low = min(numerators.min(), 0) - 1  # below every entry: stands for an empty mask
@@ -69,8 +69,8 @@ def make_separation(claim_id: str, reading: str, *, shifted: bool, strict: bool 
         q = inferred_wvf(ctx, sign=+1, at="s", live=True) if shifted else ctx.wvf.q
         reach = ctx.reachable(reading).transpose(0, 2, 1)  # (S, G, A)
         live = ~ctx.world.all_terminated
-        worst_reachable = np.where(reach, q, float("inf")).min(axis=1)  # (S, A)
-        best_unreachable = np.where(~reach, q, NEG_INF).max(axis=1)
+        worst_reachable = exact_min(np.where(reach, q, float("inf")), axis=1)  # (S, A)
+        best_unreachable = exact_max(np.where(~reach, q, NEG_INF), axis=1)
         both = reach.any(axis=1) & (~reach).any(axis=1) & live[:, None]
         verdict = compare_arrays(
             claim_id, ctx, best_unreachable, worst_reachable,
@@ -146,7 +146,7 @@ def make_zero_shot(claim_id: str, *, sign: int, live: bool, reading: str | None,
     def check(ctx: Context) -> Verdict:
         inferred = inferred_wvf(ctx, sign=sign, at="s", live=live)
         if reading is None:
-            right = inferred.max(axis=1)
+            right = exact_max(inferred, axis=1)
         else:
             right = masked_max(inferred, ctx.reachable(reading))
         return compare_arrays(

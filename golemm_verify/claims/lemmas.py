@@ -70,15 +70,20 @@ def agent_policy_values(world, parts: list[np.ndarray], den: int, policy: np.nda
     values, pres, ends, values_raw, pres_raw = [], [], [], [], []
     for i, part in enumerate(parts):
         reward = np.asarray(part, dtype=object)[states, goals, policy]  # (S, G)
+        # every sum has at most |S| terms: int64 when that cannot overflow (the same integers), else Python ints
+        largest = max((abs(int(x)) for x in (reward.min(initial=0), reward.max(initial=0))), default=0)
+        exact_type = np.int64 if largest * (n_states + 1) < 2**62 else object
+        reward = reward.astype(exact_type)
         entered = world.terminates_at[states, policy, i]  # goal index entered on the step, or -1
         live = ~world.terminated[:, i][:, None]
-        value = np.zeros((n_states, n_goals), dtype=object)
+        value = np.zeros((n_states, n_goals), dtype=exact_type)
         pre = np.zeros_like(value)
         end = np.broadcast_to(world.goal_index[:, i][:, None], (n_states, n_goals)).copy()
         for _ in range(n_states):
             value = np.where(live, reward + value[step_next, goals], 0)
             pre = np.where(live & (entered < 0), reward + pre[step_next, goals], 0)
             end = np.where(live, np.where(entered >= 0, entered, end[step_next, goals]), end)
+        value, pre = value.astype(object), pre.astype(object)  # Python ints, as the rest of the checks expect
         values.append(to_fraction_array(value, den))
         pres.append(to_fraction_array(pre, den))
         ends.append(end)

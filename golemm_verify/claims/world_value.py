@@ -6,7 +6,7 @@ import dataclasses
 
 import numpy as np
 
-from ..core.arithmetic import to_fraction_array
+from ..core.arithmetic import exact_max, to_fraction_array
 from ..core.reachability import best_goal_matches
 from ..core.rewards import extended_team_reward, task_reward
 from .base import Context, Verdict, Witness, compare_arrays, fmt, location
@@ -32,7 +32,7 @@ def extended_reward(ctx: Context) -> np.ndarray:
 # ---------------------------------------------------------------------- Theorem 1
 def check_thm1_reward(ctx: Context) -> Verdict:
     """Theorem 1 (i): ``R_M(s, a, s') = max_g R-bar_M(s, g, a, s')`` with ``s' = P(s, a)``."""
-    right = extended_reward(ctx).max(axis=1)
+    right = exact_max(extended_reward(ctx), axis=1)
     return compare_arrays(
         "thm-1-i", ctx, team_reward(ctx), right,
         left_name="R_M(s, a, s')", right_name="max_g R-bar_M(s, g, a, s')", axes=("s", "a"),
@@ -42,7 +42,7 @@ def check_thm1_reward(ctx: Context) -> Verdict:
 def check_thm1_q(ctx: Context) -> Verdict:
     """Theorem 1 (ii): ``Q*_M(s, a) = max_g Q-bar*_M(s, g, a)``."""
     return compare_arrays(
-        "thm-1-ii", ctx, ctx.task_solution.q, ctx.wvf.q.max(axis=1),
+        "thm-1-ii", ctx, ctx.task_solution.q, exact_max(ctx.wvf.q, axis=1),
         left_name="Q*_M(s, a)", right_name="max_g Q-bar*_M(s, g, a)", axes=("s", "a"),
     )
 
@@ -50,7 +50,7 @@ def check_thm1_q(ctx: Context) -> Verdict:
 def check_thm1_v(ctx: Context) -> Verdict:
     """Retrieval after Theorem 1: ``V*_M(s) = max_g V-bar*_M(s, g)``."""
     return compare_arrays(
-        "thm-1-v", ctx, ctx.task_solution.v, ctx.wvf.v.max(axis=1),
+        "thm-1-v", ctx, ctx.task_solution.v, exact_max(ctx.wvf.v, axis=1),
         left_name="V*_M(s)", right_name="max_g V-bar*_M(s, g)", axes=("s",),
     )
 
@@ -64,7 +64,7 @@ def check_thm1_policy(ctx: Context) -> Verdict:
     from ..core.policies import task_policy_from_wvf
 
     q = ctx.task_solution.q
-    retrieved_values = ctx.wvf.q.max(axis=1)
+    retrieved_values = exact_max(ctx.wvf.q, axis=1)
     optimal = _argmax_mask(q)
     retrieved = task_policy_from_wvf(ctx.wvf)
     bad = np.argwhere(optimal != retrieved)
@@ -85,7 +85,7 @@ def check_thm1_policy(ctx: Context) -> Verdict:
 
 
 def _argmax_mask(values: np.ndarray) -> np.ndarray:
-    best = values.max(axis=-1, keepdims=True)
+    best = exact_max(values, axis=-1, keepdims=True)
     return np.vectorize(lambda x, y: x == y, otypes=[bool])(values, best)
 
 

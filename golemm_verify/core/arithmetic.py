@@ -18,8 +18,10 @@ being expanded into a hundred-million-digit integer.
 
 from __future__ import annotations
 
+import ctypes
 import math
 import re
+import sys
 from collections.abc import Iterable
 from fractions import Fraction
 from numbers import Rational
@@ -215,10 +217,27 @@ def distinct_objects(values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     Arrays from :func:`to_fraction_array` share one object per value, so per-entry work on Fractions can be
     done once per distinct object.
     """
-    flat = np.asarray(values, dtype=object).ravel()
-    ids = np.fromiter(map(id, flat), dtype=np.uint64, count=len(flat))
-    _, first, inverse = np.unique(ids, return_index=True, return_inverse=True)
+    flat = np.ascontiguousarray(np.asarray(values, dtype=object).ravel())
+    _, first, inverse = np.unique(object_ids(flat), return_index=True, return_inverse=True)
     return flat[first], inverse.reshape(-1)
+
+
+def object_ids(flat: np.ndarray) -> np.ndarray:
+    """``id`` of every entry of a contiguous one-dimensional object array, as unsigned integers.
+
+    In CPython an object's ``id`` is its address, which is what an object array stores: the ids are read
+    from the array's buffer at once rather than one ``id()`` call per entry (elsewhere, and for arrays that
+    are not contiguous, they are computed entry by entry; both give the same numbers).
+
+    >>> a = np.array([None, 1.5, "x"], dtype=object)
+    >>> object_ids(a).tolist() == [id(x) for x in a]
+    True
+    """
+    if sys.implementation.name != "cpython" or flat.ndim != 1 or not flat.flags.c_contiguous or not flat.size \
+            or ctypes.sizeof(ctypes.c_void_p) != np.dtype(np.uintp).itemsize:
+        return np.fromiter(map(id, flat), dtype=np.uintp, count=len(flat))
+    buffer = (ctypes.c_char * flat.nbytes).from_address(flat.ctypes.data)  # `flat` stays alive: the copy is ours
+    return np.frombuffer(buffer, dtype=np.uintp).copy()
 
 
 def to_numerators(values: np.ndarray) -> tuple[np.ndarray, int]:
@@ -259,6 +278,68 @@ def add_exact(left: np.ndarray, right: np.ndarray) -> np.ndarray:
     (a_num, a_den), (b_num, b_den) = a, b
     den = math.lcm(a_den, b_den)
     return to_fraction_array(a_num * (den // a_den) + b_num * (den // b_den), den)
+
+
+def order_keys(values: np.ndarray) -> tuple[np.ndarray, np.ndarray, int] | None:
+    """``(keys, finite, denominator)`` of an object array of Fractions, Python ints and infinite floats:
+    integer ``keys`` ordered exactly as the entries (a number's key is its numerator over the common
+    ``denominator``; minus infinity's is below and plus infinity's above every number's), ``finite`` True at
+    the numbers; None for any other array (a float array, other objects, NaN).
+
+    The work per distinct object (:func:`distinct_objects`) is done once; keys are int64 when they fit,
+    Python ints otherwise, so comparing them stays exact.
+
+    >>> keys, finite, den = order_keys(np.array([Fraction(1, 2), float("-inf"), 0, float("inf")], dtype=object))
+    >>> keys.tolist(), finite.tolist(), den
+    ([1, -1, 0, 2], [True, False, True, False], 2)
+    """
+    values = np.asarray(values)
+    if values.dtype != object or values.size == 0:
+        return None
+    distinct, inverse = distinct_objects(values)
+    infinities = []
+    for x in distinct:
+        kind = type(x)
+        if kind is Fraction or kind is int:
+            infinities.append(0)
+        elif kind is float and math.isinf(x):
+            infinities.append(1 if x > 0 else -1)
+        else:
+            return None
+    numbers = [x for x, inf in zip(distinct, infinities, strict=True) if not inf]
+    den = math.lcm(1, *{x.denominator for x in numbers})
+    numerators = [x.numerator * (den // x.denominator) for x in numbers]
+    low, high = min(numerators, default=0) - 1, max(numerators, default=0) + 1
+    found = iter(numerators)
+    keys = [low if inf < 0 else high if inf > 0 else next(found) for inf in infinities]
+    table = np.empty(len(keys), dtype=object)
+    table[:] = keys
+    if -(2**62) < low and high < 2**62:
+        table = table.astype(np.int64)
+    finite = np.array([not inf for inf in infinities], dtype=bool)
+    return table[inverse].reshape(values.shape), finite[inverse].reshape(values.shape), den
+
+
+def exact_max(values: np.ndarray, axis: int, *, keepdims: bool = False) -> np.ndarray:
+    """``values.max(axis)``: for an object array of exact numbers (and infinities) decided on
+    :func:`order_keys`, one integer comparison per entry, picking the same entries (the first of equal ones)."""
+    return _exact_extreme(values, axis, keepdims, largest=True)
+
+
+def exact_min(values: np.ndarray, axis: int, *, keepdims: bool = False) -> np.ndarray:
+    """``values.min(axis)``, as :func:`exact_max`."""
+    return _exact_extreme(values, axis, keepdims, largest=False)
+
+
+def _exact_extreme(values, axis: int, keepdims: bool, *, largest: bool) -> np.ndarray:
+    values = np.asarray(values)
+    order = order_keys(values)
+    if order is None:
+        return values.max(axis=axis, keepdims=keepdims) if largest else values.min(axis=axis, keepdims=keepdims)
+    keys = order[0]
+    where = np.expand_dims(keys.argmax(axis=axis) if largest else keys.argmin(axis=axis), axis)
+    out = np.take_along_axis(values, where, axis)
+    return out if keepdims else np.squeeze(out, axis)
 
 
 def to_float_array(values: np.ndarray) -> np.ndarray:

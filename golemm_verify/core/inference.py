@@ -27,7 +27,7 @@ import math
 
 import numpy as np
 
-from .arithmetic import to_fraction_array, to_numerators
+from .arithmetic import exact_max, to_fraction_array, to_numerators
 from .reachability import JOINT, reachable_joint_goals
 from .world import Task, World
 
@@ -155,7 +155,7 @@ def zero_shot_values(world: World, learned_task: Task, new_task: Task, wvf_q: np
     True
     """
     if table is not None:
-        inferred = (table if goals is None else table[:, goals, :]).max(axis=1)
+        inferred = exact_max(table if goals is None else table[:, goals, :], axis=1)
         return inferred if np.asarray(wvf_q).dtype == object else _floats(inferred)
     scaled, den = zero_shot_scaled(world, learned_task, new_task, wvf_q)
     scaled = scaled if goals is None else scaled[:, goals, :]

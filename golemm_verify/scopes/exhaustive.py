@@ -89,14 +89,20 @@ def deviations(ctx: Context) -> Iterator[np.ndarray]:
                     yield table
 
 
-def policy_list(claim: Claim, ctx: Context) -> list[np.ndarray]:
-    """The policies ``claim`` is checked with on ``ctx`` beyond its own (see the module docstring)."""
+def policy_tables(claim: Claim, ctx: Context) -> Iterator[np.ndarray]:
+    """The policies ``claim`` is checked with on ``ctx`` beyond its own (see the module docstring), in
+    enumeration order, made one at a time (a three-agent world has over a million deviations, and a world's
+    policies are checked only until the first that violates the claim)."""
     if claim.instance_kind not in ("policy", "homogeneous-policy"):
-        return []
-    every = list(policies(ctx.world))
-    if every or claim.instance_kind == "policy":
-        return every
-    return list(deviations(ctx))
+        return iter(())
+    if claim.instance_kind == "policy" or next(policies(ctx.world), None) is not None:
+        return policies(ctx.world)
+    return deviations(ctx)
+
+
+def policy_table(claim: Claim, ctx: Context, k: int) -> np.ndarray:
+    """Policy number ``k`` of :func:`policy_tables`."""
+    return next(itertools.islice(policy_tables(claim, ctx), k, None))
 
 
 def _serves(claim: Claim, world) -> bool:
@@ -153,9 +159,9 @@ def instance_contexts(claim: Claim, world, m1, m2, penalty: str, ctx: Context | 
     ctx = ctx if ctx is not None else _with_penalty(_base_context(claim, world, m1, m2), penalty)
     yield None, ctx
     if penalty == "bound":
-        tables = policy_list(claim, ctx)
-        shared = {name: getattr(ctx, name) for name in _SHARED} if tables else {}
-        for k, table in enumerate(tables):
+        shared = None
+        for k, table in enumerate(policy_tables(claim, ctx)):
+            shared = {name: getattr(ctx, name) for name in _SHARED} if shared is None else shared
             yield k, ctx.with_override(policy=table, **shared)
 
 
@@ -311,7 +317,7 @@ def counterexample(scope_name: str, claim: Claim, first: dict) -> tuple[Context,
     """The context of a recorded first violation (bound penalty), re-checked."""
     world, m1, m2 = build_item(scope_name, enumerate_scope(scope_name).items[first["item"]])
     base = _base_context(claim, world, m1, m2)
-    ctx = base if first["policy"] is None else base.with_override(policy=policy_list(claim, base)[first["policy"]])
+    ctx = base if first["policy"] is None else base.with_override(policy=policy_table(claim, base, first["policy"]))
     return ctx, claim.check(ctx)
 
 
