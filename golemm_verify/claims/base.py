@@ -112,6 +112,7 @@ class Context:
     bounds_from: str = "both"
     arithmetic: str = "exact"
     overrides: Mapping[str, Any] = field(default_factory=dict)
+    shared: dict = field(default_factory=dict, repr=False)
 
     def replace(self, **changes) -> Context:
         return dataclasses.replace(self, **changes)
@@ -122,11 +123,22 @@ class Context:
     def _get(self, name: str, compute: Callable[[], Any]) -> Any:
         return self.overrides[name] if name in self.overrides else compute()
 
+    def memo(self, key: tuple, compute: Callable[[], Any]) -> Any:
+        """``compute()``, done once for every context sharing this one's ``shared`` dict: the contexts made
+        from it (:meth:`replace`, :meth:`with_override`) and those given the same dict (the claims checked on
+        one world).  ``key`` must name everything the result depends on besides the world (the world is
+        added to it); pieces replaced through ``overrides`` never go through here.
+        """
+        key = (self.world, *key)
+        if key not in self.shared:
+            self.shared[key] = compute()
+        return self.shared[key]
+
     # ---------------------------------------------------------------- bounds and penalty
     @cached_property
     def bounds(self) -> RewardBounds:
         tasks = (self.task, self.other_task) if self.bounds_from == "both" else (self.task,)
-        return self._get("bounds", lambda: RewardBounds.of(self.world, *tasks))
+        return self._get("bounds", lambda: self.memo(("bounds", tasks), lambda: RewardBounds.of(self.world, *tasks)))
 
     @cached_property
     def d_and_reading(self) -> tuple[int, str]:
@@ -136,7 +148,7 @@ class Context:
                 return diameter(self.world, self.d_reading), self.d_reading
             except WorldTooLargeError:
                 return diameter(self.world, STATE_COUNT), STATE_COUNT
-        return self._get("d_and_reading", compute)
+        return self._get("d_and_reading", lambda: self.memo(("D", self.d_reading), compute))
 
     @property
     def d(self) -> int:
@@ -162,58 +174,46 @@ class Context:
 
     @cached_property
     def task_solution(self) -> TaskSolution:
-        return self._get("task_solution",
-                         lambda: solve_task(self.world, self.task, arithmetic=self.arithmetic, method=CLAIM_METHOD))
+        return self._get("task_solution", lambda: self._task_solution(self.task))
 
     @cached_property
     def other_task_solution(self) -> TaskSolution:
-        return self._get(
-            "other_task_solution",
-            lambda: solve_task(self.world, self.other_task, arithmetic=self.arithmetic, method=CLAIM_METHOD),
-        )
+        return self._get("other_task_solution", lambda: self._task_solution(self.other_task))
 
     @cached_property
     def wvf(self) -> WVFSolution:
-        return self._get(
-            "wvf",
-            lambda: solve_wvf(self.world, self.task, self.penalty, arithmetic=self.arithmetic, method=CLAIM_METHOD),
-        )
+        return self._get("wvf", lambda: self._wvf(self.task))
 
     @cached_property
     def other_wvf(self) -> WVFSolution:
-        return self._get(
-            "other_wvf",
-            lambda: solve_wvf(self.world, self.other_task, self.penalty, arithmetic=self.arithmetic,
-                              method=CLAIM_METHOD),
-        )
+        return self._get("other_wvf", lambda: self._wvf(self.other_task))
 
     @cached_property
     def background_wvf(self) -> WVFSolution:
-        return self._get(
-            "background_wvf",
-            lambda: solve_wvf(self.world, self.background, self.penalty, arithmetic=self.arithmetic,
-                              method=CLAIM_METHOD),
-        )
+        return self._get("background_wvf", lambda: self._wvf(self.background))
 
-    @cached_property
-    def _reach_cache(self) -> dict[str, np.ndarray]:
-        return {}
+    def _task_solution(self, task: Task) -> TaskSolution:
+        return self.memo(("task solution", task, self.arithmetic),
+                         lambda: solve_task(self.world, task, arithmetic=self.arithmetic, method=CLAIM_METHOD))
+
+    def _wvf(self, task: Task) -> WVFSolution:
+        penalty = self.penalty
+        return self.memo(("wvf", task, penalty, self.arithmetic),
+                         lambda: solve_wvf(self.world, task, penalty, arithmetic=self.arithmetic, method=CLAIM_METHOD))
 
     @cached_property
     def permutations(self):
         """Index maps of every agent permutation (:func:`golemm_verify.core.symmetry.permutation_tables`), or None."""
         from ..core.symmetry import permutation_tables
 
-        return permutation_tables(self.world)
+        return self.memo(("permutations",), lambda: permutation_tables(self.world))
 
     def reachable(self, reading: str = JOINT) -> np.ndarray:
         """(S, A, G) ``G_R(s, a)`` under ``reading``."""
         key = f"reachable:{reading}"
         if key in self.overrides:
             return self.overrides[key]
-        if reading not in self._reach_cache:
-            self._reach_cache[reading] = reachable_joint_goals(self.world, reading)
-        return self._reach_cache[reading]
+        return self.memo(("reachable", reading), lambda: reachable_joint_goals(self.world, reading))
 
     def run_parameters(self) -> dict[str, str]:
         d, used = self.d_and_reading

@@ -14,7 +14,7 @@ import dataclasses
 
 import numpy as np
 
-from ..core.arithmetic import add_exact, exact_max, exact_min, exact_numerators, to_fraction_array
+from ..core.arithmetic import add_exact, exact_max, exact_numerators, masked_extreme, to_fraction_array
 from ..core.inference import goal_reward_shift, indicator, reward_shift, zero_shot_table
 from ..core.reachability import JOINT
 from ..core.rewards import goal_reward_matrix
@@ -32,7 +32,7 @@ def masked_max(values: np.ndarray, mask: np.ndarray) -> np.ndarray:
     mask = mask.transpose(0, 2, 1)
     scaled = exact_numerators(values)
     if scaled is None:
-        return exact_max(np.where(mask, values, NEG_INF), axis=1)
+        return masked_extreme(values, mask, axis=1, largest=True)
     numerators, den = scaled
     numerators = np.broadcast_to(numerators, mask.shape)
     low = min(numerators.min(), 0) - 1  # below every entry: stands for an empty mask
@@ -45,7 +45,8 @@ def masked_max(values: np.ndarray, mask: np.ndarray) -> np.ndarray:
 def make_lemma1(claim_id: str, reading: str):
     def check(ctx: Context) -> Verdict:
         """``Q*_M(s, a) = max_{g in G_R(s, a)} Q-bar*_M(s, g, a)``."""
-        right = masked_max(ctx.wvf.q, ctx.reachable(reading))
+        right = _once(ctx, ("best reachable", reading), ("wvf", f"reachable:{reading}"),
+                      lambda: masked_max(ctx.wvf.q, ctx.reachable(reading)))
         return compare_arrays(
             claim_id, ctx, ctx.task_solution.q, right,
             left_name="Q*_M(s, a)", right_name=f"max over G_R({reading}) of Q-bar*_M(s, g, a)",
@@ -69,8 +70,8 @@ def make_separation(claim_id: str, reading: str, *, shifted: bool, strict: bool 
         q = inferred_wvf(ctx, sign=+1, at="s", live=True) if shifted else ctx.wvf.q
         reach = ctx.reachable(reading).transpose(0, 2, 1)  # (S, G, A)
         live = ~ctx.world.all_terminated
-        worst_reachable = exact_min(np.where(reach, q, float("inf")), axis=1)  # (S, A)
-        best_unreachable = exact_max(np.where(~reach, q, NEG_INF), axis=1)
+        worst_reachable = masked_extreme(q, reach, axis=1, largest=False)  # (S, A)
+        best_unreachable = masked_extreme(q, ~reach, axis=1, largest=True)
         both = reach.any(axis=1) & (~reach).any(axis=1) & live[:, None]
         verdict = compare_arrays(
             claim_id, ctx, best_unreachable, worst_reachable,
@@ -101,17 +102,15 @@ def make_decomposition(claim_id: str, reading: str | None, *, at: str, relative_
     """
 
     def check(ctx: Context) -> Verdict:
-        ind = indicator(ctx.world, at=at, live=True)
         if relative_to == "background":
-            target, base = ctx.wvf.q, ctx.background_wvf.q
-            coeff = goal_reward_matrix(ctx.world, ctx.task)
+            target = ctx.wvf.q
             left_name, right_name = "Q-bar*_M(s, g, a)", "Q-bar*_MB(s, g, a) + sum_i R_hat_M^i(g^i) 1[...]"
         else:
-            target, base = ctx.other_wvf.q, ctx.wvf.q
-            coeff = goal_reward_shift(ctx.world, ctx.task, ctx.other_task)
+            target = ctx.other_wvf.q
             left_name = "Q-bar*_M2(s, g, a)"
             right_name = "Q-bar*_M1(s, g, a) + sum_i (R_hat_M2^i - R_hat_M1^i)(g^i) 1[...]"
-        right = add_exact(base, reward_shift(coeff, ind))
+        right = _once(ctx, ("decomposition", at, relative_to), ("wvf", "background_wvf"),
+                      lambda: decomposed(ctx, at=at, relative_to=relative_to))
         mask = None if reading is None else ctx.reachable(reading).transpose(0, 2, 1)
         return compare_arrays(
             claim_id, ctx, target, right, left_name=left_name, right_name=right_name,
@@ -121,6 +120,16 @@ def make_decomposition(claim_id: str, reading: str | None, *, at: str, relative_
     return check
 
 
+def decomposed(ctx: Context, *, at: str, relative_to: str) -> np.ndarray:
+    """The right-hand side of Theorem 3 (``relative_to="background"``) or 4 (``"task"``), (S, G, A)."""
+    ind = indicator(ctx.world, at=at, live=True)
+    if relative_to == "background":
+        base, coeff = ctx.background_wvf.q, goal_reward_matrix(ctx.world, ctx.task)
+    else:
+        base, coeff = ctx.wvf.q, goal_reward_shift(ctx.world, ctx.task, ctx.other_task)
+    return add_exact(base, reward_shift(coeff, ind))
+
+
 # ---------------------------------------------------------------------- Theorem 5
 def inferred_wvf(ctx: Context, *, sign: int, at: str, live: bool) -> np.ndarray:
     """``Q-bar*_M1(s, g, a) + sum_i sign (R_hat_M2^i - R_hat_M1^i)(g^i) 1[...]`` (S, G, A), Theorem 5's variants.
@@ -128,12 +137,23 @@ def inferred_wvf(ctx: Context, *, sign: int, at: str, live: bool) -> np.ndarray:
     The proof form (``sign=+1, at="s", live=True``) is :func:`golemm_verify.core.inference.zero_shot_table`
     itself; the printed variants are built from the same pieces (shift table, indicator, correction).
     """
-    if (sign, at, live) == (+1, "s", True):
-        return zero_shot_table(ctx.world, ctx.task, ctx.other_task, ctx.wvf.q)
-    coeff = goal_reward_shift(ctx.world, ctx.task, ctx.other_task)
-    if sign < 0:
-        coeff = -coeff
-    return add_exact(ctx.wvf.q, reward_shift(coeff, indicator(ctx.world, at=at, live=live)))
+    def compute():
+        if (sign, at, live) == (+1, "s", True):
+            return zero_shot_table(ctx.world, ctx.task, ctx.other_task, ctx.wvf.q)
+        coeff = goal_reward_shift(ctx.world, ctx.task, ctx.other_task)
+        if sign < 0:
+            coeff = -coeff
+        return add_exact(ctx.wvf.q, reward_shift(coeff, indicator(ctx.world, at=at, live=live)))
+
+    return _once(ctx, ("inferred wvf", sign, at, live), ("wvf",), compute)
+
+
+def _once(ctx: Context, key: tuple, reads: tuple[str, ...], compute):
+    """``compute()`` once per world for the context's tasks and penalty (:meth:`Context.memo`), unless one of
+    the pieces it ``reads`` is replaced in the context (a planted bug): then every time."""
+    if any(name in ctx.overrides for name in reads):
+        return compute()
+    return ctx.memo((*key, ctx.task, ctx.other_task, ctx.penalty, ctx.arithmetic), compute)
 
 
 def make_zero_shot(claim_id: str, *, sign: int, live: bool, reading: str | None, printed: str):

@@ -24,13 +24,14 @@ def _agent_rewards(ctx: Context) -> tuple[list[np.ndarray], int]:
     """Per-agent scaled ``R-bar^i`` as (S, G, A) arrays and their denominator."""
     if "agent_rewards" in ctx.overrides:
         return ctx.overrides["agent_rewards"]
-    world = ctx.world
-    den = scale_for(world, ctx.penalty, *ctx.task.all_rewards())
-    parts = agent_reward_contributions(world, ctx.task, ctx.penalty, den)
-    out = []
-    for i, part in enumerate(parts):
-        out.append(part[:, :, world.joint_goals[:, i]].transpose(0, 2, 1))  # (S, G, A)
-    return out, den
+    world, task, penalty = ctx.world, ctx.task, ctx.penalty
+
+    def compute():
+        den = scale_for(world, penalty, *task.all_rewards())
+        parts = agent_reward_contributions(world, task, penalty, den)
+        return [part[:, :, world.joint_goals[:, i]].transpose(0, 2, 1) for i, part in enumerate(parts)], den
+
+    return ctx.memo(("agent rewards", task, penalty), compute)
 
 
 # ---------------------------------------------------------------------- Lemmas 2-4 for joint world policies
@@ -105,8 +106,23 @@ def lemma_policies(ctx: Context) -> list[tuple[str, np.ndarray, bool]]:
     out = [("pi-bar* (greedy, lowest-index tie-break)", greedy_wvf_policy(ctx.wvf), True),
            ("skewed policy (optimal with agent 0's costs x3)", asymmetric_policy(ctx), False)]
     if ctx.overrides.get("policy") is not None:
-        out.append(("drawn policy", np.asarray(ctx.overrides["policy"], dtype=np.int64), False))
+        out.append((DRAWN, np.asarray(ctx.overrides["policy"], dtype=np.int64), False))
     return out
+
+
+#: The name :func:`lemma_policies` gives the instance's own policy (one of many: its evaluations are not kept).
+DRAWN = "drawn policy"
+
+
+def _evaluated(ctx: Context, name: str, policy: np.ndarray, optimal: bool, parts, den: int):
+    """``(agent_policy_values, team V-bar^pi, team Q-bar^pi)`` of one policy of :func:`lemma_policies`; those
+    of the context's own policies are computed once per world (:meth:`Context.memo`), the drawn one's each time."""
+    def compute():
+        return (agent_policy_values(ctx.world, parts, den, policy), *_team_values(ctx, policy, optimal))
+
+    if name == DRAWN or "agent_rewards" in ctx.overrides or "wvf" in ctx.overrides:
+        return compute()
+    return ctx.memo(("lemma policy", name, ctx.task, ctx.penalty, policy.dtype.str, policy.tobytes()), compute)
 
 
 def _team_values(ctx: Context, policy: np.ndarray, optimal: bool) -> tuple[np.ndarray, np.ndarray]:
@@ -143,8 +159,7 @@ def make_lemmas_2_to_4(claim_id: str, lemma: str, part: str, *, indicator_at: st
         live = ~world.terminated  # (S, n)
         checked = 0
         for name, policy, optimal in lemma_policies(ctx):
-            pv = agent_policy_values(world, parts, den, policy)
-            team_v, team_q = _team_values(ctx, policy, optimal)
+            pv, team_v, team_q = _evaluated(ctx, name, policy, optimal, parts, den)
             if part == "i":
                 agent_terms = list(pv.value_raw)
                 mask = pv.proper

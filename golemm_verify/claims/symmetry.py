@@ -13,6 +13,7 @@ import math
 
 import numpy as np
 
+from ..core.arithmetic import order_keys
 from ..core.policies import greedy_wvf_policy
 from ..core.solve import evaluate_wvf_policy
 from ..core.symmetry import permutation_taking
@@ -79,8 +80,15 @@ def _homogeneity_problem(ctx: Context) -> str | None:
 
 
 def _check_invariance(claim_id: str, ctx: Context, q: np.ndarray, what: str) -> Verdict:
+    """``q(s, g, a) = q(Perm(s), Perm(g), Perm(a))`` for every agent permutation; a permutation under which
+    the exact keys of ``q`` (:func:`~golemm_verify.core.arithmetic.order_keys`, computed once) are invariant
+    holds on every entry, any other is compared entry by entry for its witness."""
+    order = order_keys(q)
     checked = 0
     for sigma, (ps, pa, pg) in ctx.permutations.items():
+        if order is not None and (order[0] == order[0][ps][:, pg][:, :, pa]).all():
+            checked += q.size
+            continue
         permuted = q[ps][:, pg][:, :, pa]
         verdict = compare_arrays(
             claim_id, ctx, q, permuted,
@@ -132,11 +140,16 @@ def asymmetric_policy(ctx: Context) -> np.ndarray:
     the skewed world stays valid and its optimal policy is proper in the
     original world too.
     """
+    task, penalty = ctx.task, ctx.penalty
+    return ctx.memo(("asymmetric policy", task, penalty), lambda: _skewed_greedy(ctx.world, task, penalty))
+
+
+def _skewed_greedy(world, task, penalty) -> np.ndarray:
+    """:func:`asymmetric_policy` of one world, task and penalty."""
     from ..core.solve import solve_wvf
     from ..core.world import World
     from .base import CLAIM_METHOD
 
-    world = ctx.world
     rewards = np.asarray(world.reward_numerator)
     rewards = rewards.astype(object if rewards.dtype == object else np.int64)  # x3 must not wrap a compact dtype
     rewards[:, :, 0] = np.where(rewards[:, :, 0] < 0, rewards[:, :, 0] * 3, rewards[:, :, 0])
@@ -145,7 +158,7 @@ def asymmetric_policy(ctx: Context) -> np.ndarray:
         goals=world.goals, joint_states=world.joint_states, next_state=world.next_state,
         reward_numerator=rewards, reward_denominator=world.reward_denominator,
     )
-    return greedy_wvf_policy(solve_wvf(skewed, ctx.task, ctx.penalty, arithmetic="exact", method=CLAIM_METHOD))
+    return greedy_wvf_policy(solve_wvf(skewed, task, penalty, arithmetic="exact", method=CLAIM_METHOD))
 
 
 def check_homogeneity_assumption(ctx: Context) -> Verdict:

@@ -218,8 +218,55 @@ def distinct_objects(values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     done once per distinct object.
     """
     flat = np.ascontiguousarray(np.asarray(values, dtype=object).ravel())
-    _, first, inverse = np.unique(object_ids(flat), return_index=True, return_inverse=True)
-    return flat[first], inverse.reshape(-1)
+    distinct, inverse = factorize(object_ids(flat))
+    some = np.empty(len(distinct), dtype=np.intp)
+    some[inverse] = np.arange(len(flat), dtype=np.intp)  # an entry holding each distinct id: the same object
+    return flat[some], inverse
+
+
+def factorize(keys: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``numpy.unique(keys, return_inverse=True)`` of unsigned integer keys with few distinct values, without
+    sorting them all: the distinct keys of a sample are found first, and every key is then looked up in a
+    table indexed by some of its bits (chosen to tell those keys apart); keys the table does not hold are
+    added and the lookup repeated.  Object ids are few and far apart, which is what this is for.
+
+    >>> distinct, inverse = factorize(np.array([48, 16, 48, 32] * 2000, dtype=np.uintp))
+    >>> distinct.tolist(), inverse[:4].tolist()
+    ([16, 32, 48], [2, 0, 2, 1])
+    """
+    keys = np.asarray(keys, dtype=np.uintp).ravel()
+    if len(keys) < 4096:
+        distinct, inverse = np.unique(keys, return_inverse=True)
+        return distinct, inverse.reshape(-1)
+    distinct = np.unique(keys[:: len(keys) // 1024])
+    while len(distinct) <= len(keys) // 64:
+        lookup = _slot_lookup(distinct)
+        if lookup is None:
+            break
+        shift, mask, table = lookup
+        inverse = table[(keys >> shift) & mask]
+        missing = distinct[inverse] != keys
+        if not missing.any():
+            return distinct, inverse
+        distinct = np.union1d(distinct, keys[missing])
+    distinct, inverse = np.unique(keys, return_inverse=True)
+    return distinct, inverse.reshape(-1)
+
+
+def _slot_lookup(distinct: np.ndarray):
+    """``(shift, mask, table)`` with ``table[(k >> shift) & mask]`` the position of ``k`` in the sorted keys
+    ``distinct``, for every one of them (the bits picked tell them apart), or None when no such bits are found."""
+    width = min(max(4, (2 * len(distinct) ** 2).bit_length()), 20)  # room enough for few collisions
+    if 1 << width < 4 * len(distinct):
+        return None
+    mask = np.uintp((1 << width) - 1)
+    for shift in (4, 3, 5, 6, 2, 7, 8, 1, 0, 9, 10):
+        slots = (distinct >> np.uintp(shift)) & mask
+        if len(np.unique(slots)) == len(distinct):
+            table = np.zeros(1 << width, dtype=np.intp)
+            table[slots] = np.arange(len(distinct), dtype=np.intp)
+            return np.uintp(shift), mask, table
+    return None
 
 
 def object_ids(flat: np.ndarray) -> np.ndarray:
@@ -329,6 +376,24 @@ def exact_max(values: np.ndarray, axis: int, *, keepdims: bool = False) -> np.nd
 def exact_min(values: np.ndarray, axis: int, *, keepdims: bool = False) -> np.ndarray:
     """``values.min(axis)``, as :func:`exact_max`."""
     return _exact_extreme(values, axis, keepdims, largest=False)
+
+
+def masked_extreme(values: np.ndarray, mask: np.ndarray, axis: int, *, largest: bool) -> np.ndarray:
+    """``np.where(mask, values, -inf).max(axis)`` (``largest``) or ``np.where(mask, values, inf).min(axis)``,
+    exactly, with the keys of ``values`` (:func:`order_keys`) computed once and the masked entries standing
+    in as keys beyond every entry's."""
+    values = np.asarray(values)
+    fill = float("-inf") if largest else float("inf")
+    order = order_keys(values)
+    if order is None:
+        return _exact_extreme(np.where(mask, values, fill), axis, False, largest=largest)
+    keys = order[0]
+    outside = (keys.min() - 1) if largest else (keys.max() + 1)  # as the infinite fill: beyond every key
+    keys = np.where(mask, keys, outside)
+    where = np.expand_dims(keys.argmax(axis=axis) if largest else keys.argmin(axis=axis), axis)
+    out = np.squeeze(np.take_along_axis(np.broadcast_to(values, keys.shape), where, axis), axis).copy()
+    out[~np.broadcast_to(mask, keys.shape).any(axis=axis)] = fill
+    return out
 
 
 def _exact_extreme(values, axis: int, keepdims: bool, *, largest: bool) -> np.ndarray:

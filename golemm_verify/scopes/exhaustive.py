@@ -138,13 +138,16 @@ def served_worlds(scope_name: str, claim: Claim) -> int:
     return _served_counts(scope_name)[kind]
 
 
-def _base_context(claim: Claim, world, m1, m2) -> Context:
+def _base_context(claim: Claim, world, m1, m2, shared: dict | None = None) -> Context:
+    """The context ``claim`` is checked in on one world; ``shared``: the world's memo
+    (:meth:`~golemm_verify.claims.base.Context.memo`), one dict for every claim checked on it."""
+    shared = {} if shared is None else shared
     if claim.instance_kind == "different-ranges":
         from ..core.world import Task
 
         wide = Task(tuple(tuple(r * WIDE_FACTOR for r in row) for row in m2.goal_reward), name="M2")
-        return Context(world, m1, wide, bounds_from="task")
-    return Context(world, m1, m2)
+        return Context(world, m1, wide, bounds_from="task", shared=shared)
+    return Context(world, m1, m2, shared=shared)
 
 
 def _with_penalty(ctx: Context, penalty: str) -> Context:
@@ -180,10 +183,11 @@ def check_items(scope_name: str, start: int, stop: int, claim_ids: Sequence[str]
     out = {c.id: {p: _empty_tally() for p in (PENALTIES if c.needs_penalty else PENALTIES[:1])} for c in claims}
     for index, world, m1, m2, served in _served_worlds(scope_name, start, stop, claims):
         contexts: dict = {}
+        shared: dict = {}
         for claim, kind in served:
             for penalty, tally in out[claim.id].items():
                 if (kind, penalty) not in contexts:
-                    contexts[kind, penalty] = _with_penalty(_base_context(claim, world, m1, m2), penalty)
+                    contexts[kind, penalty] = _with_penalty(_base_context(claim, world, m1, m2, shared), penalty)
                 _check_one(claim, world, m1, m2, penalty, contexts[kind, penalty], index, tally, plant)
     return out
 
@@ -352,9 +356,10 @@ def study_items(scope_name: str, start: int, stop: int, claim_ids: Sequence[str]
     out = {c.id: _empty_study() for c in claims}
     for index, world, m1, m2, served in _served_worlds(scope_name, start, stop, claims):
         contexts: dict = {}
+        shared: dict = {}
         for claim, kind in served:
             if kind not in contexts:
-                contexts[kind] = _base_context(claim, world, m1, m2)
+                contexts[kind] = _base_context(claim, world, m1, m2, shared)
             tally = out[claim.id]
             try:
                 study = weakest_penalty(claim.check, contexts[kind], iterations=iterations)
