@@ -10,8 +10,9 @@ temporary directory) and this checkout.  Each (tree, world) runs in a fresh Pyth
 3. prints the tallies it returned, which the parent compares between the trees (the records a store would
    hold: they must be identical).
 
-A worker of the tree before may be stopped by ``--limit`` (CPU seconds, ``RLIMIT_CPU``) or ``--memory``
-(GiB of address space, ``RLIMIT_AS``); its row then says so and gives a lower bound.
+A worker of the tree before may be stopped by ``--limit`` (CPU seconds, ``RLIMIT_CPU``; its row then says
+so and gives a lower bound) or run out of ``--memory`` (GiB of address space, ``RLIMIT_AS``): a claim whose
+check crashed is recorded as an error, as a scope run records it, and the row names it.
 
 Usage::
 
@@ -85,12 +86,25 @@ def measure(tree: Path, world: str, *, cpu_seconds: int | None = None, memory_gi
     return json.loads(done.stdout.strip().splitlines()[-1])
 
 
+def differences(before: dict, after: dict) -> str:
+    """``yes`` when both trees recorded the same tallies, else the claims that differ (with a crash's message)."""
+    if before["tallies"] == after["tallies"]:
+        return "yes"
+    out = []
+    for claim_id in sorted(set(before["tallies"]) | set(after["tallies"])):
+        old, new = before["tallies"].get(claim_id), after["tallies"].get(claim_id)
+        if old != new:
+            crash = [t["error"]["message"] for t in (old or {}).values() if t["error"]] or [""]
+            out.append(f"`{claim_id}`" + (f" (before: {crash[0][:80]})" if crash[0] else ""))
+    return "**no**: " + ", ".join(out)
+
+
 def row(world: str, before: dict, after: dict) -> str:
     """One markdown row: CPU seconds before and after, their ratio, whether the tallies agree."""
     stopped = "stopped" in before
     old = f"> {before['cpu']:.1f} ({before['stopped']})" if stopped else f"{before['cpu']:.2f}"
     ratio = f"> {before['cpu'] / after['cpu']:.1f}" if stopped else f"{before['cpu'] / after['cpu']:.1f}"
-    same = "-" if stopped else ("yes" if before["tallies"] == after["tallies"] else "**no**")
+    same = "-" if stopped else differences(before, after)
     return f"| `{world}` | {old} | {after['cpu']:.2f} | {ratio} | {same} |"
 
 
@@ -99,7 +113,7 @@ def main(argv=None) -> int:
     parser.add_argument("--before", required=True, help="commit whose package is the 'before' column")
     parser.add_argument("--worlds", nargs="+", default=list(WORLDS), metavar="SCOPE:INDEX")
     parser.add_argument("--limit", type=int, default=1800, help="CPU seconds allowed to a 'before' worker")
-    parser.add_argument("--memory", type=float, default=8.0, help="GiB of address space of a 'before' worker")
+    parser.add_argument("--memory", type=float, default=4.0, help="GiB of address space of a 'before' worker")
     args = parser.parse_args(argv)
     print("| world | CPU s before | CPU s after | ratio | same tallies |\n|---|---|---|---|---|", flush=True)
     with tempfile.TemporaryDirectory() as tmp:

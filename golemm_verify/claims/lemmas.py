@@ -84,7 +84,6 @@ def agent_policy_values(world, parts: list[np.ndarray], den: int, policy: np.nda
             value = np.where(live, reward + value[step_next, goals], 0)
             pre = np.where(live & (entered < 0), reward + pre[step_next, goals], 0)
             end = np.where(live, np.where(entered >= 0, entered, end[step_next, goals]), end)
-        value, pre = value.astype(object), pre.astype(object)  # Python ints, as the rest of the checks expect
         values.append(to_fraction_array(value, den))
         pres.append(to_fraction_array(pre, den))
         ends.append(end)
@@ -155,19 +154,21 @@ def make_lemmas_2_to_4(claim_id: str, lemma: str, part: str, *, indicator_at: st
         # Sums run on integer numerators over ``den`` (Python ints), read as Fractions only to compare.
         world = ctx.world
         parts, den = _agent_rewards(ctx)
-        rewards = [np.asarray(part, dtype=object) for part in parts]  # R-bar^i(s, g^i, a, s') scaled by den
+        exact_type = _sum_type(ctx, parts, den)
+        rewards = [np.asarray(part).astype(exact_type) for part in parts]  # R-bar^i(s, g^i, a, s') scaled by den
         live = ~world.terminated  # (S, n)
         checked = 0
         for name, policy, optimal in lemma_policies(ctx):
             pv, team_v, team_q = _evaluated(ctx, name, policy, optimal, parts, den)
             if part == "i":
-                agent_terms = list(pv.value_raw)
+                agent_terms = [value.astype(exact_type) for value in pv.value_raw]
                 mask = pv.proper
                 axes, team, team_name = ("s", "g"), team_v, "V-bar^pi(s, g)"
             else:
                 s_next = world.next_state  # (S, A)
                 agent_terms = [
-                    rewards[i] + pv.value_raw[i][s_next].transpose(0, 2, 1) for i in range(world.n_agents)
+                    rewards[i] + pv.value_raw[i].astype(exact_type)[s_next].transpose(0, 2, 1)
+                    for i in range(world.n_agents)
                 ]
                 mask = pv.proper[s_next].transpose(0, 2, 1)  # (S, G, A) proper continuation
                 axes, team, team_name = ("s", "g", "a"), team_q, "Q-bar^pi(s, g, a)"
@@ -187,7 +188,8 @@ def make_lemmas_2_to_4(claim_id: str, lemma: str, part: str, *, indicator_at: st
                 left = sum(np.where(live_b[i], term, 0) for i, term in enumerate(agent_terms))
                 left_name = "sum_(i in I~) " + ("V" if part == "i" else "Q") + "-bar^(i,pi)"
             else:
-                left = sum(np.where(live_b[i], _lemma4_term(ctx, pv, rewards[i], den, i, part, indicator_at), 0)
+                left = sum(np.where(live_b[i], _lemma4_term(ctx, pv, rewards[i], den, i, part, indicator_at,
+                                                            exact_type), 0)
                            for i in range(world.n_agents))
                 at = "s" if indicator_at == "s" else "s'"
                 first = "" if part == "i" else f"R-bar^i 1[{at}^i not in G^i] + "
@@ -203,6 +205,16 @@ def make_lemmas_2_to_4(claim_id: str, lemma: str, part: str, *, indicator_at: st
     return check
 
 
+def _sum_type(ctx: Context, parts, den: int):
+    """``np.int64`` when no sum Lemmas 2-4 form over these scaled rewards can overflow it, else ``object``
+    (Python ints): a sum has at most ``|S| + 2`` rewards, terminal rewards or penalties per agent, over the
+    agents (the same integers either way)."""
+    terminal = [_scaled(r, den) for row in ctx.task.goal_reward for r in row] + [_scaled(ctx.penalty, den)]
+    largest = max(abs(int(x)) for x in [*terminal, *(f(part) for part in parts for f in (np.min, np.max))])
+    bound = largest * (ctx.world.n_states + 3) * (ctx.world.n_agents + 1)
+    return np.int64 if bound < 2**62 else object
+
+
 def _scaled(value, den: int) -> int:
     """``value * den`` as an int; ``den`` is a common denominator of ``value`` (exactness is checked)."""
     scaled = Fraction(value) * den
@@ -212,7 +224,7 @@ def _scaled(value, den: int) -> int:
 
 
 def _lemma4_term(ctx: Context, pv: AgentPolicyValues, reward: np.ndarray, den: int, i: int, part: str,
-                 indicator_at: str):
+                 indicator_at: str, exact_type=object):
     """Agent ``i``'s summand of Lemma 4 (i) (S, G) or (ii) (S, G, A), built from its three pieces, as
     integer numerators over ``den``.
 
@@ -220,7 +232,7 @@ def _lemma4_term(ctx: Context, pv: AgentPolicyValues, reward: np.ndarray, den: i
     """
     world = ctx.world
     assigned = world.joint_goals[:, i]  # (G,): index of g^i in G^i
-    assigned_reward = np.array([_scaled(ctx.task.goal_reward[i][k], den) for k in assigned], dtype=object)
+    assigned_reward = np.array([_scaled(ctx.task.goal_reward[i][k], den) for k in assigned], dtype=exact_type)
     penalty = _scaled(ctx.penalty, den)
 
     def terminal(end: np.ndarray, goal_axis: int) -> np.ndarray:
@@ -230,14 +242,14 @@ def _lemma4_term(ctx: Context, pv: AgentPolicyValues, reward: np.ndarray, den: i
         return np.where(end == assigned.reshape(shape), assigned_reward.reshape(shape), penalty)
 
     if part == "i":
-        return pv.pre_raw[i] + terminal(pv.end[i], 1)
+        return pv.pre_raw[i].astype(exact_type) + terminal(pv.end[i], 1)
     s_next = world.next_state  # (S, A)
     entered = world.terminates_at[:, :, i][:, None, :]  # (S, 1, A): goal entered on (s, a), or -1
     end_after = np.where(entered >= 0, entered, pv.end[i][s_next].transpose(0, 2, 1))  # (S, G, A)
     first = reward
     if indicator_at == "next":
         first = np.where(entered >= 0, 0, reward)  # times 1[s'^i not in G^i]; i is live in s
-    pre_next = pv.pre_raw[i][s_next].transpose(0, 2, 1)
+    pre_next = pv.pre_raw[i].astype(exact_type)[s_next].transpose(0, 2, 1)
     return first + pre_next + terminal(end_after, 1)
 
 
