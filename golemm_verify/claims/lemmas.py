@@ -254,6 +254,15 @@ def _lemma4_term(ctx: Context, pv: AgentPolicyValues, reward: np.ndarray, den: i
 
 
 # ---------------------------------------------------------------------- per-agent DP over optimal policies
+def _pre_termination_range(ctx: Context, i: int) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`pre_termination_range`, once per world, task, penalty and agent (unless a planted bug replaces the
+    optimal values or the per-agent rewards)."""
+    if "wvf" in ctx.overrides or "agent_rewards" in ctx.overrides:
+        return pre_termination_range(ctx, i)
+    return ctx.memo(("pre-termination range", ctx.task, ctx.penalty, ctx.arithmetic, i),
+                    lambda: pre_termination_range(ctx, i))
+
+
 def pre_termination_range(ctx: Context, i: int) -> tuple[np.ndarray, np.ndarray]:
     """(S, G, A) min and max over optimal continuations of ``sum_{t=0}^{T^i - 1} R-bar^i`` after (s, a).
 
@@ -305,7 +314,7 @@ def make_lemma6(claim_id: str, *, steps: int, first_action: str):
         mask = _first_action_mask(ctx, first_action)
         checked = 0
         for i in range(ctx.world.n_agents):
-            lo, hi = pre_termination_range(ctx, i)
+            lo, hi = _pre_termination_range(ctx, i)
             for side, values, bound, rel in (("min", lo, lower, ">="), ("max", hi, upper, "<=")):
                 verdict = compare_arrays(
                     claim_id, ctx, values, np.full(values.shape, bound, dtype=object),

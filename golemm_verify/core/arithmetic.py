@@ -200,8 +200,8 @@ def to_fraction_array(numerators: np.ndarray, denominator: int) -> np.ndarray:
         except (OverflowError, TypeError, ValueError):
             pass
     if arr.dtype.kind in "iu":
-        values, inverse = np.unique(arr.ravel(), return_inverse=True)
-        flat = [Fraction(int(x), denominator) for x in values.tolist()]
+        values, inverse = _distinct_integers(arr.ravel())
+        flat = [Fraction(int(x), denominator) for x in list(values)]
     else:
         position: dict[int, int] = {}
         inverse = np.array([position.setdefault(int(x), len(position)) for x in arr.ravel()], dtype=np.intp)
@@ -209,6 +209,18 @@ def to_fraction_array(numerators: np.ndarray, denominator: int) -> np.ndarray:
     out = np.empty(len(flat), dtype=object)
     out[:] = flat
     return out[inverse.reshape(-1)].reshape(arr.shape) if arr.size else np.empty(arr.shape, dtype=object)
+
+
+def _distinct_integers(flat: np.ndarray) -> tuple[list[int], np.ndarray]:
+    """``numpy.unique(flat, return_inverse=True)`` of a one-dimensional integer array, by :func:`factorize`
+    on the offsets from its least entry (an order-preserving map to unsigned keys)."""
+    if flat.size == 0:
+        return np.unique(flat, return_inverse=True)
+    low = int(flat.min())
+    if flat.dtype.kind == "u" or int(flat.max()) - low >= 2**63:
+        return np.unique(flat, return_inverse=True)
+    offsets, inverse = factorize((flat.astype(np.int64) - np.int64(low)).view(np.uint64).astype(np.uintp))
+    return [int(x) + low for x in offsets.tolist()], inverse
 
 
 def distinct_objects(values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -227,8 +239,9 @@ def distinct_objects(values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 def factorize(keys: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """``numpy.unique(keys, return_inverse=True)`` of unsigned integer keys with few distinct values, without
     sorting them all: the distinct keys of a sample are found first, and every key is then looked up in a
-    table indexed by some of its bits (chosen to tell those keys apart); keys the table does not hold are
-    added and the lookup repeated.  Object ids are few and far apart, which is what this is for.
+    table indexed by some of its bits (chosen to tell those keys apart; a binary search among them when
+    there are too many); keys not found are added and the lookup repeated (a full sort after a few rounds).
+    Object ids are few and far apart, which is what this is for.
 
     >>> distinct, inverse = factorize(np.array([48, 16, 48, 32] * 2000, dtype=np.uintp))
     >>> distinct.tolist(), inverse[:4].tolist()
@@ -238,16 +251,21 @@ def factorize(keys: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     if len(keys) < 4096:
         distinct, inverse = np.unique(keys, return_inverse=True)
         return distinct, inverse.reshape(-1)
-    distinct = np.unique(keys[:: len(keys) // 1024])
-    while len(distinct) <= len(keys) // 64:
-        lookup = _slot_lookup(distinct)
-        if lookup is None:
+    distinct = np.unique(keys[:: len(keys) // 4096])
+    for _ in range(4):
+        if len(distinct) > len(keys) // 64:
             break
-        shift, mask, table = lookup
-        inverse = table[(keys >> shift) & mask]
+        lookup = _slot_lookup(distinct)
+        if lookup is None:  # too many to tell apart by a few bits: a binary search among them
+            inverse = np.minimum(np.searchsorted(distinct, keys), len(distinct) - 1)
+        else:
+            shift, mask, table = lookup
+            inverse = table[(keys >> shift) & mask]
         missing = distinct[inverse] != keys
         if not missing.any():
             return distinct, inverse
+        if np.count_nonzero(missing) > len(keys) // 4:  # the sample missed most: many distinct keys, sort them
+            break
         distinct = np.union1d(distinct, keys[missing])
     distinct, inverse = np.unique(keys, return_inverse=True)
     return distinct, inverse.reshape(-1)
