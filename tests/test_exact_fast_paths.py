@@ -120,3 +120,98 @@ def test_solution_tables_are_built_once_and_read_only():
     with pytest.raises(ValueError):
         wvf.q[(0,) * wvf.q.ndim] = Fraction(99)
     assert list(wvf.q.ravel()) == [Fraction(int(x), wvf.denominator) for x in wvf.q_raw.ravel()]
+
+
+# ---------------------------------------------------------------------- issue 23, point 7: the per-world speed-up
+def _with_infinities(rng: random.Random, shape) -> np.ndarray:
+    """Fractions, Python ints and both infinities (Q-bar^pi tables hold -inf where pi is improper)."""
+    out = _fractions(rng, shape).ravel()
+    for k in range(out.size):
+        pick = rng.random()
+        out[k] = float("-inf") if pick < 0.15 else float("inf") if pick < 0.2 else int(out[k]) if pick < 0.3 \
+            else out[k]
+    return out.reshape(shape)
+
+
+@pytest.mark.parametrize("distinct", [1, 7, 300, 20_000])
+def test_factorize_and_object_ids_give_what_numpy_unique_and_id_give(distinct):
+    from golemm_verify.core.arithmetic import distinct_objects, factorize, object_ids
+
+    rng = np.random.default_rng(distinct)
+    table = to_fraction_array(rng.integers(0, distinct, size=50_000), 3)
+    ids = object_ids(table.ravel())
+    assert ids.tolist() == [id(x) for x in table.ravel()]
+    keys, inverse = factorize(ids)
+    unique_keys, unique_inverse = np.unique(ids, return_inverse=True)
+    assert keys.tolist() == unique_keys.tolist() and inverse.tolist() == unique_inverse.ravel().tolist()
+    objects, where = distinct_objects(table)
+    assert all(objects[where[k]] is x for k, x in enumerate(table.ravel()))
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_order_keys_order_entries_as_python_compares_them(seed):
+    from golemm_verify.core.arithmetic import order_keys
+
+    values = _with_infinities(random.Random(seed), (40,))
+    keys, finite, den = order_keys(values)
+    for x, kx in zip(values, keys, strict=True):
+        for y, ky in zip(values, keys, strict=True):
+            assert (x < y, x == y) == (kx < ky, kx == ky)
+    assert finite.tolist() == [not (isinstance(x, float)) for x in values]
+    assert all(Fraction(int(k), den) == x for k, x, f in zip(keys, values, finite, strict=True) if f)
+    assert order_keys(np.array([Fraction(1), float("nan")], dtype=object)) is None
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_exact_extremes_pick_what_numpy_picks(seed):
+    from golemm_verify.core.arithmetic import exact_max, exact_min, masked_extreme
+
+    rng = random.Random(seed)
+    values = _with_infinities(rng, (3, 5, 4))
+    for axis in (0, 1, 2):
+        assert exact_max(values, axis).tolist() == values.max(axis=axis).tolist()
+        assert exact_min(values, axis).tolist() == values.min(axis=axis).tolist()
+    assert exact_max(values, -1, keepdims=True).tolist() == values.max(axis=-1, keepdims=True).tolist()
+    mask = np.array([[[rng.random() < 0.5 for _ in range(4)] for _ in range(5)] for _ in range(3)])
+    mask[0, :, 0] = False
+    for largest, fill in ((True, float("-inf")), (False, float("inf"))):
+        expected = np.where(mask, values, fill)
+        expected = expected.max(axis=1) if largest else expected.min(axis=1)
+        got = masked_extreme(values, mask, 1, largest=largest)
+        assert got.tolist() == expected.tolist()
+        assert [type(x) for x in got.ravel()] == [type(x) for x in expected.ravel()]
+
+
+@pytest.mark.parametrize("relation", sorted(RELATIONS))
+@pytest.mark.parametrize("seed", range(4))
+def test_compare_arrays_with_infinities_agrees_with_entry_by_entry(relation, seed):
+    from golemm_verify.claims.named import named_context
+    from golemm_verify.instances.named import named_for
+
+    ctx = named_context(named_for("general")[0])
+    rng = random.Random(seed)
+    left, right = _with_infinities(rng, (4, 5)), _with_infinities(rng, (4, 5))
+    if seed % 2:
+        right = left.copy()
+    verdict = compare_arrays("x", ctx, left, right, left_name="L", right_name="R", axes=("s", "a"),
+                             relation=relation)
+    pairs = [(left[s, a], right[s, a], (s, a)) for s in range(4) for a in range(5)]
+    ok = [RELATIONS[relation](x, y) for x, y, _ in pairs]
+    diffs = [x - y for x, y, _ in pairs if not isinstance(x, float) and not isinstance(y, float)]
+    slack = [-abs(d) for d in diffs] if relation == "==" else ([-d for d in diffs] if "<" in relation else diffs)
+    assert verdict.holds == all(ok) and verdict.checked == 20
+    assert verdict.margin == (min(slack) if slack else None)
+    if not all(ok):
+        assert verdict.witness.indices == dict(zip(("s", "a"), pairs[ok.index(False)][2], strict=True))
+
+
+def test_a_worlds_memo_is_shared_by_derived_contexts_and_skipped_for_planted_pieces():
+    from golemm_verify.claims.named import named_context
+    from golemm_verify.instances.named import named_for
+
+    ctx = named_context(named_for("general")[0])
+    low = ctx.replace(penalty_override=ctx.bounds.r_min)
+    assert low.shared is ctx.shared and low.wvf is not ctx.wvf  # another penalty: another solve
+    assert ctx.replace(d_reading=ctx.d_reading).wvf is ctx.wvf  # the same inputs: one solve
+    planted = ctx.with_override(wvf="planted")
+    assert planted.wvf == "planted" and ctx.replace().wvf is ctx.wvf
