@@ -4,8 +4,8 @@ Issue 23, point 7: ``scopes.exhaustive.check_items(SCOPE, i, i + 1, every claim)
 two source trees side by side: ``--before REV`` (the commit's files, unpacked with ``git archive`` into a
 temporary directory) and this checkout.  Each (tree, world) runs in a fresh Python subprocess that
 
-1. warms up on the smallest scope's first world (imports, numba's cache, the lazily imported modules: costs
-   a run pays once, not per world);
+1. warms up on the smallest scope's first world (imports, numba's cache, the lazily imported modules) and
+   enumerates the world's scope: costs a run pays once, not per world;
 2. times ``check_items`` on the world with :func:`time.process_time` (CPU seconds of the process);
 3. prints the tallies it returned, which the parent compares between the trees (the records a store would
    hold: they must be identical).
@@ -41,10 +41,12 @@ WARM_UP = "1a-L1-K1-A1"
 WORKER = """
 import json, sys, time
 from golemm_verify.claims.registry import REGISTRY
-from golemm_verify.claims.exhaustive import check_items  # the old path: both trees answer it
+from golemm_verify.claims.exhaustive import check_items  # the old paths: both trees answer them
+from golemm_verify.claims.scopes import enumerate_scope
 scope, index = sys.argv[1], int(sys.argv[2])
 ids = [c.id for c in REGISTRY]
 check_items({warm!r}, 0, 1, ids)
+enumerate_scope(scope)
 start = time.process_time()
 tallies = check_items(scope, index, index + 1, ids)
 print(json.dumps({{"cpu": time.process_time() - start, "tallies": tallies}}, sort_keys=True))

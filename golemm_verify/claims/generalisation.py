@@ -15,7 +15,7 @@ import dataclasses
 import numpy as np
 
 from ..core.arithmetic import add_exact, exact_max, exact_numerators, masked_extreme, to_fraction_array
-from ..core.inference import goal_reward_shift, indicator, reward_shift, zero_shot_table
+from ..core.inference import goal_reward_shift, indicator, reward_shift, shifted_table, zero_shot_table
 from ..core.reachability import JOINT
 from ..core.rewards import goal_reward_matrix
 from ..core.world import Task
@@ -29,11 +29,17 @@ def masked_max(values: np.ndarray, mask: np.ndarray) -> np.ndarray:
 
     Fractions are compared as integer numerators over one denominator (the same maxima).
     """
-    mask = mask.transpose(0, 2, 1)
     scaled = exact_numerators(values)
     if scaled is None:
-        return masked_extreme(values, mask, axis=1, largest=True)
-    numerators, den = scaled
+        return masked_extreme(values, mask.transpose(0, 2, 1), axis=1, largest=True)
+    return masked_max_scaled(*scaled, mask)
+
+
+def masked_max_scaled(numerators: np.ndarray, den: int, mask: np.ndarray) -> np.ndarray:
+    """:func:`masked_max` of the Fractions ``numerators / den`` (integers), as Fractions."""
+    mask = mask.transpose(0, 2, 1)
+    if numerators.dtype.kind in "iu":
+        numerators = numerators.astype(np.int64)  # a compact dtype would wrap below its least entry
     numerators = np.broadcast_to(numerators, mask.shape)
     low = min(numerators.min(), 0) - 1  # below every entry: stands for an empty mask
     best = to_fraction_array(np.where(mask, numerators, low).max(axis=1), den)
@@ -46,7 +52,7 @@ def make_lemma1(claim_id: str, reading: str):
     def check(ctx: Context) -> Verdict:
         """``Q*_M(s, a) = max_{g in G_R(s, a)} Q-bar*_M(s, g, a)``."""
         right = _once(ctx, ("best reachable", reading), ("wvf", f"reachable:{reading}"),
-                      lambda: masked_max(ctx.wvf.q, ctx.reachable(reading)))
+                      lambda: _best_reachable(ctx.wvf, ctx.reachable(reading)))
         return compare_arrays(
             claim_id, ctx, ctx.task_solution.q, right,
             left_name="Q*_M(s, a)", right_name=f"max over G_R({reading}) of Q-bar*_M(s, g, a)",
@@ -55,6 +61,13 @@ def make_lemma1(claim_id: str, reading: str):
 
     check.__doc__ = f"Lemma 1/7 with reachability read as {reading!r}."
     return check
+
+
+def _best_reachable(wvf, reach: np.ndarray) -> np.ndarray:
+    """``max_{g in G_R(s, a)} Q-bar*(s, g, a)``: on the solution's numerators in exact arithmetic."""
+    if wvf.arithmetic == "exact":
+        return masked_max_scaled(wvf.q_raw, wvf.denominator, reach)
+    return masked_max(wvf.q, reach)
 
 
 def make_separation(claim_id: str, reading: str, *, shifted: bool, strict: bool = True):
@@ -124,10 +137,17 @@ def decomposed(ctx: Context, *, at: str, relative_to: str) -> np.ndarray:
     """The right-hand side of Theorem 3 (``relative_to="background"``) or 4 (``"task"``), (S, G, A)."""
     ind = indicator(ctx.world, at=at, live=True)
     if relative_to == "background":
-        base, coeff = ctx.background_wvf.q, goal_reward_matrix(ctx.world, ctx.task)
+        base, coeff = ctx.background_wvf, goal_reward_matrix(ctx.world, ctx.task)
     else:
-        base, coeff = ctx.wvf.q, goal_reward_shift(ctx.world, ctx.task, ctx.other_task)
-    return add_exact(base, reward_shift(coeff, ind))
+        base, coeff = ctx.wvf, goal_reward_shift(ctx.world, ctx.task, ctx.other_task)
+    return _plus_shift(base, coeff, ind)
+
+
+def _plus_shift(solution, coeff: np.ndarray, ind: np.ndarray) -> np.ndarray:
+    """``solution.q + reward_shift(coeff, ind)``: on the solution's numerators in exact arithmetic."""
+    if solution.arithmetic == "exact":
+        return shifted_table(solution.q_raw, solution.denominator, coeff, ind)
+    return add_exact(solution.q, reward_shift(coeff, ind))
 
 
 # ---------------------------------------------------------------------- Theorem 5
@@ -143,7 +163,7 @@ def inferred_wvf(ctx: Context, *, sign: int, at: str, live: bool) -> np.ndarray:
         coeff = goal_reward_shift(ctx.world, ctx.task, ctx.other_task)
         if sign < 0:
             coeff = -coeff
-        return add_exact(ctx.wvf.q, reward_shift(coeff, indicator(ctx.world, at=at, live=live)))
+        return _plus_shift(ctx.wvf, coeff, indicator(ctx.world, at=at, live=live))
 
     return _once(ctx, ("inferred wvf", sign, at, live), ("wvf",), compute)
 

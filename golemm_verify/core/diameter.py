@@ -39,6 +39,7 @@ from fractions import Fraction
 
 import numpy as np
 
+from ._jit import njit
 from .errors import GolemmError, WorldTooLargeError
 from .rewards import default_bounds, penalty_bound
 from .world import RewardBounds, Task, World
@@ -71,58 +72,92 @@ def _successors(world: World) -> list[list[int]]:
     return out
 
 
-def _terminates_avoiding(world: World, succ: list[list[int]], start: int, blocked: set[int]) -> bool:
-    """Some path from ``start`` reaches an all-terminated state without entering ``blocked``."""
-    if world.all_terminated[start]:
-        return True
-    seen = {start}
-    stack = [start]
-    while stack:
-        u = stack.pop()
-        for v in succ[u]:
-            if v in blocked or v in seen:
-                continue
-            if world.all_terminated[v]:
-                return True
-            seen.add(v)
-            stack.append(v)
-    return False
-
-
 def _longest_paths(world: World, *, proper: bool, budget: int) -> int:
+    """Longest simple path between distinct joint states, proper ones only when ``proper``: a depth-first search
+    from every live state over :func:`_successors` (a compiled kernel, :func:`_longest_path_kernel`), that gives
+    up after ``budget`` path expansions."""
     succ = _successors(world)
+    indptr = np.zeros(world.n_states + 1, dtype=np.int64)
+    indptr[1:] = np.cumsum([len(vs) for vs in succ])
+    indices = np.array([v for vs in succ for v in vs], dtype=np.int64)
+    best = _longest_path_kernel(indptr, indices, np.ascontiguousarray(world.all_terminated, dtype=np.bool_),
+                                proper, budget)
+    if best < 0:
+        raise WorldTooLargeError(
+            f"{world.name}: the longest-path reading of D needs more than {budget:,} path "
+            f"expansions on {world.n_states:,} joint states; use the 'state-count' reading",
+            witness=world.n_states,
+        )
+    return max(best, 1)
+
+
+@njit
+def _longest_path_kernel(indptr, indices, terminal, proper, budget):  # pragma: no cover - compiled
+    """The search of :func:`_longest_paths` on successor lists in CSR form (``indptr``, ``indices``); -1 when
+    the ``budget`` of path expansions is exceeded.
+
+    A path is extended by each successor of its last state not on it, in successor order (every extension
+    counts against the budget); its length counts when it is the longest so far and, with ``proper``, the
+    new state can still reach an all-terminated state without re-entering the path.
+    """
+    n = len(indptr) - 1
     best = 0
     expansions = 0
-    for source in range(world.n_states):
-        if world.all_terminated[source]:
+    path = np.empty(n + 1, dtype=np.int64)
+    cursor = np.empty(n + 1, dtype=np.int64)
+    on_path = np.zeros(n, dtype=np.bool_)
+    seen = np.zeros(n, dtype=np.int64)  # the number of the reachability search that last saw a state
+    search = 0
+    pending = np.empty(n, dtype=np.int64)
+    for source in range(n):
+        if terminal[source]:
             continue
-        path = [source]
-        on_path = {source}
-        stack = [iter(succ[source])]
-        while stack:
-            nxt = next(stack[-1], None)
-            if nxt is None:
-                stack.pop()
-                on_path.discard(path.pop())
+        depth = 0
+        path[0] = source
+        cursor[0] = indptr[source]
+        on_path[source] = True
+        while depth >= 0:
+            u = path[depth]
+            if cursor[depth] == indptr[u + 1]:
+                on_path[u] = False
+                depth -= 1
                 continue
-            if nxt in on_path:
+            nxt = indices[cursor[depth]]
+            cursor[depth] += 1
+            if on_path[nxt]:
                 continue
             expansions += 1
             if expansions > budget:
-                raise WorldTooLargeError(
-                    f"{world.name}: the longest-path reading of D needs more than {budget:,} path "
-                    f"expansions on {world.n_states:,} joint states; use the 'state-count' reading",
-                    witness=world.n_states,
-                )
-            length = len(path)
-            if length > best and (
-                not proper or _terminates_avoiding(world, succ, nxt, on_path)
-            ):
-                best = length
-            path.append(nxt)
-            on_path.add(nxt)
-            stack.append(iter(succ[nxt]))
-    return max(best, 1)
+                return -1
+            length = depth + 1
+            if length > best:
+                ok = True
+                if proper and not terminal[nxt]:  # some path from nxt ends all-terminated, avoiding the path
+                    search += 1
+                    seen[nxt] = search
+                    top = 0
+                    pending[0] = nxt
+                    ok = False
+                    while top >= 0 and not ok:
+                        w = pending[top]
+                        top -= 1
+                        for k in range(indptr[w], indptr[w + 1]):
+                            v = indices[k]
+                            if on_path[v] or seen[v] == search:
+                                continue
+                            if terminal[v]:
+                                ok = True
+                                break
+                            seen[v] = search
+                            top += 1
+                            pending[top] = v
+                if ok:
+                    best = length
+            depth += 1
+            path[depth] = nxt
+            cursor[depth] = indptr[nxt]
+            on_path[nxt] = True
+    return best
 
 
 def d_longest_proper_path(world: World, *, budget: int = PATH_BUDGET) -> int:

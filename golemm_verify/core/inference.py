@@ -86,6 +86,11 @@ def indicator(world: World, *, at: str = "s", live: bool = True) -> np.ndarray:
 
 def reward_shift(coeff: np.ndarray, ind: np.ndarray) -> np.ndarray:
     """(S, G, A) ``sum_i coeff[g, i] ind[s, a, i]`` as Fractions (Theorems 3-5's correction term)."""
+    return to_fraction_array(*reward_shift_scaled(coeff, ind))
+
+
+def reward_shift_scaled(coeff: np.ndarray, ind: np.ndarray) -> tuple[np.ndarray, int]:
+    """:func:`reward_shift` as ``(integer numerators, denominator)``: int64 when they fit, Python ints else."""
     ind = np.asarray(ind).astype(np.int64)  # (S, A, n)
     numerators, den = to_numerators(np.asarray(coeff, dtype=object))  # (G, n) integers over den
     largest = max((abs(int(x)) for x in numerators.ravel()), default=0) * max(ind.shape[-1], 1)
@@ -93,7 +98,19 @@ def reward_shift(coeff: np.ndarray, ind: np.ndarray) -> np.ndarray:
         numerators = numerators.astype(np.int64)
     else:
         ind = ind.astype(object)
-    return to_fraction_array(np.einsum("san,gn->sga", ind, numerators), den)
+    return np.einsum("san,gn->sga", ind, numerators), den
+
+
+def shifted_table(q_raw: np.ndarray, q_den: int, coeff: np.ndarray, ind: np.ndarray) -> np.ndarray:
+    """(S, G, A) Fractions ``q_raw / q_den + reward_shift(coeff, ind)``, summed on integer numerators over one
+    denominator (the exact sums, without reading the table as Fractions first)."""
+    shift, shift_den = reward_shift_scaled(coeff, ind)
+    den = math.lcm(int(q_den), shift_den)
+    q_scale, shift_scale = den // int(q_den), den // shift_den
+    largest = max(abs(int(x)) for x in (q_raw.min(initial=0), q_raw.max(initial=0), shift.min(initial=0),
+                                        shift.max(initial=0)))
+    exact_type = np.int64 if largest * max(q_scale, shift_scale) * 2 < 2**62 else object
+    return to_fraction_array(q_raw.astype(exact_type) * q_scale + shift.astype(exact_type) * shift_scale, den)
 
 
 def live_correction(world: World, coeff: np.ndarray, states=None) -> np.ndarray:
