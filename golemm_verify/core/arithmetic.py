@@ -28,6 +28,7 @@ from numbers import Rational
 
 import numpy as np
 
+from ._jit import HAVE_NUMBA, njit
 from .errors import GolemmError
 
 #: Relative tolerance at which float64 results are compared with exact ones.
@@ -237,54 +238,60 @@ def distinct_objects(values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 def factorize(keys: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """``numpy.unique(keys, return_inverse=True)`` of unsigned integer keys with few distinct values, without
-    sorting them all: the distinct keys of a sample are found first, and every key is then looked up in a
-    table indexed by some of its bits (chosen to tell those keys apart; a binary search among them when
-    there are too many); keys not found are added and the lookup repeated (a full sort after a few rounds).
-    Object ids are few and far apart, which is what this is for.
+    """``numpy.unique(keys, return_inverse=True)`` of unsigned integer keys: ``(distinct keys sorted, the
+    position of each key among them)``, by one pass through a hash table (compiled) and a sort of the distinct
+    keys only, instead of a sort of them all (without numba: numpy's sort).
 
     >>> distinct, inverse = factorize(np.array([48, 16, 48, 32] * 2000, dtype=np.uintp))
     >>> distinct.tolist(), inverse[:4].tolist()
     ([16, 32, 48], [2, 0, 2, 1])
     """
-    keys = np.asarray(keys, dtype=np.uintp).ravel()
-    if len(keys) < 4096:
+    keys = np.ascontiguousarray(np.asarray(keys, dtype=np.uint64).ravel())
+    if not HAVE_NUMBA or len(keys) < 1024:
         distinct, inverse = np.unique(keys, return_inverse=True)
-        return distinct, inverse.reshape(-1)
-    distinct = np.unique(keys[:: len(keys) // 4096])
-    for _ in range(4):
-        if len(distinct) > len(keys) // 64:
-            break
-        lookup = _slot_lookup(distinct)
-        if lookup is None:  # too many to tell apart by a few bits: a binary search among them
-            inverse = np.minimum(np.searchsorted(distinct, keys), len(distinct) - 1)
+        return distinct.astype(np.uintp), inverse.reshape(-1).astype(np.intp)
+    seen, inverse = _first_seen(keys)
+    order = np.argsort(seen)
+    rank = np.empty(len(seen), dtype=np.intp)
+    rank[order] = np.arange(len(seen), dtype=np.intp)
+    return seen[order].astype(np.uintp), rank[inverse]
+
+
+@njit
+def _first_seen(keys):  # pragma: no cover - compiled
+    """``(distinct keys in order of first appearance, each key's position among them)``: open addressing in a
+    table kept at most half full (doubled when it fills)."""
+    bits = 12
+    table = np.full(1 << bits, -1, dtype=np.int64)  # slot -> position among the distinct keys, -1 when free
+    seen = np.empty(1024, dtype=np.uint64)
+    count = 0
+    inverse = np.empty(len(keys), dtype=np.int64)
+    multiplier = np.uint64(0x9E3779B97F4A7C15)
+    for k in range(len(keys)):
+        key = keys[k]
+        slot = np.int64((key * multiplier) >> np.uint64(64 - bits))
+        while table[slot] >= 0 and seen[table[slot]] != key:
+            slot = (slot + 1) & ((1 << bits) - 1)
+        if table[slot] < 0:
+            if count == len(seen):
+                grown = np.empty(2 * len(seen), dtype=np.uint64)
+                grown[:count] = seen[:count]
+                seen = grown
+            seen[count] = key
+            table[slot] = count
+            count += 1
+            if 2 * count > (1 << bits):  # rehash into a table twice the size
+                bits += 1
+                table = np.full(1 << bits, -1, dtype=np.int64)
+                for d in range(count):
+                    s = np.int64((seen[d] * multiplier) >> np.uint64(64 - bits))
+                    while table[s] >= 0:
+                        s = (s + 1) & ((1 << bits) - 1)
+                    table[s] = d
+            inverse[k] = count - 1
         else:
-            shift, mask, table = lookup
-            inverse = table[(keys >> shift) & mask]
-        missing = distinct[inverse] != keys
-        if not missing.any():
-            return distinct, inverse
-        if np.count_nonzero(missing) > len(keys) // 4:  # the sample missed most: many distinct keys, sort them
-            break
-        distinct = np.union1d(distinct, keys[missing])
-    distinct, inverse = np.unique(keys, return_inverse=True)
-    return distinct, inverse.reshape(-1)
-
-
-def _slot_lookup(distinct: np.ndarray):
-    """``(shift, mask, table)`` with ``table[(k >> shift) & mask]`` the position of ``k`` in the sorted keys
-    ``distinct``, for every one of them (the bits picked tell them apart), or None when no such bits are found."""
-    width = min(max(4, (2 * len(distinct) ** 2).bit_length()), 20)  # room enough for few collisions
-    if 1 << width < 4 * len(distinct):
-        return None
-    mask = np.uintp((1 << width) - 1)
-    for shift in (4, 3, 5, 6, 2, 7, 8, 1, 0, 9, 10):
-        slots = (distinct >> np.uintp(shift)) & mask
-        if len(np.unique(slots)) == len(distinct):
-            table = np.zeros(1 << width, dtype=np.intp)
-            table[slots] = np.arange(len(distinct), dtype=np.intp)
-            return np.uintp(shift), mask, table
-    return None
+            inverse[k] = table[slot]
+    return seen[:count].copy(), inverse
 
 
 def object_ids(flat: np.ndarray) -> np.ndarray:
