@@ -119,7 +119,10 @@ def live_correction(world: World, coeff: np.ndarray, states=None) -> np.ndarray:
     ``states``: only these rows (an index or index array), for callers that read a few states.
     """
     live = ~world.terminated if states is None else ~world.terminated[states]
-    return live.astype(np.int64).astype(object).dot(np.asarray(coeff, dtype=object).T)
+    numerators, den = to_numerators(np.asarray(coeff, dtype=object))  # (G, n) integers over den
+    largest = max((abs(int(x)) for x in numerators.ravel()), default=0) * max(live.shape[-1], 1)
+    numerators = numerators.astype(np.int64) if largest < 2**62 else numerators
+    return to_fraction_array(live.astype(np.int64).dot(numerators.T), den)  # the sums on integers
 
 
 def _floats(values) -> np.ndarray:
