@@ -164,13 +164,12 @@ def test_order_keys_order_entries_as_python_compares_them(seed):
 
 @pytest.mark.parametrize("seed", range(4))
 def test_exact_extremes_pick_what_numpy_picks(seed):
-    from golemm_verify.core.arithmetic import exact_max, exact_min, masked_extreme
+    from golemm_verify.core.arithmetic import exact_max, masked_extreme
 
     rng = random.Random(seed)
     values = _with_infinities(rng, (3, 5, 4))
     for axis in (0, 1, 2):
         assert exact_max(values, axis).tolist() == values.max(axis=axis).tolist()
-        assert exact_min(values, axis).tolist() == values.min(axis=axis).tolist()
     assert exact_max(values, -1, keepdims=True).tolist() == values.max(axis=-1, keepdims=True).tolist()
     mask = np.array([[[rng.random() < 0.5 for _ in range(4)] for _ in range(5)] for _ in range(3)])
     mask[0, :, 0] = False

@@ -398,11 +398,6 @@ def exact_max(values: np.ndarray, axis: int, *, keepdims: bool = False) -> np.nd
     return _exact_extreme(values, axis, keepdims, largest=True)
 
 
-def exact_min(values: np.ndarray, axis: int, *, keepdims: bool = False) -> np.ndarray:
-    """``values.min(axis)``, as :func:`exact_max`."""
-    return _exact_extreme(values, axis, keepdims, largest=False)
-
-
 def masked_extreme(values: np.ndarray, mask: np.ndarray, axis: int, *, largest: bool) -> np.ndarray:
     """``np.where(mask, values, -inf).max(axis)`` (``largest``) or ``np.where(mask, values, inf).min(axis)``,
     exactly, with the keys of ``values`` (:func:`order_keys`) computed once and the masked entries standing
