@@ -12,7 +12,6 @@ replaced (``overrides``), so that every check can be shown to reject it.
 from __future__ import annotations
 
 import dataclasses
-import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from fractions import Fraction
@@ -113,6 +112,7 @@ class Context:
     bounds_from: str = "both"
     arithmetic: str = "exact"
     overrides: Mapping[str, Any] = field(default_factory=dict)
+    shared: dict = field(default_factory=dict, repr=False)
 
     def replace(self, **changes) -> Context:
         return dataclasses.replace(self, **changes)
@@ -123,11 +123,22 @@ class Context:
     def _get(self, name: str, compute: Callable[[], Any]) -> Any:
         return self.overrides[name] if name in self.overrides else compute()
 
+    def memo(self, key: tuple, compute: Callable[[], Any]) -> Any:
+        """``compute()``, done once for every context sharing this one's ``shared`` dict: the contexts made
+        from it (:meth:`replace`, :meth:`with_override`) and those given the same dict (the claims checked on
+        one world).  ``key`` must name everything the result depends on besides the world (the world is
+        added to it); pieces replaced through ``overrides`` never go through here.
+        """
+        key = (self.world, *key)
+        if key not in self.shared:
+            self.shared[key] = compute()
+        return self.shared[key]
+
     # ---------------------------------------------------------------- bounds and penalty
     @cached_property
     def bounds(self) -> RewardBounds:
         tasks = (self.task, self.other_task) if self.bounds_from == "both" else (self.task,)
-        return self._get("bounds", lambda: RewardBounds.of(self.world, *tasks))
+        return self._get("bounds", lambda: self.memo(("bounds", tasks), lambda: RewardBounds.of(self.world, *tasks)))
 
     @cached_property
     def d_and_reading(self) -> tuple[int, str]:
@@ -137,7 +148,7 @@ class Context:
                 return diameter(self.world, self.d_reading), self.d_reading
             except WorldTooLargeError:
                 return diameter(self.world, STATE_COUNT), STATE_COUNT
-        return self._get("d_and_reading", compute)
+        return self._get("d_and_reading", lambda: self.memo(("D", self.d_reading), compute))
 
     @property
     def d(self) -> int:
@@ -163,58 +174,46 @@ class Context:
 
     @cached_property
     def task_solution(self) -> TaskSolution:
-        return self._get("task_solution",
-                         lambda: solve_task(self.world, self.task, arithmetic=self.arithmetic, method=CLAIM_METHOD))
+        return self._get("task_solution", lambda: self._task_solution(self.task))
 
     @cached_property
     def other_task_solution(self) -> TaskSolution:
-        return self._get(
-            "other_task_solution",
-            lambda: solve_task(self.world, self.other_task, arithmetic=self.arithmetic, method=CLAIM_METHOD),
-        )
+        return self._get("other_task_solution", lambda: self._task_solution(self.other_task))
 
     @cached_property
     def wvf(self) -> WVFSolution:
-        return self._get(
-            "wvf",
-            lambda: solve_wvf(self.world, self.task, self.penalty, arithmetic=self.arithmetic, method=CLAIM_METHOD),
-        )
+        return self._get("wvf", lambda: self._wvf(self.task))
 
     @cached_property
     def other_wvf(self) -> WVFSolution:
-        return self._get(
-            "other_wvf",
-            lambda: solve_wvf(self.world, self.other_task, self.penalty, arithmetic=self.arithmetic,
-                              method=CLAIM_METHOD),
-        )
+        return self._get("other_wvf", lambda: self._wvf(self.other_task))
 
     @cached_property
     def background_wvf(self) -> WVFSolution:
-        return self._get(
-            "background_wvf",
-            lambda: solve_wvf(self.world, self.background, self.penalty, arithmetic=self.arithmetic,
-                              method=CLAIM_METHOD),
-        )
+        return self._get("background_wvf", lambda: self._wvf(self.background))
 
-    @cached_property
-    def _reach_cache(self) -> dict[str, np.ndarray]:
-        return {}
+    def _task_solution(self, task: Task) -> TaskSolution:
+        return self.memo(("task solution", task, self.arithmetic),
+                         lambda: solve_task(self.world, task, arithmetic=self.arithmetic, method=CLAIM_METHOD))
+
+    def _wvf(self, task: Task) -> WVFSolution:
+        penalty = self.penalty
+        return self.memo(("wvf", task, penalty, self.arithmetic),
+                         lambda: solve_wvf(self.world, task, penalty, arithmetic=self.arithmetic, method=CLAIM_METHOD))
 
     @cached_property
     def permutations(self):
         """Index maps of every agent permutation (:func:`golemm_verify.core.symmetry.permutation_tables`), or None."""
         from ..core.symmetry import permutation_tables
 
-        return permutation_tables(self.world)
+        return self.memo(("permutations",), lambda: permutation_tables(self.world))
 
     def reachable(self, reading: str = JOINT) -> np.ndarray:
         """(S, A, G) ``G_R(s, a)`` under ``reading``."""
         key = f"reachable:{reading}"
         if key in self.overrides:
             return self.overrides[key]
-        if reading not in self._reach_cache:
-            self._reach_cache[reading] = reachable_joint_goals(self.world, reading)
-        return self._reach_cache[reading]
+        return self.memo(("reachable", reading), lambda: reachable_joint_goals(self.world, reading))
 
     def run_parameters(self) -> dict[str, str]:
         d, used = self.d_and_reading
@@ -271,7 +270,7 @@ def compare_arrays(
     labelled.  Relations: "==", "<=", "<", ">=" (exact for Fractions; floats use
     the tolerance of :mod:`golemm_verify.core.arithmetic`).
     """
-    from ..core.arithmetic import FLOAT_ATOL, FLOAT_RTOL, is_exact
+    from ..core.arithmetic import FLOAT_ATOL, FLOAT_RTOL, is_exact, order_keys
 
     left = np.asarray(left)
     right = np.asarray(right)
@@ -279,22 +278,25 @@ def compare_arrays(
     if mask is None:
         mask = np.ones(left.shape, dtype=bool)
     mask = np.broadcast_to(mask, left.shape)
-    idx = np.argwhere(mask)
-    if len(idx) == 0:
+    n_compared = int(np.count_nonzero(mask))
+    if n_compared == 0:
         return Verdict(claim_id, True, 0, arithmetic=ctx.arithmetic, note="nothing to compare")
     lv = left[mask]
     rv = right[mask]
     exact = is_exact(lv) and is_exact(rv) if lv.dtype == object or rv.dtype == object else False
-    scaled = _common_numerators(lv, rv) if exact else None
-    if scaled is not None:  # only exact numbers: the same relations on integer numerators over one denominator
-        ln, rn, den = scaled
+    order = order_keys(np.concatenate([lv, rv])) if exact else None
+    if order is not None:  # only exact numbers and infinities: the same relations on integer keys
+        keys, finite, den = order
+        n = len(lv)
+        ln, rn = keys[:n], keys[n:]
         ok = np.asarray(_RELATIONS[relation](ln, rn), dtype=bool)
         diff = None
-        d = ln - rn
+        numbers = finite[:n] & finite[n:]  # slack only where both sides are numbers (never subtract infinities)
+        d = ln[numbers] - rn[numbers]
         slack = -abs(d) if relation == "==" else (-d if relation in ("<=", "<") else d)
         margin = Fraction(int(slack.min()), den) if len(slack) else None  # rendered alike for ints (_fmt)
     elif exact:
-        # Entries may be float('-inf') (improper continuations): compare them directly, never subtract.
+        # Entries may be floats other than infinities: compare them directly, never subtract infinities.
         ok = np.array([_RELATIONS[relation](x, y) for x, y in zip(lv, rv, strict=True)], dtype=bool)
         diff = np.array([x - y for x, y in zip(lv, rv, strict=True) if _finite(x) and _finite(y)], dtype=object)
     else:
@@ -309,9 +311,10 @@ def compare_arrays(
         slack = _slack(diff, relation)
         margin = min(slack) if len(slack) else None
     if ok.all():
-        return Verdict(claim_id, True, int(len(idx)), margin=margin, arithmetic=ctx.arithmetic)
+        return Verdict(claim_id, True, n_compared, margin=margin, arithmetic=ctx.arithmetic)
     first = int(np.argmax(~ok))
-    where = dict(zip(axes, (int(x) for x in idx[first]), strict=True))
+    position = np.unravel_index(int(np.flatnonzero(mask)[first]), mask.shape)  # the first violation's index
+    where = dict(zip(axes, (int(x) for x in position), strict=True))
     witness = Witness(
         location=location(ctx.world, where.get("s"), where.get("g"), where.get("a")),
         left_name=left_name,
@@ -322,7 +325,7 @@ def compare_arrays(
         indices=where,
     )
     return Verdict(
-        claim_id, False, int(len(idx)), witness=witness, margin=margin, arithmetic=ctx.arithmetic
+        claim_id, False, n_compared, witness=witness, margin=margin, arithmetic=ctx.arithmetic
     )
 
 
@@ -333,29 +336,6 @@ _RELATIONS = {
     ">=": lambda x, y: x >= y,
     ">": lambda x, y: x > y,
 }
-
-
-def _common_numerators(left: np.ndarray, right: np.ndarray):
-    """``(left numerators, right numerators, denominator)`` when every entry of both is a Fraction or a Python
-    int, else None (floats such as ``-inf`` take the entry-by-entry comparison).
-
-    The work per distinct object (:func:`~golemm_verify.core.arithmetic.distinct_objects`) is done once;
-    numerators are int64 when they fit, Python ints otherwise, so the relations stay exact.
-    """
-    from ..core.arithmetic import distinct_objects
-
-    both = np.concatenate([np.asarray(left, dtype=object).ravel(), np.asarray(right, dtype=object).ravel()])
-    distinct, inverse = distinct_objects(both)
-    if not all(type(x) is Fraction or type(x) is int for x in distinct):
-        return None
-    den = math.lcm(1, *{x.denominator for x in distinct})
-    numerators = [x.numerator * (den // x.denominator) for x in distinct]
-    table = np.empty(len(numerators), dtype=object)
-    table[:] = numerators
-    if all(abs(x) < 2**62 for x in numerators):
-        table = table.astype(np.int64)
-    scaled = table[inverse]
-    return scaled[: len(left)], scaled[len(left):], den
 
 
 def _finite(x) -> bool:

@@ -24,13 +24,14 @@ def _agent_rewards(ctx: Context) -> tuple[list[np.ndarray], int]:
     """Per-agent scaled ``R-bar^i`` as (S, G, A) arrays and their denominator."""
     if "agent_rewards" in ctx.overrides:
         return ctx.overrides["agent_rewards"]
-    world = ctx.world
-    den = scale_for(world, ctx.penalty, *ctx.task.all_rewards())
-    parts = agent_reward_contributions(world, ctx.task, ctx.penalty, den)
-    out = []
-    for i, part in enumerate(parts):
-        out.append(part[:, :, world.joint_goals[:, i]].transpose(0, 2, 1))  # (S, G, A)
-    return out, den
+    world, task, penalty = ctx.world, ctx.task, ctx.penalty
+
+    def compute():
+        den = scale_for(world, penalty, *task.all_rewards())
+        parts = agent_reward_contributions(world, task, penalty, den)
+        return [part[:, :, world.joint_goals[:, i]].transpose(0, 2, 1) for i, part in enumerate(parts)], den
+
+    return ctx.memo(("agent rewards", task, penalty), compute)
 
 
 # ---------------------------------------------------------------------- Lemmas 2-4 for joint world policies
@@ -70,9 +71,13 @@ def agent_policy_values(world, parts: list[np.ndarray], den: int, policy: np.nda
     values, pres, ends, values_raw, pres_raw = [], [], [], [], []
     for i, part in enumerate(parts):
         reward = np.asarray(part, dtype=object)[states, goals, policy]  # (S, G)
+        # every sum has at most |S| terms: int64 when that cannot overflow (the same integers), else Python ints
+        largest = max((abs(int(x)) for x in (reward.min(initial=0), reward.max(initial=0))), default=0)
+        exact_type = np.int64 if largest * (n_states + 1) < 2**62 else object
+        reward = reward.astype(exact_type)
         entered = world.terminates_at[states, policy, i]  # goal index entered on the step, or -1
         live = ~world.terminated[:, i][:, None]
-        value = np.zeros((n_states, n_goals), dtype=object)
+        value = np.zeros((n_states, n_goals), dtype=exact_type)
         pre = np.zeros_like(value)
         end = np.broadcast_to(world.goal_index[:, i][:, None], (n_states, n_goals)).copy()
         for _ in range(n_states):
@@ -100,8 +105,23 @@ def lemma_policies(ctx: Context) -> list[tuple[str, np.ndarray, bool]]:
     out = [("pi-bar* (greedy, lowest-index tie-break)", greedy_wvf_policy(ctx.wvf), True),
            ("skewed policy (optimal with agent 0's costs x3)", asymmetric_policy(ctx), False)]
     if ctx.overrides.get("policy") is not None:
-        out.append(("drawn policy", np.asarray(ctx.overrides["policy"], dtype=np.int64), False))
+        out.append((DRAWN, np.asarray(ctx.overrides["policy"], dtype=np.int64), False))
     return out
+
+
+#: The name :func:`lemma_policies` gives the instance's own policy (one of many: its evaluations are not kept).
+DRAWN = "drawn policy"
+
+
+def _evaluated(ctx: Context, name: str, policy: np.ndarray, optimal: bool, parts, den: int):
+    """``(agent_policy_values, team V-bar^pi, team Q-bar^pi)`` of one policy of :func:`lemma_policies`; those
+    of the context's own policies are computed once per world (:meth:`Context.memo`), the drawn one's each time."""
+    def compute():
+        return (agent_policy_values(ctx.world, parts, den, policy), *_team_values(ctx, policy, optimal))
+
+    if name == DRAWN or "agent_rewards" in ctx.overrides or "wvf" in ctx.overrides:
+        return compute()
+    return ctx.memo(("lemma policy", name, ctx.task, ctx.penalty, policy.dtype.str, policy.tobytes()), compute)
 
 
 def _team_values(ctx: Context, policy: np.ndarray, optimal: bool) -> tuple[np.ndarray, np.ndarray]:
@@ -134,20 +154,21 @@ def make_lemmas_2_to_4(claim_id: str, lemma: str, part: str, *, indicator_at: st
         # Sums run on integer numerators over ``den`` (Python ints), read as Fractions only to compare.
         world = ctx.world
         parts, den = _agent_rewards(ctx)
-        rewards = [np.asarray(part, dtype=object) for part in parts]  # R-bar^i(s, g^i, a, s') scaled by den
+        exact_type = _sum_type(ctx, parts, den)
+        rewards = [np.asarray(part).astype(exact_type) for part in parts]  # R-bar^i(s, g^i, a, s') scaled by den
         live = ~world.terminated  # (S, n)
         checked = 0
         for name, policy, optimal in lemma_policies(ctx):
-            pv = agent_policy_values(world, parts, den, policy)
-            team_v, team_q = _team_values(ctx, policy, optimal)
+            pv, team_v, team_q = _evaluated(ctx, name, policy, optimal, parts, den)
             if part == "i":
-                agent_terms = list(pv.value_raw)
+                agent_terms = [value.astype(exact_type) for value in pv.value_raw]
                 mask = pv.proper
                 axes, team, team_name = ("s", "g"), team_v, "V-bar^pi(s, g)"
             else:
                 s_next = world.next_state  # (S, A)
                 agent_terms = [
-                    rewards[i] + pv.value_raw[i][s_next].transpose(0, 2, 1) for i in range(world.n_agents)
+                    rewards[i] + pv.value_raw[i].astype(exact_type)[s_next].transpose(0, 2, 1)
+                    for i in range(world.n_agents)
                 ]
                 mask = pv.proper[s_next].transpose(0, 2, 1)  # (S, G, A) proper continuation
                 axes, team, team_name = ("s", "g", "a"), team_q, "Q-bar^pi(s, g, a)"
@@ -167,7 +188,8 @@ def make_lemmas_2_to_4(claim_id: str, lemma: str, part: str, *, indicator_at: st
                 left = sum(np.where(live_b[i], term, 0) for i, term in enumerate(agent_terms))
                 left_name = "sum_(i in I~) " + ("V" if part == "i" else "Q") + "-bar^(i,pi)"
             else:
-                left = sum(np.where(live_b[i], _lemma4_term(ctx, pv, rewards[i], den, i, part, indicator_at), 0)
+                left = sum(np.where(live_b[i], _lemma4_term(ctx, pv, rewards[i], den, i, part, indicator_at,
+                                                            exact_type), 0)
                            for i in range(world.n_agents))
                 at = "s" if indicator_at == "s" else "s'"
                 first = "" if part == "i" else f"R-bar^i 1[{at}^i not in G^i] + "
@@ -183,6 +205,16 @@ def make_lemmas_2_to_4(claim_id: str, lemma: str, part: str, *, indicator_at: st
     return check
 
 
+def _sum_type(ctx: Context, parts, den: int):
+    """``np.int64`` when no sum Lemmas 2-4 form over these scaled rewards can overflow it, else ``object``
+    (Python ints): a sum has at most ``|S| + 2`` rewards, terminal rewards or penalties per agent, over the
+    agents (the same integers either way)."""
+    terminal = [_scaled(r, den) for row in ctx.task.goal_reward for r in row] + [_scaled(ctx.penalty, den)]
+    largest = max(abs(int(x)) for x in [*terminal, *(f(part) for part in parts for f in (np.min, np.max))])
+    bound = largest * (ctx.world.n_states + 3) * (ctx.world.n_agents + 1)
+    return np.int64 if bound < 2**62 else object
+
+
 def _scaled(value, den: int) -> int:
     """``value * den`` as an int; ``den`` is a common denominator of ``value`` (exactness is checked)."""
     scaled = Fraction(value) * den
@@ -192,7 +224,7 @@ def _scaled(value, den: int) -> int:
 
 
 def _lemma4_term(ctx: Context, pv: AgentPolicyValues, reward: np.ndarray, den: int, i: int, part: str,
-                 indicator_at: str):
+                 indicator_at: str, exact_type=object):
     """Agent ``i``'s summand of Lemma 4 (i) (S, G) or (ii) (S, G, A), built from its three pieces, as
     integer numerators over ``den``.
 
@@ -200,7 +232,7 @@ def _lemma4_term(ctx: Context, pv: AgentPolicyValues, reward: np.ndarray, den: i
     """
     world = ctx.world
     assigned = world.joint_goals[:, i]  # (G,): index of g^i in G^i
-    assigned_reward = np.array([_scaled(ctx.task.goal_reward[i][k], den) for k in assigned], dtype=object)
+    assigned_reward = np.array([_scaled(ctx.task.goal_reward[i][k], den) for k in assigned], dtype=exact_type)
     penalty = _scaled(ctx.penalty, den)
 
     def terminal(end: np.ndarray, goal_axis: int) -> np.ndarray:
@@ -210,18 +242,27 @@ def _lemma4_term(ctx: Context, pv: AgentPolicyValues, reward: np.ndarray, den: i
         return np.where(end == assigned.reshape(shape), assigned_reward.reshape(shape), penalty)
 
     if part == "i":
-        return pv.pre_raw[i] + terminal(pv.end[i], 1)
+        return pv.pre_raw[i].astype(exact_type) + terminal(pv.end[i], 1)
     s_next = world.next_state  # (S, A)
     entered = world.terminates_at[:, :, i][:, None, :]  # (S, 1, A): goal entered on (s, a), or -1
     end_after = np.where(entered >= 0, entered, pv.end[i][s_next].transpose(0, 2, 1))  # (S, G, A)
     first = reward
     if indicator_at == "next":
         first = np.where(entered >= 0, 0, reward)  # times 1[s'^i not in G^i]; i is live in s
-    pre_next = pv.pre_raw[i][s_next].transpose(0, 2, 1)
+    pre_next = pv.pre_raw[i].astype(exact_type)[s_next].transpose(0, 2, 1)
     return first + pre_next + terminal(end_after, 1)
 
 
 # ---------------------------------------------------------------------- per-agent DP over optimal policies
+def _pre_termination_range(ctx: Context, i: int) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`pre_termination_range`, once per world, task, penalty and agent (unless a planted bug replaces the
+    optimal values or the per-agent rewards)."""
+    if "wvf" in ctx.overrides or "agent_rewards" in ctx.overrides:
+        return pre_termination_range(ctx, i)
+    return ctx.memo(("pre-termination range", ctx.task, ctx.penalty, ctx.arithmetic, i),
+                    lambda: pre_termination_range(ctx, i))
+
+
 def pre_termination_range(ctx: Context, i: int) -> tuple[np.ndarray, np.ndarray]:
     """(S, G, A) min and max over optimal continuations of ``sum_{t=0}^{T^i - 1} R-bar^i`` after (s, a).
 
@@ -273,7 +314,7 @@ def make_lemma6(claim_id: str, *, steps: int, first_action: str):
         mask = _first_action_mask(ctx, first_action)
         checked = 0
         for i in range(ctx.world.n_agents):
-            lo, hi = pre_termination_range(ctx, i)
+            lo, hi = _pre_termination_range(ctx, i)
             for side, values, bound, rel in (("min", lo, lower, ">="), ("max", hi, upper, "<=")):
                 verdict = compare_arrays(
                     claim_id, ctx, values, np.full(values.shape, bound, dtype=object),

@@ -18,14 +18,17 @@ being expanded into a hundred-million-digit integer.
 
 from __future__ import annotations
 
+import ctypes
 import math
 import re
+import sys
 from collections.abc import Iterable
 from fractions import Fraction
 from numbers import Rational
 
 import numpy as np
 
+from ._jit import HAVE_NUMBA, njit
 from .errors import GolemmError
 
 #: Relative tolerance at which float64 results are compared with exact ones.
@@ -198,8 +201,8 @@ def to_fraction_array(numerators: np.ndarray, denominator: int) -> np.ndarray:
         except (OverflowError, TypeError, ValueError):
             pass
     if arr.dtype.kind in "iu":
-        values, inverse = np.unique(arr.ravel(), return_inverse=True)
-        flat = [Fraction(int(x), denominator) for x in values.tolist()]
+        values, inverse = _distinct_integers(arr.ravel())
+        flat = [Fraction(int(x), denominator) for x in list(values)]
     else:
         position: dict[int, int] = {}
         inverse = np.array([position.setdefault(int(x), len(position)) for x in arr.ravel()], dtype=np.intp)
@@ -209,16 +212,104 @@ def to_fraction_array(numerators: np.ndarray, denominator: int) -> np.ndarray:
     return out[inverse.reshape(-1)].reshape(arr.shape) if arr.size else np.empty(arr.shape, dtype=object)
 
 
+def _distinct_integers(flat: np.ndarray) -> tuple[list[int], np.ndarray]:
+    """``numpy.unique(flat, return_inverse=True)`` of a one-dimensional integer array, by :func:`factorize`
+    on the offsets from its least entry (an order-preserving map to unsigned keys)."""
+    if flat.size == 0:
+        return np.unique(flat, return_inverse=True)
+    low = int(flat.min())
+    if flat.dtype.kind == "u" or int(flat.max()) - low >= 2**63:
+        return np.unique(flat, return_inverse=True)
+    offsets, inverse = factorize((flat.astype(np.int64) - np.int64(low)).view(np.uint64).astype(np.uintp))
+    return [int(x) + low for x in offsets.tolist()], inverse
+
+
 def distinct_objects(values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """``(distinct, inverse)`` of an object array by identity: ``distinct[inverse]`` is ``values.ravel()``.
 
     Arrays from :func:`to_fraction_array` share one object per value, so per-entry work on Fractions can be
     done once per distinct object.
     """
-    flat = np.asarray(values, dtype=object).ravel()
-    ids = np.fromiter(map(id, flat), dtype=np.uint64, count=len(flat))
-    _, first, inverse = np.unique(ids, return_index=True, return_inverse=True)
-    return flat[first], inverse.reshape(-1)
+    flat = np.ascontiguousarray(np.asarray(values, dtype=object).ravel())
+    distinct, inverse = factorize(object_ids(flat))
+    some = np.empty(len(distinct), dtype=np.intp)
+    some[inverse] = np.arange(len(flat), dtype=np.intp)  # an entry holding each distinct id: the same object
+    return flat[some], inverse
+
+
+def factorize(keys: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``numpy.unique(keys, return_inverse=True)`` of unsigned integer keys: ``(distinct keys sorted, the
+    position of each key among them)``, by one pass through a hash table (compiled) and a sort of the distinct
+    keys only, instead of a sort of them all (without numba: numpy's sort).
+
+    >>> distinct, inverse = factorize(np.array([48, 16, 48, 32] * 2000, dtype=np.uintp))
+    >>> distinct.tolist(), inverse[:4].tolist()
+    ([16, 32, 48], [2, 0, 2, 1])
+    """
+    keys = np.ascontiguousarray(np.asarray(keys, dtype=np.uint64).ravel())
+    if not HAVE_NUMBA or len(keys) < 1024:
+        distinct, inverse = np.unique(keys, return_inverse=True)
+        return distinct.astype(np.uintp), inverse.reshape(-1).astype(np.intp)
+    seen, inverse = _first_seen(keys)
+    order = np.argsort(seen)
+    rank = np.empty(len(seen), dtype=np.intp)
+    rank[order] = np.arange(len(seen), dtype=np.intp)
+    return seen[order].astype(np.uintp), rank[inverse]
+
+
+@njit
+def _first_seen(keys):  # pragma: no cover - compiled
+    """``(distinct keys in order of first appearance, each key's position among them)``: open addressing in a
+    table kept at most half full (doubled when it fills)."""
+    bits = 12
+    table = np.full(1 << bits, -1, dtype=np.int64)  # slot -> position among the distinct keys, -1 when free
+    seen = np.empty(1024, dtype=np.uint64)
+    count = 0
+    inverse = np.empty(len(keys), dtype=np.int64)
+    multiplier = np.uint64(0x9E3779B97F4A7C15)
+    for k in range(len(keys)):
+        key = keys[k]
+        slot = np.int64((key * multiplier) >> np.uint64(64 - bits))
+        while table[slot] >= 0 and seen[table[slot]] != key:
+            slot = (slot + 1) & ((1 << bits) - 1)
+        if table[slot] < 0:
+            if count == len(seen):
+                grown = np.empty(2 * len(seen), dtype=np.uint64)
+                grown[:count] = seen[:count]
+                seen = grown
+            seen[count] = key
+            table[slot] = count
+            count += 1
+            if 2 * count > (1 << bits):  # rehash into a table twice the size
+                bits += 1
+                table = np.full(1 << bits, -1, dtype=np.int64)
+                for d in range(count):
+                    s = np.int64((seen[d] * multiplier) >> np.uint64(64 - bits))
+                    while table[s] >= 0:
+                        s = (s + 1) & ((1 << bits) - 1)
+                    table[s] = d
+            inverse[k] = count - 1
+        else:
+            inverse[k] = table[slot]
+    return seen[:count].copy(), inverse
+
+
+def object_ids(flat: np.ndarray) -> np.ndarray:
+    """``id`` of every entry of a contiguous one-dimensional object array, as unsigned integers.
+
+    In CPython an object's ``id`` is its address, which is what an object array stores: the ids are read
+    from the array's buffer at once rather than one ``id()`` call per entry (elsewhere, and for arrays that
+    are not contiguous, they are computed entry by entry; both give the same numbers).
+
+    >>> a = np.array([None, 1.5, "x"], dtype=object)
+    >>> object_ids(a).tolist() == [id(x) for x in a]
+    True
+    """
+    if sys.implementation.name != "cpython" or flat.ndim != 1 or not flat.flags.c_contiguous or not flat.size \
+            or ctypes.sizeof(ctypes.c_void_p) != np.dtype(np.uintp).itemsize:
+        return np.fromiter(map(id, flat), dtype=np.uintp, count=len(flat))
+    buffer = (ctypes.c_char * flat.nbytes).from_address(flat.ctypes.data)  # `flat` stays alive: the copy is ours
+    return np.frombuffer(buffer, dtype=np.uintp).copy()
 
 
 def to_numerators(values: np.ndarray) -> tuple[np.ndarray, int]:
@@ -259,6 +350,81 @@ def add_exact(left: np.ndarray, right: np.ndarray) -> np.ndarray:
     (a_num, a_den), (b_num, b_den) = a, b
     den = math.lcm(a_den, b_den)
     return to_fraction_array(a_num * (den // a_den) + b_num * (den // b_den), den)
+
+
+def order_keys(values: np.ndarray) -> tuple[np.ndarray, np.ndarray, int] | None:
+    """``(keys, finite, denominator)`` of an object array of Fractions, Python ints and infinite floats:
+    integer ``keys`` ordered exactly as the entries (a number's key is its numerator over the common
+    ``denominator``; minus infinity's is below and plus infinity's above every number's), ``finite`` True at
+    the numbers; None for any other array (a float array, other objects, NaN).
+
+    The work per distinct object (:func:`distinct_objects`) is done once; keys are int64 when they fit,
+    Python ints otherwise, so comparing them stays exact.
+
+    >>> keys, finite, den = order_keys(np.array([Fraction(1, 2), float("-inf"), 0, float("inf")], dtype=object))
+    >>> keys.tolist(), finite.tolist(), den
+    ([1, -1, 0, 2], [True, False, True, False], 2)
+    """
+    values = np.asarray(values)
+    if values.dtype != object or values.size == 0:
+        return None
+    distinct, inverse = distinct_objects(values)
+    infinities = []
+    for x in distinct:
+        kind = type(x)
+        if kind is Fraction or kind is int:
+            infinities.append(0)
+        elif kind is float and math.isinf(x):
+            infinities.append(1 if x > 0 else -1)
+        else:
+            return None
+    numbers = [x for x, inf in zip(distinct, infinities, strict=True) if not inf]
+    den = math.lcm(1, *{x.denominator for x in numbers})
+    numerators = [x.numerator * (den // x.denominator) for x in numbers]
+    low, high = min(numerators, default=0) - 1, max(numerators, default=0) + 1
+    found = iter(numerators)
+    keys = [low if inf < 0 else high if inf > 0 else next(found) for inf in infinities]
+    table = np.empty(len(keys), dtype=object)
+    table[:] = keys
+    if -(2**62) < low and high < 2**62:
+        table = table.astype(np.int64)
+    finite = np.array([not inf for inf in infinities], dtype=bool)
+    return table[inverse].reshape(values.shape), finite[inverse].reshape(values.shape), den
+
+
+def exact_max(values: np.ndarray, axis: int, *, keepdims: bool = False) -> np.ndarray:
+    """``values.max(axis)``: for an object array of exact numbers (and infinities) decided on
+    :func:`order_keys`, one integer comparison per entry, picking the same entries (the first of equal ones)."""
+    return _exact_extreme(values, axis, keepdims, largest=True)
+
+
+def masked_extreme(values: np.ndarray, mask: np.ndarray, axis: int, *, largest: bool) -> np.ndarray:
+    """``np.where(mask, values, -inf).max(axis)`` (``largest``) or ``np.where(mask, values, inf).min(axis)``,
+    exactly, with the keys of ``values`` (:func:`order_keys`) computed once and the masked entries standing
+    in as keys beyond every entry's."""
+    values = np.asarray(values)
+    fill = float("-inf") if largest else float("inf")
+    order = order_keys(values)
+    if order is None:
+        return _exact_extreme(np.where(mask, values, fill), axis, False, largest=largest)
+    keys = order[0]
+    outside = (keys.min() - 1) if largest else (keys.max() + 1)  # as the infinite fill: beyond every key
+    keys = np.where(mask, keys, outside)
+    where = np.expand_dims(keys.argmax(axis=axis) if largest else keys.argmin(axis=axis), axis)
+    out = np.squeeze(np.take_along_axis(np.broadcast_to(values, keys.shape), where, axis), axis).copy()
+    out[~np.broadcast_to(mask, keys.shape).any(axis=axis)] = fill
+    return out
+
+
+def _exact_extreme(values, axis: int, keepdims: bool, *, largest: bool) -> np.ndarray:
+    values = np.asarray(values)
+    order = order_keys(values)
+    if order is None:
+        return values.max(axis=axis, keepdims=keepdims) if largest else values.min(axis=axis, keepdims=keepdims)
+    keys = order[0]
+    where = np.expand_dims(keys.argmax(axis=axis) if largest else keys.argmin(axis=axis), axis)
+    out = np.take_along_axis(values, where, axis)
+    return out if keepdims else np.squeeze(out, axis)
 
 
 def to_float_array(values: np.ndarray) -> np.ndarray:

@@ -26,7 +26,7 @@ from functools import cached_property
 
 import numpy as np
 
-from ...claims.scopes import (
+from ..catalogue import (
     CellScope,
     LocalScope,
     _board_cells,

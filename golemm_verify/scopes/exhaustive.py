@@ -1,6 +1,6 @@
 """Bounded-exhaustive checking: every claim of the registry on every canonical world of a scope (issue 16).
 
-The canonical instances of a scope (:mod:`golemm_verify.claims.scopes`) are cut
+The canonical instances of a scope (:mod:`golemm_verify.scopes.catalogue`) are cut
 into chunks; each chunk is one :class:`~golemm_verify.files.sweep.Job` of a
 resumable sweep (:func:`~golemm_verify.files.sweep.run_sweep`), so a run is
 resumable, runs in worker processes or on a dask cluster, and its store keeps
@@ -37,9 +37,9 @@ from pathlib import Path
 
 import numpy as np
 
-from .base import HOLDS, VIOLATED, Claim, Context, Verdict
-from .registry import REGISTRY, get_claim
-from .scopes import build_item, enumerate_scope
+from ..claims.base import HOLDS, VIOLATED, Claim, Context, Verdict
+from ..claims.registry import REGISTRY, get_claim
+from .catalogue import build_item, enumerate_scope
 
 PENALTIES = ("bound", "r-min")
 #: Every deterministic policy is enumerated when there are at most this many.
@@ -76,7 +76,7 @@ def policies(world) -> Iterator[np.ndarray]:
 
 def deviations(ctx: Context) -> Iterator[np.ndarray]:
     """The greedy optimal policy ``pi-bar*`` changed at one live (joint state, joint goal) entry, every way."""
-    from .lemmas import greedy_wvf_policy
+    from ..claims.lemmas import greedy_wvf_policy
 
     world = ctx.world
     greedy = greedy_wvf_policy(ctx.wvf)
@@ -89,14 +89,20 @@ def deviations(ctx: Context) -> Iterator[np.ndarray]:
                     yield table
 
 
-def policy_list(claim: Claim, ctx: Context) -> list[np.ndarray]:
-    """The policies ``claim`` is checked with on ``ctx`` beyond its own (see the module docstring)."""
+def policy_tables(claim: Claim, ctx: Context) -> Iterator[np.ndarray]:
+    """The policies ``claim`` is checked with on ``ctx`` beyond its own (see the module docstring), in
+    enumeration order, made one at a time (a three-agent world has over a million deviations, and a world's
+    policies are checked only until the first that violates the claim)."""
     if claim.instance_kind not in ("policy", "homogeneous-policy"):
-        return []
-    every = list(policies(ctx.world))
-    if every or claim.instance_kind == "policy":
-        return every
-    return list(deviations(ctx))
+        return iter(())
+    if claim.instance_kind == "policy" or next(policies(ctx.world), None) is not None:
+        return policies(ctx.world)
+    return deviations(ctx)
+
+
+def policy_table(claim: Claim, ctx: Context, k: int) -> np.ndarray:
+    """Policy number ``k`` of :func:`policy_tables`."""
+    return next(itertools.islice(policy_tables(claim, ctx), k, None))
 
 
 def _serves(claim: Claim, world) -> bool:
@@ -132,13 +138,16 @@ def served_worlds(scope_name: str, claim: Claim) -> int:
     return _served_counts(scope_name)[kind]
 
 
-def _base_context(claim: Claim, world, m1, m2) -> Context:
+def _base_context(claim: Claim, world, m1, m2, shared: dict | None = None) -> Context:
+    """The context ``claim`` is checked in on one world; ``shared``: the world's memo
+    (:meth:`~golemm_verify.claims.base.Context.memo`), one dict for every claim checked on it."""
+    shared = {} if shared is None else shared
     if claim.instance_kind == "different-ranges":
         from ..core.world import Task
 
         wide = Task(tuple(tuple(r * WIDE_FACTOR for r in row) for row in m2.goal_reward), name="M2")
-        return Context(world, m1, wide, bounds_from="task")
-    return Context(world, m1, m2)
+        return Context(world, m1, wide, bounds_from="task", shared=shared)
+    return Context(world, m1, m2, shared=shared)
 
 
 def _with_penalty(ctx: Context, penalty: str) -> Context:
@@ -153,9 +162,9 @@ def instance_contexts(claim: Claim, world, m1, m2, penalty: str, ctx: Context | 
     ctx = ctx if ctx is not None else _with_penalty(_base_context(claim, world, m1, m2), penalty)
     yield None, ctx
     if penalty == "bound":
-        tables = policy_list(claim, ctx)
-        shared = {name: getattr(ctx, name) for name in _SHARED} if tables else {}
-        for k, table in enumerate(tables):
+        shared = None
+        for k, table in enumerate(policy_tables(claim, ctx)):
+            shared = {name: getattr(ctx, name) for name in _SHARED} if shared is None else shared
             yield k, ctx.with_override(policy=table, **shared)
 
 
@@ -174,10 +183,11 @@ def check_items(scope_name: str, start: int, stop: int, claim_ids: Sequence[str]
     out = {c.id: {p: _empty_tally() for p in (PENALTIES if c.needs_penalty else PENALTIES[:1])} for c in claims}
     for index, world, m1, m2, served in _served_worlds(scope_name, start, stop, claims):
         contexts: dict = {}
+        shared: dict = {}
         for claim, kind in served:
             for penalty, tally in out[claim.id].items():
                 if (kind, penalty) not in contexts:
-                    contexts[kind, penalty] = _with_penalty(_base_context(claim, world, m1, m2), penalty)
+                    contexts[kind, penalty] = _with_penalty(_base_context(claim, world, m1, m2, shared), penalty)
                 _check_one(claim, world, m1, m2, penalty, contexts[kind, penalty], index, tally, plant)
     return out
 
@@ -224,7 +234,7 @@ def _order(where: dict, keys) -> tuple:
 def default_chunk(scope_name: str) -> int:
     """Canonical instances per sweep job of ``scope_name``: :data:`CHUNK`, or :data:`CHUNK_MANY_AGENTS` with
     three or more agents."""
-    from .scopes import get_scope
+    from .catalogue import get_scope
 
     return CHUNK if get_scope(scope_name).n_agents < 3 else CHUNK_MANY_AGENTS
 
@@ -311,7 +321,7 @@ def counterexample(scope_name: str, claim: Claim, first: dict) -> tuple[Context,
     """The context of a recorded first violation (bound penalty), re-checked."""
     world, m1, m2 = build_item(scope_name, enumerate_scope(scope_name).items[first["item"]])
     base = _base_context(claim, world, m1, m2)
-    ctx = base if first["policy"] is None else base.with_override(policy=policy_list(claim, base)[first["policy"]])
+    ctx = base if first["policy"] is None else base.with_override(policy=policy_table(claim, base, first["policy"]))
     return ctx, claim.check(ctx)
 
 
@@ -340,15 +350,16 @@ def study_items(scope_name: str, start: int, stop: int, claim_ids: Sequence[str]
     the bound works, to the bisection's resolution; 0: no penalty is needed) with its bracket.  The largest
     ratio over a scope is the weakest multiple of the bound that works on every world of it.
     """
-    from .lemmas import weakest_penalty
+    from ..claims.lemmas import weakest_penalty
 
     claims = [c for c in (get_claim(i) for i in claim_ids) if c.needs_penalty]
     out = {c.id: _empty_study() for c in claims}
     for index, world, m1, m2, served in _served_worlds(scope_name, start, stop, claims):
         contexts: dict = {}
+        shared: dict = {}
         for claim, kind in served:
             if kind not in contexts:
-                contexts[kind] = _base_context(claim, world, m1, m2)
+                contexts[kind] = _base_context(claim, world, m1, m2, shared)
             tally = out[claim.id]
             try:
                 study = weakest_penalty(claim.check, contexts[kind], iterations=iterations)
