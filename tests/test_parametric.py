@@ -30,8 +30,8 @@ z3 = pytest.importorskip("z3")
 
 from golemm_verify.claims import Context, get_claim  # noqa: E402
 from golemm_verify.claims.base import Verdict  # noqa: E402
-from golemm_verify.scopes.catalogue import _decode, enumerate_scope, get_scope  # noqa: E402
 from golemm_verify.core.errors import InvalidWorldError  # noqa: E402
+from golemm_verify.scopes.catalogue import _decode, enumerate_scope, get_scope  # noqa: E402
 from golemm_verify.scopes.parametric import decide as D  # noqa: E402
 from golemm_verify.scopes.parametric.encoding import Encoding  # noqa: E402
 from golemm_verify.scopes.parametric.formulas import FORMULAS, NOT_ENCODED, REWARD_FREE  # noqa: E402

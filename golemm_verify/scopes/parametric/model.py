@@ -26,6 +26,8 @@ from functools import cached_property
 
 import numpy as np
 
+from ...core.errors import GolemmError, InvalidWorldError
+from ...core.world import Task, World
 from ..catalogue import (
     CellScope,
     LocalScope,
@@ -34,8 +36,6 @@ from ..catalogue import (
     build_local_tables,
     get_scope,
 )
-from ...core.errors import GolemmError, InvalidWorldError
-from ...core.world import Task, World
 
 
 class ParametricError(GolemmError):
