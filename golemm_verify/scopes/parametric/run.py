@@ -183,7 +183,7 @@ def write_reports(scope_name: str, records: dict[str, dict], reports_dir) -> lis
         result = ClaimResult(claim, RunSettings(), counterexample=ctx, counterexample_verdict=verdict)
         case = json.dumps(case_document(result, world_name), indent=1, sort_keys=True) + "\n"
         actions.append(write_file(sub / case_name, case.encode(), directory))
-        cases[claim_id] = str(Path(reports_dir) / DIRECTORY / scope_name / case_name)
+        cases[claim_id] = str(Path(Path(reports_dir).name) / DIRECTORY / scope_name / case_name)  # from its parent
         picture = draw(claim_id, record, record["claims"][claim_id], sub / f"{claim_id}.png")
         if picture is not None:
             pictures[claim_id] = f"{scope_name}/{claim_id}.png"
