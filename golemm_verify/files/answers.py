@@ -32,8 +32,6 @@ import io
 import json
 import math
 import re
-import zipfile
-import zlib
 from dataclasses import dataclass
 from fractions import Fraction
 from pathlib import Path
@@ -43,6 +41,7 @@ import numpy as np
 from ..core.arithmetic import parse_rational_text
 from ..core.errors import GolemmError, WorldFileError
 from ..core.world import World
+from .atomic import open_zip
 from .world_file import (
     MAX_JSON_INT_DIGITS,
     MAX_NPY_HEADER_BYTES,
@@ -354,19 +353,15 @@ def _check_header_fits(shape, dtype, kind: str, axes: Axes, path, field: str, in
     _check_dtype(dtype, kind, path, field)
 
 
-#: Errors of a corrupt or unreadable zip archive (bad CRC, unknown compression, encryption, truncation).
-_ZIP_ERRORS = (zipfile.BadZipFile, zlib.error, EOFError, OSError, ValueError, RuntimeError, NotImplementedError)
-
-
 def _read_npz(path: Path, fh, head: bytes, axes: Axes, kind, index_map) -> Answer:
     if not head.startswith(_ZIP_MAGIC):
         what = "a single .npy array" if head.startswith(_NPY_MAGIC) else "not a NumPy .npz archive"
         raise _fail(path, None, f"has the extension .npz but is {what}")
     try:
-        archive = zipfile.ZipFile(fh)
-        infos = archive.infolist()
-    except _ZIP_ERRORS as exc:
-        raise _fail(path, None, f"is not a readable .npz archive: {exc}") from None
+        archive = open_zip(fh, path, "a readable .npz archive")
+    except WorldFileError as exc:
+        raise _answer_error(exc, path) from None
+    infos = archive.infos
     with archive:
         others = [i.filename for i in infos if not i.filename.endswith(".npy")]
         if others:
@@ -397,12 +392,10 @@ def _read_npz(path: Path, fh, head: bytes, axes: Axes, kind, index_map) -> Answe
             _check_header_fits(shape, dtype, name, axes, path, field, index_map)
 
         try:
-            with archive.open(info) as member:
+            with archive.member(info, field) as member:
                 arr = read_npy(member, path, field, max_bytes=largest, header_check=check)
         except WorldFileError as exc:
             raise _answer_error(exc, path) from None
-        except _ZIP_ERRORS as exc:
-            raise _fail(path, field, f"is corrupt: {type(exc).__name__}: {exc}") from None
     return _answer(name, _checked_dense(arr, name, axes, index_map, path, field), path, axes, index_map)
 
 
@@ -530,7 +523,7 @@ def _read_answer_json(path: Path, fh, head: bytes, axes: Axes, kind, index_map) 
         raise _fail(path, None, f"unknown key(s) {unknown}; an answer has 'kind' and 'values' or 'entries' "
                                 "(optional: 'format', 'version')")
     doc_kind = doc.get("kind")
-    if doc_kind not in KINDS:
+    if not isinstance(doc_kind, str) or doc_kind not in KINDS:  # a list or an object is not hashable
         raise _fail(path, "kind", f"{doc_kind!r} is not one of {', '.join(KINDS)}")
     doc_kind = _layout_kind(doc_kind, kind, path)
     if ("values" in doc) == ("entries" in doc):

@@ -1,5 +1,6 @@
 """Writing files so that nothing already written is lost (atomic replacement with the signals held back,
-links written through, devices and FIFOs refused) and reading them bounded (regular files of a limited size)."""
+links written through, devices and FIFOs refused) and reading them bounded: regular files of a limited size,
+and zip archives whose every member can be read, opened in one place (:func:`open_zip`)."""
 
 from __future__ import annotations
 
@@ -9,8 +10,11 @@ import signal
 import stat
 import tempfile
 import threading
+import zipfile
+import zlib
 from pathlib import Path
 
+from ..core.errors import GolemmError
 from ._errors import _fail
 
 #: Signals held back while a file is written: delivered right after the write, never in the middle.
@@ -204,3 +208,95 @@ def read_bounded(path, limit: int, what: str) -> bytes:
     if size > limit:
         raise _fail(path, f"is larger than the limit of {limit:,} bytes for a {what}")
     return b"".join(chunks)
+
+
+#: Errors of a corrupt or unreadable zip archive (bad CRC, unknown compression, encryption, truncation).
+ZIP_ERRORS = (zipfile.BadZipFile, zlib.error, EOFError, OSError, ValueError, RuntimeError, NotImplementedError)
+
+#: Compression methods :mod:`zipfile` can decompress here (bzip2 and LZMA only if Python was built with them).
+_READABLE_METHODS = {zipfile.ZIP_STORED: "stored", zipfile.ZIP_DEFLATED: "deflate"}
+for _method, _module, _name in ((zipfile.ZIP_BZIP2, "bz2", "bzip2"), (zipfile.ZIP_LZMA, "lzma", "LZMA")):
+    with contextlib.suppress(ImportError):
+        __import__(_module)
+        _READABLE_METHODS[_method] = _name
+
+#: General-purpose flag bits of a zip member that make it unreadable without a password or a patch base.
+_UNREADABLE_FLAGS = ((0x01, "is encrypted (flag bit 0)"), (0x20, "holds compressed patched data (flag bit 5)"),
+                     (0x40, "uses strong encryption (flag bit 6)"))
+
+
+def zip_member_problem(info: zipfile.ZipInfo) -> str | None:
+    """Why the member ``info`` of a zip archive cannot be read here, or None.
+
+    >>> info = zipfile.ZipInfo("q.npy"); info.flag_bits |= 0x40
+    >>> print(zip_member_problem(info))
+    member 'q.npy' uses strong encryption (flag bit 6)
+    """
+    for bit, problem in _UNREADABLE_FLAGS:
+        if info.flag_bits & bit:
+            return f"member {info.filename!r} {problem}"
+    if info.compress_type not in _READABLE_METHODS:
+        return (f"member {info.filename!r} uses compression method {info.compress_type}, not one of "
+                f"{', '.join(_READABLE_METHODS.values())}")
+    if info.extract_version > zipfile.MAX_EXTRACT_VERSION:
+        return (f"member {info.filename!r} needs zip version {info.extract_version / 10:.1f} to extract, "
+                f"newer than {zipfile.MAX_EXTRACT_VERSION / 10:.1f}")
+    return None
+
+
+class ZipArchive:
+    """A zip archive open for reading in which every member can be read (:func:`open_zip`)."""
+
+    def __init__(self, zip_file: zipfile.ZipFile, path, what: str) -> None:
+        self.zip = zip_file
+        self.path = path
+        self.what = what
+        self.infos = zip_file.infolist()
+
+    def close(self) -> None:
+        self.zip.close()
+
+    def __enter__(self) -> ZipArchive:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    @contextlib.contextmanager
+    def member(self, info: zipfile.ZipInfo, where: str):
+        """The member ``info`` open for reading; a stream that fails while it is read (a bad CRC, a corrupt
+        deflate stream, a truncation) is refused with a :class:`WorldFileError` naming ``where``."""
+        try:
+            with self.zip.open(info) as fh:
+                yield fh
+        except GolemmError:
+            raise
+        except ZIP_ERRORS as exc:
+            raise _fail(self.path, f"{where} is corrupt: {type(exc).__name__}: {exc}") from None
+
+
+def open_zip(source, path, what: str) -> ZipArchive:
+    """The zip archive ``source`` (a path or a binary file object) opened for reading, or refused.
+
+    ``what`` completes the message ``PATH: is not WHAT: PROBLEM`` (``"a .npz solution file"``).
+
+    Every member is checked against the central directory before anything is
+    decompressed: encryption (flag bits 0 and 6), compressed patched data (bit 5),
+    a compression method :mod:`zipfile` cannot decompress and a zip version newer
+    than it reads are each refused with a :class:`WorldFileError` naming the member
+    and the problem, as is an archive that is not a zip file at all.  This is the
+    one place that opens archives (answers and solution files both).
+    """
+    try:
+        zip_file = zipfile.ZipFile(source)
+    except ZIP_ERRORS as exc:
+        raise _fail(path, f"is not {what}: {type(exc).__name__}: {exc}") from None
+    try:
+        for info in zip_file.infolist():
+            problem = zip_member_problem(info)
+            if problem is not None:
+                raise _fail(path, f"is not {what}: {problem}")
+    except BaseException:
+        zip_file.close()
+        raise
+    return ZipArchive(zip_file, path, what)

@@ -15,12 +15,12 @@ from pathlib import Path
 
 import numpy as np
 
-from ..core.errors import GolemmError, WorldFileError
+from ..core.errors import WorldFileError
 from ..core.solve import TaskSolution, WVFSolution
 from ..core.world import Task, World
 from ._errors import _bad, _fail
 from ._json import strict_json
-from .atomic import _prepare_target, _write_atomic
+from .atomic import _prepare_target, _write_atomic, open_zip
 from .world_format import (
     MAX_WORLD_FILE_BYTES,
     _compact,
@@ -217,32 +217,26 @@ _MAX_DECIMAL_WIDTH = 4096
 
 
 class _Archive:
-    """A ``.npz`` read member by member: each ``.npy`` header is checked before its data is decompressed."""
+    """A ``.npz`` read member by member: each ``.npy`` header is checked before its data is decompressed.
+
+    Opened by :func:`~golemm_verify.files.atomic.open_zip`, which refuses an archive whose members cannot be
+    read (encrypted, patched, an unknown compression method or zip version) before anything is decompressed.
+    """
 
     def __init__(self, path: Path) -> None:
         self.path = path
-        try:
-            self.zip = zipfile.ZipFile(path)
-            self.members = {info.filename[:-4]: info for info in self.zip.infolist()
-                            if info.filename.endswith(".npy")}
-        except (zipfile.BadZipFile, OSError, ValueError, EOFError) as exc:
-            raise _fail(path, f"is not a .npz solution file: {exc}") from None
+        self.archive = open_zip(path, path, "a .npz solution file")
+        self.members = {info.filename[:-4]: info for info in self.archive.infos if info.filename.endswith(".npy")}
 
     def close(self) -> None:
-        self.zip.close()
+        self.archive.close()
 
     def read(self, key: str, *, shape=None, max_bytes: int = _SMALL_MEMBER_BYTES) -> np.ndarray:
         """Member ``key``; refused before decompression if its header does not fit ``shape``/``max_bytes``."""
         if key not in self.members:
             raise _fail(self.path, f"missing key {key!r}")
-        info = self.members[key]
-        try:
-            with self.zip.open(info) as fh:
-                return read_npy(fh, self.path, f"key {key!r}", shape=shape, max_bytes=max_bytes)
-        except GolemmError:
-            raise
-        except (zipfile.BadZipFile, zlib.error, EOFError, OSError, ValueError) as exc:
-            raise _fail(self.path, f"key {key!r} is corrupt: {type(exc).__name__}: {exc}") from None
+        with self.archive.member(self.members[key], f"key {key!r}") as fh:
+            return read_npy(fh, self.path, f"key {key!r}", shape=shape, max_bytes=max_bytes)
 
 
 #: Longest ``.npy`` header read (bytes); numpy's own reader stops at 10,000 too.
