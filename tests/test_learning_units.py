@@ -105,6 +105,55 @@ def test_entry_errors_of_a_wvf_split_reachable_and_unreachable_goals():
     assert errors["unreachable joint goal"].count > 0  # both agents assigned one cell
 
 
+
+def test_entry_errors_of_a_wvf_mark_optimal_actions_per_goal_and_name_the_worst_goal_and_action():
+    """A WVF's optimal-action mask is taken over the actions of each (s, g), not across goals, and the worst
+    entry names its goal and its action apart (issue 25: ``max(axis=1)`` and ``idx[1]`` for the action
+    label passed every Q-table test, where the two readings coincide)."""
+    world = grid_world(width=3, height=1, goals=[(0, 0), (2, 0)])
+    task = grid_task(world, 3)
+    oracle = Oracle.build(world, task, default_penalty(world, task))
+    exact = oracle.wvf.q_raw
+    assert world.n_joint_goals > 1 and world.n_actions > world.n_joint_goals
+    live = ~world.all_terminated
+    mask = np.asarray(oracle.wvf.optimal_action_mask)  # the solver's own argmax over a, per (s, g)
+    learned = np.asarray(exact, dtype=float) / oracle.wvf.denominator
+    s = int(np.flatnonzero(live)[0])
+    g, a = world.n_joint_goals - 1, world.n_actions - 1  # g != a, so idx[1] is not the action
+    learned[s, g, a] += 7.0
+    errors = {e.kind: e for e in entry_errors(world, learned, exact, oracle.wvf.denominator)}
+    assert errors["optimal action"].count == int(mask[live].sum())
+    assert errors["non-optimal action"].count == int((~mask[live]).sum())
+    kind = "optimal action" if mask[s, g, a] else "non-optimal action"
+    assert errors[kind].max_abs == 7.0
+    assert errors["all"].worst == {"s": str(world.state_label(s)), "a": str(world.action_label(a)),
+                                   "g": str(world.joint_goal_label(g)), "learned": learned[s, g, a],
+                                   "exact": str(np.asarray(exact, dtype=float)[s, g, a] / oracle.wvf.denominator)}
+
+
+def test_active_slots_of_a_wvf_storage_include_slot_zero_and_every_slot_a_library_goal_updates():
+    """Slot 0 is a slot like any other (issue 25: the used-slot mask ``used >= 0`` turned into ``> 0``
+    passed every test); with every joint goal in the library every slot is active, with one goal exactly
+    the slots that goal's entries are updated through."""
+    from golemm_verify.learning.storage import active_slots, update_slots
+
+    world = grid_world(width=3, height=2, goals=[(0, 0), (2, 1)])
+    for termination, homogeneity in ((False, False), (True, False), (True, True)):
+        plan = storage_plan(world, termination=termination, homogeneity=homogeneity)
+        slots = update_slots(plan)
+        assert slots.min() == -1 and (slots == 0).any()
+        everything = np.ones(world.n_joint_goals, dtype=bool)
+        assert active_slots(plan, slots, everything).all()
+        for g in range(world.n_joint_goals):
+            one = np.zeros(world.n_joint_goals, dtype=bool)
+            one[g] = True
+            expected = np.zeros(len(plan.update_goals), dtype=bool)
+            for k in slots[:, g]:
+                if k != -1:
+                    expected[k] = True
+            assert np.array_equal(active_slots(plan, slots, one), expected), (termination, homogeneity, g)
+        assert not active_slots(plan, slots, np.zeros(world.n_joint_goals, dtype=bool)).any()
+
 # ---------------------------------------------------------------------- Validation.render
 def test_validation_renders_every_part():
     worst = {"s": "S1", "a": "A1", "learned": 4.5, "exact": "4"}
@@ -552,6 +601,21 @@ def test_gol_checkpoints_and_failure_examples_of_fixed_records():
     assert "in 1 of 2 runs." in text and "Inference failures, with the learned entries they came from:" in text
     assert "![" not in text and "provenance" not in text
 
+
+
+def test_the_fig4_report_names_its_variants():
+    """Figure 4's report ends its parameters with the variants' meaning (issue 25: the line could be dropped
+    without a test failing)."""
+    s = E.settings("fig4", goal_counts=(2,), runs=1)
+    params = {j.id: j.params for j in E.jobs(s)}
+    records = {job_id: {"steps_to_optimal": 1000, "converged": True, "stored_values": 10} for job_id in params}
+    text = A.report(s, records, params, None)
+    line = ("Variants: none = (termination False, homogeneity False), termination = (termination True, "
+            "homogeneity False), homogeneity = (termination False, homogeneity True), both = (termination True, "
+            "homogeneity True)")
+    assert text.splitlines()[-1] == line
+    fig3b = _fig3b({(k, a): [1000, 1000] for k in (2, 3) for a in ("gol", "cql", "iql")})
+    assert "Variants:" not in A.report(*fig3b, None)
 
 @pytest.mark.parametrize("change,message", [
     (lambda r: r["checkpoints"]["task"]["failures"].append(FAILURE | {"entry": FAILURE["entry"] | {"learned": "x"}}),
