@@ -130,3 +130,21 @@ def test_unreadable_single_array_answer_archive_is_refused(tmp_path, name, patch
     bad.write_bytes(_patch_zip(good.read_bytes(), **patch))
     with pytest.raises(AnswerFileError, match=re.escape(message)):
         load_answer(bad, world)
+
+
+# ---------------------------------------------------------------------- found by fuzz_answers
+def test_policy_csv_with_an_action_index_beyond_int64_is_refused_not_an_overflow_error(tmp_path, capsys):
+    """fuzz_answers, 200 s in: a dense policy CSV whose cell is 99999999999999999999 reached
+    ``np.array(..., dtype=np.int64)`` in ``_policy_cells`` and raised ``OverflowError`` (the JSON reader
+    already refused it); saved as ``tests/fuzz/crashes/answers/policy-csv-index-beyond-int64.csv``."""
+    world = ring_world(n_agents=2, ring_size=3, goals=((0, 2), (1,)))
+    path = tmp_path / "pi.csv"
+    path.write_text("\n".join(["0"] * (world.n_states - 1) + ["99999999999999999999"]) + "\n")
+    with pytest.raises(AnswerFileError, match="table: joint action '99999999999999999999' is outside the world's "
+                                              "joint actions"):
+        load_answer(path, world, kind="policy")
+    assert main(["export", "ring", "--agents", "2", "--ring-size", "3", "--goals", "0,2;1", "--task-rewards",
+                 "1,2;3", "--out", str(tmp_path / "w.json")]) == 0
+    capsys.readouterr()
+    assert main(["compare", str(tmp_path / "w.json"), str(path), "--kind", "policy"]) == 2
+    assert "outside the world's joint actions" in _one_error_line(capsys.readouterr().err)

@@ -507,7 +507,8 @@ def _policy_cells(table: np.ndarray, path) -> np.ndarray:
     bad = next((x for x in flat if not (isinstance(x, Fraction) and x.denominator == 1)), None)
     if bad is not None:
         raise _fail(path, "table", f"a policy holds integer joint-action indices, got {bad}")
-    return np.array([int(x) for x in flat], dtype=np.int64).reshape(table.shape)
+    return _int64_array([int(x) for x in flat], path, "table").reshape(table.shape)  # an index beyond int64:
+    # refused as outside the joint actions, as in JSON (it raised OverflowError, issue 25)
 
 
 # ---------------------------------------------------------------------- JSON

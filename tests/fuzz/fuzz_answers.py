@@ -36,17 +36,16 @@ def TestOneInput(data: bytes) -> None:  # noqa: N802 - the name atheris and libF
     path = kit.input_file("answer" + kit.sniff_suffix(data), data)
     for index_map in (None, kit.ring_map()):
         answer = kit.result_or_refusal(load_answer, path, world, index_map=index_map)
+        answers = [answer]
         if isinstance(answer, kit.Refused) and "does not say what it is" in str(answer.error):
-            for kind in AMBIGUOUS:  # a bare table of such a shape needs --kind
-                answer = kit.result_or_refusal(load_answer, path, world, kind=kind, index_map=index_map)
-                if not isinstance(answer, kit.Refused):
-                    break
-        if isinstance(answer, kit.Refused):
-            continue
-        assert answer.kind in KINDS, answer.kind
-        assert answer.values.shape == Axes(world).shape(answer.kind), (answer.kind, answer.values.shape)
-        kit.result_or_refusal(judge, world, task, answer, tolerance=Tolerance())
-
+            answers = [kit.result_or_refusal(load_answer, path, world, kind=kind, index_map=index_map)
+                       for kind in AMBIGUOUS]  # a bare table of such a shape needs --kind: each is tried
+        for answer in answers:
+            if isinstance(answer, kit.Refused):
+                continue
+            assert answer.kind in KINDS, answer.kind
+            assert answer.values.shape == Axes(world).shape(answer.kind), (answer.kind, answer.values.shape)
+            kit.result_or_refusal(judge, world, task, answer, tolerance=Tolerance())
 
 if __name__ == "__main__":
     kit.fuzz(TestOneInput, TARGETS)
