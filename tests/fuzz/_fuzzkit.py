@@ -217,7 +217,13 @@ def fuzz(test_one_input, targets=DEFAULT_TARGETS, *, slow_seconds: float | None 
 
     def timed(data: bytes) -> None:
         start = time.perf_counter()
-        test_one_input(data)
+        try:
+            test_one_input(data)
+        except BaseException:  # saved here too: libFuzzer's own artifact is lost when the crash ends by a signal
+            import hashlib
+
+            Path(f"crash-{hashlib.sha1(data).hexdigest()}").write_bytes(data)
+            raise
         elapsed = time.perf_counter() - start
         if slow_seconds is not None and elapsed > slow_seconds and _warm[0]:
             raise AssertionError(f"slow input: {elapsed:.2f} s, over {slow_seconds} s")

@@ -45,6 +45,18 @@ def _npz(compressed=False, **arrays) -> bytes:
     return buf.getvalue()
 
 
+def _stored(archive: bytes) -> bytes:
+    """``archive`` (a zip) rewritten with every member stored uncompressed: mutations then reach the ``.npy``
+    headers and data, which a deflate stream hides from a byte-level fuzzer."""
+    import zipfile
+
+    out = io.BytesIO()
+    with zipfile.ZipFile(io.BytesIO(archive)) as src, zipfile.ZipFile(out, "w", zipfile.ZIP_STORED) as dst:
+        for info in src.infolist():
+            dst.writestr(info.filename, src.read(info))
+    return out.getvalue()
+
+
 def _label(x) -> str:
     from golemm_verify.files.world_format import encode_label
 
@@ -78,6 +90,7 @@ def answers(world, task) -> dict[str, bytes]:
         "wvf_v.npy": _npy(wv), "wvf_policy.npy": _npy(wpi.astype(np.int64)),
         "q-int.npz": _npz(q=sol.q_raw.astype(np.int64) if sol.denominator == 1 else q),
         "wvf-compressed.npz": _npz(True, wvf=wq),
+        "wvf_v-stored.npz": _npz(wvf_v=wv),
         "solution-wvf-exact.npz": _solution_bytes(wvf),
         "q-dense.csv": _csv(None, [[repr(float(x)) for x in row] for row in q]),
         "q-labels.csv": _csv(["s", "a", "value"], [[s_lab[s], a_lab[a], str(sol.q[s, a])]
@@ -149,11 +162,14 @@ def solution_files(world, task) -> dict[str, bytes]:
     from golemm_verify.core.world import Task
 
     small_task = Task.from_rewards(small, ((5,),), name="t")
-    return {
+    files = {
         "task-exact.npz": _solution_bytes(solve_task(world, task)),
         "wvf-float.npz": _solution_bytes(solve_wvf(small, small_task, -20, arithmetic="float")),
         "task-float-1agent.npz": _solution_bytes(solve_task(small, small_task, arithmetic="float")),
     }
+    files["task-float-1agent-stored.npz"] = _stored(files["task-float-1agent.npz"])
+    files["wvf-float-stored.npz"] = _stored(files["wvf-float.npz"])
+    return files
 
 
 def sweep_stores() -> dict[str, bytes]:
