@@ -226,7 +226,16 @@ def fuzz(test_one_input, targets=DEFAULT_TARGETS, *, slow_seconds: float | None 
             raise
         elapsed = time.perf_counter() - start
         if slow_seconds is not None and elapsed > slow_seconds and _warm[0]:
-            raise AssertionError(f"slow input: {elapsed:.2f} s, over {slow_seconds} s")
+            # once more: the first input of a new dtype or code path pays for numba's compilation and for
+            # lazy imports (a world file whose rewards need int16 took 1.2 s once, then 7 ms)
+            start = time.perf_counter()
+            test_one_input(data)
+            again = time.perf_counter() - start
+            if again > slow_seconds:
+                import hashlib
+
+                Path(f"slow-{hashlib.sha1(data).hexdigest()}").write_bytes(data)
+                raise AssertionError(f"slow input: {elapsed:.2f} s, then {again:.2f} s, over {slow_seconds} s")
         _warm[0] = True
 
     _warm = [False]
