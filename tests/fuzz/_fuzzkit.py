@@ -133,6 +133,44 @@ def sniff_suffix(data: bytes) -> str:
     return ".csv"
 
 
+def with_zip_crcs_repaired(data: bytes) -> bytes | None:
+    """``data`` (a zip archive) with the CRC-32 of every stored (uncompressed) member recomputed, in its local
+    header and its central-directory entry; None if ``data`` is no such archive or nothing changed.
+
+    A byte mutation inside a stored member otherwise always ends at the CRC check (a refusal), so the readers
+    behind it (the ``.npy`` header, the embedded world) would never see a mutated value.
+    """
+    import struct
+    import zipfile
+    import zlib
+
+    try:
+        with zipfile.ZipFile(io.BytesIO(data)) as archive:
+            infos = archive.infolist()
+    except Exception:  # noqa: BLE001 - not an archive zipfile reads: nothing to repair
+        return None
+    out = bytearray(data)
+    central = {}
+    i = out.find(b"PK\x01\x02")
+    while i >= 0 and i + 46 <= len(out):
+        n = struct.unpack_from("<H", out, i + 28)[0]
+        central.setdefault(bytes(out[i + 46:i + 46 + n]), i)
+        i = out.find(b"PK\x01\x02", i + 4)
+    for info in infos:
+        at = info.header_offset
+        if info.compress_type != zipfile.ZIP_STORED or out[at:at + 4] != b"PK\x03\x04" or at + 30 > len(out):
+            continue
+        n, x = struct.unpack_from("<HH", out, at + 26)
+        start = at + 30 + n + x
+        crc = zlib.crc32(out[start:start + info.compress_size]) & 0xFFFFFFFF
+        struct.pack_into("<I", out, at + 14, crc)
+        where = central.get(info.orig_filename.encode("utf-8", "replace"))
+        if where is not None:
+            struct.pack_into("<I", out, where + 16, crc)
+    out = bytes(out)
+    return None if out == data else out
+
+
 # ====================================================================== files of the corpus
 def corpus_files(target: str) -> list[Path]:
     """The committed seeds of ``target`` and its saved crash inputs (``crashes/<target>/``), sorted."""
