@@ -5,6 +5,7 @@ The input is the answer file itself; its format is sniffed from the content (``\
 Each input is read for :func:`_fuzzkit.ring`'s world without and with an index map
 (:func:`_fuzzkit.ring_map`; a bare table whose shape two kinds share is read as each of them), and an
 answer that loads is judged against the exact solution (:func:`golemm_verify.interfaces.compare.judge`).
+An .npz is read again with its stored members' CRC-32 repaired (:func:`_fuzzkit.with_zip_crcs_repaired`).
 Property: a result or a ``GolemmError``.
 
 Instrumented: ``golemm_verify.files``, ``core.world``, ``core.arithmetic`` and ``interfaces.compare``
@@ -28,7 +29,7 @@ TARGETS = (*kit.DEFAULT_TARGETS, "golemm_verify.interfaces.compare")
 AMBIGUOUS = ("v", "policy", "wvf_v", "wvf_policy")
 
 
-def TestOneInput(data: bytes) -> None:  # noqa: N802 - the name atheris and libFuzzer use
+def _read(data: bytes) -> None:
     from golemm_verify.files.answers import KINDS, Axes, load_answer
     from golemm_verify.interfaces.compare import Tolerance, judge
 
@@ -46,6 +47,14 @@ def TestOneInput(data: bytes) -> None:  # noqa: N802 - the name atheris and libF
             assert answer.kind in KINDS, answer.kind
             assert answer.values.shape == Axes(world).shape(answer.kind), (answer.kind, answer.values.shape)
             kit.result_or_refusal(judge, world, task, answer, tolerance=Tolerance())
+
+
+def TestOneInput(data: bytes) -> None:  # noqa: N802 - the name atheris and libFuzzer use
+    _read(data)
+    repaired = kit.with_zip_crcs_repaired(data)  # an .npz whose stored members' CRCs no longer match
+    if repaired is not None:
+        _read(repaired)
+
 
 if __name__ == "__main__":
     kit.fuzz(TestOneInput, TARGETS)
