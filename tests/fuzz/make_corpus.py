@@ -53,7 +53,7 @@ def _stored(archive: bytes) -> bytes:
     out = io.BytesIO()
     with zipfile.ZipFile(io.BytesIO(archive)) as src, zipfile.ZipFile(out, "w", zipfile.ZIP_STORED) as dst:
         for info in src.infolist():
-            dst.writestr(info.filename, src.read(info))
+            dst.writestr(zipfile.ZipInfo(info.filename, date_time=info.date_time), src.read(info))  # reproducible
     return out.getvalue()
 
 
@@ -216,6 +216,30 @@ CLI_LINES = {
 }
 
 
+def cli_dictionary() -> bytes:
+    """A libFuzzer dictionary for ``fuzz_cli_options``: every verb, option string and choice of the parser, and
+    the claim ids, scope names and named instances, each as a whole argument line (``-dict=``)."""
+    import argparse
+
+    from golemm_verify.claims import scopes
+    from golemm_verify.claims.registry import claim_ids
+    from golemm_verify.cli import build_parser
+    from golemm_verify.interfaces.export import named_instances
+
+    sub = next(a for a in build_parser()._actions if isinstance(a, argparse._SubParsersAction))
+    tokens = set()
+    for name, parser in sub.choices.items():
+        tokens.add(name)
+        for action in parser._actions:
+            tokens.update(action.option_strings)
+            tokens.update(str(c) for c in action.choices or ())
+    tokens.update(claim_ids())
+    tokens.update(scopes.SCOPES)
+    tokens.update(f"named:{n}" for n in named_instances())
+    tokens.update(("w.json", "q.npy", "wvf.npy", "sol.npz", "visits.npy", "map.json", "k.json", "out", "-1/2"))
+    return "".join(f'"\\n{t}\\n"\n' for t in sorted(tokens) if '"' not in t and "\\" not in t).encode()
+
+
 def main() -> None:
     world, task = kit.ring()
     targets = {
@@ -233,6 +257,7 @@ def main() -> None:
         for name, data in files.items():
             (folder / name).write_bytes(data)
         print(f"{target}: {len(files)} files, {sum(map(len, files.values())):,} bytes")
+    (kit.HERE / "cli_options.dict").write_bytes(cli_dictionary())
     shutil.rmtree(kit.workdir(), ignore_errors=True)
 
 
