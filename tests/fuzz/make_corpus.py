@@ -237,7 +237,7 @@ def cli_dictionary() -> bytes:
     tokens.update(scopes.SCOPES)
     tokens.update(f"named:{n}" for n in named_instances())
     tokens.update(("w.json", "q.npy", "wvf.npy", "sol.npz", "visits.npy", "map.json", "k.json", "out", "-1/2"))
-    return "".join(f'"\\n{t}\\n"\n' for t in sorted(tokens) if '"' not in t and "\\" not in t).encode()
+    return "".join(f'"\\x0A{t}\\x0A"\n' for t in sorted(tokens) if '"' not in t and "\\" not in t).encode()
 
 
 def main() -> None:
