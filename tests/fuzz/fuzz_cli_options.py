@@ -14,8 +14,10 @@ Guards, so that the fuzzer cannot reach outside its folder or start workers: a c
 argument that starts with ``/`` or ``~`` or holds ``..`` is skipped, as is one naming ``--scheduler`` (or a
 prefix of it, which argparse accepts); ``--jobs 1`` (``check``) and ``--processes 1`` (``experiment``)
 are appended, so that everything runs in this process.  A command line still running after
-:data:`TIME_LIMIT` seconds (a real computation: ``--steps 10000000``, a large ring) is stopped by SIGALRM
-and counted as slow, not as a crash; the count is printed.
+:data:`TIME_LIMIT` CPU seconds (a real computation: ``--steps 10000000``, a large ring) is stopped by
+SIGVTALRM and counted as slow, not as a crash; the count is printed.  (Not SIGALRM: ``alarm()`` shares
+the real-time timer libFuzzer's ``-timeout`` and ``-max_total_time`` watchdog runs on, and cancelling it
+left a 30-minute run going after 37.)
 
     nice -n 10 python tests/fuzz/fuzz_cli_options.py -max_total_time=600 tests/fuzz/corpus/cli_options
 """
@@ -38,13 +40,13 @@ TARGETS = (*kit.DEFAULT_TARGETS, "golemm_verify.cli", "golemm_verify.interfaces.
            "golemm_verify.interfaces.export")
 VERBS = ("compare", "learn", "experiment", "check", "solve", "export", "reproduce", "scopes", "claims",
          "theorems")
-#: Seconds a command line may run before it is stopped and counted as slow.
+#: CPU seconds (user time, ``ITIMER_VIRTUAL``) a command line may run before it is stopped and counted as slow.
 TIME_LIMIT = 5
 SLOW: list[list[str]] = []
 
 
 class _Slow(BaseException):
-    """Raised by SIGALRM: the command line did real work for longer than :data:`TIME_LIMIT`."""
+    """Raised by SIGVTALRM: the command line did real work for longer than :data:`TIME_LIMIT`."""
 
 
 @functools.cache
@@ -109,10 +111,10 @@ def TestOneInput(data: bytes) -> None:  # noqa: N802
     shutil.copytree(fixtures(), run)
     before = kit.snapshot(run)
     cwd = os.getcwd()
-    previous = signal.signal(signal.SIGALRM, _on_alarm)
+    previous = signal.signal(signal.SIGVTALRM, _on_alarm)
     try:
         os.chdir(run)
-        signal.alarm(TIME_LIMIT)
+        signal.setitimer(signal.ITIMER_VIRTUAL, TIME_LIMIT)
         with kit.captured() as (out, err):
             status = main(argv)
     except _Slow:
@@ -120,8 +122,8 @@ def TestOneInput(data: bytes) -> None:  # noqa: N802
         print(f"#slow ({len(SLOW)}): {argv!r}", file=sys.__stderr__, flush=True)
         return
     finally:
-        signal.alarm(0)
-        signal.signal(signal.SIGALRM, previous)
+        signal.setitimer(signal.ITIMER_VIRTUAL, 0)
+        signal.signal(signal.SIGVTALRM, previous)
         os.chdir(cwd)
     errors = err.getvalue()
     assert status != EXIT_INTERNAL_ERROR and "Traceback" not in errors, f"{argv!r}: crash\n{errors}"
