@@ -74,7 +74,8 @@ def render_scope(scope_name, enumeration, records, verdicts, cases, exhaustive, 
         regions = entry.get("regions", [])
         word = "exactly the union of" if entry.get("complete") else "at least (more regions exist) the union of"
         out += [f"Fails on this dynamics on {word} these regions (z3, auxiliary variables eliminated):", ""]
-        out += [f"{k + 1}. `{r}`" for k, r in enumerate(regions)]
+        out += [f"{k + 1}. `{r or 'true'}`" + ("" if r else " (no condition: every reward vector)")
+                for k, r in enumerate(regions)]
         if pictures and claim.id in pictures:
             out += ["", f"![{claim.id}: failure regions]({pictures[claim.id]})"]
         out += ["", "Reproduce the witness:", "", "```", f"golemm-verify reproduce {cases[claim.id]}", "```", ""]
