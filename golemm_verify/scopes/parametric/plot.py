@@ -43,8 +43,13 @@ def axes_that_matter(entry: dict, parameters: list[str]) -> tuple[str, str]:
 
 def draw(claim_id: str, record: dict, entry: dict, path: Path) -> Path | None:
     """Write the picture of ``entry``'s failure regions on ``record``'s dynamics to ``path`` (PNG)."""
-    import matplotlib
+    try:
+        import matplotlib
+    except ImportError:
+        from .model import ParametricError
 
+        raise ParametricError("the parametric reports' pictures need matplotlib: "
+                              "pip install \"golemm-verify[parametric]\"") from None
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
