@@ -112,7 +112,7 @@ def _point_of(sc, digits):
 
 # ====================================================================== the encoding against the checker
 def _formula_violated(dyn, claim_id: str, point: dict, penalty_mode="bound") -> bool:
-    enc = Encoding(dyn, penalty_mode=penalty_mode)
+    enc = D.encoding_for(dyn, claim_id, penalty_mode)
     disjuncts = FORMULAS[claim_id](enc)
     s = z3.Solver()
     s.add(*enc.assumptions, *enc.defs, *[enc.theta[n] == z3.RealVal(str(v)) for n, v in point.items()
@@ -141,7 +141,8 @@ def test_encoding_agrees_with_the_checker_on_alphabet_points(scope, every):
             claim = get_claim(claim_id)
             if claim.instance_kind.startswith("homogeneous") and not ctx.world.homogeneous:
                 continue
-            expected = not claim.check(ctx).holds
+            here = ctx if D.bounds_from(claim_id) == "both" else D.context_at(dyn, point, "bound", "task")
+            expected = not claim.check(here).holds
             assert _formula_violated(dyn, claim_id, point) == expected, (claim_id, dyn.label, point)
 
 
@@ -161,7 +162,8 @@ def test_encoding_agrees_with_the_checker_off_the_alphabet():
                 except InvalidWorldError:
                     continue
                 for claim_id in FORMULAS:
-                    expected = not get_claim(claim_id).check(ctx).holds
+                    here = ctx if D.bounds_from(claim_id) == "both" else D.context_at(dyn, point, "bound", "task")
+                    expected = not get_claim(claim_id).check(here).holds
                     assert _formula_violated(dyn, claim_id, point) == expected, (claim_id, dyn.label, point)
 
 
@@ -410,3 +412,21 @@ def test_path_maxima_need_a_negative_step_reward():
     assert free.step_names == ("r_0_0",) and looping.step_names == ("r_0_0",)
     assert type(encoding_for_dynamics(free)) is Encoding
     assert isinstance(encoding_for_dynamics(looping), PathEncoding)
+
+
+def test_scope_builder_keeps_a_non_negative_step_on_an_acyclic_move():
+    """Found by the witness replay on 1a-L2-K2-A2: the strategies' builder made every live step with a
+    non-negative team reward cost -1, so the instance at a witness with r_0_0 = 0 paid -1 (and its R_min
+    differed from the model's).  The scopes keep the rewards as given (Section 2 only needs negative cycles;
+    World validates them); the strategies still draw valid worlds their way."""
+    from golemm_verify.core.world import RewardBounds
+
+    dyn = dynamics("1a-L2-K2-A2", (1, 2, 3, 2))  # live 0 -> live 1 -> goals: no live cycle
+    point = {"r_0_0": Fraction(0), "M1_g0": Fraction(-1, 8), "M1_g1": Fraction(0), "M2_g0": Fraction(0),
+             "M2_g1": Fraction(1, 2)}
+    world, m1, _ = dyn.instance(point)
+    paid = ~world.terminated[:, None, :] & (world.terminates_at < 0)
+    assert {world.background_reward[s, a, i] for s, a, i in zip(*np.nonzero(paid), strict=True)} == {Fraction(0)}
+    assert RewardBounds.of(world, m1).r_min == Fraction(-1, 8)
+    assert D.replay(dyn, "thm-5-proof-penalty-from-m1", point) == (not _formula_violated(
+        dyn, "thm-5-proof-penalty-from-m1", point))

@@ -259,7 +259,7 @@ def build_local_tables(scope: LocalScope, nxt, step, t1, t2, *, name: str) -> tu
             n=n, k=(cells,) * n, goals=(goals,) * n, n_actions=(A,) * n, parent=(parent,) * n,
             alt=(alt,) * n, cost=(scope.steps[0],) * n, exclusive=exclusive, hard=scope.rule == "same-cell",
             gadget_agents=frozenset(), blocked=(None,) * n, homogeneous=n > 1,
-            reward_overrides=tuple(overrides))
+            reward_overrides=tuple(overrides), keep_rewards=True)
         built = _build(spec)
         world = dataclasses.replace(built, name=name, description=scope.definition())
     return world, Task((tuple(t1),) * n, name="M1"), Task((tuple(t2),) * n, name="M2")

@@ -220,6 +220,9 @@ class _Spec:
     coupling: tuple = ()  # ((state, action, agent), target) in drawing order
     reward_overrides: tuple = ()  # ((state, action, agent), reward) in drawing order
     coupled: bool = False
+    #: Keep every reward as given: no live step is made negative (the scopes' builder, which leaves a world
+    #: that breaks Section 2 to World's validation; the strategies keep their drawn worlds valid instead).
+    keep_rewards: bool = False
     notes: tuple[str, ...] = field(default=())
 
     def tree_goals(self, i: int) -> list[int]:
@@ -289,7 +292,7 @@ def _build(spec: _Spec) -> World:
         for i in live:
             rewards[i] = reward_overrides.get((s, a, i), spec.cost[i])
         terminates = any(final[i] in goal_sets[i] for i in live)
-        if live and not terminates and sum(rewards[i] for i in live) >= 0:
+        if not spec.keep_rewards and live and not terminates and sum(rewards[i] for i in live) >= 0:
             for i in live:
                 if rewards[i] >= 0:
                     rewards[i] = Fraction(-1)
