@@ -301,18 +301,22 @@ class CellScope:
         return (f"{self.n_agents} agents on {where}; terminal rewards of M1 and M2 per goal cell from "
                 f"{_fmt_set(self.terminals)} (the same for every agent)")
 
+    def placements(self, board: str) -> Iterator[tuple]:
+        """Every goal placement on ``board`` (goals per agent) in a fixed order: a non-empty goal set per agent
+        on a ring, one shared set of at least ``n`` cells on a grid."""
+        cells = _board_cells(board)
+        if board.startswith("ring"):
+            subsets = [s for r in range(1, len(cells) + 1) for s in itertools.combinations(cells, r)]
+            yield from itertools.product(subsets, repeat=self.n_agents)
+        else:
+            yield from ((s,) * self.n_agents for r in range(self.n_agents, len(cells) + 1)
+                        for s in itertools.combinations(cells, r))
+
     def raw(self) -> Iterator[tuple]:
         """Every raw instance ``(board, goals per agent, M1 per cell, M2 per cell)`` in a fixed order."""
         T = range(len(self.terminals))
         for board in self.boards:
-            cells = _board_cells(board)
-            if board.startswith("ring"):
-                subsets = [s for r in range(1, len(cells) + 1) for s in itertools.combinations(cells, r)]
-                placements = itertools.product(subsets, repeat=self.n_agents)
-            else:
-                placements = ((s,) * self.n_agents for r in range(self.n_agents, len(cells) + 1)
-                              for s in itertools.combinations(cells, r))
-            for goals in placements:
+            for goals in self.placements(board):
                 union = sorted(set().union(*goals))
                 for t1 in itertools.product(T, repeat=len(union)):
                     for t2 in itertools.product(T, repeat=len(union)):

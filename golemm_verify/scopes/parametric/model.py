@@ -31,7 +31,6 @@ from ...core.world import Task, World
 from ..catalogue import (
     CellScope,
     LocalScope,
-    _board_cells,
     _board_symmetries,
     build_local_tables,
     get_scope,
@@ -222,14 +221,7 @@ def enumerate_dynamics(scope_name: str) -> DynamicsEnumeration:
         forms_set = set()
         raw = 0
         for board in scope.boards:
-            cells = _board_cells(board)
-            if board.startswith("ring"):
-                subsets = [s for r in range(1, len(cells) + 1) for s in itertools.combinations(cells, r)]
-                placements = itertools.product(subsets, repeat=scope.n_agents)
-            else:
-                placements = ((s,) * scope.n_agents for r in range(scope.n_agents, len(cells) + 1)
-                              for s in itertools.combinations(cells, r))
-            for goals in placements:
+            for goals in scope.placements(board):
                 raw += 1
                 forms_set.add(_cell_canonical(scope, board, goals))
         forms = sorted(forms_set)
