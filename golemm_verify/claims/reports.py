@@ -563,6 +563,12 @@ def render_exhaustive_overview(records: dict[str, dict], reports_dir) -> str:
 
 def load_exhaustive_records(directory) -> dict[str, dict]:
     """Scope name -> record of every ``<directory>/*.json`` exhaustive summary (none when the directory is absent)."""
+    return load_summary_records(directory, EXHAUSTIVE_FORMAT, "exhaustive")
+
+
+def load_summary_records(directory, file_format: str, what: str) -> dict[str, dict]:
+    """Scope name -> record of every ``<directory>/*.json`` summary of ``file_format`` version 1 (none when the
+    directory is absent); ``what`` names the kind in the errors (``exhaustive``, ``parametric``)."""
     directory = Path(directory)
     out = {}
     if not directory.is_dir():
@@ -571,9 +577,9 @@ def load_exhaustive_records(directory) -> dict[str, dict]:
         try:
             doc = json.loads(path.read_text(encoding="utf-8"))
         except (OSError, ValueError) as exc:
-            raise WorldFileError(f"{path}: not a readable exhaustive summary: {exc}") from None
-        if not isinstance(doc, dict) or doc.get("format") != EXHAUSTIVE_FORMAT or doc.get("version") != 1:
-            raise WorldFileError(f"{path}: not a {EXHAUSTIVE_FORMAT} version 1 file")
+            raise WorldFileError(f"{path}: not a readable {what} summary: {exc}") from None
+        if not isinstance(doc, dict) or doc.get("format") != file_format or doc.get("version") != 1:
+            raise WorldFileError(f"{path}: not a {file_format} version 1 file")
         out[doc["scope"]] = doc
     return out
 

@@ -48,23 +48,9 @@ PARAMETRIC_FORMAT = "golemm-verify/parametric"
 def load_parametric_records(directory) -> dict[str, dict]:
     """Scope name -> record of every ``<directory>/*.json`` parametric summary (none when the directory is
     absent); written by ``check --parametric`` (:mod:`golemm_verify.scopes.parametric`), read here as files."""
-    import json
+    from .reports import load_summary_records
 
-    from ..core.errors import WorldFileError
-
-    directory = Path(directory)
-    out = {}
-    if not directory.is_dir():
-        return out
-    for path in sorted(directory.glob("*.json")):
-        try:
-            doc = json.loads(path.read_text(encoding="utf-8"))
-        except (OSError, ValueError) as exc:
-            raise WorldFileError(f"{path}: not a readable parametric summary: {exc}") from None
-        if not isinstance(doc, dict) or doc.get("format") != PARAMETRIC_FORMAT or doc.get("version") != 1:
-            raise WorldFileError(f"{path}: not a {PARAMETRIC_FORMAT} version 1 file")
-        out[doc["scope"]] = doc
-    return out
+    return load_summary_records(directory, PARAMETRIC_FORMAT, "parametric")
 
 
 def parametric_sentence(records: dict[str, dict], claim_id: str) -> str:

@@ -22,7 +22,7 @@ import itertools
 from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
 from fractions import Fraction
-from functools import cached_property
+from functools import cache, cached_property
 
 import numpy as np
 
@@ -72,10 +72,7 @@ class ParametricDynamics:
 
     @property
     def label(self) -> str:
-        if isinstance(self.key[0], str):
-            board, goals = self.key
-            return f"{board} goals={[list(g) for g in goals]}"
-        return f"next={list(self.key)}"
+        return dynamics_label(self.key)
 
     # ------------------------------------------------------------------ the symbolic reward tables
     @cached_property
@@ -114,6 +111,14 @@ class ParametricDynamics:
         offset = len(self.step_names) + task * len(names)
         cells = _goal_cells(self, w)
         return [[offset + cells[i][k] for k in range(len(w.goals[i]))] for i in range(w.n_agents)]
+
+
+def dynamics_label(key) -> str:
+    """The readable name of a dynamics's key (reports and records name dynamics by it)."""
+    if isinstance(key[0], str):
+        board, goals = key
+        return f"{board} goals={[list(g) for g in goals]}"
+    return f"next={list(key)}"
 
 
 #: :attr:`ParametricDynamics.step_param` of an entry that pays :attr:`ParametricDynamics.fixed_step`.
@@ -206,6 +211,7 @@ class DynamicsEnumeration:
     keys: tuple
 
 
+@cache
 def enumerate_dynamics(scope_name: str) -> DynamicsEnumeration:
     """Every canonical dynamics of ``scope_name``, in increasing order of its key; the dynamics whose world
     breaks Section 2 for every reward (a state from which no action sequence terminates everyone) are refused

@@ -19,7 +19,7 @@ from ...claims import get_claim
 from ...claims.registry import REGISTRY
 from .decide import HOLDS, bounds_from, context_at, decide, formula_tree, render_formula
 from .formulas import FORMULAS, REWARD_FREE
-from .model import ParametricError, dynamics, enumerate_dynamics
+from .model import ParametricError, dynamics, dynamics_label, enumerate_dynamics
 from .plot import draw
 from .report import render_scope, render_summary, scope_verdicts
 
@@ -140,7 +140,7 @@ def witness_context(scope_name: str, record: dict, claim_id: str):
 
 def _record_key(scope_name: str, record: dict):
     for key in enumerate_dynamics(scope_name).keys:
-        if dynamics(scope_name, key).label == record["dynamics"]:
+        if dynamics_label(key) == record["dynamics"]:
             return key
     raise ParametricError(f"no dynamics {record['dynamics']} in scope {scope_name}")
 
