@@ -18,7 +18,6 @@ from pathlib import Path
 from ...claims import get_claim
 from ...claims.registry import REGISTRY
 from .decide import HOLDS, bounds_from, context_at, decide, formula_tree, render_formula
-from .formulas import FORMULAS, REWARD_FREE
 from .model import ParametricError, dynamics, dynamics_label, enumerate_dynamics
 from .plot import draw
 from .report import render_scope, render_summary, scope_verdicts
@@ -36,11 +35,6 @@ def _serves(claim, world) -> bool:
     if claim.instance_kind in ("homogeneous", "homogeneous-policy"):
         return world.n_agents >= 2 and world.homogeneous
     return True
-
-
-def _printed(z3, formula) -> str:
-    z3.set_option(max_args=10**7, max_lines=10**7, max_depth=10**7, max_visited=10**7)
-    return " ".join(str(formula).split())
 
 
 def decide_dynamics(scope_name: str, key, claim_ids: Sequence[str], *, regions: int = REGIONS) -> dict:
@@ -148,10 +142,6 @@ def _record_key(scope_name: str, record: dict):
 def ordered_records(scope_name: str, records: dict[str, dict]) -> list[dict]:
     """The records in canonical order of their dynamics (job ids sort so)."""
     return [records[k] for k in sorted(records)]
-
-
-def claims_without_formula() -> list[str]:
-    return [c.id for c in REGISTRY if c.id not in FORMULAS and c.id not in REWARD_FREE]
 
 
 def write_reports(scope_name: str, records: dict[str, dict], reports_dir) -> list:
